@@ -99,6 +99,14 @@ struct TracePush {
     vec2 origin;         // screen offset of the lattice: sample (i, j) at origin + (i + ½, j + ½)·h
     uint counter;        // which Counters slot this pass adds to
     uint mode;           // TRACE_ALL, TRACE_LIST (compacted, indirect) or TRACE_FLAGS
+    uint row0;           // TRACE_ALL / TRACE_FLAGS: first level row of this dispatch
+    uint rows;           // ... and how many rows it covers
+    uint store_row0;     // the level image holds rows from this one on (the finest level's strip)
+    uint output_kind;    // OUTPUT_LEVEL (packed level colour) or OUTPUT_SCREEN (classic at S = 1)
+    uint bgra;           // OUTPUT_SCREEN: display bytes in BGRA order
+    uint record_hits;    // 1: write first-hit data of every traced sample (captures)
+    uint pad0;
+    uint pad1;
 };
 
 #define PATTERN_QUAD 0u
@@ -109,12 +117,16 @@ struct TracePush {
 #define TRACE_LIST  1u
 #define TRACE_FLAGS 2u
 
-// Per-sample state of a refined level.
+#define OUTPUT_LEVEL  0u
+#define OUTPUT_SCREEN 1u
+
+// Per-sample state of a refined level (captures; the GPU keeps only a traced bit per sample).
 #define STATE_INTERPOLATED 0u
 #define STATE_TRACED       1u
 #define STATE_REUSED       2u
 
-// The indirect dispatch of a level's trace pass and the length of its sample list.
+// The indirect dispatch of a level's trace pass and the length of its sample list. x·y
+// workgroups of 64 cover `count` samples, with x at most the device's maxComputeWorkGroupCount[0].
 struct DispatchArgs {
     uint x;
     uint y;
@@ -122,18 +134,9 @@ struct DispatchArgs {
     uint count;
 };
 
-// Push constants of the decision pass over a coarse level.
-struct DecidePush {
-    uvec2 dims;          // samples of the coarse level
-    uint tri;            // 1: offset-row lattice
-    float threshold;     // τ: flag when d >= τ
-    float exposure;      // for the tone-mapped feature vector
-    uint pad0;
-    uint pad1;
-    uint pad2;
-};
-
-// Push constants of the refinement pass: which fine samples are traced, the rest interpolated.
+// Push constants of the refinement pass, which decides on the coarse level (contrast >= τ, in a
+// shared-memory tile) and refines the fine level's rows [row0, row0 + rows): each fine sample is
+// reused, appended to the trace list, or interpolated.
 struct RefinePush {
     uvec2 fine_dims;
     uvec2 coarse_dims;
@@ -144,28 +147,29 @@ struct RefinePush {
     uint tri;            // 1: offset-row lattice (both levels)
     uint rule;           // RULE_PARENT or RULE_SUPPORT
     uint nested;         // 1: coincident coarse samples are reused
+    float threshold;     // τ: flag a coarse sample when d >= τ
+    uint row0;           // first fine row refined by this dispatch (a multiple of 8)
+    uint rows;           // fine rows refined by this dispatch
+    uint store_row0;     // the fine image holds rows from this one on
+    uint max_groups_x;   // the device's maxComputeWorkGroupCount[0] (for DispatchArgs)
+    uint record_decisions; // 1: write (contrast, flag) of every coarse sample (captures)
     uint pad0;
-    uint pad1;
-    uint pad2;
 };
 
 #define RULE_PARENT  0u
 #define RULE_SUPPORT 1u
 
-// Push constants of the resolve pass: finest level -> screen.
+// Push constants of the resolve pass: finest rows -> screen rows [row0, row0 + rows), tone mapped.
 struct ResolvePush {
     uvec2 screen;        // screen pixels
     uvec2 fine;          // samples of the finest level
     uint ss;             // S: finest samples per screen pixel along each axis
     uint tri;            // 1: the finest level is an offset-row lattice to map back to square
-    uint pad0;
-    uint pad1;
-};
-
-// Push constants of the tone-mapping pass.
-struct TonemapPush {
-    uvec2 dims;
-    float exposure;
+    uint row0;           // first screen row of this dispatch
+    uint rows;           // screen rows of this dispatch
+    uint store_row0;     // the finest image holds rows from this one on
+    float exposure;      // level colours are exposure-scaled; the radiance output is not
+    uint bgra;           // display bytes in BGRA order
     uint pad0;
 };
 

@@ -102,6 +102,30 @@ Support make_support(ivec2 fine, RefinePush r) {
     return sup;
 }
 
+// Traced bits of a refined level: one bit a sample, 64 a block of 8×8; block (bx, by) owns words
+// 2·(by·blocks_x + bx) and the one after, sample (lx, ly) of the block is bit (ly mod 4)·8 + lx of
+// the block's word ly / 4. A refinement workgroup is one block, so it writes its two words whole.
+// src/sampling/bits.rs is the host twin.
+uint traced_word(ivec2 ij, uint width) {
+    uint blocks_x = (width + 7u) / 8u;
+    return 2u * (uint(ij.y >> 3) * blocks_x + uint(ij.x >> 3)) + uint((ij.y & 7) >> 2);
+}
+
+uint traced_bit(ivec2 ij) {
+    return 1u << uint(((ij.y & 3) << 3) | (ij.x & 7));
+}
+
+// The coarse tile a refinement workgroup decides on: REFINE_TILE × REFINE_TILE coarse samples from
+// this origin. Its interior cells 1..8 hold every support tap of the block's 8×8 fine samples and
+// every coarse sample the block owns (I / 4 = bx, J / 4 = by); the ring 0 and 9 holds their
+// contrast neighbours. src/sampling/lattice.rs `refine_tile_origin` is the host twin, tested to
+// cover every tap at every border, lattice and pattern.
+#define REFINE_TILE 10
+ivec2 refine_tile_origin(ivec2 block_first_fine, RefinePush r) {
+    vec2 cc = coarse_coords(block_first_fine, r);
+    return ivec2(int(floor(cc.x)) - 3, int(floor(cc.y)) - 2);
+}
+
 // In a nested lattice, the coarse sample at exactly the fine sample's position (or -1).
 ivec2 coincident_sample(ivec2 fine, RefinePush r) {
     bool tri = r.tri != 0u;

@@ -1,9 +1,12 @@
 #version 460
 // trisample: backend-variants
-// The trace pass of one level: shoots the ray chain for the level's samples and writes radiance
-// and first-hit data into the level's textures. Which samples: all of them (level 0, full
-// sampling), the compacted list the refinement pass appended (indirect dispatch), or — the
-// simple variant measured against it — every sample whose state says "traced".
+// The trace pass of one level: shoots the ray chain for the level's samples and stores their
+// exposure-scaled radiance, packed RGB9E5, in the level image (or, for the finest level, in the
+// strip of rows the image holds). Which samples: every sample of a range of rows (level 0, full
+// sampling), the compacted list the refinement pass appended (indirect dispatch), or — the simple
+// variant measured against it — every sample of a range of rows whose traced bit is set.
+// Classic at S = 1 has no level between the rays and the screen: OUTPUT_SCREEN writes the
+// radiance and the tone-mapped display colour of the pixel directly.
 #extension GL_GOOGLE_include_directive : require
 
 #include "common.glsl"
@@ -16,27 +19,35 @@
 #include "shade.glsl"
 #include "camera.glsl"
 #include "counters.glsl"
+#include "pack.glsl"
+#include "tonemap.glsl"
+#include "lattice.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(push_constant) uniform PushBlock { TracePush pc; };
-layout(set = 0, binding = 6, rgba32f) uniform writeonly image2D level_color;
-layout(set = 0, binding = 7, rgba32f) uniform writeonly image2D level_hit;
+layout(set = 0, binding = 6, r32ui) uniform writeonly uimage2D level_color;
+layout(set = 0, binding = 7, rgba32f) uniform writeonly image2D screen_radiance;
+layout(set = 0, binding = 16, r32ui) uniform writeonly uimage2D screen_display;
 layout(std430, set = 0, binding = 10) readonly buffer List { uint list[]; };
 layout(std430, set = 0, binding = 11) readonly buffer Args { DispatchArgs args; };
-layout(std430, set = 0, binding = 12) readonly buffer States { uint state[]; };
+layout(std430, set = 0, binding = 12) readonly buffer Traced { uint traced_bits[]; };
+// Captures only (record_hits: capture targets bind one vec4 per sample of the level, frames a
+// dummy never written): the first hit's (distance, octahedral normal, material), -1 on a miss.
+layout(std430, set = 0, binding = 17) writeonly buffer Hits { vec4 hits[]; };
 
 // Which sample this invocation traces, if any.
 bool select_sample(out uvec2 ij) {
     if (pc.mode == TRACE_LIST) {
-        uint slot = gl_WorkGroupID.x * 64u + gl_LocalInvocationIndex;
+        uint group = gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
+        uint slot = group * 64u + gl_LocalInvocationIndex;
         if (slot >= args.count) return false;
         uint packed = list[slot];
         ij = uvec2(packed & 0xffffu, packed >> 16);
         return true;
     }
-    ij = gl_GlobalInvocationID.xy;
-    if (any(greaterThanEqual(ij, pc.dims))) return false;
-    return pc.mode == TRACE_ALL || state[ij.y * pc.dims.x + ij.x] == STATE_TRACED;
+    ij = uvec2(gl_GlobalInvocationID.x, pc.row0 + gl_GlobalInvocationID.y);
+    if (ij.x >= pc.dims.x || ij.y >= pc.dims.y || gl_GlobalInvocationID.y >= pc.rows) return false;
+    return pc.mode == TRACE_ALL || (traced_bits[traced_word(ivec2(ij), pc.dims.x)] & traced_bit(ivec2(ij))) != 0u;
 }
 
 void main() {
@@ -49,8 +60,15 @@ void main() {
         // distance 1 (2·|cam_up| spans the screen height), so coarse levels sample coarser mips.
         float spread = 2.0 * length(frame.cam_up.xyz) / float(frame.screen.y) * pc.spacing;
         vec3 L = radiance(frame.cam_eye.xyz, camera_dir(screen), spread, info);
-        imageStore(level_color, ivec2(ij), vec4(L, 1.0));
-        imageStore(level_hit, ivec2(ij), vec4(info.depth, encode_normal(info.normal), info.material));
+        if (pc.output_kind == OUTPUT_SCREEN) {
+            imageStore(screen_radiance, ivec2(ij), vec4(L, 1.0));
+            imageStore(screen_display, ivec2(ij), uvec4(pack_display(display_rgb(L, frame.exposure), pc.bgra != 0u)));
+        } else {
+            imageStore(level_color, ivec2(ij.x, ij.y - pc.store_row0), uvec4(pack_rgb9e5(L * frame.exposure)));
+        }
+        if (pc.record_hits != 0u) {
+            hits[ij.y * pc.dims.x + ij.x] = vec4(info.depth, encode_normal(info.normal), info.material);
+        }
     }
     add_counters(pc.counter, has_sample ? g_rays : 0u, has_sample ? 1u : 0u);
 }

@@ -5,11 +5,13 @@ mod args;
 mod bench;
 mod render;
 mod scene;
+mod view;
 
 pub use args::{FrameArgs, GpuArgs, SamplingArgs, TimingArgs};
 pub use bench::{BenchArgs, PerfArgs, PerfWhat};
 pub use render::{frame_json, threshold_json, RenderArgs};
 pub use scene::SceneArgs;
+pub use view::ViewArgs;
 
 use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
@@ -41,7 +43,7 @@ pub enum Command {
     SceneInfo(SceneInfoArgs),
     /// Real-time viewer (keys: 1-4 method, +/- τ, [ ] levels, M sample map, B back-end,
     /// F12 screenshot, Esc quit; drag orbits, wheel zooms).
-    View(crate::viewer::ViewArgs),
+    View(ViewArgs),
 }
 
 #[derive(Args, Debug, Clone)]
@@ -64,6 +66,6 @@ pub fn run(cli: Cli) -> Result<()> {
             let args = SceneArgs { scene: a.path.clone(), camera: a.camera, ..Default::default() };
             scene::scene_info(&args, a.json)
         }
-        Command::View(args) => crate::viewer::run_view(&args),
+        Command::View(args) => view::view(&args),
     }
 }

@@ -125,6 +125,14 @@ pub struct TracePush {
     pub origin: [f32; 2],
     pub counter: u32,
     pub mode: u32,
+    pub row0: u32,
+    pub rows: u32,
+    pub store_row0: u32,
+    pub output_kind: u32,
+    pub bgra: u32,
+    pub record_hits: u32,
+    pub pad0: u32,
+    pub pad1: u32,
 }
 
 pub const PATTERN_QUAD: u32 = 0;
@@ -133,6 +141,8 @@ pub const PATTERN_RGSS: u32 = 2;
 pub const TRACE_ALL: u32 = 0;
 pub const TRACE_LIST: u32 = 1;
 pub const TRACE_FLAGS: u32 = 2;
+pub const OUTPUT_LEVEL: u32 = 0;
+pub const OUTPUT_SCREEN: u32 = 1;
 pub const STATE_INTERPOLATED: u32 = 0;
 pub const STATE_TRACED: u32 = 1;
 pub const STATE_REUSED: u32 = 2;
@@ -149,20 +159,7 @@ pub struct DispatchArgs {
     pub count: u32,
 }
 
-/// Push constants of the decision pass.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
-pub struct DecidePush {
-    pub dims: [u32; 2],
-    pub tri: u32,
-    pub threshold: f32,
-    pub exposure: f32,
-    pub pad0: u32,
-    pub pad1: u32,
-    pub pad2: u32,
-}
-
-/// Push constants of the refinement pass.
+/// Push constants of the refinement pass (with the coarse level's decision folded in).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct RefinePush {
@@ -175,21 +172,16 @@ pub struct RefinePush {
     pub tri: u32,
     pub rule: u32,
     pub nested: u32,
-    pub pad0: u32,
-    pub pad1: u32,
-    pub pad2: u32,
-}
-
-/// Push constants of the tone-mapping pass.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
-pub struct TonemapPush {
-    pub dims: [u32; 2],
-    pub exposure: f32,
+    pub threshold: f32,
+    pub row0: u32,
+    pub rows: u32,
+    pub store_row0: u32,
+    pub max_groups_x: u32,
+    pub record_decisions: u32,
     pub pad0: u32,
 }
 
-/// Push constants of the resolve pass (finest level to screen).
+/// Push constants of the resolve pass (finest rows to screen rows, tone mapped).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct ResolvePush {
@@ -197,6 +189,10 @@ pub struct ResolvePush {
     pub fine: [u32; 2],
     pub ss: u32,
     pub tri: u32,
+    pub row0: u32,
+    pub rows: u32,
+    pub store_row0: u32,
+    pub exposure: f32,
+    pub bgra: u32,
     pub pad0: u32,
-    pub pad1: u32,
 }

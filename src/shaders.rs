@@ -7,11 +7,10 @@ macro_rules! spirv {
 }
 
 /// The trace back-end a shader variant was compiled for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Backend {
     /// BLAS per mesh + TLAS, traced with VK_KHR_ray_query.
-    #[value(name = "rayquery")]
     RayQuery,
     /// CPU-built BVH traversed in the compute shader.
     Bvh,
@@ -39,9 +38,6 @@ pub fn level_trace(backend: Backend) -> &'static [u8] {
     }
 }
 
-pub const TONEMAP: &[u8] = spirv!("tonemap");
 pub const RESOLVE: &[u8] = spirv!("resolve");
 pub const LAYOUT_PROBE: &[u8] = spirv!("layout_probe");
-pub const DECIDE: &[u8] = spirv!("decide");
 pub const REFINE: &[u8] = spirv!("refine");
-pub const COPY_IMAGE: &[u8] = spirv!("copy_image");

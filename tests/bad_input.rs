@@ -374,12 +374,16 @@ fn impossible_frame_values() {
     assert_fails(&render(&["--method", "ssaa", "--ss", "32"]), 1, &["--ss 32", "power of two from 1 to 16"]);
     assert_fails(&render(&["--exposure", "inf"]), 1, &["--exposure inf: must be a finite positive number"]);
     assert_fails(&render(&["--exposure", "NaN"]), 1, &["--exposure NaN"]);
-    assert_fails(&render(&["--width", "4294967295"]), 1, &["needs a 4294967295-sample side; at most 16384"]);
+    assert_fails(
+        &render(&["--width", "4294967295"]),
+        1,
+        &["the screen is 4294967295x512", "maxImageDimension2D (16384)"],
+    );
     assert_fails(&render(&["--width", "4294967296"]), 2, &["'--width <WIDTH>'"]);
     assert_fails(
         &render(&["--width", "16385", "--height", "1", "--method", "ssaa", "--ss", "1"]),
         1,
-        &["needs a 16385-sample side; at most 16384"],
+        &["the screen is 16385x1", "maxImageDimension2D (16384)"],
     );
     let bench = |extra: &[&'static str]| -> Vec<&'static str> {
         let mut v = vec!["bench", "--backend", "bvh", "--out-dir", "/nonexistent/trisample-never"];
@@ -439,10 +443,11 @@ fn driver_files() -> Option<String> {
     std::env::var("VK_DRIVER_FILES").ok().or_else(|| lavapipe.exists().then(|| s(lavapipe).to_string()))
 }
 
-/// An image the size validation allows (16384², the limit) but the device cannot hold: on
-/// lavapipe, whose images are at most 2 GiB, the 4 GiB RGBA32F level fails at bind time, at once
-/// and whatever the host's memory. (Allocation failures inside gpu-allocator name the resource:
-/// "allocating N bytes of GPU memory for 'name'".)
+/// An image within maxImageDimension2D (16384², the limit) that the device cannot hold: on
+/// lavapipe, whose allocations are at most 2 GiB, the 4 GiB RGBA32F screen is refused before
+/// anything is allocated, naming the resource and maxMemoryAllocationSize. (A device that passes
+/// that check but runs out of memory still gets a clear error: gpu-allocator's failures name the
+/// resource, "allocating N bytes of GPU memory for 'name'", and a failed bind names the call.)
 #[test]
 fn out_of_gpu_memory_is_a_clear_error() {
     let out = std::env::temp_dir().join("trisample-bad-input-huge.png");
@@ -474,7 +479,8 @@ fn out_of_gpu_memory_is_a_clear_error() {
     assert_eq!(o.code, Some(1), "{}", o.stderr);
     // The message names the resource and the failing call (or gpu-allocator's allocation).
     assert!(
-        (o.stderr.contains("image 'level0.color' (16384x16384)") && o.stderr.contains("vkBindImageMemory failed"))
+        (o.stderr.contains("the screen needs 4294967296 bytes") && o.stderr.contains("maxMemoryAllocationSize"))
+            || (o.stderr.contains("(16384x16384)") && o.stderr.contains("vkBindImageMemory failed"))
             || o.stderr.contains("GPU memory for '"),
         "the message names the failing call and the allocation:\n{}",
         o.stderr

@@ -98,7 +98,7 @@ fn impossible_values_are_clear_errors() {
     assert_clear_error(&with(&["--method", "ssaa", "--ss", "3"]), "power of two");
     assert_clear_error(
         &with(&["--width", "9000", "--height", "9000", "--method", "ssaa", "--ss", "4"]),
-        "at most 16384",
+        "maxImageDimension2D",
     );
     assert_clear_error(&with(&["--bounces", "65"]), "at most 64");
     assert_clear_error(&with(&["--exposure", "0"]), "--exposure");

@@ -100,12 +100,18 @@ fn centre(frame: &Frame, width: u32, height: u32) -> [f32; 3] {
 // (x + 7/8, y + 3/8), (x + 1/8, y + 5/8), (x + 5/8, y + 7/8) are pixel centres of classic 4W×4H.
 // The two renders compute the same directions by different float expressions, so they agree to
 // rounding except where a ray that grazes an edge flips to the other side: at most 1 % of pixels
-// may differ by more than 1e-4 relative. The adaptive methods are checked against their host
+// may differ by more than 1e-4 relative. (The supersampled methods store their samples RGB9E5;
+// the references quantize the classic samples the same way before averaging.) The adaptive methods are checked against their host
 // twins on the GPU's own level textures (decision, refinement, interpolation, resolve: same
 // formulas, a relative 1e-5 for fused multiply-adds), and at τ = 0 against full sampling (bit
 // for bit with the centred lattice).
 
 const SHAPE_LIGHT_SAMPLES: u32 = 2;
+
+/// A classic sample as a level image would store it (the shape tests run at exposure 1).
+fn stored(p: [f32; 4]) -> [f32; 4] {
+    trisample::sampling::pack::quantize(p)
+}
 
 fn classic_at(r: &mut Renderer, width: u32, height: u32, what: &str) -> Frame {
     let s = frame_settings(width, height, SHAPE_LIGHT_SAMPLES, sampling(Method::Classic, 1, 1, 0.05));
@@ -130,7 +136,7 @@ fn check_against_host(frame: &Frame, cap: &Capture, s: &RenderSettings, what: &s
     for l in 1..cap.levels.len() {
         let (coarse, fine) = (&cap.levels[l - 1], &cap.levels[l]);
         let gpu_decision = coarse.decision.as_ref().expect("decided level");
-        let host_decision = host::decide(&coarse.level, &coarse.color, sampling.threshold, s.exposure);
+        let host_decision = host::decide(&coarse.level, &coarse.color, sampling.threshold);
         for (k, (g, h)) in gpu_decision.iter().zip(&host_decision).enumerate() {
             assert!(g.0.is_finite(), "{what} level {}: contrast {} of sample {k}", l - 1, g.0);
             assert!((g.0 - h.0).abs() <= 1e-5, "{what} level {}: contrast of {k}: gpu {} host {}", l - 1, g.0, h.0);
@@ -164,7 +170,7 @@ fn check_against_host(frame: &Frame, cap: &Capture, s: &RenderSettings, what: &s
         assert_eq!(frame.stats.levels[l].traced, traced, "{what} level {l}: counters vs states");
     }
     let finest = cap.levels.last().unwrap();
-    let screen = host::resolve(&finest.level, &finest.color, s.width, s.height, s.sampling.effective_ss());
+    let screen = host::resolve(&finest.level, &finest.color, s.width, s.height, s.sampling.effective_ss(), s.exposure);
     for (k, (g, h)) in frame.hdr.iter().zip(&screen).enumerate() {
         for c in 0..3 {
             assert!((g[c] - h[c]).abs() <= 1e-5 * (1.0 + h[c].abs()), "{what}: resolved pixel {k}: {g:?} vs {h:?}");
@@ -201,7 +207,8 @@ fn image_shape_case(width: u32, height: u32) {
             .collect();
         check_same_rays(&classic, &reference, &format!("shape {what} classic vs classic 3x"), backend);
 
-        // ssaa S: the S×S box of classic SW×SH, summed in the resolve's order.
+        // ssaa S: the S×S box of classic SW×SH, summed in the resolve's order, each sample as a
+        // level image stores it (RGB9E5 of the exposure-scaled radiance; exposure is 1 here).
         let mut classic_4x = None;
         for ss in [1u32, 2, 4] {
             let s = frame_settings(width, height, SHAPE_LIGHT_SAMPLES, sampling(Method::Ssaa, ss, 1, 0.05));
@@ -215,6 +222,8 @@ fn image_shape_case(width: u32, height: u32) {
                     for b in 0..ss {
                         for a in 0..ss {
                             let p = big.hdr[((ss * y + b) * ss * width + ss * x + a) as usize];
+                            // S = 1 is classic itself, which writes the screen unquantized.
+                            let p = if ss == 1 { p } else { stored(p) };
                             for c in 0..3 {
                                 sum[c] += p[c];
                             }
@@ -238,7 +247,7 @@ fn image_shape_case(width: u32, height: u32) {
             .map(|(x, y)| {
                 let mut sum = [0.0f32; 3];
                 for (a, b) in [(1, 0), (3, 1), (0, 2), (2, 3)] {
-                    let p = big.hdr[((4 * y + b) * 4 * width + 4 * x + a) as usize];
+                    let p = stored(big.hdr[((4 * y + b) * 4 * width + 4 * x + a) as usize]);
                     for c in 0..3 {
                         sum[c] += p[c];
                     }
@@ -248,13 +257,18 @@ fn image_shape_case(width: u32, height: u32) {
             .collect();
         check_same_rays(&rgss, &reference, &format!("shape {what} rgss vs classic 4x"), backend);
 
-        // Past the largest level texture (16384 samples a side) is a clear error, not a frame.
-        let side = width.max(height);
-        if side * 8 > trisample::render::MAX_SIDE {
+        // A finest level wider than the device's largest image is a clear error naming the limit,
+        // not a frame. (Taller is fine: the finest level is held in strips of rows.)
+        let max_side = r.gpu().limits.max_image_dimension_2d;
+        if width * 8 > max_side {
             for method in [Method::Ssaa, Method::Quad, Method::Tri] {
                 let s = frame_settings(width, height, SHAPE_LIGHT_SAMPLES, sampling(method, 8, 1, 0.05));
                 let err = r.render(&s).err().unwrap_or_else(|| panic!("{backend:?} {what} {method:?} S=8 accepted"));
-                assert!(format!("{err:#}").contains("16384"), "{backend:?} {what}: unclear error {err:#}");
+                let text = format!("{err:#}");
+                assert!(
+                    text.contains("maxImageDimension2D") && text.contains(&max_side.to_string()),
+                    "{backend:?} {what}: unclear error {text}"
+                );
             }
         }
 
@@ -287,7 +301,12 @@ fn image_shape_case(width: u32, height: u32) {
                 s.sampling.lattice = Lattice::Centred;
                 let w = format!("{backend:?} {what} {} centred", label(&s.sampling));
                 let adaptive = render_checked(&mut r, &s, &w);
-                let full = render_checked(&mut r, &full, &w);
+                let mut full = render_checked(&mut r, &full, &w);
+                if max > 1 && ss == 1 && method == Method::Quad {
+                    // Full sampling at S = 1 is classic, which writes the screen unquantized;
+                    // the adaptive finest level stores the same rays RGB9E5 (at exposure 1).
+                    full.hdr = full.hdr.into_iter().map(stored).collect();
+                }
                 assert_eq!(bits(&adaptive.hdr), bits(&full.hdr), "{w}: τ = 0 is not full sampling");
             }
         }
@@ -964,14 +983,19 @@ fn transparency_reflectance_and_roughness_at_0_and_1() {
 
 #[test]
 fn emittance_from_1e_minus_6_to_1e6() {
-    // Radiance is linear in emittance: the Cornell box with its light scaled by 1e-6 and 1e6
-    // must be the unscaled frame times the factor (f32 products: 1e-5 relative) for every
-    // method that shoots a fixed set of rays (classic, ssaa, rgss, and quad and tri at τ = 0).
-    // Their display value is monotone in emittance pixel by pixel, and at 1e6 every channel
-    // with radiance ≥ 8 (past the curve's shoulder at 7.24) is 255, not NaN. At τ = 0.05 the
-    // adaptive methods decide on the tone-mapped colour, so they shoot different rays at each
-    // scale: for them the decisions and interpolations are checked against the host twins (no
-    // NaN contrast from a saturated or a 1e-6 image).
+    // Radiance is linear in emittance: the Cornell box with its light scaled by k = 2⁻²⁰ and 2²⁰
+    // (about 1e-6 and 1e6) must be the unscaled frame times k (f32 products: 1e-5 relative) for
+    // every method that shoots a fixed set of rays (classic, ssaa, rgss, and quad and tri at
+    // τ = 0). Level images hold exposure-scaled radiance in RGB9E5 (2⁻²⁴ … 65408), so for this
+    // the frame is exposed by 1/k, as a user brings a scene into range; k is a power of two so
+    // that exposure × radiance is exact and the stored bits are the unscaled frame's. At
+    // exposure 1 the display value is monotone in emittance pixel by pixel, and at 2²⁰ every
+    // channel with radiance ≥ 8 (past the curve's shoulder at 7.24) is 255, not NaN. At
+    // τ = 0.05 the adaptive methods decide on the tone-mapped colour, so they shoot different
+    // rays at each scale: for them the decisions and interpolations are checked against the host
+    // twins (no NaN contrast from a saturated or a 2⁻²⁰ image).
+    const LOW: f32 = 1.0 / 1_048_576.0;
+    const HIGH: f32 = 1_048_576.0;
     let (w, h) = (48u32, 48u32);
     let scaled = |k: f32| {
         let mut s = cornell_box();
@@ -986,15 +1010,14 @@ fn emittance_from_1e_minus_6_to_1e6() {
         .collect();
     for backend in BACKENDS {
         let mut frames = Vec::new();
-        for (k, what) in [(1e-6f32, "1e-6"), (1.0, "1"), (1e6, "1e6")] {
+        for (k, what) in [(LOW, "2^-20"), (1.0, "1"), (HIGH, "2^20")] {
             let mut r = renderer(backend, scaled(k));
             for s in &fixed_rays {
-                let f = render_checked(
-                    &mut r,
-                    &frame_settings(w, h, 8, s.clone()),
-                    &format!("{backend:?} emittance ×{what} {}", label(s)),
-                );
-                frames.push((k, s.method, f));
+                let name = format!("{backend:?} emittance ×{what} {}", label(s));
+                let display = render_checked(&mut r, &frame_settings(w, h, 8, s.clone()), &name);
+                let exposed = RenderSettings { exposure: 1.0 / k, ..frame_settings(w, h, 8, s.clone()) };
+                let linear = render_checked(&mut r, &exposed, &format!("{name} exposure 1/k"));
+                frames.push((k, s.method, display, linear));
             }
             for method in [Method::Quad, Method::Tri] {
                 let s = frame_settings(w, h, 8, sampling(method, 2, 3, 0.05));
@@ -1007,12 +1030,13 @@ fn emittance_from_1e_minus_6_to_1e6() {
         }
         let mut worst_rel = 0.0f64;
         for method in fixed_rays.iter().map(|s| s.method) {
-            let get = |k: f32| &frames.iter().find(|(kk, m, _)| *kk == k && *m == method).unwrap().2;
-            let (lo, one, hi) = (get(1e-6), get(1.0), get(1e6));
-            for (f, k) in [(lo, 1e-6f64), (hi, 1e6)] {
-                for (p, q) in f.hdr.iter().zip(&one.hdr) {
+            let get = |k: f32| frames.iter().find(|(kk, m, _, _)| *kk == k && *m == method).unwrap();
+            let (lo, one, hi) = (&get(LOW).2, &get(1.0).2, &get(HIGH).2);
+            for k in [LOW, HIGH] {
+                let (f, unscaled) = (&get(k).3, &get(1.0).3);
+                for (p, q) in f.hdr.iter().zip(&unscaled.hdr) {
                     for c in 0..3 {
-                        let expect = f64::from(q[c]) * k;
+                        let expect = f64::from(q[c]) * f64::from(k);
                         if expect == 0.0 {
                             assert_eq!(p[c], 0.0, "{backend:?} {method:?} ×{k}: black became {}", p[c]);
                             continue;
@@ -1040,9 +1064,9 @@ fn emittance_from_1e_minus_6_to_1e6() {
             }
         }
         report(
-            "emittance ×1e-6 / ×1e6 (Cornell light)",
+            "emittance ×2^-20 / ×2^20 (Cornell light)",
             backend,
-            format!("every method 48x48: radiance = k × unscaled to {worst_rel:.1e} rel (fixed rays); display monotone, saturates at 1e6; adaptive τ=0.05 match host twins"),
+            format!("every method 48x48: radiance = k × unscaled to {worst_rel:.1e} rel (fixed rays, exposure 1/k); display monotone, saturates at 2^20; adaptive τ=0.05 match host twins"),
         );
     }
 }

@@ -120,9 +120,28 @@ fn host_structs_match_glsl() {
     check_layout!(r, "BvhNode", BvhNode, [bmin, left_or_first, bmax, count]);
     check_layout!(r, "PunctualLightGpu", PunctualLightGpu, [vector, kind, intensity, range]);
     check_layout!(r, "Counters", Counters, [rays_lo, rays_hi, samples, paths]);
-    check_layout!(r, "TracePush", TracePush, [dims, spacing, pattern, origin, counter, mode]);
+    check_layout!(
+        r,
+        "TracePush",
+        TracePush,
+        [
+            dims,
+            spacing,
+            pattern,
+            origin,
+            counter,
+            mode,
+            row0,
+            rows,
+            store_row0,
+            output_kind,
+            bgra,
+            record_hits,
+            pad0,
+            pad1
+        ]
+    );
     check_layout!(r, "DispatchArgs", DispatchArgs, [x, y, z, count]);
-    check_layout!(r, "DecidePush", DecidePush, [dims, tri, threshold, exposure, pad0, pad1, pad2]);
     check_layout!(
         r,
         "RefinePush",
@@ -137,13 +156,16 @@ fn host_structs_match_glsl() {
             tri,
             rule,
             nested,
-            pad0,
-            pad1,
-            pad2
+            threshold,
+            row0,
+            rows,
+            store_row0,
+            max_groups_x,
+            record_decisions,
+            pad0
         ]
     );
-    check_layout!(r, "TonemapPush", TonemapPush, [dims, exposure, pad0]);
-    check_layout!(r, "ResolvePush", ResolvePush, [screen, fine, ss, tri, pad0, pad1]);
+    check_layout!(r, "ResolvePush", ResolvePush, [screen, fine, ss, tri, row0, rows, store_row0, exposure, bgra, pad0]);
 }
 
 #[test]

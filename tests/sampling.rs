@@ -28,6 +28,7 @@ fn settings(method: Method, levels: u32, ss: u32, threshold: f32, rule: Rule, la
             lattice,
             trace_mode: TraceMode::List,
             offset: [0.0; 2],
+            strip_samples: 0,
         },
         ..RenderSettings::default()
     }
@@ -101,7 +102,7 @@ fn tau_infinite_shoots_nothing_after_level_0_and_equals_level_0_interpolated_up(
             for w in cap.levels.windows(2) {
                 color = host::interpolate(&w[1].level, &w[0].level, &color, lattice);
             }
-            let screen = host::resolve(&cap.levels[2].level, &color, W, H, 2);
+            let screen = host::resolve(&cap.levels[2].level, &color, W, H, 2, s.exposure);
             // Same formulas in the same order; only fused multiply-adds on the GPU may round
             // differently: a relative 1e-5 covers that on radiances of order 1.
             for (p, (g, h)) in frame.hdr.iter().zip(&screen).enumerate() {
@@ -134,7 +135,7 @@ fn check_capture_against_host(cap: &Capture, s: &RenderSettings, what: &str) {
     for l in 1..cap.levels.len() {
         let (coarse, fine) = (&cap.levels[l - 1], &cap.levels[l]);
         let gpu_decision = coarse.decision.as_ref().expect("decided level");
-        let host_decision = host::decide(&coarse.level, &coarse.color, sampling.threshold, s.exposure);
+        let host_decision = host::decide(&coarse.level, &coarse.color, sampling.threshold);
         for (k, (g, h)) in gpu_decision.iter().zip(&host_decision).enumerate() {
             assert!(
                 (g.0 - h.0).abs() <= 1e-5,
@@ -220,9 +221,11 @@ fn gpu_decision_pass_matches_host_contrast_on_random_textures() {
                 })
                 .collect();
             let tau = 0.2;
-            let gpu = r.gpu_decide(tri, w, h, &colors, tau, 1.0).unwrap();
+            let gpu = r.gpu_decide(tri, w, h, &colors, tau).unwrap();
             let level = trisample::sampling::plan_levels(w, h, 1, 1, tri, Lattice::Centred).unwrap()[0];
-            let hostd = host::decide(&level, &colors, tau, 1.0);
+            // The GPU decides on the colours as a level image stores them.
+            let stored: Vec<[f32; 4]> = colors.iter().map(|&c| trisample::sampling::pack::quantize(c)).collect();
+            let hostd = host::decide(&level, &stored, tau);
             for (k, (g, hd)) in gpu.iter().zip(&hostd).enumerate() {
                 assert!((g.0 - hd.0).abs() <= 1e-5, "{w}x{h} tri={tri} sample {k}: gpu {} host {}", g.0, hd.0);
                 if (hd.0 - tau).abs() > 1e-5 {
@@ -288,9 +291,9 @@ fn sample_map_refines_along_edges_and_nowhere_flat() {
             s.width = 64;
             s.height = 64;
             let (frame, cap) = r.render_captured(&s).unwrap();
-            let finest = sample_map::finest_levels(&cap, 64, 64);
+            let finest = sample_map::finest_levels(&cap.level_states(), 64, 64);
             save_for_inspection(
-                &sample_map::render_map(&frame.image, &cap),
+                &sample_map::render_map(&frame.image, &cap.level_states()),
                 &format!("edge_map_{backend:?}_{method:?}"),
             );
             // Distance of each pixel centre to the two edges, in pixels (fov 53.13° at distance

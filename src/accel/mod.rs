@@ -4,16 +4,13 @@
 pub mod bvh;
 pub mod watertight;
 
-use crate::gpu::{vk, AccelStruct, Binding, BlasDesc, Buffer, BufferDesc, Gpu, MemoryLocation, TlasDesc, TlasInstance};
+use crate::gpu::{
+    AccelStruct, Binding, BlasDesc, Buffer, BufferDesc, BufferUsage, Gpu, MemoryLocation, TlasDesc, TlasInstance,
+};
 use crate::scene::{Scene, WorldGeometry};
 use crate::shaders::Backend;
 use anyhow::{bail, Result};
 use std::time::Instant;
-
-/// Binding numbers of the back-end's resources (trace_api.glsl).
-pub const BINDING_BVH_NODES: u32 = 8;
-pub const BINDING_BVH_TRIS: u32 = 9;
-pub const BINDING_TLAS: u32 = 8;
 
 /// A scene's acceleration structure on the GPU, for one back-end.
 pub enum SceneAccel {
@@ -44,31 +41,21 @@ impl SceneAccel {
         Ok((accel, stats))
     }
 
-    /// The descriptor bindings a trace pass needs for this back-end.
-    pub fn bindings(&self) -> Vec<(u32, Binding<'_>)> {
+    /// The descriptor bindings a trace pass needs for this back-end, by their GLSL names
+    /// (trace_rayquery.glsl, trace_bvh.glsl).
+    pub fn bindings(&self) -> Vec<(&'static str, Binding<'_>)> {
         match self {
-            SceneAccel::RayQuery { tlas, .. } => vec![(BINDING_TLAS, Binding::Accel(tlas))],
+            SceneAccel::RayQuery { tlas, .. } => vec![("tlas", Binding::Accel(tlas))],
             SceneAccel::Bvh { nodes, triangles, .. } => {
-                vec![(BINDING_BVH_NODES, Binding::Storage(nodes)), (BINDING_BVH_TRIS, Binding::Storage(triangles))]
+                vec![("BvhNodes", Binding::Storage(nodes)), ("BvhTris", Binding::Storage(triangles))]
             }
-        }
-    }
-
-    /// The binding layout entries matching `bindings`.
-    pub fn layout(backend: Backend) -> Vec<(u32, vk::DescriptorType)> {
-        match backend {
-            Backend::RayQuery => vec![(BINDING_TLAS, vk::DescriptorType::ACCELERATION_STRUCTURE_KHR)],
-            Backend::Bvh => vec![
-                (BINDING_BVH_NODES, vk::DescriptorType::STORAGE_BUFFER),
-                (BINDING_BVH_TRIS, vk::DescriptorType::STORAGE_BUFFER),
-            ],
         }
     }
 }
 
 fn build_bvh(gpu: &Gpu, geo: &WorldGeometry) -> Result<SceneAccel> {
     let tree = bvh::build(&geo.triangles);
-    let usage = vk::BufferUsageFlags::STORAGE_BUFFER;
+    let usage = BufferUsage::STORAGE;
     let nodes =
         gpu.create_buffer_with_data(&BufferDesc::new("bvh.nodes", 0, usage, MemoryLocation::GpuOnly), &tree.nodes)?;
     let tris = tree.gpu_triangles(&geo.triangles);

@@ -5,6 +5,7 @@
 
 pub mod budget;
 pub mod output;
+pub mod overhead;
 pub mod perf;
 pub mod plot;
 pub mod quality;

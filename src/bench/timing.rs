@@ -1,9 +1,13 @@
-//! Timing a configuration: warm-up frames, then N measured frames; medians and spread of host
-//! frame time and of each pass's GPU time.
+//! Timing a configuration: warm-up frames, then N measured frames with two in flight (frame
+//! k + 1 is recorded and submitted while the GPU runs frame k; each frame's timestamps are read
+//! after the next one was submitted); medians and spread of the host frame interval and of each
+//! pass's GPU time.
 
-use crate::render::{Frame, RenderSettings, Renderer};
-use anyhow::Result;
+use crate::gpu::FRAMES_IN_FLIGHT;
+use crate::render::{Finished, Frame, Readback, RenderSettings, Renderer};
+use anyhow::{bail, Context, Result};
 use std::collections::BTreeMap;
+use std::time::Instant;
 
 /// Median and spread of a series of milliseconds.
 #[derive(Clone, Copy, Debug, Default, serde::Serialize)]
@@ -30,6 +34,8 @@ impl Spread {
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Timing {
     pub frames: usize,
+    /// Host time between consecutive finished frames of the loop (the first from the loop's
+    /// start): what a frame costs a real-time loop with frames in flight.
     pub frame_ms: Spread,
     /// Sum of every pass's GPU time per frame.
     pub gpu_ms: Spread,
@@ -58,25 +64,74 @@ impl Timing {
     }
 }
 
-/// Renders `warmup` frames untimed, then `frames` timed ones; returns the last frame too.
-pub fn time_frames(r: &mut Renderer, s: &RenderSettings, warmup: usize, frames: usize) -> Result<(Timing, Frame)> {
-    for _ in 0..warmup {
-        r.render(s)?;
+/// Refuses to time on a device whose queue has no timestamps (per-pass times would be zeros).
+pub fn require_timestamps(r: &Renderer) -> Result<()> {
+    if !r.gpu().has_timestamps() {
+        bail!(
+            "device '{}': its compute queue has timestampValidBits = 0, so per-pass GPU times cannot be measured",
+            r.gpu().info.name
+        );
     }
+    Ok(())
+}
+
+/// Finished frames of a loop with the host interval before each.
+struct Loop {
+    warmup: usize,
+    done: usize,
+    last: Instant,
+    timed: Vec<(Finished, f64)>,
+}
+
+impl Loop {
+    fn take(&mut self, r: &mut Renderer) -> Result<()> {
+        let f = r.finish()?;
+        let now = Instant::now();
+        let interval = (now - self.last).as_secs_f64() * 1e3;
+        self.last = now;
+        if self.done >= self.warmup {
+            self.timed.push((f, interval));
+        }
+        self.done += 1;
+        Ok(())
+    }
+}
+
+/// Renders `warmup` frames untimed, then `frames` timed ones with two in flight; returns the
+/// last frame (the only one read back) too.
+pub fn time_frames(r: &mut Renderer, s: &RenderSettings, warmup: usize, frames: usize) -> Result<(Timing, Frame)> {
+    require_timestamps(r)?;
+    let frames = frames.max(1);
+    let total = warmup + frames;
+    let mut lp = Loop { warmup, done: 0, last: Instant::now(), timed: Vec::with_capacity(frames) };
+    for k in 0..total {
+        if k == warmup {
+            // Warm-up frames finish before the timed loop starts from an idle GPU.
+            while r.in_flight() > 0 {
+                lp.take(r)?;
+            }
+            lp.last = Instant::now();
+        }
+        if r.in_flight() >= FRAMES_IN_FLIGHT {
+            lp.take(r)?;
+        }
+        r.submit(s, if k + 1 == total { Readback::ALL } else { Readback::NONE })?;
+    }
+    while r.in_flight() > 0 {
+        lp.take(r)?;
+    }
+    let finished = lp.timed;
     let mut frame_ms = Vec::new();
     let mut gpu = Vec::new();
     let mut trace = Vec::new();
     let mut per_pass: BTreeMap<String, Vec<f64>> = BTreeMap::new();
-    let mut last = None;
-    for _ in 0..frames.max(1) {
-        let f = r.render(s)?;
-        frame_ms.push(f.stats.frame_ms);
-        gpu.push(f.stats.passes.iter().map(|p| p.gpu_ms).sum());
-        trace.push(f.stats.passes.iter().filter(|p| p.name.starts_with("trace")).map(|p| p.gpu_ms).sum());
+    for (f, interval) in &finished {
+        frame_ms.push(*interval);
+        gpu.push(f.stats.gpu_ms());
+        trace.push(f.stats.trace_ms());
         for p in &f.stats.passes {
             per_pass.entry(p.name.clone()).or_default().push(p.gpu_ms);
         }
-        last = Some(f);
     }
     let passes = per_pass.into_iter().map(|(k, v)| (k, Spread::of(&v).median)).collect();
     let timing = Timing {
@@ -86,7 +141,14 @@ pub fn time_frames(r: &mut Renderer, s: &RenderSettings, warmup: usize, frames: 
         trace_ms: Spread::of(&trace),
         passes,
     };
-    Ok((timing, last.expect("at least one frame")))
+    let mut finished = finished;
+    let (last, _) = finished.pop().context("at least one frame")?;
+    let frame = Frame {
+        image: last.image.context("the last frame's image")?,
+        hdr: last.hdr.context("the last frame's radiance")?,
+        stats: last.stats,
+    };
+    Ok((timing, frame))
 }
 
 #[cfg(test)]

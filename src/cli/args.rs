@@ -4,7 +4,19 @@
 use crate::gpu::{DeviceSelector, GpuDesc};
 use crate::render::{BackendChoice, RenderSettings};
 use crate::sampling::{Lattice, Method, Rule, SamplingSettings, TraceMode};
+use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::Args;
+
+/// A clap parser for one of trisample's enums, from its list of values and their names: the
+/// spelling on the command line is each enum's `name()`, and the enums themselves know nothing
+/// of clap.
+pub fn named<T: Copy + Send + Sync + 'static>(
+    all: &'static [T],
+    name: fn(T) -> &'static str,
+) -> impl TypedValueParser<Value = T> {
+    PossibleValuesParser::new(all.iter().map(|&v| name(v)))
+        .map(move |s: String| *all.iter().find(|&&v| name(v) == s).expect("clap accepted only listed names"))
+}
 
 #[derive(Args, Debug, Clone)]
 pub struct GpuArgs {
@@ -30,7 +42,7 @@ impl GpuArgs {
 #[derive(Args, Debug, Clone)]
 pub struct FrameArgs {
     /// Trace back-end.
-    #[arg(long, value_enum, default_value = "auto")]
+    #[arg(long, value_parser = named(&BackendChoice::ALL, BackendChoice::name), default_value = "auto")]
     pub backend: BackendChoice,
     #[arg(long, default_value_t = 512)]
     pub width: u32,
@@ -64,7 +76,7 @@ impl FrameArgs {
 #[derive(Args, Debug, Clone)]
 pub struct SamplingArgs {
     /// Sampling method.
-    #[arg(long, value_enum, default_value = "classic")]
+    #[arg(long, value_parser = named(&Method::ALL, Method::name), default_value = "classic")]
     pub method: Method,
     /// Supersampling factor S (power of two): the finest level has (W·S)×(H·S) samples.
     #[arg(long, default_value_t = 2)]
@@ -76,15 +88,19 @@ pub struct SamplingArgs {
     #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
     pub threshold: f32,
     /// Which coarse samples decide whether a fine sample is traced.
-    #[arg(long, value_enum, default_value = "support")]
+    #[arg(long, value_parser = named(&Rule::ALL, Rule::name), default_value = "support")]
     pub rule: Rule,
     /// Pixel-centred levels, or nested ones whose coarse rays are reused.
-    #[arg(long, value_enum, default_value = "nested")]
+    #[arg(long, value_parser = named(&Lattice::ALL, Lattice::name), default_value = "nested")]
     pub lattice: Lattice,
     /// How refined levels find the samples to trace (compacted list + indirect dispatch, or a
     /// thread per sample checking its flag).
-    #[arg(long, value_enum, default_value = "list")]
+    #[arg(long, value_parser = named(&TraceMode::ALL, TraceMode::name), default_value = "list")]
     pub trace_mode: TraceMode,
+    /// Finest-level samples held in memory at once (the finest level is refined, traced and
+    /// resolved in strips of whole screen rows); 0: one screen's worth, W·H.
+    #[arg(long, default_value_t = 0)]
+    pub strip_samples: u64,
 }
 
 impl SamplingArgs {
@@ -98,6 +114,7 @@ impl SamplingArgs {
             lattice: self.lattice,
             trace_mode: self.trace_mode,
             offset: [0.0, 0.0],
+            strip_samples: self.strip_samples,
         }
     }
 }

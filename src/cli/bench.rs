@@ -1,7 +1,7 @@
 //! `trisample bench` (the speed/accuracy sweep) and `trisample perf` (side-by-side
 //! measurements of implementation choices).
 
-use super::args::{FrameArgs, GpuArgs, TimingArgs};
+use super::args::{named, FrameArgs, GpuArgs, TimingArgs};
 use super::scene::SceneArgs;
 use crate::render::Renderer;
 use crate::sampling::{Lattice, Rule, SamplingSettings, TraceMode};
@@ -32,11 +32,11 @@ pub struct BenchArgs {
     #[arg(long, value_delimiter = ',', default_value = "3")]
     pub levels: Vec<u32>,
     /// Decision rules to sweep, comma-separated.
-    #[arg(long, value_enum, value_delimiter = ',', default_value = "parent,support")]
+    #[arg(long, value_parser = named(&Rule::ALL, Rule::name), value_delimiter = ',', default_value = "parent,support")]
     pub rules: Vec<Rule>,
-    #[arg(long, value_enum, default_value = "nested")]
+    #[arg(long, value_parser = named(&Lattice::ALL, Lattice::name), default_value = "nested")]
     pub lattice: Lattice,
-    #[arg(long, value_enum, default_value = "list")]
+    #[arg(long, value_parser = named(&TraceMode::ALL, TraceMode::name), default_value = "list")]
     pub trace_mode: TraceMode,
     #[arg(long, default_value = "results")]
     pub out_dir: PathBuf,
@@ -58,6 +58,9 @@ pub enum PerfWhat {
     Specialise,
     /// Refined levels traced from a compacted list vs a thread per sample.
     Compaction,
+    /// Per-pass GPU time, non-trace share, level memory and sample-store traffic of classic,
+    /// ssaa and quad/tri at τ = 0, 0.05, 0.2 (Cornell box).
+    Overhead,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -135,6 +138,7 @@ pub fn perf(a: &PerfArgs) -> Result<()> {
     s.validate()?;
     let desc = a.gpu.desc();
     let rows = match a.what {
+        PerfWhat::Overhead => return overhead(a, &s),
         PerfWhat::Backends => perf::backends(&desc, &s, a.timing.warmup, a.timing.frames)?,
         PerfWhat::Scaling => perf::scaling(&desc, &s, &a.triangles, a.timing.warmup, a.timing.frames)?,
         PerfWhat::Specialise => perf::specialise(&desc, &s, a.timing.warmup, a.timing.frames)?,
@@ -144,6 +148,17 @@ pub fn perf(a: &PerfArgs) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
         print!("{}", perf::table(&rows));
+    }
+    Ok(())
+}
+
+fn overhead(a: &PerfArgs, s: &crate::render::RenderSettings) -> Result<()> {
+    use crate::bench::overhead;
+    let rows = overhead::overhead(&a.gpu.desc(), s, a.timing.warmup, a.timing.frames)?;
+    if a.gpu.json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+    } else {
+        print!("{}", overhead::table(&rows));
     }
     Ok(())
 }

@@ -75,7 +75,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     let frame = match &args.sample_map {
         Some(path) => {
             let (frame, capture) = renderer.render_captured(&settings)?;
-            crate::sampling::sample_map::render_map(&frame.image, &capture).save_png(path)?;
+            crate::sampling::sample_map::render_map(&frame.image, &capture.level_states()).save_png(path)?;
             frame
         }
         None => renderer.render(&settings)?,

@@ -2,7 +2,7 @@
 //! device with vkCmdBuildAccelerationStructuresKHR (lavapipe has no host builds).
 
 use super::context::{Gpu, Shared};
-use super::resources::{Buffer, BufferDesc};
+use super::resources::{Buffer, BufferDesc, BufferUsage};
 use super::VkContext;
 use anyhow::{bail, Context as _, Result};
 use ash::vk;
@@ -61,10 +61,10 @@ struct Pending {
     inputs: Vec<Buffer>,
 }
 
-const BUILD_INPUT: vk::BufferUsageFlags = vk::BufferUsageFlags::from_raw(
+const BUILD_INPUT: BufferUsage = BufferUsage(vk::BufferUsageFlags::from_raw(
     vk::BufferUsageFlags::ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_KHR.as_raw()
         | vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS.as_raw(),
-);
+));
 
 impl Gpu {
     /// Builds every BLAS, then the TLAS over them, in one submission with a build→build
@@ -202,8 +202,7 @@ impl Gpu {
                 &mut sizes,
             )
         };
-        let storage =
-            vk::BufferUsageFlags::ACCELERATION_STRUCTURE_STORAGE_KHR | vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS;
+        let storage = BufferUsage::AS_STORAGE | BufferUsage::DEVICE_ADDRESS;
         let buffer = self.create_buffer(&BufferDesc::new(
             name,
             sizes.acceleration_structure_size,
@@ -227,7 +226,7 @@ impl Gpu {
         let mut scratch_desc = BufferDesc::new(
             &scratch_name,
             sizes.build_scratch_size.max(16),
-            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS,
+            BufferUsage::STORAGE | BufferUsage::DEVICE_ADDRESS,
             MemoryLocation::GpuOnly,
         );
         scratch_desc.alignment = self.as_scratch_alignment;

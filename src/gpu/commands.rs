@@ -1,12 +1,18 @@
-//! Command recording and submission, with named passes timed by GPU timestamps.
+//! Command recording and submission. A frame records into a `FrameSlot` — a command buffer,
+//! fence and timestamp pool that are reused frame after frame — so a render loop can keep two
+//! frames in flight and read each one's timestamps after the next was submitted. Named passes
+//! are bracketed by timestamps that never overlap: both are written at BOTTOM_OF_PIPE, so a
+//! pass's begin is latched only once everything before it has finished.
 
-use super::context::{Gpu, MAX_QUERIES};
+use super::context::{Gpu, Shared};
 use super::descriptors::DescriptorSet;
 use super::pipeline::ComputePipeline;
-use super::resources::Buffer;
+use super::resources::{color_range, image_barrier, Buffer, Image};
+use super::swapchain::PresentTarget;
 use super::VkContext;
 use anyhow::{bail, Result};
 use ash::vk;
+use std::sync::Arc;
 
 /// GPU time of one named pass, from timestamps around it.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -15,53 +21,197 @@ pub struct PassTiming {
     pub gpu_ms: f64,
 }
 
-/// Records one frame's commands. Each `pass` is bracketed by timestamps; `barrier` orders
-/// compute writes before later compute/transfer reads.
-pub struct Recorder<'g> {
-    gpu: &'g Gpu,
+/// One frame in flight: a command buffer recorded anew for each frame, its fence, its timestamp
+/// queries, and what its recording keeps alive until the GPU has run it.
+pub struct FrameSlot {
     cmd: vk::CommandBuffer,
+    fence: vk::Fence,
+    queries: vk::QueryPool,
+    query_capacity: u32,
     passes: Vec<String>,
-    open: bool,
-    /// Objects the recorded commands use that must outlive the submission.
     kept: Vec<Box<dyn std::any::Any>>,
+    pending: bool,
+    name: String,
+    pool: vk::CommandPool,
+    shared: Arc<Shared>,
+}
+
+impl FrameSlot {
+    /// Submitted and not yet finished.
+    pub fn pending(&self) -> bool {
+        self.pending
+    }
+}
+
+impl Drop for FrameSlot {
+    fn drop(&mut self) {
+        let dev = &self.shared.device;
+        unsafe {
+            if self.pending && !self.shared.is_lost() {
+                let _ = dev.wait_for_fences(&[self.fence], true, u64::MAX);
+            }
+            dev.destroy_fence(self.fence, None);
+            if self.queries != vk::QueryPool::null() {
+                dev.destroy_query_pool(self.queries, None);
+            }
+            dev.free_command_buffers(self.pool, &[self.cmd]);
+        }
+    }
+}
+
+/// Records one frame's commands into a slot.
+pub struct Recorder<'s> {
+    gpu: &'s Gpu,
+    slot: &'s mut FrameSlot,
+    open: bool,
 }
 
 impl Gpu {
-    /// Records with `f` into a fresh command buffer, submits, waits.
-    pub(crate) fn one_shot(&self, what: &str, f: impl FnOnce(&ash::Device, vk::CommandBuffer)) -> Result<()> {
-        let cmd = self.begin_commands(what)?;
-        f(self.device(), cmd);
-        self.submit_and_wait(cmd)
-    }
-
-    fn begin_commands(&self, what: &str) -> Result<vk::CommandBuffer> {
+    /// A reusable frame slot (command buffer, fence, timestamp pool).
+    pub fn create_frame_slot(&self, name: &str) -> Result<FrameSlot> {
         let dev = self.device();
         let info = vk::CommandBufferAllocateInfo::default()
             .command_pool(self.command_pool)
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
         let cmd = unsafe { dev.allocate_command_buffers(&info) }.vk("vkAllocateCommandBuffers")?[0];
-        self.name(cmd, &format!("trisample.cmd.{what}"));
-        let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
-        unsafe { dev.begin_command_buffer(cmd, &begin) }.vk("vkBeginCommandBuffer")?;
-        Ok(cmd)
+        let fence = match unsafe { dev.create_fence(&vk::FenceCreateInfo::default(), None) } {
+            Ok(f) => f,
+            Err(e) => {
+                unsafe { dev.free_command_buffers(self.command_pool, &[cmd]) };
+                return Err(super::VkError { call: "vkCreateFence", result: e }.into());
+            }
+        };
+        self.name(cmd, &format!("trisample.cmd.{name}"));
+        self.name(fence, &format!("trisample.fence.{name}"));
+        Ok(FrameSlot {
+            cmd,
+            fence,
+            queries: vk::QueryPool::null(),
+            query_capacity: 0,
+            passes: Vec::new(),
+            kept: Vec::new(),
+            pending: false,
+            name: name.to_string(),
+            pool: self.command_pool,
+            shared: self.shared.clone(),
+        })
     }
 
-    fn submit_and_wait(&self, cmd: vk::CommandBuffer) -> Result<()> {
+    /// Per-pass GPU timing is available on this device's compute queue.
+    pub fn has_timestamps(&self) -> bool {
+        self.limits.timestamp_valid_bits > 0
+    }
+
+    /// Starts recording a frame of at most `passes` timed passes into an idle slot.
+    pub fn begin_frame<'s>(&'s self, slot: &'s mut FrameSlot, passes: u32) -> Result<Recorder<'s>> {
+        if slot.pending {
+            bail!("frame slot '{}' is still in flight: finish it before recording again", slot.name);
+        }
         let dev = self.device();
-        let result = (|| {
-            unsafe { dev.end_command_buffer(cmd) }.vk("vkEndCommandBuffer")?;
-            let fence = unsafe { dev.create_fence(&vk::FenceCreateInfo::default(), None) }.vk("vkCreateFence")?;
-            let cmds = [cmd];
-            let submit = vk::SubmitInfo::default().command_buffers(&cmds);
-            let r = unsafe { dev.queue_submit(self.queue, &[submit], fence) }
-                .vk("vkQueueSubmit")
-                .and_then(|_| self.wait_fence(fence));
-            unsafe { dev.destroy_fence(fence, None) };
-            r
-        })();
-        unsafe { dev.free_command_buffers(self.command_pool, &[cmd]) };
-        result
+        slot.passes.clear();
+        slot.kept.clear();
+        if self.has_timestamps() && slot.query_capacity < 2 * passes {
+            if slot.queries != vk::QueryPool::null() {
+                unsafe { dev.destroy_query_pool(slot.queries, None) };
+                slot.queries = vk::QueryPool::null();
+                slot.query_capacity = 0;
+            }
+            let count = (2 * passes).max(2);
+            let info = vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(count);
+            slot.queries = unsafe { dev.create_query_pool(&info, None) }.vk("vkCreateQueryPool")?;
+            slot.query_capacity = count;
+            self.name(slot.queries, &format!("trisample.timestamps.{}", slot.name));
+        }
+        unsafe {
+            dev.reset_command_buffer(slot.cmd, vk::CommandBufferResetFlags::empty()).vk("vkResetCommandBuffer")?;
+            let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+            dev.begin_command_buffer(slot.cmd, &begin).vk("vkBeginCommandBuffer")?;
+            if slot.query_capacity > 0 {
+                dev.cmd_reset_query_pool(slot.cmd, slot.queries, 0, slot.query_capacity);
+            }
+        }
+        Ok(Recorder { gpu: self, slot, open: false })
+    }
+
+    /// Submits a recorded frame without waiting for it. With `present`, the submission waits for
+    /// the swapchain image to be acquired and signals that it may be presented.
+    pub fn submit_frame(&self, rec: Recorder<'_>, present: Option<&PresentTarget>) -> Result<()> {
+        if rec.open {
+            bail!("pass '{}' was begun but not ended", rec.slot.passes.last().cloned().unwrap_or_default());
+        }
+        let dev = self.device();
+        let slot = rec.slot;
+        unsafe {
+            dev.end_command_buffer(slot.cmd).vk("vkEndCommandBuffer")?;
+            dev.reset_fences(&[slot.fence]).vk("vkResetFences")?;
+        }
+        let cmds = [slot.cmd];
+        let waits: Vec<vk::Semaphore> = present.iter().map(|p| p.acquired).collect();
+        let stages = vec![vk::PipelineStageFlags::TRANSFER; waits.len()];
+        let signals: Vec<vk::Semaphore> = present.iter().map(|p| p.rendered).collect();
+        let submit = vk::SubmitInfo::default()
+            .command_buffers(&cmds)
+            .wait_semaphores(&waits)
+            .wait_dst_stage_mask(&stages)
+            .signal_semaphores(&signals);
+        unsafe { dev.queue_submit(self.queue, &[submit], slot.fence) }.vk("vkQueueSubmit")?;
+        slot.pending = true;
+        Ok(())
+    }
+
+    /// Waits for a submitted frame and returns each pass's GPU time (empty without timestamps).
+    pub fn finish_frame(&self, slot: &mut FrameSlot) -> Result<Vec<PassTiming>> {
+        if !slot.pending {
+            bail!("frame slot '{}' has nothing in flight", slot.name);
+        }
+        self.wait_fence(slot.fence)?;
+        slot.pending = false;
+        slot.kept.clear();
+        if !self.has_timestamps() || slot.passes.is_empty() {
+            return Ok(Vec::new());
+        }
+        let n = slot.passes.len() * 2;
+        let mut stamps = vec![0u64; n];
+        unsafe {
+            self.device().get_query_pool_results(
+                slot.queries,
+                0,
+                &mut stamps,
+                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+            )
+        }
+        .vk("vkGetQueryPoolResults")?;
+        let to_ms = self.timestamp_period_ns * 1e-6;
+        let mask = self.timestamp_mask;
+        Ok(slot
+            .passes
+            .iter()
+            .enumerate()
+            .map(|(i, name)| {
+                let ticks = (stamps[2 * i + 1] & mask).wrapping_sub(stamps[2 * i] & mask) & mask;
+                PassTiming { name: name.clone(), gpu_ms: ticks as f64 * to_ms }
+            })
+            .collect())
+    }
+
+    /// Records with `f` into a fresh slot, submits, waits: for work outside the frame loop
+    /// (uploads, captures, tests).
+    pub fn run_once(&self, what: &str, f: impl FnOnce(&mut Recorder) -> Result<()>) -> Result<Vec<PassTiming>> {
+        let mut slot = self.create_frame_slot(what)?;
+        let mut rec = self.begin_frame(&mut slot, 64)?;
+        f(&mut rec)?;
+        self.submit_frame(rec, None)?;
+        self.finish_frame(&mut slot)
+    }
+
+    /// Records raw commands with `f` into a fresh command buffer, submits, waits.
+    pub(crate) fn one_shot(&self, what: &str, f: impl FnOnce(&ash::Device, vk::CommandBuffer)) -> Result<()> {
+        self.run_once(what, |rec| {
+            f(self.device(), rec.slot.cmd);
+            Ok(())
+        })
+        .map(|_| ())
     }
 
     /// Waits for a fence, but not forever: a device that hangs or is lost becomes an error (and
@@ -82,62 +232,30 @@ impl Gpu {
             }
         }
     }
-
-    /// Starts recording a frame.
-    pub fn record(&self, what: &str) -> Result<Recorder<'_>> {
-        let cmd = self.begin_commands(what)?;
-        unsafe { self.device().cmd_reset_query_pool(cmd, self.query_pool, 0, MAX_QUERIES) };
-        Ok(Recorder { gpu: self, cmd, passes: Vec::new(), open: false, kept: Vec::new() })
-    }
-
-    /// Submits a recorded frame, waits for it, and returns each pass's GPU time.
-    pub fn submit(&self, rec: Recorder<'_>) -> Result<Vec<PassTiming>> {
-        if rec.open {
-            bail!("pass '{}' was begun but not ended", rec.passes.last().cloned().unwrap_or_default());
-        }
-        let n = rec.passes.len() as u32 * 2;
-        self.submit_and_wait(rec.cmd)?;
-        drop(rec.kept);
-        if n == 0 {
-            return Ok(Vec::new());
-        }
-        let mut stamps = vec![0u64; n as usize];
-        unsafe {
-            self.device().get_query_pool_results(
-                self.query_pool,
-                0,
-                &mut stamps,
-                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
-            )
-        }
-        .vk("vkGetQueryPoolResults")?;
-        let to_ms = self.timestamp_period_ns * 1e-6;
-        Ok(rec
-            .passes
-            .iter()
-            .enumerate()
-            .map(|(i, name)| {
-                let ticks = (stamps[2 * i + 1] & self.timestamp_mask).wrapping_sub(stamps[2 * i] & self.timestamp_mask)
-                    & self.timestamp_mask;
-                PassTiming { name: name.clone(), gpu_ms: ticks as f64 * to_ms }
-            })
-            .collect())
-    }
 }
 
+const ALL_STAGES: vk::PipelineStageFlags = vk::PipelineStageFlags::from_raw(
+    vk::PipelineStageFlags::COMPUTE_SHADER.as_raw()
+        | vk::PipelineStageFlags::TRANSFER.as_raw()
+        | vk::PipelineStageFlags::DRAW_INDIRECT.as_raw(),
+);
+
 impl Recorder<'_> {
-    pub fn raw(&self) -> vk::CommandBuffer {
-        self.cmd
+    pub fn gpu(&self) -> &Gpu {
+        self.gpu
     }
 
     fn dev(&self) -> &ash::Device {
         self.gpu.device()
     }
 
-    /// Keeps `object` (a descriptor set, a buffer) alive until this recording has been submitted
-    /// and has finished.
+    fn cmd(&self) -> vk::CommandBuffer {
+        self.slot.cmd
+    }
+
+    /// Keeps `object` (a descriptor set, a buffer) alive until this recording has run.
     pub fn keep<T: 'static>(&mut self, object: T) {
-        self.kept.push(Box::new(object));
+        self.slot.kept.push(Box::new(object));
     }
 
     /// Opens a timed pass; every command until `end_pass` counts towards it.
@@ -145,40 +263,51 @@ impl Recorder<'_> {
         if self.open {
             bail!("pass '{name}' begun inside another pass");
         }
-        if (self.passes.len() as u32 + 1) * 2 > MAX_QUERIES {
-            bail!("more than {} timed passes in one frame", MAX_QUERIES / 2);
+        if self.gpu.has_timestamps() {
+            let q = self.slot.passes.len() as u32 * 2;
+            if q + 2 > self.slot.query_capacity {
+                bail!("more than {} timed passes in one frame", self.slot.query_capacity / 2);
+            }
+            unsafe {
+                self.dev().cmd_write_timestamp(self.cmd(), vk::PipelineStageFlags::BOTTOM_OF_PIPE, self.slot.queries, q)
+            };
         }
-        let q = self.passes.len() as u32 * 2;
-        unsafe {
-            self.dev().cmd_write_timestamp(self.cmd, vk::PipelineStageFlags::TOP_OF_PIPE, self.gpu.query_pool, q)
-        };
-        self.passes.push(name.to_string());
+        self.slot.passes.push(name.to_string());
         self.open = true;
         Ok(())
     }
 
     pub fn end_pass(&mut self) {
-        let q = self.passes.len() as u32 * 2 - 1;
-        unsafe {
-            self.dev().cmd_write_timestamp(self.cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, self.gpu.query_pool, q)
-        };
+        if self.gpu.has_timestamps() {
+            let q = self.slot.passes.len() as u32 * 2 - 1;
+            unsafe {
+                self.dev().cmd_write_timestamp(self.cmd(), vk::PipelineStageFlags::BOTTOM_OF_PIPE, self.slot.queries, q)
+            };
+        }
         self.open = false;
     }
 
     fn bind(&self, pipeline: &ComputePipeline, set: &DescriptorSet, push: &[u8]) {
         let dev = self.dev();
         unsafe {
-            dev.cmd_bind_pipeline(self.cmd, vk::PipelineBindPoint::COMPUTE, pipeline.pipeline);
-            dev.cmd_bind_descriptor_sets(self.cmd, vk::PipelineBindPoint::COMPUTE, pipeline.layout, 0, &[set.raw], &[]);
+            dev.cmd_bind_pipeline(self.cmd(), vk::PipelineBindPoint::COMPUTE, pipeline.pipeline);
+            dev.cmd_bind_descriptor_sets(
+                self.cmd(),
+                vk::PipelineBindPoint::COMPUTE,
+                pipeline.layout,
+                0,
+                &[set.raw],
+                &[],
+            );
             if !push.is_empty() {
-                dev.cmd_push_constants(self.cmd, pipeline.layout, vk::ShaderStageFlags::COMPUTE, 0, push);
+                dev.cmd_push_constants(self.cmd(), pipeline.layout, vk::ShaderStageFlags::COMPUTE, 0, push);
             }
         }
     }
 
     pub fn dispatch(&mut self, pipeline: &ComputePipeline, set: &DescriptorSet, push: &[u8], groups: [u32; 3]) {
         self.bind(pipeline, set, push);
-        unsafe { self.dev().cmd_dispatch(self.cmd, groups[0], groups[1], groups[2]) };
+        unsafe { self.dev().cmd_dispatch(self.cmd(), groups[0], groups[1], groups[2]) };
     }
 
     /// A dispatch whose group counts the GPU wrote into `args` at `offset` (three u32).
@@ -191,27 +320,29 @@ impl Recorder<'_> {
         offset: u64,
     ) {
         self.bind(pipeline, set, push);
-        unsafe { self.dev().cmd_dispatch_indirect(self.cmd, args.raw, offset) };
+        unsafe { self.dev().cmd_dispatch_indirect(self.cmd(), args.raw, offset) };
     }
 
-    /// Makes all earlier compute and transfer writes visible to later compute, indirect and
-    /// transfer reads and writes (one global memory barrier: every image stays in GENERAL).
+    /// Orders all earlier compute, transfer and indirect work before later compute, transfer and
+    /// indirect work, with earlier writes visible to later reads and writes (one global memory
+    /// barrier: every level image stays in GENERAL). At the start of a frame it also orders the
+    /// frame after the one before it on the queue, which uses the same level images.
     pub fn barrier(&mut self) {
-        let stages = vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::TRANSFER;
         let mem = vk::MemoryBarrier::default()
             .src_access_mask(vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::TRANSFER_WRITE)
             .dst_access_mask(
                 vk::AccessFlags::SHADER_READ
                     | vk::AccessFlags::SHADER_WRITE
+                    | vk::AccessFlags::UNIFORM_READ
                     | vk::AccessFlags::TRANSFER_READ
                     | vk::AccessFlags::TRANSFER_WRITE
                     | vk::AccessFlags::INDIRECT_COMMAND_READ,
             );
         unsafe {
             self.dev().cmd_pipeline_barrier(
-                self.cmd,
-                stages,
-                stages | vk::PipelineStageFlags::DRAW_INDIRECT,
+                self.cmd(),
+                ALL_STAGES,
+                ALL_STAGES,
                 vk::DependencyFlags::empty(),
                 &[mem],
                 &[],
@@ -227,7 +358,7 @@ impl Recorder<'_> {
             .dst_access_mask(vk::AccessFlags::HOST_READ);
         unsafe {
             self.dev().cmd_pipeline_barrier(
-                self.cmd,
+                self.cmd(),
                 vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::TRANSFER,
                 vk::PipelineStageFlags::HOST,
                 vk::DependencyFlags::empty(),
@@ -239,17 +370,148 @@ impl Recorder<'_> {
     }
 
     pub fn fill(&mut self, buffer: &Buffer, value: u32) {
-        unsafe { self.dev().cmd_fill_buffer(self.cmd, buffer.raw, 0, vk::WHOLE_SIZE, value) };
+        unsafe { self.dev().cmd_fill_buffer(self.cmd(), buffer.raw, 0, vk::WHOLE_SIZE, value) };
     }
 
     /// Writes small data (at most 65536 bytes, a multiple of 4) into a buffer in command order.
     pub fn update(&mut self, buffer: &Buffer, offset: u64, data: &[u8]) {
-        unsafe { self.dev().cmd_update_buffer(self.cmd, buffer.raw, offset, data) };
+        unsafe { self.dev().cmd_update_buffer(self.cmd(), buffer.raw, offset, data) };
     }
 
     pub fn copy_buffer(&mut self, src: &Buffer, dst: &Buffer, size: u64) {
         let region = vk::BufferCopy { src_offset: 0, dst_offset: 0, size };
-        unsafe { self.dev().cmd_copy_buffer(self.cmd, src.raw, dst.raw, &[region]) };
+        unsafe { self.dev().cmd_copy_buffer(self.cmd(), src.raw, dst.raw, &[region]) };
+    }
+
+    fn image_region(image: &Image) -> vk::BufferImageCopy {
+        vk::BufferImageCopy {
+            buffer_offset: 0,
+            buffer_row_length: 0,
+            buffer_image_height: 0,
+            image_subresource: vk::ImageSubresourceLayers {
+                aspect_mask: vk::ImageAspectFlags::COLOR,
+                mip_level: 0,
+                base_array_layer: 0,
+                layer_count: 1,
+            },
+            image_offset: vk::Offset3D::default(),
+            image_extent: vk::Extent3D { width: image.width, height: image.height, depth: 1 },
+        }
+    }
+
+    /// Moves a GENERAL image to `layout` for a transfer (or back), ordering it after earlier
+    /// compute and transfer work on it and before later work.
+    fn transition(&mut self, image: &Image, (from, to): (vk::ImageLayout, vk::ImageLayout)) {
+        let access = vk::AccessFlags::SHADER_READ
+            | vk::AccessFlags::SHADER_WRITE
+            | vk::AccessFlags::TRANSFER_READ
+            | vk::AccessFlags::TRANSFER_WRITE;
+        let b = image_barrier(image.raw, color_range(), (from, to), access, access);
+        let stages = vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::TRANSFER;
+        unsafe {
+            self.dev().cmd_pipeline_barrier(self.cmd(), stages, stages, vk::DependencyFlags::empty(), &[], &[], &[b])
+        };
+    }
+
+    /// Copies a GENERAL-layout image (mip 0, tightly packed rows) into a buffer, through
+    /// TRANSFER_SRC_OPTIMAL and back.
+    pub fn copy_image_to_buffer(&mut self, image: &Image, buffer: &Buffer) {
+        let region = Self::image_region(image);
+        let src = vk::ImageLayout::TRANSFER_SRC_OPTIMAL;
+        self.transition(image, (vk::ImageLayout::GENERAL, src));
+        unsafe { self.dev().cmd_copy_image_to_buffer(self.cmd(), image.raw, src, buffer.raw, &[region]) };
+        self.transition(image, (src, vk::ImageLayout::GENERAL));
+    }
+
+    /// Copies a buffer (tightly packed rows) into a GENERAL-layout image, through
+    /// TRANSFER_DST_OPTIMAL and back.
+    pub fn copy_buffer_to_image(&mut self, buffer: &Buffer, image: &Image) {
+        let region = Self::image_region(image);
+        let dst = vk::ImageLayout::TRANSFER_DST_OPTIMAL;
+        self.transition(image, (vk::ImageLayout::GENERAL, dst));
+        unsafe { self.dev().cmd_copy_buffer_to_image(self.cmd(), buffer.raw, image.raw, dst, &[region]) };
+        self.transition(image, (dst, vk::ImageLayout::GENERAL));
+    }
+
+    /// Copies `display` (a GENERAL image of packed 8-bit pixels, the target's size) into the
+    /// acquired swapchain image and leaves it ready to present. A copy, not a blit: it needs no
+    /// graphics queue, and the bytes are already in the swapchain's channel order.
+    pub fn copy_to_present(&mut self, display: &Image, target: &PresentTarget) -> Result<()> {
+        if [display.width, display.height] != target.extent() {
+            bail!(
+                "present: a {}x{} frame for a {}x{} swapchain image",
+                display.width,
+                display.height,
+                target.extent()[0],
+                target.extent()[1]
+            );
+        }
+        let src_layout = vk::ImageLayout::TRANSFER_SRC_OPTIMAL;
+        self.transition(display, (vk::ImageLayout::GENERAL, src_layout));
+        let dev = self.dev();
+        let cmd = self.cmd();
+        let to_dst = image_barrier(
+            target.image,
+            color_range(),
+            (vk::ImageLayout::UNDEFINED, vk::ImageLayout::TRANSFER_DST_OPTIMAL),
+            vk::AccessFlags::empty(),
+            vk::AccessFlags::TRANSFER_WRITE,
+        );
+        let written = vk::MemoryBarrier::default()
+            .src_access_mask(vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::TRANSFER_WRITE)
+            .dst_access_mask(vk::AccessFlags::TRANSFER_READ);
+        let layers = vk::ImageSubresourceLayers {
+            aspect_mask: vk::ImageAspectFlags::COLOR,
+            mip_level: 0,
+            base_array_layer: 0,
+            layer_count: 1,
+        };
+        let region = vk::ImageCopy {
+            src_subresource: layers,
+            src_offset: vk::Offset3D::default(),
+            dst_subresource: layers,
+            dst_offset: vk::Offset3D::default(),
+            extent: vk::Extent3D { width: display.width, height: display.height, depth: 1 },
+        };
+        // Presentation needs no access mask: the semaphore signal makes the writes available.
+        let to_present = image_barrier(
+            target.image,
+            color_range(),
+            (vk::ImageLayout::TRANSFER_DST_OPTIMAL, vk::ImageLayout::PRESENT_SRC_KHR),
+            vk::AccessFlags::TRANSFER_WRITE,
+            vk::AccessFlags::empty(),
+        );
+        unsafe {
+            // The acquire semaphore's wait is at TRANSFER, so the layout change chains to it.
+            dev.cmd_pipeline_barrier(
+                cmd,
+                vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::TRANSFER,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::DependencyFlags::empty(),
+                &[written],
+                &[],
+                &[to_dst],
+            );
+            dev.cmd_copy_image(
+                cmd,
+                display.raw,
+                src_layout,
+                target.image,
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &[region],
+            );
+            dev.cmd_pipeline_barrier(
+                cmd,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::PipelineStageFlags::BOTTOM_OF_PIPE,
+                vk::DependencyFlags::empty(),
+                &[],
+                &[],
+                &[to_present],
+            );
+        }
+        self.transition(display, (src_layout, vk::ImageLayout::GENERAL));
+        Ok(())
     }
 }
 

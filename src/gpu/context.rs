@@ -61,6 +61,19 @@ pub struct DeviceInfo {
     pub timestamps: bool,
 }
 
+/// The device limits trisample sizes its work against, read once at open.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct DeviceLimits {
+    pub max_image_dimension_2d: u32,
+    pub max_storage_buffer_range: u64,
+    pub max_memory_allocation_size: u64,
+    pub max_compute_work_group_count: [u32; 3],
+    /// Valid bits of the compute queue's timestamps; 0: no per-pass GPU timing.
+    pub timestamp_valid_bits: u32,
+    /// The compute queue can also do graphics (and so blits).
+    pub queue_graphics: bool,
+}
+
 /// The parts every resource needs to destroy itself; dropped last.
 pub(crate) struct Shared {
     pub entry: ash::Entry,
@@ -114,16 +127,13 @@ pub struct Gpu {
     pub queue_family: u32,
     pub(crate) command_pool: vk::CommandPool,
     pub(crate) descriptor_pool: vk::DescriptorPool,
-    pub(crate) query_pool: vk::QueryPool,
     pub(crate) timestamp_period_ns: f64,
     pub(crate) timestamp_mask: u64,
     pub(crate) as_scratch_alignment: u64,
     pub info: DeviceInfo,
     pub ray_query: bool,
+    pub limits: DeviceLimits,
 }
-
-/// Timestamp queries per frame (two per pass).
-pub(crate) const MAX_QUERIES: u32 = 256;
 
 impl Gpu {
     /// Lists the Vulkan devices without opening any.
@@ -190,7 +200,19 @@ impl Gpu {
         let dev = &shared.device;
         let props = unsafe { shared.instance.get_physical_device_properties(shared.physical) };
         let family_props = unsafe { shared.instance.get_physical_device_queue_family_properties(shared.physical) };
-        let bits = family_props[queue_family as usize].timestamp_valid_bits;
+        let family = family_props[queue_family as usize];
+        let bits = family.timestamp_valid_bits;
+        let mut maintenance3 = vk::PhysicalDeviceMaintenance3Properties::default();
+        let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut maintenance3);
+        unsafe { shared.instance.get_physical_device_properties2(shared.physical, &mut props2) };
+        let limits = DeviceLimits {
+            max_image_dimension_2d: props.limits.max_image_dimension2_d,
+            max_storage_buffer_range: u64::from(props.limits.max_storage_buffer_range),
+            max_memory_allocation_size: maintenance3.max_memory_allocation_size,
+            max_compute_work_group_count: props.limits.max_compute_work_group_count,
+            timestamp_valid_bits: bits,
+            queue_graphics: family.queue_flags.contains(vk::QueueFlags::GRAPHICS),
+        };
         let queue = unsafe { dev.get_device_queue(queue_family, 0) };
         let command_pool = unsafe {
             dev.create_command_pool(
@@ -202,13 +224,6 @@ impl Gpu {
         }
         .vk("vkCreateCommandPool")?;
         let descriptor_pool = create_descriptor_pool(dev, ray_query)?;
-        let query_pool = unsafe {
-            dev.create_query_pool(
-                &vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(MAX_QUERIES),
-                None,
-            )
-        }
-        .vk("vkCreateQueryPool")?;
         let as_scratch_alignment = if ray_query {
             let mut as_props = vk::PhysicalDeviceAccelerationStructurePropertiesKHR::default();
             let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut as_props);
@@ -222,17 +237,16 @@ impl Gpu {
             queue_family,
             command_pool,
             descriptor_pool,
-            query_pool,
             timestamp_period_ns: f64::from(props.limits.timestamp_period),
             timestamp_mask: if bits >= 64 { u64::MAX } else { (1u64 << bits) - 1 },
             as_scratch_alignment,
             info,
             ray_query,
+            limits,
             shared,
         };
         gpu.name(command_pool, "trisample.command_pool");
         gpu.name(descriptor_pool, "trisample.descriptor_pool");
-        gpu.name(query_pool, "trisample.timestamps");
         gpu.name(queue, "trisample.compute_queue");
         Ok(gpu)
     }
@@ -269,7 +283,6 @@ impl Drop for Gpu {
             if !self.shared.is_lost() {
                 let _ = dev.device_wait_idle();
             }
-            dev.destroy_query_pool(self.query_pool, None);
             dev.destroy_descriptor_pool(self.descriptor_pool, None);
             dev.destroy_command_pool(self.command_pool, None);
         }

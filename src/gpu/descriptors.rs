@@ -1,4 +1,7 @@
 //! Descriptor sets: allocated from the GPU's pool for a pipeline's layout and written once.
+//! Resources are bound by the names the shader gives its bindings (`reflect.rs`), so binding
+//! numbers live in the GLSL alone; a name the shader lacks, or one it has that is not given, is
+//! an error naming both.
 
 use super::accel::AccelStruct;
 use super::context::{Gpu, Shared};
@@ -9,8 +12,8 @@ use anyhow::{bail, Result};
 use ash::vk;
 use std::sync::Arc;
 
-/// Elements of every combined-image-sampler binding (an array of this fixed size; the shaders'
-/// MAX_TEXTURES).
+/// Elements of the texture array the shaders declare (their MAX_TEXTURES; checked against the
+/// reflected array size when a set is written).
 pub const SAMPLED_ARRAY_LEN: u32 = 16;
 
 /// What one binding of a set points at.
@@ -51,26 +54,42 @@ impl Drop for DescriptorSet {
 }
 
 impl Gpu {
-    /// A set for `pipeline`'s layout with every binding it declares written.
+    /// A set for `pipeline`'s layout with every binding it declares written, by name.
     pub fn create_descriptor_set(
         &self,
         name: &str,
         pipeline: &ComputePipeline,
-        bindings: &[(u32, Binding)],
+        bindings: &[(&str, Binding)],
     ) -> Result<DescriptorSet> {
-        for (slot, kind) in &pipeline.bindings {
-            match bindings.iter().find(|(b, _)| b == slot) {
-                None => bail!("descriptor set '{name}': binding {slot} of pipeline '{}' not given", pipeline.name),
-                Some((_, b)) if b.kind() != *kind => {
+        let declared = || pipeline.bindings.iter().map(|b| b.name.as_str()).collect::<Vec<_>>().join(", ");
+        for (given, _) in bindings {
+            if !pipeline.bindings.iter().any(|b| b.name == *given) {
+                bail!(
+                    "descriptor set '{name}': pipeline '{}' has no binding '{given}' (it has {})",
+                    pipeline.name,
+                    declared()
+                );
+            }
+        }
+        for b in &pipeline.bindings {
+            match bindings.iter().find(|(given, _)| *given == b.name) {
+                None => {
+                    bail!("descriptor set '{name}': binding '{}' of pipeline '{}' not given", b.name, pipeline.name)
+                }
+                Some((_, r)) if r.kind() != b.kind => {
                     bail!(
-                        "descriptor set '{name}': binding {slot} is {:?}, pipeline '{}' wants {kind:?}",
-                        b.kind(),
-                        pipeline.name
+                        "descriptor set '{name}': '{}' is {:?}, pipeline '{}' wants {:?}",
+                        b.name,
+                        r.kind(),
+                        pipeline.name,
+                        b.kind
                     )
                 }
-                Some((_, Binding::SampledArray(items))) if items.len() != SAMPLED_ARRAY_LEN as usize => {
+                Some((_, Binding::SampledArray(items))) if items.len() != b.count as usize => {
                     bail!(
-                        "descriptor set '{name}': binding {slot} needs {SAMPLED_ARRAY_LEN} image-sampler pairs, got {}",
+                        "descriptor set '{name}': '{}' needs {} image-sampler pairs, got {}",
+                        b.name,
+                        b.count,
                         items.len()
                     )
                 }
@@ -83,11 +102,9 @@ impl Gpu {
         let raw = unsafe { dev.allocate_descriptor_sets(&info) }.vk("vkAllocateDescriptorSets")?[0];
         let set = DescriptorSet { raw, pool: self.descriptor_pool, shared: self.shared.clone() };
         self.name(raw, name);
-        for (slot, binding) in bindings {
-            if !pipeline.bindings.iter().any(|(s, _)| s == slot) {
-                bail!("descriptor set '{name}': pipeline '{}' has no binding {slot}", pipeline.name);
-            }
-            write_binding(dev, raw, *slot, binding);
+        for b in &pipeline.bindings {
+            let (_, resource) = bindings.iter().find(|(given, _)| *given == b.name).expect("checked above");
+            write_binding(dev, raw, b.binding, resource);
         }
         Ok(set)
     }

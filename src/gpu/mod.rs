@@ -10,22 +10,28 @@ mod commands;
 mod context;
 mod descriptors;
 mod pipeline;
+mod reflect;
 mod resources;
 mod swapchain;
 mod validation;
 
+use ash::vk;
+
 pub use accel::{AccelStruct, BlasDesc, TlasDesc, TlasInstance};
-pub use ash::vk;
-pub use commands::{PassTiming, Recorder};
-pub use context::{DeviceInfo, DeviceSelector, Gpu, GpuDesc};
+pub use commands::{FrameSlot, PassTiming, Recorder};
+pub use context::{DeviceInfo, DeviceLimits, DeviceSelector, Gpu, GpuDesc};
 pub use descriptors::{Binding, DescriptorSet, SAMPLED_ARRAY_LEN};
 pub use gpu_allocator::MemoryLocation;
 pub use pipeline::{ComputePipeline, ComputePipelineDesc};
-pub use resources::{full_mip_chain, Buffer, BufferDesc, Image, ImageDesc, Sampler};
-pub use swapchain::{surface_instance_extensions, swapchain_device_extensions, Presented, Swapchain, FRAMES_IN_FLIGHT};
+pub use reflect::{reflect_bindings, ReflectedBinding};
+pub use resources::{full_mip_chain, Buffer, BufferDesc, BufferUsage, Format, Image, ImageDesc, ImageUsage, Sampler};
+pub use swapchain::{
+    surface_instance_extensions, swapchain_device_extensions, PresentTarget, Presented, Swapchain, FRAMES_IN_FLIGHT,
+};
 pub use validation::ValidationLog;
 
 /// A Vulkan call that failed, named so the error says which one.
+/// (`vk` stays inside this module: the rest of trisample speaks in `BufferUsage`, `Format`…)
 #[derive(Debug, thiserror::Error)]
 #[error("{call} failed: {result:?}")]
 pub struct VkError {

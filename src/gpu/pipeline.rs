@@ -1,18 +1,19 @@
-//! Compute pipelines from SPIR-V, with their set layout, push constants and specialisation.
+//! Compute pipelines from SPIR-V, with their set layout (reflected from the SPIR-V), push
+//! constants and specialisation.
 
 use super::context::{Gpu, Shared};
+use super::reflect::{reflect_bindings, ReflectedBinding};
 use super::VkContext;
 use anyhow::{bail, Result};
 use ash::vk;
 use std::ffi::CStr;
 use std::sync::Arc;
 
-/// A compute pipeline to create. `bindings` are set 0's (binding, type) pairs; specialisation
-/// constants are (constant_id, u32 value).
+/// A compute pipeline to create. Its set-0 layout is the SPIR-V's own; specialisation constants
+/// are (constant_id, u32 value).
 pub struct ComputePipelineDesc<'a> {
     pub name: &'a str,
     pub spirv: &'a [u8],
-    pub bindings: &'a [(u32, vk::DescriptorType)],
     pub push_constant_size: u32,
     pub specialization: &'a [(u32, u32)],
 }
@@ -22,7 +23,8 @@ pub struct ComputePipeline {
     pub pipeline: vk::Pipeline,
     pub layout: vk::PipelineLayout,
     pub set_layout: vk::DescriptorSetLayout,
-    pub bindings: Vec<(u32, vk::DescriptorType)>,
+    /// Set 0 as the shader declares it.
+    pub bindings: Vec<ReflectedBinding>,
     shared: Arc<Shared>,
 }
 
@@ -43,18 +45,14 @@ impl Gpu {
             bail!("pipeline '{}': SPIR-V is not a whole number of words", desc.name);
         }
         let dev = self.device();
-        let layout_bindings: Vec<_> = desc
-            .bindings
+        let bindings = reflect_bindings(desc.spirv).map_err(|e| anyhow::anyhow!("pipeline '{}': {e:#}", desc.name))?;
+        let layout_bindings: Vec<_> = bindings
             .iter()
-            .map(|&(b, ty)| {
+            .map(|b| {
                 vk::DescriptorSetLayoutBinding::default()
-                    .binding(b)
-                    .descriptor_type(ty)
-                    .descriptor_count(if ty == vk::DescriptorType::COMBINED_IMAGE_SAMPLER {
-                        super::descriptors::SAMPLED_ARRAY_LEN
-                    } else {
-                        1
-                    })
+                    .binding(b.binding)
+                    .descriptor_type(b.kind)
+                    .descriptor_count(b.count)
                     .stage_flags(vk::ShaderStageFlags::COMPUTE)
             })
             .collect();
@@ -70,7 +68,7 @@ impl Gpu {
             pipeline: vk::Pipeline::null(),
             layout: vk::PipelineLayout::null(),
             set_layout,
-            bindings: desc.bindings.to_vec(),
+            bindings,
             shared: self.shared.clone(),
         };
         let ranges = [vk::PushConstantRange {

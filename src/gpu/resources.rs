@@ -8,19 +8,94 @@ use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
 
+/// What a buffer is used for: Vulkan usage flags under trisample's names, combined with `|`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BufferUsage(pub(crate) vk::BufferUsageFlags);
+
+impl BufferUsage {
+    pub const STORAGE: BufferUsage = BufferUsage(vk::BufferUsageFlags::STORAGE_BUFFER);
+    pub const UNIFORM: BufferUsage = BufferUsage(vk::BufferUsageFlags::UNIFORM_BUFFER);
+    pub const INDIRECT: BufferUsage = BufferUsage(vk::BufferUsageFlags::INDIRECT_BUFFER);
+    pub const TRANSFER_SRC: BufferUsage = BufferUsage(vk::BufferUsageFlags::TRANSFER_SRC);
+    pub const TRANSFER_DST: BufferUsage = BufferUsage(vk::BufferUsageFlags::TRANSFER_DST);
+    pub const DEVICE_ADDRESS: BufferUsage = BufferUsage(vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS);
+    /// Read by acceleration-structure builds (vertices, indices, instances).
+    pub const AS_BUILD_INPUT: BufferUsage =
+        BufferUsage(vk::BufferUsageFlags::ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_KHR);
+    pub const AS_STORAGE: BufferUsage = BufferUsage(vk::BufferUsageFlags::ACCELERATION_STRUCTURE_STORAGE_KHR);
+
+    pub fn contains(self, other: BufferUsage) -> bool {
+        self.0.contains(other.0)
+    }
+}
+
+impl std::ops::BitOr for BufferUsage {
+    type Output = BufferUsage;
+    fn bitor(self, rhs: BufferUsage) -> BufferUsage {
+        BufferUsage(self.0 | rhs.0)
+    }
+}
+
+/// What an image is used for, combined with `|`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ImageUsage(pub(crate) vk::ImageUsageFlags);
+
+impl ImageUsage {
+    pub const STORAGE: ImageUsage = ImageUsage(vk::ImageUsageFlags::STORAGE);
+    pub const SAMPLED: ImageUsage = ImageUsage(vk::ImageUsageFlags::SAMPLED);
+    pub const TRANSFER_SRC: ImageUsage = ImageUsage(vk::ImageUsageFlags::TRANSFER_SRC);
+    pub const TRANSFER_DST: ImageUsage = ImageUsage(vk::ImageUsageFlags::TRANSFER_DST);
+}
+
+impl std::ops::BitOr for ImageUsage {
+    type Output = ImageUsage;
+    fn bitor(self, rhs: ImageUsage) -> ImageUsage {
+        ImageUsage(self.0 | rhs.0)
+    }
+}
+
+/// The texel formats trisample uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// Linear RGBA, 32-bit float a channel (the screen's radiance).
+    Rgba32Float,
+    /// One 32-bit unsigned integer (packed level colours, packed display bytes).
+    R32Uint,
+    /// 8-bit sRGB-encoded RGBA (sampled textures).
+    Rgba8Srgb,
+}
+
+impl Format {
+    pub(crate) fn vk(self) -> vk::Format {
+        match self {
+            Format::Rgba32Float => vk::Format::R32G32B32A32_SFLOAT,
+            Format::R32Uint => vk::Format::R32_UINT,
+            Format::Rgba8Srgb => vk::Format::R8G8B8A8_SRGB,
+        }
+    }
+
+    /// Bytes a texel.
+    pub fn texel_bytes(self) -> u64 {
+        match self {
+            Format::Rgba32Float => 16,
+            Format::R32Uint | Format::Rgba8Srgb => 4,
+        }
+    }
+}
+
 /// A buffer to create.
 #[derive(Clone, Debug)]
 pub struct BufferDesc<'a> {
     pub name: &'a str,
     pub size: u64,
-    pub usage: vk::BufferUsageFlags,
+    pub usage: BufferUsage,
     pub location: MemoryLocation,
     /// Extra alignment the allocator cannot know (e.g. acceleration-structure scratch).
     pub alignment: u64,
 }
 
 impl<'a> BufferDesc<'a> {
-    pub fn new(name: &'a str, size: u64, usage: vk::BufferUsageFlags, location: MemoryLocation) -> Self {
+    pub fn new(name: &'a str, size: u64, usage: BufferUsage, location: MemoryLocation) -> Self {
         BufferDesc { name, size, usage, location, alignment: 1 }
     }
 }
@@ -78,8 +153,8 @@ pub struct ImageDesc<'a> {
     pub name: &'a str,
     pub width: u32,
     pub height: u32,
-    pub format: vk::Format,
-    pub usage: vk::ImageUsageFlags,
+    pub format: Format,
+    pub usage: ImageUsage,
     /// Mip levels (1 for a storage image; `full_mip_chain` for a texture).
     pub mip_levels: u32,
 }
@@ -106,7 +181,7 @@ pub struct Image {
     pub view: vk::ImageView,
     pub width: u32,
     pub height: u32,
-    pub format: vk::Format,
+    pub format: Format,
     pub mip_levels: u32,
     pub name: String,
     allocation: Option<Allocation>,
@@ -159,8 +234,10 @@ impl Gpu {
             bail!("buffer '{}': size 0", desc.name);
         }
         let dev = self.device();
-        let info =
-            vk::BufferCreateInfo::default().size(desc.size).usage(desc.usage).sharing_mode(vk::SharingMode::EXCLUSIVE);
+        let info = vk::BufferCreateInfo::default()
+            .size(desc.size)
+            .usage(desc.usage.0)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE);
         let raw = unsafe { dev.create_buffer(&info, None) }.vk("vkCreateBuffer")?;
         let mut req = unsafe { dev.get_buffer_memory_requirements(raw) };
         req.alignment = req.alignment.max(desc.alignment);
@@ -184,7 +261,7 @@ impl Gpu {
         unsafe { dev.bind_buffer_memory(raw, memory, offset) }
             .vk("vkBindBufferMemory")
             .with_context(|| format!("buffer '{}' ({} bytes)", desc.name, desc.size))?;
-        if desc.usage.contains(vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS) {
+        if desc.usage.contains(BufferUsage::DEVICE_ADDRESS) {
             buffer.address =
                 unsafe { dev.get_buffer_device_address(&vk::BufferDeviceAddressInfo::default().buffer(raw)) };
         }
@@ -196,7 +273,7 @@ impl Gpu {
     pub fn create_buffer_with_data<T: bytemuck::Pod>(&self, desc: &BufferDesc, data: &[T]) -> Result<Buffer> {
         let bytes: &[u8] = bytemuck::cast_slice(data);
         let size = (bytes.len() as u64).max(16);
-        let usage = desc.usage | vk::BufferUsageFlags::TRANSFER_DST;
+        let usage = desc.usage | BufferUsage::TRANSFER_DST;
         let buffer = self.create_buffer(&BufferDesc { size, usage, ..desc.clone() })?;
         if bytes.is_empty() {
             return Ok(buffer);
@@ -205,7 +282,7 @@ impl Gpu {
         let mut staging = self.create_buffer(&BufferDesc::new(
             &staging_name,
             size,
-            vk::BufferUsageFlags::TRANSFER_SRC,
+            BufferUsage::TRANSFER_SRC,
             MemoryLocation::CpuToGpu,
         ))?;
         staging.write(bytes)?;
@@ -229,13 +306,13 @@ impl Gpu {
         let dev = self.device();
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
-            .format(desc.format)
+            .format(desc.format.vk())
             .extent(vk::Extent3D { width: desc.width, height: desc.height, depth: 1 })
             .mip_levels(desc.mip_levels.max(1))
             .array_layers(1)
             .samples(vk::SampleCountFlags::TYPE_1)
             .tiling(vk::ImageTiling::OPTIMAL)
-            .usage(desc.usage)
+            .usage(desc.usage.0)
             .initial_layout(vk::ImageLayout::UNDEFINED);
         let raw = unsafe { dev.create_image(&info, None) }
             .vk("vkCreateImage")
@@ -266,7 +343,7 @@ impl Gpu {
         let view_info = vk::ImageViewCreateInfo::default()
             .image(raw)
             .view_type(vk::ImageViewType::TYPE_2D)
-            .format(desc.format)
+            .format(desc.format.vk())
             .subresource_range(mip_range(0, desc.mip_levels.max(1)));
         image.view = unsafe { dev.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
         self.name(raw, desc.name);
@@ -329,10 +406,8 @@ impl Gpu {
                 name,
                 width,
                 height,
-                format: vk::Format::R8G8B8A8_SRGB,
-                usage: vk::ImageUsageFlags::SAMPLED
-                    | vk::ImageUsageFlags::TRANSFER_SRC
-                    | vk::ImageUsageFlags::TRANSFER_DST,
+                format: Format::Rgba8Srgb,
+                usage: ImageUsage::SAMPLED | ImageUsage::TRANSFER_SRC | ImageUsage::TRANSFER_DST,
                 mip_levels: levels,
             },
             false,
@@ -341,7 +416,7 @@ impl Gpu {
         let mut staging = self.create_buffer(&BufferDesc::new(
             &staging_name,
             rgba8.len() as u64,
-            vk::BufferUsageFlags::TRANSFER_SRC,
+            BufferUsage::TRANSFER_SRC,
             MemoryLocation::CpuToGpu,
         ))?;
         staging.write(rgba8)?;

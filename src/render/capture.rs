@@ -1,20 +1,26 @@
-//! Reading a frame's level textures and buffers back to the host, for tests and sample maps.
-//! Never part of a timed frame.
+//! Reading a frame's level images and buffers back to the host, for tests and sample maps.
+//! Never part of a timed frame: a captured frame is rendered with the finest level as one strip
+//! (so all of it is still there afterwards) into capture targets, whose refinement also records
+//! every coarse sample's decision and whose trace passes record first hits.
 
-use super::targets::Targets;
-use super::{groups, Frame, RenderSettings, Renderer};
-use crate::gpu::{vk, Binding, Buffer, BufferDesc, Gpu, Image, ImageDesc, MemoryLocation, Recorder};
-use crate::layout::{DecidePush, STATE_INTERPOLATED, STATE_REUSED, STATE_TRACED};
-use crate::sampling::Level;
-use anyhow::{Context, Result};
+use super::{targets::Targets, Frame, Readback, RenderSettings, Renderer};
+use crate::gpu::{Binding, Buffer, BufferDesc, BufferUsage, Format, Gpu, ImageDesc, ImageUsage, MemoryLocation};
+use crate::layout::{RefinePush, RULE_SUPPORT, STATE_INTERPOLATED, STATE_REUSED, STATE_TRACED};
+use crate::sampling::lattice::coincident;
+use crate::sampling::pack::{pack_rgb9e5, unpack_rgb9e5};
+use crate::sampling::sample_map::LevelStates;
+use crate::sampling::{bits, Lattice, Level};
+use anyhow::{ensure, Context, Result};
 
 /// One level as the frame left it.
 #[derive(Clone, Debug)]
 pub struct LevelCapture {
     pub level: Level,
-    /// Linear radiance per sample, row-major.
+    /// What the level image stores per sample (exposure-scaled radiance, RGB9E5-quantized;
+    /// alpha 1), row-major.
     pub color: Vec<[f32; 4]>,
-    /// First-hit data per sample: (distance, octahedral normal x, y, material; -1 on a miss).
+    /// First-hit data of every sample traced at this level: (distance, octahedral normal x, y,
+    /// material; -1 on a miss); zeros where the sample was not traced here.
     pub hit: Vec<[f32; 4]>,
     /// Per sample STATE_* (level 0: all traced).
     pub state: Vec<u32>,
@@ -34,71 +40,105 @@ pub struct Capture {
     pub levels: Vec<LevelCapture>,
 }
 
-fn readback(gpu: &Gpu, name: &str, bytes: u64) -> Result<Buffer> {
-    let usage = vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST;
-    gpu.create_buffer(&BufferDesc::new(name, bytes.max(16), usage, MemoryLocation::GpuToCpu))
+impl Capture {
+    /// The levels as the sample map reads them.
+    pub fn level_states(&self) -> Vec<LevelStates<'_>> {
+        self.levels.iter().map(|l| LevelStates { level: &l.level, state: &l.state }).collect()
+    }
 }
 
-/// Records image → buffer copies of a texture through the copy pass.
-fn copy_image(r: &Renderer, rec: &mut Recorder, image: &Image, buffer: &Buffer, direction: u32) -> Result<()> {
-    let set = r.gpu.create_descriptor_set(
-        "capture.copy",
-        &r.pipelines.copy,
-        &[(0, Binding::Image(image)), (1, Binding::Storage(buffer))],
-    )?;
-    let push: [u32; 4] = [image.width, image.height, direction, 0];
-    rec.dispatch(&r.pipelines.copy, &set, bytemuck::bytes_of(&push), groups(image.width, image.height));
-    rec.keep(set); // freed after the submission has run
+fn readback(gpu: &Gpu, name: &str, bytes: u64) -> Result<Buffer> {
+    gpu.create_buffer(&BufferDesc::new(name, bytes.max(16), BufferUsage::TRANSFER_DST, MemoryLocation::GpuToCpu))
+}
 
-    Ok(())
+/// Host copies of one level's GPU stores.
+struct LevelReadback {
+    color: Option<Buffer>,
+    traced: Option<Buffer>,
+    decisions: Option<Buffer>,
+    hits: Option<Buffer>,
+}
+
+fn decisions_of(words: &[[u32; 2]]) -> Vec<(f32, bool)> {
+    words.iter().map(|d| (f32::from_bits(d[0]), d[1] != 0)).collect()
 }
 
 impl Renderer {
-    /// Renders a frame and reads back every level: colours, states and decisions.
+    /// Renders a frame and reads back every level: colours, states, decisions and first hits.
     pub fn render_captured(&mut self, settings: &RenderSettings) -> Result<(Frame, Capture)> {
-        let frame = self.render(settings)?;
-        let (_, t) = self.targets.as_ref().context("render targets")?;
-        let capture = self.capture(t)?;
+        ensure!(self.in_flight() == 0, "render_captured: {} frame(s) still in flight", self.in_flight());
+        // The finest level as one strip, so it is whole after the frame.
+        let mut s = settings.clone();
+        s.sampling.strip_samples = u64::MAX;
+        self.submit_with(&s, Readback::ALL, None, true)?;
+        let f = self.finish()?;
+        let frame = Frame {
+            image: f.image.context("display read-back")?,
+            hdr: f.hdr.context("radiance read-back")?,
+            stats: f.stats,
+        };
+        let (_, _, t) = self.targets.as_ref().context("render targets")?;
+        ensure!(t.plan.direct || t.plan.strip_rows == t.plan.finest().height, "a captured frame is one strip");
+        // Classic at S = 1 keeps no level image: its one level is the screen (at its exposure).
+        let direct: Vec<[f32; 4]> = frame
+            .hdr
+            .iter()
+            .map(|p| [p[0], p[1], p[2]].map(|c| c * s.exposure))
+            .map(|[r, g, b]| [r, g, b, 1.0])
+            .collect();
+        let capture = self.capture(t, settings.sampling.lattice, &direct)?;
         Ok((frame, capture))
     }
 
-    fn capture(&self, t: &Targets) -> Result<Capture> {
-        let mut colors = Vec::new();
-        let mut hits = Vec::new();
-        let mut states = Vec::new();
-        let mut decisions = Vec::new();
-        let mut rec = self.gpu.record("capture")?;
-        rec.barrier();
-        for (l, lt) in t.levels.iter().enumerate() {
-            let n = t.plan.levels[l].samples();
-            let c = readback(&self.gpu, &format!("capture.level{l}.color"), n * 16)?;
-            copy_image(self, &mut rec, &lt.color, &c, 0)?;
-            colors.push(c);
-            let h = readback(&self.gpu, &format!("capture.level{l}.hit"), n * 16)?;
-            copy_image(self, &mut rec, &lt.hit, &h, 0)?;
-            hits.push(h);
-            states.push(copy_buffer(&self.gpu, &mut rec, lt.state.as_ref(), &format!("capture.level{l}.state"))?);
-            decisions.push(copy_buffer(
-                &self.gpu,
-                &mut rec,
-                lt.decision.as_ref(),
-                &format!("capture.level{l}.decision"),
-            )?);
-        }
-        rec.barrier_to_host();
-        self.gpu.submit(rec)?;
+    fn capture(&self, t: &Targets, lattice: Lattice, direct: &[[f32; 4]]) -> Result<Capture> {
+        let gpu = &self.gpu;
+        let mut copies = Vec::new();
+        gpu.run_once("capture", |rec| {
+            rec.barrier();
+            for (l, lt) in t.levels.iter().enumerate() {
+                let level = &t.plan.levels[l];
+                let name = |what: &str| format!("capture.level{l}.{what}");
+                let color = match &lt.color {
+                    Some(image) => {
+                        let b = readback(gpu, &name("color"), level.samples() * 4)?;
+                        rec.copy_image_to_buffer(image, &b);
+                        Some(b)
+                    }
+                    None => None,
+                };
+                let copy =
+                    |src: Option<&Buffer>, what: &str, rec: &mut crate::gpu::Recorder| -> Result<Option<Buffer>> {
+                        let Some(src) = src else { return Ok(None) };
+                        let dst = readback(gpu, &name(what), src.size)?;
+                        rec.copy_buffer(src, &dst, src.size);
+                        Ok(Some(dst))
+                    };
+                let traced = copy(lt.traced.as_ref(), "traced", rec)?;
+                let decisions = copy(lt.decisions.as_ref(), "decisions", rec)?;
+                let hits = copy(lt.hits.as_ref(), "hits", rec)?;
+                copies.push(LevelReadback { color, traced, decisions, hits });
+            }
+            rec.barrier_to_host();
+            Ok(())
+        })?;
         let mut levels = Vec::new();
-        for (l, level) in t.plan.levels.iter().enumerate() {
+        for (l, (level, rb)) in t.plan.levels.iter().zip(&copies).enumerate() {
             let n = level.samples() as usize;
-            let color: Vec<[f32; 4]> = colors[l].read()?[..n].to_vec();
-            let hit: Vec<[f32; 4]> = hits[l].read()?[..n].to_vec();
-            let state = match &states[l] {
-                Some(b) => b.read::<u32>()?[..n].to_vec(),
+            let color = match &rb.color {
+                Some(b) => b.read::<u32>()?[..n].iter().map(|&v| unpack_rgba(v)).collect(),
+                // Classic at S = 1 has no level image: its samples are the screen's pixels.
+                None => direct.to_vec(),
+            };
+            let hit = match &rb.hits {
+                Some(b) => b.read::<[f32; 4]>()?[..n].to_vec(),
+                None => vec![[0.0; 4]; n],
+            };
+            let state = match &rb.traced {
+                Some(b) => states(level, l, &t.plan.levels, &b.read::<u32>()?, lattice),
                 None => vec![STATE_TRACED; n],
             };
-            debug_assert!(state.iter().all(|&s| s == STATE_TRACED || s == STATE_INTERPOLATED || s == STATE_REUSED));
-            let decision = match &decisions[l] {
-                Some(b) => Some(b.read::<[u32; 2]>()?[..n].iter().map(|d| (f32::from_bits(d[0]), d[1] != 0)).collect()),
+            let decision = match &rb.decisions {
+                Some(b) => Some(decisions_of(&b.read::<[u32; 2]>()?[..n])),
                 None => None,
             };
             levels.push(LevelCapture { level: *level, color, hit, state, decision });
@@ -106,8 +146,9 @@ impl Renderer {
         Ok(Capture { levels })
     }
 
-    /// Runs the GPU decision pass alone on a given coarse texture (for checking it against the
-    /// host's contrast metric): returns (contrast, flagged) per sample.
+    /// Runs the refinement pass's decision alone on a given coarse level (`colors` as level
+    /// images store them: they are packed RGB9E5 on the way, so compare against
+    /// `sampling::pack::quantize` of them): returns (contrast, flagged) per sample.
     pub fn gpu_decide(
         &self,
         tri: bool,
@@ -115,46 +156,112 @@ impl Renderer {
         height: u32,
         colors: &[[f32; 4]],
         threshold: f32,
-        exposure: f32,
     ) -> Result<Vec<(f32, bool)>> {
         let n = u64::from(width) * u64::from(height);
-        anyhow::ensure!(colors.len() as u64 == n, "{} colours for a {width}x{height} texture", colors.len());
+        ensure!(colors.len() as u64 == n, "{} colours for a {width}x{height} texture", colors.len());
         let gpu = &self.gpu;
-        let image = gpu.create_image(&ImageDesc {
-            mip_levels: 1,
-            name: "decide_check.color",
-            width,
-            height,
-            format: vk::Format::R32G32B32A32_SFLOAT,
-            usage: vk::ImageUsageFlags::STORAGE,
-        })?;
+        let image = |name: &str, w: u32, h: u32| {
+            gpu.create_image(&ImageDesc {
+                mip_levels: 1,
+                name,
+                width: w,
+                height: h,
+                format: Format::R32Uint,
+                usage: ImageUsage::STORAGE | ImageUsage::TRANSFER_DST,
+            })
+        };
+        let storage = |name: &str, bytes: u64| {
+            let usage = BufferUsage::STORAGE | BufferUsage::TRANSFER_DST;
+            gpu.create_buffer(&BufferDesc::new(name, bytes.max(16), usage, MemoryLocation::GpuOnly))
+        };
+        // A fine level twice the size, so every coarse sample has a workgroup that owns it.
+        let (fw, fh) = (2 * width, 2 * height);
+        let coarse = image("decide_check.coarse", width, height)?;
+        let fine = image("decide_check.fine", fw, fh)?;
+        let traced = storage("decide_check.traced", 4 * bits::words(fw, fh))?;
+        let list = storage("decide_check.list", 4 * u64::from(fw) * u64::from(fh))?;
+        let args = storage("decide_check.args", 16)?;
+        let decisions = gpu.create_buffer(&BufferDesc::new(
+            "decide_check.decisions",
+            n * 8,
+            BufferUsage::STORAGE | BufferUsage::TRANSFER_SRC,
+            MemoryLocation::GpuOnly,
+        ))?;
         let mut input = gpu.create_buffer(&BufferDesc::new(
             "decide_check.input",
-            n * 16,
-            vk::BufferUsageFlags::STORAGE_BUFFER,
+            n * 4,
+            BufferUsage::TRANSFER_SRC,
             MemoryLocation::CpuToGpu,
         ))?;
-        input.write(colors)?;
-        let out = readback(gpu, "decide_check.decision", n * 8)?;
+        input.write(&colors.iter().map(|c| pack_rgb9e5([c[0], c[1], c[2]])).collect::<Vec<u32>>())?;
+        let out = readback(gpu, "decide_check.out", n * 8)?;
         let set = gpu.create_descriptor_set(
             "decide_check",
-            &self.pipelines.decide,
-            &[(0, Binding::Image(&image)), (1, Binding::Storage(&out))],
+            &self.pipelines.refine,
+            &[
+                ("coarse_color", Binding::Image(&coarse)),
+                ("fine_color", Binding::Image(&fine)),
+                ("Traced", Binding::Storage(&traced)),
+                ("List", Binding::Storage(&list)),
+                ("Args", Binding::Storage(&args)),
+                ("Decisions", Binding::Storage(&decisions)),
+            ],
         )?;
-        let mut rec = gpu.record("decide_check")?;
-        copy_image(self, &mut rec, &image, &input, 1)?;
-        rec.barrier();
-        let push = DecidePush { dims: [width, height], tri: tri as u32, threshold, exposure, ..Default::default() };
-        rec.dispatch(&self.pipelines.decide, &set, bytemuck::bytes_of(&push), groups(width, height));
-        rec.barrier_to_host();
-        gpu.submit(rec)?;
-        Ok(out.read::<[u32; 2]>()?[..n as usize].iter().map(|d| (f32::from_bits(d[0]), d[1] != 0)).collect())
+        let push = RefinePush {
+            fine_dims: [fw, fh],
+            coarse_dims: [width, height],
+            fine_spacing: 1.0,
+            coarse_spacing: 2.0,
+            tri: tri as u32,
+            rule: RULE_SUPPORT,
+            threshold,
+            rows: fh,
+            max_groups_x: 65535,
+            record_decisions: 1,
+            ..Default::default()
+        };
+        gpu.run_once("decide_check", |rec| {
+            rec.copy_buffer_to_image(&input, &coarse);
+            rec.fill(&args, 0);
+            rec.barrier();
+            rec.dispatch(
+                &self.pipelines.refine,
+                &set,
+                bytemuck::bytes_of(&push),
+                [bits::blocks(fw), bits::blocks(fh), 1],
+            );
+            rec.barrier();
+            rec.copy_buffer(&decisions, &out, n * 8);
+            rec.barrier_to_host();
+            Ok(())
+        })?;
+        Ok(decisions_of(&out.read::<[u32; 2]>()?[..n as usize]))
     }
 }
 
-fn copy_buffer(gpu: &Gpu, rec: &mut Recorder, src: Option<&Buffer>, name: &str) -> Result<Option<Buffer>> {
-    let Some(src) = src else { return Ok(None) };
-    let dst = readback(gpu, name, src.size)?;
-    rec.copy_buffer(src, &dst, src.size);
-    Ok(Some(dst))
+fn unpack_rgba(v: u32) -> [f32; 4] {
+    let [r, g, b] = unpack_rgb9e5(v);
+    [r, g, b, 1.0]
+}
+
+/// STATE_* of every sample of level `l` from its traced bits; reused where a nested lattice puts
+/// a coarse sample at the very position.
+fn states(level: &Level, l: usize, levels: &[Level], traced: &[u32], lattice: Lattice) -> Vec<u32> {
+    let mut out = Vec::with_capacity(level.samples() as usize);
+    for j in 0..level.height {
+        for i in 0..level.width {
+            let s = if bits::traced(traced, i, j, level.width) {
+                STATE_TRACED
+            } else if lattice == Lattice::Nested
+                && l > 0
+                && coincident(level, &levels[l - 1], i as i32, j as i32).is_some()
+            {
+                STATE_REUSED
+            } else {
+                STATE_INTERPOLATED
+            };
+            out.push(s);
+        }
+    }
+    out
 }

@@ -1,6 +1,10 @@
-//! One frame end to end: the scene on the GPU, the sampling plan's passes (trace, decide,
-//! refine, trace marked, resolve), tone mapping, read-back, and the frame's statistics (GPU
-//! timestamps and counters).
+//! One frame end to end: the scene on the GPU, the sampling plan's passes (trace, refine, trace
+//! marked, resolve in strips), and the frame's statistics (GPU timestamps and counters).
+//!
+//! Frames are submitted into `FRAMES_IN_FLIGHT` reusable slots and finished in order, so a loop
+//! records frame N + 1 while the GPU runs frame N and reads N's timestamps and counters only after
+//! that (`submit` / `finish`; `render` is one of each). Every frame of a shape shares one set of
+//! level images: a barrier at the start of each frame orders it after the one before on the queue.
 
 mod camera_control;
 mod capture;
@@ -10,19 +14,23 @@ mod settings;
 mod targets;
 
 pub use capture::{Capture, LevelCapture};
-pub use settings::{BackendChoice, RenderSettings, MAX_SIDE};
+pub use settings::{BackendChoice, RenderSettings};
 
 use crate::accel::{AccelStats, SceneAccel};
-use crate::gpu::{vk, Buffer, BufferDesc, Gpu, GpuDesc, MemoryLocation, PassTiming, Recorder};
+use crate::gpu::{
+    Buffer, BufferDesc, BufferUsage, FrameSlot, Gpu, GpuDesc, MemoryLocation, PassTiming, PresentTarget, Recorder,
+    FRAMES_IN_FLIGHT,
+};
 use crate::image_io::Rgba8Image;
 use crate::layout::*;
-use crate::sampling::{plan_frame, Lattice, Level, Pattern, Rule, Step, TraceMode};
+use crate::sampling::{bits, plan_frame, Lattice, Level, Pattern, Rows, Rule, Step, TraceMode};
 use crate::scene::{Scene, ShadingFeatures, WorldGeometry};
 use crate::shaders::Backend;
 use anyhow::{bail, Context, Result};
 use glam::Vec3;
 use pipelines::Pipelines;
 use scene_gpu::{upload_scene, SceneBuffers};
+use std::collections::VecDeque;
 use std::time::Instant;
 use targets::Targets;
 
@@ -36,25 +44,43 @@ pub struct LevelStats {
     /// Samples whose rays were shot at this level (level 0: all).
     pub traced: u64,
     pub rays: u64,
-    /// GPU time of this level's passes (decide on the coarser level, refine, trace).
+    /// GPU time of this level's passes (refinement with its decision, trace).
     pub gpu_ms: f64,
 }
 
 /// What a frame cost.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct FrameStats {
+    /// The screen's size.
+    pub width: u32,
+    pub height: u32,
     /// Total rays traced (primary, shadow, secondary), from GPU counters.
     pub rays: u64,
     /// Ray paths started (samples traced), from GPU counters.
     pub samples_traced: u64,
-    /// Host time to record, submit and wait for the frame.
+    /// Host time from recording the frame to having its results (with other frames in flight,
+    /// the latency of this one, not the loop's frame interval).
     pub frame_ms: f64,
-    /// GPU time of each pass, from timestamps.
+    /// GPU time of each pass (strips of the same pass summed), from timestamps; empty when the
+    /// device has no timestamps (`gpu_timing` false).
     pub passes: Vec<PassTiming>,
+    pub gpu_timing: bool,
     /// Coarsest first.
     pub levels: Vec<LevelStats>,
-    /// GPU memory held by the level textures and their buffers.
+    /// GPU memory of the frame's sample stores (`sampling::memory`).
     pub level_bytes: u64,
+}
+
+impl FrameStats {
+    /// Sum of every pass's GPU time.
+    pub fn gpu_ms(&self) -> f64 {
+        self.passes.iter().map(|p| p.gpu_ms).sum()
+    }
+
+    /// Sum of the trace passes' GPU time.
+    pub fn trace_ms(&self) -> f64 {
+        self.passes.iter().filter(|p| p.name.starts_with("trace")).map(|p| p.gpu_ms).sum()
+    }
 }
 
 /// A rendered frame: the tone-mapped image, the linear radiance behind it, and its cost.
@@ -65,15 +91,65 @@ pub struct Frame {
     pub stats: FrameStats,
 }
 
+/// What a submitted frame copies back to the host when it finishes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Readback {
+    /// The tone-mapped image.
+    pub display: bool,
+    /// The linear radiance.
+    pub radiance: bool,
+}
+
+impl Readback {
+    pub const NONE: Readback = Readback { display: false, radiance: false };
+    pub const DISPLAY: Readback = Readback { display: true, radiance: false };
+    pub const ALL: Readback = Readback { display: true, radiance: true };
+}
+
+/// A finished frame: its statistics and whatever it was asked to copy back.
+pub struct Finished {
+    pub stats: FrameStats,
+    pub image: Option<Rgba8Image>,
+    pub hdr: Option<Vec<[f32; 4]>>,
+}
+
 /// Counters slots: one per level.
 const MAX_LEVELS: usize = 16;
 
+/// A frame slot and the host-visible buffers its frame copies into.
+struct Slot {
+    slot: FrameSlot,
+    counters: Buffer,
+    display: Option<Buffer>,
+    radiance: Option<Buffer>,
+    /// Host images uploaded for presentation (`submit_image`).
+    staging: Option<Buffer>,
+    job: Option<Job>,
+}
+
+/// What a submitted frame needs to be finished.
+struct Job {
+    levels: Vec<Level>,
+    width: u32,
+    height: u32,
+    readback: Readback,
+    /// The display image holds BGRA bytes (it was made for a BGRA swapchain).
+    bgra: bool,
+    level_bytes: u64,
+    start: Instant,
+}
+
 /// Renders frames of one scene on one GPU and back-end.
 pub struct Renderer {
-    targets: Option<(RenderSettings, Targets)>,
+    targets: Option<(RenderSettings, bool, Targets)>,
     pipelines: Pipelines,
     frame_ubo: Buffer,
     counters: Buffer,
+    slots: Vec<Slot>,
+    /// Slots in flight, oldest first.
+    in_flight: VecDeque<usize>,
+    /// Frames finished early (their targets had to go), returned by `finish` first.
+    done: VecDeque<Finished>,
     accel: SceneAccel,
     pub accel_stats: AccelStats,
     scene_buffers: SceneBuffers,
@@ -83,6 +159,10 @@ pub struct Renderer {
     pub features: ShadingFeatures,
     // Last: everything above frees into this device.
     gpu: Gpu,
+}
+
+fn host_buffer(gpu: &Gpu, name: &str, bytes: u64) -> Result<Buffer> {
+    gpu.create_buffer(&BufferDesc::new(name, bytes.max(16), BufferUsage::TRANSFER_DST, MemoryLocation::GpuToCpu))
 }
 
 impl Renderer {
@@ -119,21 +199,36 @@ impl Renderer {
         let frame_ubo = gpu.create_buffer(&BufferDesc::new(
             "frame.uniforms",
             std::mem::size_of::<FrameUniforms>() as u64,
-            vk::BufferUsageFlags::UNIFORM_BUFFER,
-            MemoryLocation::CpuToGpu,
+            BufferUsage::UNIFORM | BufferUsage::TRANSFER_DST,
+            MemoryLocation::GpuOnly,
         ))?;
         let counters_size = (MAX_LEVELS * std::mem::size_of::<Counters>()) as u64;
         let counters = gpu.create_buffer(&BufferDesc::new(
             "frame.counters",
             counters_size,
-            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
-            MemoryLocation::GpuToCpu,
+            BufferUsage::STORAGE | BufferUsage::TRANSFER_SRC | BufferUsage::TRANSFER_DST,
+            MemoryLocation::GpuOnly,
         ))?;
+        let slots = (0..FRAMES_IN_FLIGHT)
+            .map(|i| {
+                Ok(Slot {
+                    slot: gpu.create_frame_slot(&format!("frame{i}"))?,
+                    counters: host_buffer(&gpu, &format!("frame{i}.counters_readback"), counters_size)?,
+                    display: None,
+                    radiance: None,
+                    staging: None,
+                    job: None,
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
         Ok(Renderer {
             targets: None,
             pipelines,
             frame_ubo,
             counters,
+            slots,
+            in_flight: VecDeque::new(),
+            done: VecDeque::new(),
             accel,
             accel_stats,
             scene_buffers,
@@ -152,131 +247,198 @@ impl Renderer {
         &self.scene
     }
 
-    /// Renders one frame.
-    pub fn render(&mut self, settings: &RenderSettings) -> Result<Frame> {
-        settings.validate()?;
-        self.prepare_targets(settings)?;
-        let uniforms = self.frame_uniforms(settings);
-        self.frame_ubo.write(std::slice::from_ref(&uniforms))?;
-        let (_, targets) = self.targets.as_ref().context("render targets")?;
-        let start = Instant::now();
-        let mut rec = self.gpu.record("frame")?;
-        self.record_frame(&mut rec, targets, settings)?;
-        let passes = self.gpu.submit(rec)?;
-        let frame_ms = start.elapsed().as_secs_f64() * 1e3;
-        let image = Rgba8Image::from_packed(settings.width, settings.height, &targets.ldr.read::<u32>()?);
-        let hdr: Vec<[f32; 4]> = targets.hdr.read()?;
-        let counters: Vec<Counters> = self.counters.read()?;
-        let stats = frame_stats(&targets.plan.levels, &counters, passes, frame_ms, targets.level_bytes);
-        Ok(Frame { image, hdr, stats })
+    /// Frames submitted and not yet finished.
+    pub fn in_flight(&self) -> usize {
+        self.in_flight.len() + self.done.len()
     }
 
-    fn record_frame(&self, rec: &mut Recorder, t: &Targets, s: &RenderSettings) -> Result<()> {
-        rec.fill(&self.counters, 0);
-        for lt in &t.levels {
-            if let Some(args) = &lt.args {
-                rec.update(args, 0, bytemuck::bytes_of(&DispatchArgs { x: 0, y: 1, z: 1, count: 0 }));
-            }
+    /// Renders one frame and waits for it: the tone-mapped image and the radiance.
+    pub fn render(&mut self, settings: &RenderSettings) -> Result<Frame> {
+        if self.in_flight() > 0 {
+            bail!("render: {} frame(s) still in flight; finish them first", self.in_flight());
         }
+        self.submit(settings, Readback::ALL)?;
+        let f = self.finish()?;
+        let image = f.image.context("display read-back")?;
+        let hdr = f.hdr.context("radiance read-back")?;
+        Ok(Frame { image, hdr, stats: f.stats })
+    }
+
+    /// Records and submits a frame without waiting for it (at most `FRAMES_IN_FLIGHT` at once).
+    pub fn submit(&mut self, settings: &RenderSettings, readback: Readback) -> Result<()> {
+        self.submit_with(settings, readback, None, false)
+    }
+
+    /// Submits a frame that ends by copying its display image into an acquired swapchain image.
+    pub fn submit_present(
+        &mut self,
+        settings: &RenderSettings,
+        target: &PresentTarget,
+        readback: Readback,
+    ) -> Result<()> {
+        self.submit_with(settings, readback, Some(target), false)
+    }
+
+    /// Presents an image drawn on the host (the viewer's sample-map overlay): uploaded into the
+    /// display image of the last frame's size and copied to the swapchain image like a frame.
+    pub fn submit_image(&mut self, image: &Rgba8Image, target: &PresentTarget) -> Result<()> {
+        if self.in_flight() >= FRAMES_IN_FLIGHT {
+            bail!("{} frames already in flight: finish one first", self.in_flight());
+        }
+        let (_, _, targets) = self.targets.as_ref().context("submit_image: no frame rendered yet")?;
+        if [targets.display.width, targets.display.height] != [image.width, image.height] {
+            bail!(
+                "submit_image: a {}x{} image for a {}x{} display",
+                image.width,
+                image.height,
+                targets.display.width,
+                targets.display.height
+            );
+        }
+        let index = self.idle_slot()?;
+        let slot = &mut self.slots[index];
+        let bytes = u64::from(image.width) * u64::from(image.height) * 4;
+        if slot.staging.as_ref().is_none_or(|b| b.size != bytes) {
+            slot.staging = None;
+            let name = format!("frame{index}.upload");
+            let desc = BufferDesc::new(&name, bytes, BufferUsage::TRANSFER_SRC, MemoryLocation::CpuToGpu);
+            slot.staging = Some(self.gpu.create_buffer(&desc)?);
+        }
+        let staging = slot.staging.as_mut().context("staging buffer")?;
+        let bgra = target.bgra();
+        let packed: Vec<u32> =
+            image.pixels.iter().map(|p| u32::from_le_bytes(if bgra { [p[2], p[1], p[0], p[3]] } else { *p })).collect();
+        staging.write(&packed)?;
+        let mut rec = self.gpu.begin_frame(&mut slot.slot, 0)?;
         rec.barrier();
-        for step in &t.plan.steps {
-            self.record_step(rec, t, s, *step)?;
-            rec.barrier();
-        }
-        rec.begin_pass("tonemap")?;
-        let push = TonemapPush { dims: [s.width, s.height], exposure: s.exposure, pad0: 0 };
-        rec.dispatch(&self.pipelines.tonemap, &t.tonemap_set, bytemuck::bytes_of(&push), groups(s.width, s.height));
-        rec.end_pass();
-        rec.barrier_to_host();
+        rec.copy_buffer_to_image(staging, &targets.display);
+        rec.copy_to_present(&targets.display, target)?;
+        self.gpu.submit_frame(rec, Some(target))?;
+        let job = Job {
+            levels: Vec::new(),
+            width: image.width,
+            height: image.height,
+            readback: Readback::NONE,
+            bgra,
+            level_bytes: 0,
+            start: Instant::now(),
+        };
+        slot.job = Some(job);
+        self.in_flight.push_back(index);
         Ok(())
     }
 
-    fn record_step(&self, rec: &mut Recorder, t: &Targets, s: &RenderSettings, step: Step) -> Result<()> {
-        let p = &self.pipelines;
-        let sampling = &s.sampling;
-        match step {
-            Step::TraceAll { level } => {
-                let lv = &t.plan.levels[level];
-                rec.begin_pass(&format!("trace.level{level}"))?;
-                let push = trace_push(lv, level, TRACE_ALL);
-                rec.dispatch(
-                    &p.trace,
-                    &t.levels[level].trace_set,
-                    bytemuck::bytes_of(&push),
-                    groups(lv.width, lv.height),
-                );
+    fn idle_slot(&self) -> Result<usize> {
+        (0..FRAMES_IN_FLIGHT)
+            .map(|k| (self.in_flight.back().map_or(0, |&b| b + 1) + k) % FRAMES_IN_FLIGHT)
+            .find(|&i| !self.slots[i].slot.pending())
+            .context("no idle frame slot")
+    }
+
+    fn submit_with(
+        &mut self,
+        settings: &RenderSettings,
+        readback: Readback,
+        present: Option<&PresentTarget>,
+        capture: bool,
+    ) -> Result<()> {
+        settings.validate()?;
+        if self.in_flight() >= FRAMES_IN_FLIGHT {
+            bail!("{} frames already in flight: finish one first", self.in_flight());
+        }
+        let start = Instant::now();
+        self.prepare_targets(settings, capture)?;
+        let index = self.idle_slot()?;
+        self.prepare_readback(index, settings, readback)?;
+        let (_, _, targets) = self.targets.as_ref().context("render targets")?;
+        let uniforms = self.frame_uniforms(settings);
+        let slot = &mut self.slots[index];
+        let mut rec = self.gpu.begin_frame(&mut slot.slot, targets.plan.passes())?;
+        let frame =
+            FrameContext { pipelines: &self.pipelines, targets, settings, bgra: present.is_some_and(|p| p.bgra()) };
+        record_frame(&mut rec, &frame, &uniforms, &self.frame_ubo, &self.counters)?;
+        rec.copy_buffer(&self.counters, &slot.counters, slot.counters.size);
+        if let Some(b) = &slot.display {
+            rec.copy_image_to_buffer(&targets.display, b);
+        }
+        if let Some(b) = &slot.radiance {
+            rec.copy_image_to_buffer(&targets.radiance, b);
+        }
+        if let Some(target) = present {
+            rec.copy_to_present(&targets.display, target)?;
+        }
+        rec.barrier_to_host();
+        self.gpu.submit_frame(rec, present)?;
+        slot.job = Some(Job {
+            levels: targets.plan.levels.clone(),
+            width: settings.width,
+            height: settings.height,
+            readback,
+            bgra: present.is_some_and(|p| p.bgra()),
+            level_bytes: targets.level_bytes,
+            start,
+        });
+        self.in_flight.push_back(index);
+        Ok(())
+    }
+
+    /// (Re)creates the slot's read-back buffers for this frame's size and wishes.
+    fn prepare_readback(&mut self, index: usize, s: &RenderSettings, readback: Readback) -> Result<()> {
+        let gpu = &self.gpu;
+        let slot = &mut self.slots[index];
+        let px = u64::from(s.width) * u64::from(s.height);
+        let ensure = |b: &mut Option<Buffer>, want: bool, bytes: u64, name: String| -> Result<()> {
+            if !want {
+                *b = None;
+            } else if b.as_ref().is_none_or(|b| b.size != bytes) {
+                *b = Some(host_buffer(gpu, &name, bytes)?);
             }
-            Step::Decide { level } => {
-                let lv = &t.plan.levels[level];
-                // Named after the level it decides for, so a level's time includes its decision.
-                rec.begin_pass(&format!("decide.level{}", level + 1))?;
-                let push = DecidePush {
-                    dims: [lv.width, lv.height],
-                    tri: lv.is_tri() as u32,
-                    threshold: sampling.threshold,
-                    exposure: s.exposure,
-                    ..Default::default()
-                };
-                let set = t.levels[level].decide_set.as_ref().context("decide set")?;
-                rec.dispatch(&p.decide, set, bytemuck::bytes_of(&push), groups(lv.width, lv.height));
-            }
-            Step::Refine { level } => {
-                let (fine, coarse) = (&t.plan.levels[level], &t.plan.levels[level - 1]);
-                rec.begin_pass(&format!("refine.level{level}"))?;
-                let push = RefinePush {
-                    fine_dims: [fine.width, fine.height],
-                    coarse_dims: [coarse.width, coarse.height],
-                    fine_origin: fine.origin,
-                    coarse_origin: coarse.origin,
-                    fine_spacing: fine.spacing,
-                    coarse_spacing: coarse.spacing,
-                    tri: fine.is_tri() as u32,
-                    rule: match sampling.rule {
-                        Rule::Parent => RULE_PARENT,
-                        Rule::Support => RULE_SUPPORT,
-                    },
-                    nested: (sampling.lattice == Lattice::Nested) as u32,
-                    ..Default::default()
-                };
-                let set = t.levels[level].refine_set.as_ref().context("refine set")?;
-                rec.dispatch(&p.refine, set, bytemuck::bytes_of(&push), groups(fine.width, fine.height));
-            }
-            Step::TraceMarked { level } => {
-                let lv = &t.plan.levels[level];
-                let lt = &t.levels[level];
-                rec.begin_pass(&format!("trace.level{level}"))?;
-                match sampling.trace_mode {
-                    TraceMode::List => {
-                        let push = trace_push(lv, level, TRACE_LIST);
-                        rec.dispatch_indirect(
-                            &p.trace,
-                            &lt.trace_set,
-                            bytemuck::bytes_of(&push),
-                            lt.args.as_ref().context("args")?,
-                            0,
-                        );
-                    }
-                    TraceMode::Flags => {
-                        let push = trace_push(lv, level, TRACE_FLAGS);
-                        rec.dispatch(&p.trace, &lt.trace_set, bytemuck::bytes_of(&push), groups(lv.width, lv.height));
+            Ok(())
+        };
+        ensure(&mut slot.display, readback.display, px * 4, format!("frame{index}.display_readback"))?;
+        ensure(&mut slot.radiance, readback.radiance, px * 16, format!("frame{index}.radiance_readback"))
+    }
+
+    /// Waits for the oldest frame in flight and returns its results.
+    pub fn finish(&mut self) -> Result<Finished> {
+        if let Some(f) = self.done.pop_front() {
+            return Ok(f);
+        }
+        let index = self.in_flight.pop_front().context("finish: no frame in flight")?;
+        let slot = &mut self.slots[index];
+        let passes = self.gpu.finish_frame(&mut slot.slot)?;
+        let job = slot.job.take().context("a frame slot without its job")?;
+        let counters: Vec<Counters> = slot.counters.read()?;
+        let image = match (&slot.display, job.readback.display) {
+            (Some(b), true) => {
+                let mut packed = b.read::<u32>()?;
+                if job.bgra {
+                    // Back to R, G, B, A bytes: swap the first and third.
+                    for p in &mut packed {
+                        *p = (*p & 0xff00_ff00) | ((*p & 0xff) << 16) | ((*p >> 16) & 0xff);
                     }
                 }
+                Some(Rgba8Image::from_packed(job.width, job.height, &packed))
             }
-            Step::Resolve => {
-                let fine = t.plan.finest();
-                rec.begin_pass("resolve")?;
-                let push = ResolvePush {
-                    screen: [s.width, s.height],
-                    fine: [fine.width, fine.height],
-                    ss: t.plan.ss,
-                    tri: fine.is_tri() as u32,
-                    pad0: 0,
-                    pad1: 0,
-                };
-                rec.dispatch(&p.resolve, &t.resolve_set, bytemuck::bytes_of(&push), groups(s.width, s.height));
-            }
+            _ => None,
+        };
+        let hdr = match (&slot.radiance, job.readback.radiance) {
+            (Some(b), true) => Some(b.read::<[f32; 4]>()?),
+            _ => None,
+        };
+        let frame_ms = job.start.elapsed().as_secs_f64() * 1e3;
+        let mut stats =
+            frame_stats(&job.levels, &counters, passes, self.gpu.has_timestamps(), frame_ms, job.level_bytes);
+        (stats.width, stats.height) = (job.width, job.height);
+        Ok(Finished { stats, image, hdr })
+    }
+
+    /// Finishes every frame in flight, keeping the results for `finish`.
+    fn drain(&mut self) -> Result<()> {
+        while !self.in_flight.is_empty() {
+            let f = self.finish()?;
+            self.done.push_back(f);
         }
-        rec.end_pass();
         Ok(())
     }
 
@@ -307,19 +469,22 @@ impl Renderer {
         }
     }
 
-    fn prepare_targets(&mut self, settings: &RenderSettings) -> Result<()> {
-        let shape_matches = |old: &RenderSettings| {
+    fn prepare_targets(&mut self, settings: &RenderSettings, capture: bool) -> Result<()> {
+        let plan = plan_frame(settings.width, settings.height, &settings.sampling)?;
+        let shape_matches = |old: &RenderSettings, old_capture: bool| {
             old.width == settings.width
                 && old.height == settings.height
                 && old.sampling.shape() == settings.sampling.shape()
+                && old_capture == capture
         };
-        let plan = plan_frame(settings.width, settings.height, &settings.sampling)?;
-        if let Some((old, targets)) = self.targets.as_mut().filter(|(old, _)| shape_matches(old)) {
-            // Same textures; the plan still carries this frame's lattice offset.
+        if let Some((old, _, targets)) = self.targets.as_mut().filter(|(old, c, _)| shape_matches(old, *c)) {
+            // Same images; the plan still carries this frame's lattice offset.
             *old = settings.clone();
             targets.plan = plan;
             return Ok(());
         }
+        // Frames in flight use the old images: let them finish before those go.
+        self.drain()?;
         self.targets = None;
         if plan.levels.len() > MAX_LEVELS {
             bail!("{} levels: at most {MAX_LEVELS}", plan.levels.len());
@@ -332,13 +497,142 @@ impl Renderer {
             frame_ubo: &self.frame_ubo,
             counters: &self.counters,
         };
-        let targets = Targets::new(&shared, settings.width, settings.height, plan)?;
-        self.targets = Some((settings.clone(), targets));
+        let targets = Targets::new(&shared, settings.width, settings.height, plan, capture)?;
+        self.targets = Some((settings.clone(), capture, targets));
         Ok(())
     }
 }
 
-fn trace_push(level: &Level, index: usize, mode: u32) -> TracePush {
+/// What recording a frame reads.
+struct FrameContext<'a> {
+    pipelines: &'a Pipelines,
+    targets: &'a Targets,
+    settings: &'a RenderSettings,
+    /// The display image is copied to a BGRA swapchain.
+    bgra: bool,
+}
+
+/// The frame's commands: uniforms and counters reset, the plan's steps with a barrier after each.
+fn record_frame(
+    rec: &mut Recorder,
+    f: &FrameContext,
+    uniforms: &FrameUniforms,
+    frame_ubo: &Buffer,
+    counters: &Buffer,
+) -> Result<()> {
+    rec.barrier(); // after the frame before it on the queue, which used the same images
+    rec.update(frame_ubo, 0, bytemuck::bytes_of(uniforms));
+    rec.fill(counters, 0);
+    rec.barrier();
+    for step in &f.targets.plan.steps {
+        record_step(rec, f, *step)?;
+        rec.barrier();
+    }
+    Ok(())
+}
+
+fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
+    let (p, t, s) = (f.pipelines, f.targets, f.settings);
+    let plan = &t.plan;
+    let finest = plan.levels.len() - 1;
+    // The finest level's image is its strip: it holds rows from the strip's first on.
+    let store_row0 = |level: usize, rows: Rows| if level == finest { rows.first } else { 0 };
+    let trace_push = |level: usize, mode: u32, rows: Rows| {
+        let mut push = trace_push(&plan.levels[level], level, mode, rows, store_row0(level, rows));
+        push.record_hits = t.levels[level].hits.is_some() as u32;
+        push
+    };
+    match step {
+        Step::TraceAll { level, rows } => {
+            let lv = &plan.levels[level];
+            let mut push = trace_push(level, TRACE_ALL, rows);
+            if plan.direct {
+                push.output_kind = OUTPUT_SCREEN;
+                push.bgra = f.bgra as u32;
+            }
+            rec.begin_pass(&format!("trace.level{level}"))?;
+            rec.dispatch(&p.trace, &t.levels[level].trace_set, bytemuck::bytes_of(&push), groups(lv.width, rows.count));
+        }
+        Step::Refine { level, rows } => {
+            let args = t.args.as_ref().context("a refined frame without dispatch arguments")?;
+            rec.update(args, 0, bytemuck::bytes_of(&DispatchArgs { x: 0, y: 0, z: 1, count: 0 }));
+            rec.barrier();
+            let (fine, coarse) = (&plan.levels[level], &plan.levels[level - 1]);
+            let push = RefinePush {
+                fine_dims: [fine.width, fine.height],
+                coarse_dims: [coarse.width, coarse.height],
+                fine_origin: fine.origin,
+                coarse_origin: coarse.origin,
+                fine_spacing: fine.spacing,
+                coarse_spacing: coarse.spacing,
+                tri: fine.is_tri() as u32,
+                rule: match s.sampling.rule {
+                    Rule::Parent => RULE_PARENT,
+                    Rule::Support => RULE_SUPPORT,
+                },
+                nested: (s.sampling.lattice == Lattice::Nested) as u32,
+                threshold: s.sampling.threshold,
+                row0: rows.first,
+                rows: rows.count,
+                store_row0: store_row0(level, rows),
+                max_groups_x: max_groups_x(rec),
+                record_decisions: t.levels[level - 1].decisions.is_some() as u32,
+                pad0: 0,
+            };
+            let set = t.levels[level].refine_set.as_ref().context("refine set")?;
+            rec.begin_pass(&format!("refine.level{level}"))?;
+            rec.dispatch(
+                &p.refine,
+                set,
+                bytemuck::bytes_of(&push),
+                [bits::blocks(fine.width), bits::blocks(rows.count), 1],
+            );
+        }
+        Step::TraceMarked { level, rows } => {
+            let lv = &plan.levels[level];
+            let lt = &t.levels[level];
+            rec.begin_pass(&format!("trace.level{level}"))?;
+            match s.sampling.trace_mode {
+                TraceMode::List => {
+                    let push = trace_push(level, TRACE_LIST, rows);
+                    let args = t.args.as_ref().context("args")?;
+                    rec.dispatch_indirect(&p.trace, &lt.trace_set, bytemuck::bytes_of(&push), args, 0);
+                }
+                TraceMode::Flags => {
+                    let push = trace_push(level, TRACE_FLAGS, rows);
+                    rec.dispatch(&p.trace, &lt.trace_set, bytemuck::bytes_of(&push), groups(lv.width, rows.count));
+                }
+            }
+        }
+        Step::Resolve { rows } => {
+            let fine = plan.finest();
+            let push = ResolvePush {
+                screen: [s.width, s.height],
+                fine: [fine.width, fine.height],
+                ss: plan.ss,
+                tri: fine.is_tri() as u32,
+                row0: rows.first,
+                rows: rows.count,
+                store_row0: rows.first * plan.ss,
+                exposure: s.exposure,
+                bgra: f.bgra as u32,
+                pad0: 0,
+            };
+            let set = t.resolve_set.as_ref().context("resolve set")?;
+            rec.begin_pass("resolve")?;
+            rec.dispatch(&p.resolve, set, bytemuck::bytes_of(&push), groups(s.width, rows.count));
+        }
+    }
+    rec.end_pass();
+    Ok(())
+}
+
+/// The device's limit on workgroups along x (the trace list's indirect dispatch stays within it).
+fn max_groups_x(rec: &Recorder) -> u32 {
+    rec.gpu().limits.max_compute_work_group_count[0].clamp(1, 65535)
+}
+
+fn trace_push(level: &Level, index: usize, mode: u32, rows: Rows, store_row0: u32) -> TracePush {
     let pattern = match level.pattern {
         Pattern::Quad => PATTERN_QUAD,
         Pattern::Tri => PATTERN_TRI,
@@ -351,20 +645,39 @@ fn trace_push(level: &Level, index: usize, mode: u32) -> TracePush {
         origin: level.origin,
         counter: index as u32,
         mode,
+        row0: rows.first,
+        rows: rows.count,
+        store_row0,
+        output_kind: OUTPUT_LEVEL,
+        ..Default::default()
     }
 }
 
-fn groups(w: u32, h: u32) -> [u32; 3] {
+pub(crate) fn groups(w: u32, h: u32) -> [u32; 3] {
     [w.div_ceil(8), h.div_ceil(8), 1]
+}
+
+/// Passes of the same name (the strips of one pass) summed, in order of first appearance.
+fn merge_passes(passes: Vec<PassTiming>) -> Vec<PassTiming> {
+    let mut out: Vec<PassTiming> = Vec::new();
+    for p in passes {
+        match out.iter_mut().find(|q| q.name == p.name) {
+            Some(q) => q.gpu_ms += p.gpu_ms,
+            None => out.push(p),
+        }
+    }
+    out
 }
 
 fn frame_stats(
     levels: &[Level],
     counters: &[Counters],
     passes: Vec<PassTiming>,
+    gpu_timing: bool,
     frame_ms: f64,
     level_bytes: u64,
 ) -> FrameStats {
+    let passes = merge_passes(passes);
     let level_stats: Vec<LevelStats> = levels
         .iter()
         .enumerate()
@@ -382,10 +695,13 @@ fn frame_stats(
         })
         .collect();
     FrameStats {
+        width: 0,
+        height: 0,
         rays: level_stats.iter().map(|l| l.rays).sum(),
         samples_traced: level_stats.iter().map(|l| l.traced).sum(),
         frame_ms,
         passes,
+        gpu_timing,
         levels: level_stats,
         level_bytes,
     }

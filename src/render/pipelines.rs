@@ -1,106 +1,34 @@
-//! The compute pipelines of a frame, one per pass kind.
+//! The compute pipelines of a frame, one per pass kind. Their descriptor layouts come from the
+//! SPIR-V (the GLSL declares each binding once); descriptor sets bind resources by name.
 
-use crate::accel::SceneAccel;
-use crate::gpu::{vk, ComputePipeline, ComputePipelineDesc, Gpu};
-use crate::layout::{DecidePush, RefinePush, ResolvePush, TonemapPush, TracePush};
+use crate::gpu::{ComputePipeline, ComputePipelineDesc, Gpu};
+use crate::layout::{RefinePush, ResolvePush, TracePush};
 use crate::scene::ShadingFeatures;
 use crate::shaders::{self, Backend};
 use anyhow::Result;
 
-const IMAGE: vk::DescriptorType = vk::DescriptorType::STORAGE_IMAGE;
-const STORAGE: vk::DescriptorType = vk::DescriptorType::STORAGE_BUFFER;
-
 pub(crate) struct Pipelines {
     pub trace: ComputePipeline,
-    pub decide: ComputePipeline,
     pub refine: ComputePipeline,
     pub resolve: ComputePipeline,
-    pub tonemap: ComputePipeline,
-    pub copy: ComputePipeline,
 }
 
-fn create(
-    gpu: &Gpu,
-    name: &str,
-    spirv: &[u8],
-    bindings: &[(u32, vk::DescriptorType)],
-    push: usize,
-) -> Result<ComputePipeline> {
-    gpu.create_compute_pipeline(&ComputePipelineDesc {
-        name,
-        spirv,
-        bindings,
-        push_constant_size: push as u32,
-        specialization: &[],
-    })
+fn create(gpu: &Gpu, name: &str, spirv: &[u8], push: usize, specialization: &[(u32, u32)]) -> Result<ComputePipeline> {
+    gpu.create_compute_pipeline(&ComputePipelineDesc { name, spirv, push_constant_size: push as u32, specialization })
 }
 
 impl Pipelines {
     pub fn new(gpu: &Gpu, backend: Backend, features: &ShadingFeatures) -> Result<Pipelines> {
-        let mut trace_bindings = vec![
-            (0, vk::DescriptorType::UNIFORM_BUFFER),
-            (1, STORAGE),
-            (2, STORAGE),
-            (3, STORAGE),
-            (4, STORAGE),
-            (5, STORAGE),
-            (6, IMAGE),
-            (7, IMAGE),
-            (10, STORAGE),
-            (11, STORAGE),
-            (12, STORAGE),
-            (13, STORAGE),
-            (14, vk::DescriptorType::COMBINED_IMAGE_SAMPLER),
-            (15, STORAGE),
-        ];
-        trace_bindings.extend(SceneAccel::layout(backend));
-        let size = std::mem::size_of::<TracePush>();
         Ok(Pipelines {
-            trace: gpu.create_compute_pipeline(&ComputePipelineDesc {
-                name: &format!("level_trace.{backend}"),
-                spirv: shaders::level_trace(backend),
-                bindings: &trace_bindings,
-                push_constant_size: size as u32,
-                specialization: &shading_constants(features),
-            })?,
-            decide: create(
+            trace: create(
                 gpu,
-                "decide",
-                shaders::DECIDE,
-                &[(0, IMAGE), (1, STORAGE)],
-                std::mem::size_of::<DecidePush>(),
+                &format!("level_trace.{backend}"),
+                shaders::level_trace(backend),
+                std::mem::size_of::<TracePush>(),
+                &shading_constants(features),
             )?,
-            refine: create(
-                gpu,
-                "refine",
-                shaders::REFINE,
-                &[
-                    (0, IMAGE),
-                    (1, IMAGE),
-                    (2, IMAGE),
-                    (3, IMAGE),
-                    (4, STORAGE),
-                    (5, STORAGE),
-                    (6, STORAGE),
-                    (7, STORAGE),
-                ],
-                std::mem::size_of::<RefinePush>(),
-            )?,
-            resolve: create(
-                gpu,
-                "resolve",
-                shaders::RESOLVE,
-                &[(0, IMAGE), (1, IMAGE)],
-                std::mem::size_of::<ResolvePush>(),
-            )?,
-            tonemap: create(
-                gpu,
-                "tonemap",
-                shaders::TONEMAP,
-                &[(0, IMAGE), (1, STORAGE), (2, STORAGE)],
-                std::mem::size_of::<TonemapPush>(),
-            )?,
-            copy: create(gpu, "copy_image", shaders::COPY_IMAGE, &[(0, IMAGE), (1, STORAGE)], 16)?,
+            refine: create(gpu, "refine", shaders::REFINE, std::mem::size_of::<RefinePush>(), &[])?,
+            resolve: create(gpu, "resolve", shaders::RESOLVE, std::mem::size_of::<ResolvePush>(), &[])?,
         })
     }
 }

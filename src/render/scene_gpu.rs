@@ -2,7 +2,7 @@
 //! buffers; its base-colour textures as mip-mapped sampled images (binding 14, a fixed array of
 //! SAMPLED_ARRAY_LEN with a 1×1 white image in the unused slots) and per-triangle uvs (binding 15).
 
-use crate::gpu::{vk, Buffer, BufferDesc, Gpu, Image, MemoryLocation, Sampler, SAMPLED_ARRAY_LEN};
+use crate::gpu::{Binding, Buffer, BufferDesc, BufferUsage, Gpu, Image, MemoryLocation, Sampler, SAMPLED_ARRAY_LEN};
 use crate::layout::{
     GpuLight, GpuMaterial, GpuTriShading, GpuTriUv, GpuTriangle, PunctualLightGpu, PUNCTUAL_DIRECTIONAL, PUNCTUAL_POINT,
 };
@@ -32,10 +32,24 @@ impl SceneBuffers {
     pub fn texture_slots(&self) -> Vec<(&Image, &Sampler)> {
         (0..SAMPLED_ARRAY_LEN as usize).map(|i| (self.textures.get(i).unwrap_or(&self.white), &self.sampler)).collect()
     }
+
+    /// The scene's bindings of a trace pass, by their names in shade.glsl (`textures` from
+    /// `texture_slots`).
+    pub fn bindings<'a>(&'a self, textures: &'a [(&'a Image, &'a Sampler)]) -> Vec<(&'static str, Binding<'a>)> {
+        vec![
+            ("Triangles", Binding::Storage(&self.triangles)),
+            ("Shading", Binding::Storage(&self.shading)),
+            ("Materials", Binding::Storage(&self.materials)),
+            ("Lights", Binding::Storage(&self.lights)),
+            ("Punctual", Binding::Storage(&self.punctual)),
+            ("textures", Binding::SampledArray(textures)),
+            ("TriUvs", Binding::Storage(&self.tri_uvs)),
+        ]
+    }
 }
 
 fn storage(name: &str) -> BufferDesc<'_> {
-    BufferDesc::new(name, 0, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::GpuOnly)
+    BufferDesc::new(name, 0, BufferUsage::STORAGE, MemoryLocation::GpuOnly)
 }
 
 fn v4(v: Vec3, w: f32) -> [f32; 4] {

@@ -6,17 +6,26 @@ use crate::shaders::Backend;
 use anyhow::{bail, Result};
 
 /// Which trace back-end to use.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum BackendChoice {
     /// Ray query when the device has VK_KHR_ray_query + VK_KHR_acceleration_structure, else bvh.
     #[default]
     Auto,
-    #[value(name = "rayquery")]
     RayQuery,
     Bvh,
 }
 
 impl BackendChoice {
+    pub const ALL: [BackendChoice; 3] = [BackendChoice::Auto, BackendChoice::RayQuery, BackendChoice::Bvh];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            BackendChoice::Auto => "auto",
+            BackendChoice::RayQuery => "rayquery",
+            BackendChoice::Bvh => "bvh",
+        }
+    }
+
     pub fn resolve(self, gpu: &Gpu) -> Result<Backend> {
         Ok(match self {
             BackendChoice::Bvh => Backend::Bvh,
@@ -56,10 +65,6 @@ impl Default for RenderSettings {
     }
 }
 
-/// Largest side of any level texture (Vulkan guarantees 4096 for 2D images; lavapipe and
-/// current desktop GPUs give 16384).
-pub const MAX_SIDE: u32 = 16384;
-
 impl RenderSettings {
     pub fn validate(&self) -> Result<()> {
         if self.width == 0 || self.height == 0 {
@@ -74,16 +79,8 @@ impl RenderSettings {
         if !(self.exposure.is_finite() && self.exposure > 0.0) {
             bail!("--exposure {}: must be a finite positive number", self.exposure);
         }
-        self.sampling.validate()?;
-        let fine = u64::from(self.width.max(self.height)) * u64::from(self.sampling.effective_ss());
-        if fine > u64::from(MAX_SIDE) {
-            bail!(
-                "{}x{} at supersampling {} needs a {fine}-sample side; at most {MAX_SIDE}",
-                self.width,
-                self.height,
-                self.sampling.effective_ss()
-            );
-        }
-        Ok(())
+        // Sizes against the device's limits are checked when the frame's images are made
+        // (render/targets.rs `check_limits`).
+        self.sampling.validate()
     }
 }

@@ -1,42 +1,48 @@
-//! The textures and buffers of one frame shape (resolution + sampling settings): per level a
-//! colour and a hit texture (offset-row layout for tri), the decision, state, sample-list and
-//! indirect-argument buffers, and the descriptor sets that bind them.
+//! The images and buffers of one frame shape (resolution + sampling settings), laid out as
+//! `sampling/memory.rs` counts them: the screen's radiance and display images; a packed colour
+//! image per level above the finest; the finest level's strip; traced bits per refined level; one
+//! trace list and its dispatch arguments shared by every refinement; and the descriptor sets that
+//! bind them. Capture targets (tests, sample maps) add per-level decision and first-hit buffers.
 
 use super::pipelines::Pipelines;
 use super::scene_gpu::SceneBuffers;
 use crate::accel::SceneAccel;
-use crate::gpu::{vk, Binding, Buffer, BufferDesc, DescriptorSet, Gpu, Image, ImageDesc, MemoryLocation};
+use crate::gpu::{
+    Binding, Buffer, BufferDesc, BufferUsage, DescriptorSet, DeviceLimits, Format, Gpu, Image, ImageDesc, ImageUsage,
+    MemoryLocation,
+};
 use crate::layout::DispatchArgs;
-use crate::sampling::{FramePlan, Level};
-use anyhow::Result;
+use crate::sampling::{bits, memory, FramePlan, Level};
+use anyhow::{bail, Result};
 
 /// What a level owns on the GPU.
 pub(crate) struct LevelTargets {
-    pub color: Image,
-    pub hit: Image,
-    /// (contrast bits, flag) per sample, when a finer level is decided from this one.
-    pub decision: Option<Buffer>,
-    /// Per sample: interpolated, traced or reused (levels ≥ 1).
-    pub state: Option<Buffer>,
-    /// Packed (i, j) of the samples to trace, and the indirect dispatch for them (levels ≥ 1).
-    pub list: Option<Buffer>,
-    pub args: Option<Buffer>,
+    /// Packed colour: the whole level above the finest, the strip for the finest (None when the
+    /// trace writes the screen directly).
+    pub color: Option<Image>,
+    /// One bit a sample: traced at this level (levels ≥ 1).
+    pub traced: Option<Buffer>,
     pub trace_set: DescriptorSet,
-    pub decide_set: Option<DescriptorSet>,
     pub refine_set: Option<DescriptorSet>,
+    /// Captures: (contrast bits, flag) of every sample, for levels a finer one is decided from.
+    pub decisions: Option<Buffer>,
+    /// Captures: first-hit data of every traced sample.
+    pub hits: Option<Buffer>,
 }
 
 pub(crate) struct Targets {
     pub plan: FramePlan,
     pub levels: Vec<LevelTargets>,
-    _screen: Image,
-    pub ldr: Buffer,
-    pub hdr: Buffer,
-    pub resolve_set: DescriptorSet,
-    pub tonemap_set: DescriptorSet,
-    /// Bytes of GPU memory held by the level textures and their buffers.
+    pub radiance: Image,
+    pub display: Image,
+    pub list: Option<Buffer>,
+    pub args: Option<Buffer>,
+    pub resolve_set: Option<DescriptorSet>,
+    /// Bytes of every sample store (`sampling::memory::level_bytes`).
     pub level_bytes: u64,
-    _dummy: Buffer,
+    /// Bound where a pass has nothing to bind (never read or written there).
+    _dummy_buffer: Buffer,
+    _dummy_image: Image,
 }
 
 /// The shared per-frame resources a trace set binds besides the level's own.
@@ -49,144 +55,198 @@ pub(crate) struct Shared<'a> {
     pub counters: &'a Buffer,
 }
 
-fn storage_buffer(gpu: &Gpu, name: &str, bytes: u64, location: MemoryLocation) -> Result<Buffer> {
-    // Indirect usage for the dispatch arguments; transfers for clearing and capture read-back.
-    let usage = vk::BufferUsageFlags::STORAGE_BUFFER
-        | vk::BufferUsageFlags::INDIRECT_BUFFER
-        | vk::BufferUsageFlags::TRANSFER_SRC
-        | vk::BufferUsageFlags::TRANSFER_DST;
-    gpu.create_buffer(&BufferDesc::new(name, bytes.max(16), usage, location))
+fn storage_buffer(gpu: &Gpu, name: &str, bytes: u64) -> Result<Buffer> {
+    // Indirect usage for the dispatch arguments; transfers for resets and capture read-back.
+    let usage = BufferUsage::STORAGE | BufferUsage::INDIRECT | BufferUsage::TRANSFER_SRC | BufferUsage::TRANSFER_DST;
+    gpu.create_buffer(&BufferDesc::new(name, memory::buffer_bytes(bytes), usage, MemoryLocation::GpuOnly))
 }
 
-fn level_image(gpu: &Gpu, name: &str, w: u32, h: u32) -> Result<Image> {
+fn storage_image(gpu: &Gpu, name: &str, w: u32, h: u32, format: Format) -> Result<Image> {
     gpu.create_image(&ImageDesc {
         mip_levels: 1,
         name,
         width: w,
         height: h,
-        format: vk::Format::R32G32B32A32_SFLOAT,
-        usage: vk::ImageUsageFlags::STORAGE,
+        format,
+        usage: ImageUsage::STORAGE | ImageUsage::TRANSFER_SRC | ImageUsage::TRANSFER_DST,
     })
 }
 
+/// Refuses a frame the device cannot hold, naming the resource and the limit, before anything
+/// is allocated.
+pub(crate) fn check_limits(plan: &FramePlan, width: u32, height: u32, limits: &DeviceLimits) -> Result<()> {
+    let max_side = limits.max_image_dimension_2d;
+    let image = |what: String, w: u32, h: u32, texel: u64| -> Result<()> {
+        if w > max_side || h > max_side {
+            bail!("{what} is {w}x{h}: more than this device's maxImageDimension2D ({max_side}); lower --width/--height or --ss");
+        }
+        let bytes = u64::from(w) * u64::from(h) * texel;
+        if bytes > limits.max_memory_allocation_size {
+            bail!(
+                "{what} needs {bytes} bytes: more than this device's maxMemoryAllocationSize ({})",
+                limits.max_memory_allocation_size
+            );
+        }
+        Ok(())
+    };
+    image("the screen".into(), width, height, 16)?;
+    let n = plan.levels.len();
+    for (l, level) in plan.levels.iter().enumerate() {
+        // The trace list packs a sample's (i, j) into 16 bits each.
+        if level.width > 65536 || level.height > 65536 {
+            bail!("level {l} is {}x{} samples: at most 65536 a side; lower --ss", level.width, level.height);
+        }
+        if l + 1 < n {
+            image(format!("level {l}"), level.width, level.height, 4)?;
+        }
+    }
+    if !plan.direct {
+        image(format!("the finest level's strip (level {})", n - 1), plan.finest().width, plan.strip_rows, 4)?;
+    }
+    let buffer = |what: &str, bytes: u64| -> Result<()> {
+        let limit = limits.max_storage_buffer_range.min(limits.max_memory_allocation_size);
+        if bytes > limit {
+            bail!("the {what} needs {bytes} bytes: more than this device's maxStorageBufferRange / maxMemoryAllocationSize ({limit}); lower --strip-samples, --ss or the size");
+        }
+        Ok(())
+    };
+    buffer("trace list", 4 * memory::list_entries(plan))?;
+    for level in &plan.levels[1..] {
+        buffer("traced-bit buffer", 4 * bits::words(level.width, level.height))?;
+    }
+    Ok(())
+}
+
 impl Targets {
-    pub fn new(sh: &Shared, width: u32, height: u32, plan: FramePlan) -> Result<Targets> {
+    pub fn new(sh: &Shared, width: u32, height: u32, plan: FramePlan, capture: bool) -> Result<Targets> {
         let gpu = sh.gpu;
-        let dummy = storage_buffer(gpu, "frame.unused", 16, MemoryLocation::GpuOnly)?;
-        let n = plan.levels.len();
-        let mut levels: Vec<LevelTargets> = Vec::with_capacity(n);
-        let mut level_bytes = 0;
-        for (l, level) in plan.levels.iter().enumerate() {
-            let lt = create_level(sh, &dummy, level, l > 0, l + 1 < n, levels.last())?;
-            level_bytes += level.samples() * (16 + 16) + lt.buffer_bytes();
-            levels.push(lt);
+        check_limits(&plan, width, height, &gpu.limits)?;
+        let dummy_buffer = storage_buffer(gpu, "frame.unused", 16)?;
+        let dummy_image = storage_image(gpu, "frame.unused_image", 1, 1, Format::R32Uint)?;
+        let radiance = storage_image(gpu, "screen.radiance", width, height, Format::Rgba32Float)?;
+        let display = storage_image(gpu, "screen.display", width, height, Format::R32Uint)?;
+        let entries = memory::list_entries(&plan);
+        let list = (entries > 0).then(|| storage_buffer(gpu, "frame.trace_list", 4 * entries)).transpose()?;
+        let args_bytes = std::mem::size_of::<DispatchArgs>() as u64;
+        let args = (entries > 0).then(|| storage_buffer(gpu, "frame.trace_args", args_bytes)).transpose()?;
+        let mut t = Targets {
+            levels: Vec::new(),
+            radiance,
+            display,
+            list,
+            args,
+            resolve_set: None,
+            level_bytes: memory::level_bytes(&plan, width, height),
+            plan,
+            _dummy_buffer: dummy_buffer,
+            _dummy_image: dummy_image,
+        };
+        let n = t.plan.levels.len();
+        for (l, level) in t.plan.levels.clone().iter().enumerate() {
+            let lt = t.create_level(sh, level, l + 1 == n, capture)?;
+            t.levels.push(lt);
         }
-        let screen = level_image(gpu, "screen.color", width, height)?;
-        let pixels = u64::from(width) * u64::from(height);
-        let ldr = storage_buffer(gpu, "screen.ldr", pixels * 4, MemoryLocation::GpuToCpu)?;
-        let hdr = storage_buffer(gpu, "screen.hdr", pixels * 16, MemoryLocation::GpuToCpu)?;
-        let finest = &levels[n - 1].color;
-        let resolve_set = gpu.create_descriptor_set(
-            "resolve",
-            &sh.pipelines.resolve,
-            &[(0, Binding::Image(finest)), (1, Binding::Image(&screen))],
-        )?;
-        let tonemap_set = gpu.create_descriptor_set(
-            "tonemap",
-            &sh.pipelines.tonemap,
-            &[(0, Binding::Image(&screen)), (1, Binding::Storage(&ldr)), (2, Binding::Storage(&hdr))],
-        )?;
-        Ok(Targets { plan, levels, _screen: screen, ldr, hdr, resolve_set, tonemap_set, level_bytes, _dummy: dummy })
-    }
-}
-
-impl LevelTargets {
-    fn buffer_bytes(&self) -> u64 {
-        [&self.decision, &self.state, &self.list, &self.args].iter().filter_map(|b| b.as_ref()).map(|b| b.size).sum()
-    }
-}
-
-fn create_level(
-    sh: &Shared,
-    dummy: &Buffer,
-    level: &Level,
-    refined: bool,
-    decided: bool,
-    coarse: Option<&LevelTargets>,
-) -> Result<LevelTargets> {
-    let gpu = sh.gpu;
-    let l = level.index;
-    let samples = level.samples();
-    let color = level_image(gpu, &format!("level{l}.color"), level.width, level.height)?;
-    let hit = level_image(gpu, &format!("level{l}.hit"), level.width, level.height)?;
-    let buffer =
-        |what: &str, bytes: u64| storage_buffer(gpu, &format!("level{l}.{what}"), bytes, MemoryLocation::GpuOnly);
-    let decision = decided.then(|| buffer("decision", samples * 8)).transpose()?;
-    let state = refined.then(|| buffer("state", samples * 4)).transpose()?;
-    let list = refined.then(|| buffer("list", samples * 4)).transpose()?;
-    let args = refined.then(|| buffer("args", std::mem::size_of::<DispatchArgs>() as u64)).transpose()?;
-    // Level 0 and single-level frames trace every sample: their list bindings are never read.
-    let (li, ar, st) =
-        (list.as_ref().unwrap_or(dummy), args.as_ref().unwrap_or(dummy), state.as_ref().unwrap_or(dummy));
-    let trace_set = trace_set(sh, &format!("level{l}.trace"), &color, &hit, li, ar, st)?;
-    let decide_set = match &decision {
-        Some(d) => Some(gpu.create_descriptor_set(
-            &format!("level{l}.decide"),
-            &sh.pipelines.decide,
-            &[(0, Binding::Image(&color)), (1, Binding::Storage(d))],
-        )?),
-        None => None,
-    };
-    let refine_set = match (coarse, &state, &list, &args) {
-        (Some(c), Some(st), Some(li), Some(ar)) => {
-            let decision = c.decision.as_ref().expect("a refined level's coarse level is decided");
-            Some(gpu.create_descriptor_set(
-                &format!("level{l}.refine"),
-                &sh.pipelines.refine,
+        for l in 1..n {
+            let set = t.refine_set(sh, l)?;
+            t.levels[l].refine_set = Some(set);
+        }
+        if !t.plan.direct {
+            let strip = t.levels[n - 1].color.as_ref().expect("the finest level has a strip");
+            t.resolve_set = Some(gpu.create_descriptor_set(
+                "resolve",
+                &sh.pipelines.resolve,
                 &[
-                    (0, Binding::Image(&c.color)),
-                    (1, Binding::Image(&c.hit)),
-                    (2, Binding::Image(&color)),
-                    (3, Binding::Image(&hit)),
-                    (4, Binding::Storage(decision)),
-                    (5, Binding::Storage(st)),
-                    (6, Binding::Storage(li)),
-                    (7, Binding::Storage(ar)),
+                    ("fine_color", Binding::Image(strip)),
+                    ("screen_radiance", Binding::Image(&t.radiance)),
+                    ("screen_display", Binding::Image(&t.display)),
                 ],
-            )?)
+            )?);
         }
-        _ => None,
-    };
-    Ok(LevelTargets { color, hit, decision, state, list, args, trace_set, decide_set, refine_set })
-}
+        debug_assert_eq!(t.level_bytes, t.allocated_bytes(), "level_bytes formula vs what was allocated");
+        Ok(t)
+    }
 
-fn trace_set(
-    sh: &Shared,
-    name: &str,
-    color: &Image,
-    hit: &Image,
-    list: &Buffer,
-    args: &Buffer,
-    state: &Buffer,
-) -> Result<DescriptorSet> {
-    let sb = sh.scene;
-    let textures = sb.texture_slots();
-    let mut bindings = vec![
-        (0, Binding::Uniform(sh.frame_ubo)),
-        (1, Binding::Storage(&sb.triangles)),
-        (2, Binding::Storage(&sb.shading)),
-        (3, Binding::Storage(&sb.materials)),
-        (4, Binding::Storage(&sb.lights)),
-        (5, Binding::Storage(sh.counters)),
-        (6, Binding::Image(color)),
-        (7, Binding::Image(hit)),
-        (10, Binding::Storage(list)),
-        (11, Binding::Storage(args)),
-        (12, Binding::Storage(state)),
-        (13, Binding::Storage(&sb.punctual)),
-        (14, Binding::SampledArray(&textures)),
-        (15, Binding::Storage(&sb.tri_uvs)),
-    ];
-    bindings.extend(sh.accel.bindings());
-    sh.gpu.create_descriptor_set(name, &sh.pipelines.trace, &bindings)
+    /// The bytes of the sample stores as created (what `level_bytes` must equal).
+    fn allocated_bytes(&self) -> u64 {
+        let image = |i: &Image| u64::from(i.width) * u64::from(i.height) * i.format.texel_bytes();
+        let mut bytes = image(&self.radiance) + image(&self.display);
+        for lt in &self.levels {
+            bytes += lt.color.as_ref().map_or(0, image) + lt.traced.as_ref().map_or(0, |b| b.size);
+        }
+        bytes + self.list.as_ref().map_or(0, |b| b.size) + self.args.as_ref().map_or(0, |b| b.size)
+    }
+
+    fn create_level(&self, sh: &Shared, level: &Level, finest: bool, capture: bool) -> Result<LevelTargets> {
+        let gpu = sh.gpu;
+        let l = level.index;
+        let samples = level.samples();
+        let color = match (finest, self.plan.direct) {
+            (_, true) => None,
+            (true, false) => Some(storage_image(
+                gpu,
+                &format!("level{l}.strip"),
+                level.width,
+                self.plan.strip_rows,
+                Format::R32Uint,
+            )?),
+            (false, false) => {
+                Some(storage_image(gpu, &format!("level{l}.color"), level.width, level.height, Format::R32Uint)?)
+            }
+        };
+        let traced = (l > 0)
+            .then(|| storage_buffer(gpu, &format!("level{l}.traced"), 4 * bits::words(level.width, level.height)))
+            .transpose()?;
+        let decisions = (capture && !finest)
+            .then(|| storage_buffer(gpu, &format!("level{l}.decisions"), samples * 8))
+            .transpose()?;
+        let hits = capture.then(|| storage_buffer(gpu, &format!("level{l}.hits"), samples * 16)).transpose()?;
+        let trace_set = self.trace_set(sh, l, color.as_ref(), traced.as_ref(), hits.as_ref())?;
+        Ok(LevelTargets { color, traced, trace_set, refine_set: None, decisions, hits })
+    }
+
+    fn trace_set(
+        &self,
+        sh: &Shared,
+        l: u32,
+        color: Option<&Image>,
+        traced: Option<&Buffer>,
+        hits: Option<&Buffer>,
+    ) -> Result<DescriptorSet> {
+        let dummy = &self._dummy_buffer;
+        let textures = sh.scene.texture_slots();
+        let mut bindings = sh.scene.bindings(&textures);
+        bindings.extend(sh.accel.bindings());
+        bindings.extend([
+            ("FrameBlock", Binding::Uniform(sh.frame_ubo)),
+            ("CounterBlock", Binding::Storage(sh.counters)),
+            ("level_color", Binding::Image(color.unwrap_or(&self._dummy_image))),
+            ("screen_radiance", Binding::Image(&self.radiance)),
+            ("screen_display", Binding::Image(&self.display)),
+            ("List", Binding::Storage(self.list.as_ref().unwrap_or(dummy))),
+            ("Args", Binding::Storage(self.args.as_ref().unwrap_or(dummy))),
+            ("Traced", Binding::Storage(traced.unwrap_or(dummy))),
+            ("Hits", Binding::Storage(hits.unwrap_or(dummy))),
+        ]);
+        sh.gpu.create_descriptor_set(&format!("level{l}.trace"), &sh.pipelines.trace, &bindings)
+    }
+
+    fn refine_set(&self, sh: &Shared, l: usize) -> Result<DescriptorSet> {
+        let (coarse, fine) = (&self.levels[l - 1], &self.levels[l]);
+        let dummy = &self._dummy_buffer;
+        fn need<'b>(b: Option<&'b Buffer>, l: usize, what: &str) -> Result<&'b Buffer> {
+            b.ok_or_else(|| anyhow::anyhow!("level {l}: a refined level without its {what}"))
+        }
+        sh.gpu.create_descriptor_set(
+            &format!("level{l}.refine"),
+            &sh.pipelines.refine,
+            &[
+                ("coarse_color", Binding::Image(coarse.color.as_ref().expect("a coarse level has a colour image"))),
+                ("fine_color", Binding::Image(fine.color.as_ref().expect("a refined level has a colour image"))),
+                ("Traced", Binding::Storage(need(fine.traced.as_ref(), l, "traced bits")?)),
+                ("List", Binding::Storage(need(self.list.as_ref(), l, "trace list")?)),
+                ("Args", Binding::Storage(need(self.args.as_ref(), l, "dispatch arguments")?)),
+                ("Decisions", Binding::Storage(coarse.decisions.as_ref().unwrap_or(dummy))),
+            ],
+        )
+    }
 }

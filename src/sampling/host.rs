@@ -1,9 +1,11 @@
 //! Host twins of the GPU passes that need no rays: the decision (contrast ≥ τ), the refinement
 //! rule, interpolation from the coarser level, and the resolve to the screen. Tests run them on
-//! what the GPU left in its level textures and compare.
+//! what the GPU left in its level images and compare. Colours here are what level images store:
+//! exposure-scaled radiance, RGB9E5-quantized (`pack.rs`).
 
 use super::lattice::{coincident, contrast, support};
 use super::levels::Level;
+use super::pack::quantize;
 use super::{Lattice, Rule};
 use crate::tonemap::display;
 
@@ -15,9 +17,10 @@ pub enum Fate {
     Interpolated,
 }
 
-/// Contrast and flag of every sample of a level (f = tone-mapped display RGB).
-pub fn decide(level: &Level, color: &[[f32; 4]], threshold: f32, exposure: f32) -> Vec<(f32, bool)> {
-    let f: Vec<[f32; 3]> = color.iter().map(|c| [0, 1, 2].map(|k| display(c[k], exposure))).collect();
+/// Contrast and flag of every sample of a level (f = the display RGB of the stored colour, which
+/// is exposure-scaled already).
+pub fn decide(level: &Level, color: &[[f32; 4]], threshold: f32) -> Vec<(f32, bool)> {
+    let f: Vec<[f32; 3]> = color.iter().map(|c| [0, 1, 2].map(|k| display(c[k], 1.0))).collect();
     let (w, h) = (level.width, level.height);
     (0..h as i32)
         .flat_map(|j| (0..w as i32).map(move |i| (i, j)))
@@ -49,7 +52,8 @@ pub fn refine(fine: &Level, coarse: &Level, flags: &[bool], rule: Rule, lattice:
     fates
 }
 
-/// Every sample of `fine` interpolated (or, nested, copied) from `coarse`.
+/// Every sample of `fine` interpolated (or, nested, copied) from `coarse`, as stored (summed in
+/// the GPU's order without fused multiply-adds, then quantized).
 pub fn interpolate(fine: &Level, coarse: &Level, coarse_color: &[[f32; 4]], lattice: Lattice) -> Vec<[f32; 4]> {
     let at = |(i, j): (i32, i32)| coarse_color[(j as u32 * coarse.width + i as u32) as usize];
     let mut out = Vec::with_capacity(fine.samples() as usize);
@@ -68,15 +72,16 @@ pub fn interpolate(fine: &Level, coarse: &Level, coarse_color: &[[f32; 4]], latt
                     sum[k] += w * c[k];
                 }
             }
-            out.push([sum[0], sum[1], sum[2], 1.0]);
+            out.push(quantize(sum));
         }
     }
     out
 }
 
-/// The finest level to the screen: tri rows mapped to the square grid (odd rows average the two
-/// samples either side, one-sided at the left edge), then an S×S box in a fixed order.
-pub fn resolve(fine: &Level, color: &[[f32; 4]], width: u32, height: u32, ss: u32) -> Vec<[f32; 3]> {
+/// The finest level to the screen's linear radiance: tri rows mapped to the square grid (odd rows
+/// average the two samples either side, one-sided at the left edge), then an S×S box in a fixed
+/// order, then the exposure divided out.
+pub fn resolve(fine: &Level, color: &[[f32; 4]], width: u32, height: u32, ss: u32, exposure: f32) -> Vec<[f32; 3]> {
     let square = |i: u32, j: u32| -> [f32; 3] {
         let c = color[(j * fine.width + i) as usize];
         if !fine.is_tri() || j.is_multiple_of(2) || i == 0 {
@@ -102,7 +107,7 @@ pub fn resolve(fine: &Level, color: &[[f32; 4]], width: u32, height: u32, ss: u3
                     }
                 }
             }
-            out.push(sum.map(|v| v / n.max(1) as f32));
+            out.push(sum.map(|v| v / n.max(1) as f32 / exposure));
         }
     }
     out

@@ -145,6 +145,23 @@ fn tri_taps(s: f32, j0: i32, t: f32) -> Vec<(Ij, f32)> {
     }
 }
 
+/// Coarse samples along each side of the tile a refinement workgroup decides on.
+pub const REFINE_TILE: i32 = 10;
+
+/// The first coarse sample of the tile the refinement workgroup of 8×8 fine block (bx, by) reads
+/// (shaders/lattice.glsl `refine_tile_origin`): interior cells 1..8 hold every support tap of
+/// the block's samples and every coarse sample it owns; the ring 0 and 9 their contrast
+/// neighbours.
+pub fn refine_tile_origin(fine: &Level, coarse: &Level, bx: i32, by: i32) -> Ij {
+    let [s, v] = coarse_coords(fine, coarse, 8 * bx, 8 * by);
+    (s.floor() as i32 - 3, v.floor() as i32 - 2)
+}
+
+/// The refinement workgroup that decides (and, in captures, records) coarse sample (i, j).
+pub fn owner_block((i, j): Ij) -> Ij {
+    (i >> 2, j >> 2)
+}
+
 /// In a nested lattice, the coarse sample at exactly the fine sample's position, if any.
 pub fn coincident(fine: &Level, coarse: &Level, i: i32, j: i32) -> Option<Ij> {
     let [s, v] = coarse_coords(fine, coarse, i, j);
@@ -220,6 +237,54 @@ mod tests {
             assert_eq!(hits, l[1].width * l[1].height, "tri={tri}: every coarse sample reused once");
             let c = levels(tri, Lattice::Centred);
             assert!((0..c[2].width as i32).all(|i| coincident(&c[2], &c[1], i, 0).is_none()));
+        }
+    }
+
+    /// Every configuration the refinement pass meets: patterns, lattices, odd sizes, offsets.
+    fn all_level_pairs() -> Vec<(Level, Level)> {
+        let mut pairs = Vec::new();
+        for tri in [false, true] {
+            for lattice in [Lattice::Centred, Lattice::Nested] {
+                for (w, h, ss, levels) in [(13, 9, 2, 3), (1, 1, 1, 1), (7, 5, 1, 2), (33, 17, 4, 4), (9, 31, 2, 2)] {
+                    let Ok(mut l) = plan_levels(w, h, ss, levels.max(2), tri, lattice) else { continue };
+                    for offset in [[0.0, 0.0], [0.3, -0.2]] {
+                        for lv in &mut l {
+                            lv.origin = [lv.origin[0] + offset[0], lv.origin[1] + offset[1]];
+                        }
+                        for k in 1..l.len() {
+                            pairs.push((l[k], l[k - 1]));
+                        }
+                    }
+                }
+            }
+        }
+        pairs
+    }
+
+    #[test]
+    fn refinement_tiles_hold_every_tap_and_every_owned_coarse_sample() {
+        let inside_interior = |(ci, cj): Ij, (ox, oy): Ij| (1..=8).contains(&(ci - ox)) && (1..=8).contains(&(cj - oy));
+        for (fine, coarse) in all_level_pairs() {
+            let blocks = |n: u32| n.div_ceil(8) as i32;
+            for j in 0..fine.height as i32 {
+                for i in 0..fine.width as i32 {
+                    let origin = refine_tile_origin(&fine, &coarse, i / 8, j / 8);
+                    for (tap, _) in support(&fine, &coarse, i, j).taps {
+                        assert!(
+                            inside_interior(tap, origin),
+                            "{fine:?} ({i},{j}): tap {tap:?} outside tile {origin:?}"
+                        );
+                    }
+                }
+            }
+            for cj in 0..coarse.height as i32 {
+                for ci in 0..coarse.width as i32 {
+                    let (bx, by) = owner_block((ci, cj));
+                    assert!(bx < blocks(fine.width) && by < blocks(fine.height), "{coarse:?} ({ci},{cj}) has no owner");
+                    let origin = refine_tile_origin(&fine, &coarse, bx, by);
+                    assert!(inside_interior((ci, cj), origin), "{coarse:?} ({ci},{cj}) outside its owner's tile");
+                }
+            }
         }
     }
 

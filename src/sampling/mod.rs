@@ -2,19 +2,23 @@
 //! multi-resolution lattices, and (on the host) the contrast metric and tri neighbour indexing.
 //! The GPU passes live in shaders/; this module says what they compute, free of Vulkan.
 
+pub mod bits;
 pub mod host;
 pub mod lattice;
 pub mod levels;
+pub mod memory;
+pub mod pack;
 pub mod plan;
 pub mod sample_map;
 
 pub use levels::{plan_levels, Level, Pattern};
-pub use plan::{plan_frame, FramePlan, Step};
+pub use memory::level_bytes;
+pub use plan::{plan_frame, FramePlan, Rows, Step};
 
 use anyhow::{bail, Result};
 
 /// How a frame is sampled.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Method {
     /// One ray path per pixel (the paper's baseline).
@@ -30,7 +34,7 @@ pub enum Method {
 }
 
 /// When a fine sample is traced rather than interpolated (ALGORITHM.md §2, §6).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Rule {
     /// Its parent (the nearest coarse sample, the largest interpolation weight) is flagged.
@@ -40,7 +44,7 @@ pub enum Rule {
 }
 
 /// Where each level's samples sit (ALGORITHM.md §6).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Lattice {
     /// Each level's samples at its own cell centres: no coarse ray is reused.
@@ -50,6 +54,8 @@ pub enum Lattice {
 }
 
 impl Method {
+    pub const ALL: [Method; 5] = [Method::Classic, Method::Ssaa, Method::Quad, Method::Tri, Method::Rgss];
+
     pub fn name(self) -> &'static str {
         match self {
             Method::Classic => "classic",
@@ -65,8 +71,41 @@ impl Method {
     }
 }
 
+impl Rule {
+    pub const ALL: [Rule; 2] = [Rule::Parent, Rule::Support];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Rule::Parent => "parent",
+            Rule::Support => "support",
+        }
+    }
+}
+
+impl Lattice {
+    pub const ALL: [Lattice; 2] = [Lattice::Centred, Lattice::Nested];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Lattice::Centred => "centred",
+            Lattice::Nested => "nested",
+        }
+    }
+}
+
+impl TraceMode {
+    pub const ALL: [TraceMode; 2] = [TraceMode::List, TraceMode::Flags];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            TraceMode::List => "list",
+            TraceMode::Flags => "flags",
+        }
+    }
+}
+
 /// How the trace pass of a refined level finds its samples.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum TraceMode {
     /// The refinement pass appends traced samples to a list; an indirect dispatch shoots them.
@@ -90,6 +129,8 @@ pub struct SamplingSettings {
     pub trace_mode: TraceMode,
     /// A sub-pixel shift of every sample, in screen pixels (the reference's sub-frames use it).
     pub offset: [f32; 2],
+    /// Finest-level samples held at once (the strip, `plan.rs`); 0: one screen's worth (W·H).
+    pub strip_samples: u64,
 }
 
 impl Default for SamplingSettings {
@@ -103,6 +144,7 @@ impl Default for SamplingSettings {
             lattice: Lattice::Nested,
             trace_mode: TraceMode::List,
             offset: [0.0, 0.0],
+            strip_samples: 0,
         }
     }
 }
@@ -119,9 +161,9 @@ impl SamplingSettings {
 
     /// The settings that decide which levels and buffers a frame needs (τ, rule and trace mode
     /// change only what the passes do).
-    pub fn shape(&self) -> (Method, u32, u32, Lattice) {
+    pub fn shape(&self) -> (Method, u32, u32, Lattice, u64) {
         let levels = if self.method.is_adaptive() { self.levels } else { 1 };
-        (self.method, self.effective_ss(), levels, self.lattice)
+        (self.method, self.effective_ss(), levels, self.lattice, self.strip_samples)
     }
 
     pub fn validate(&self) -> Result<()> {

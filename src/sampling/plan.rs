@@ -1,25 +1,42 @@
-//! The pass sequence of a frame for each method — the paper's algorithm in one place:
-//! trace level 0 in full; for each finer level decide on the coarser one (contrast ≥ τ),
-//! refine (reuse, mark for tracing, or interpolate), trace the marked samples; then resolve the
-//! finest level to the screen.
+//! The pass sequence of a frame for each method — the paper's algorithm in one place: trace
+//! level 0 in full; for each finer level refine it (decide on the coarser level, contrast ≥ τ;
+//! then reuse, mark for tracing, or interpolate each sample) and trace the marked samples; then
+//! resolve the finest level to the screen.
+//!
+//! The finest level holds S² samples a pixel, so it is processed in strips of whole screen rows:
+//! refine, trace and resolve one strip, then the next. Only one strip is ever in memory, so a
+//! frame's memory follows the screen, not S² (`memory.rs`); the levels above it are at most a
+//! quarter of its size and are kept whole.
 
 use super::levels::{plan_levels, Level, Pattern};
 use super::{Lattice, Method, SamplingSettings};
 use anyhow::Result;
 
+/// Rows [first, first + count) of a level, or of the screen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Rows {
+    pub first: u32,
+    pub count: u32,
+}
+
+impl Rows {
+    pub fn all(height: u32) -> Rows {
+        Rows { first: 0, count: height }
+    }
+}
+
 /// One step of a frame, executed by the renderer as a GPU pass.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Step {
-    /// Trace every sample of a level.
-    TraceAll { level: usize },
-    /// Contrast of every sample of a level, flagged where d ≥ τ.
-    Decide { level: usize },
-    /// Each sample of `level` is reused, marked for tracing, or interpolated from `level − 1`.
-    Refine { level: usize },
-    /// Trace the samples of a level that refinement marked.
-    TraceMarked { level: usize },
-    /// Finest level → screen (tri → square, then an S×S box).
-    Resolve,
+    /// Trace every sample of `rows` of a level.
+    TraceAll { level: usize, rows: Rows },
+    /// Decide on `level − 1` (contrast ≥ τ) and refine `rows` of `level`: each sample is reused,
+    /// marked for tracing, or interpolated from `level − 1`.
+    Refine { level: usize, rows: Rows },
+    /// Trace the samples of `rows` of a level that the refinement before it marked.
+    TraceMarked { level: usize, rows: Rows },
+    /// Finest-level rows → `rows` of the screen (tri → square, then an S×S box), tone mapped.
+    Resolve { rows: Rows },
 }
 
 /// The levels and steps of one frame.
@@ -29,18 +46,38 @@ pub struct FramePlan {
     pub steps: Vec<Step>,
     /// Finest samples per screen pixel along each axis (the resolve's box size).
     pub ss: u32,
+    /// One plain level at S = 1 (classic): its trace writes the screen itself, no resolve.
+    pub direct: bool,
+    /// Rows of the finest level held at once (0 when direct).
+    pub strip_rows: u32,
 }
 
 impl FramePlan {
     pub fn finest(&self) -> &Level {
         self.levels.last().expect("a plan has at least one level")
     }
+
+    /// Timed passes of the frame (the size of its timestamp pool).
+    pub fn passes(&self) -> u32 {
+        self.steps.len() as u32
+    }
+}
+
+/// Strip height: whole screen rows (a multiple of S) that are also whole 8-row refinement blocks,
+/// as many as fit `budget` samples (at least one block row), or the whole level.
+fn strip_rows(fine: &Level, ss: u32, budget: u64) -> u32 {
+    let unit = ss.max(8);
+    let rows = budget / u64::from(fine.width).max(1);
+    if rows >= u64::from(fine.height) {
+        return fine.height;
+    }
+    ((rows as u32) / unit * unit).max(unit).min(fine.height)
 }
 
 pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<FramePlan> {
     s.validate()?;
     let ss = s.effective_ss();
-    let levels = match s.method {
+    let mut levels = match s.method {
         Method::Classic | Method::Ssaa => plan_levels(width, height, ss, 1, false, Lattice::Centred)?,
         Method::Rgss => {
             let mut l = plan_levels(width, height, 2, 1, false, Lattice::Centred)?;
@@ -49,18 +86,39 @@ pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<Frame
         }
         Method::Quad | Method::Tri => plan_levels(width, height, ss, s.levels, s.method == Method::Tri, s.lattice)?,
     };
-    let mut levels = levels;
     for l in &mut levels {
         l.origin = [l.origin[0] + s.offset[0], l.origin[1] + s.offset[1]];
     }
-    let mut steps = vec![Step::TraceAll { level: 0 }];
-    for level in 1..levels.len() {
-        steps.push(Step::Decide { level: level - 1 });
-        steps.push(Step::Refine { level });
-        steps.push(Step::TraceMarked { level });
+    let finest = *levels.last().expect("at least one level");
+    let direct = levels.len() == 1 && ss == 1 && finest.pattern == Pattern::Quad;
+    if direct {
+        let steps = vec![Step::TraceAll { level: 0, rows: Rows::all(finest.height) }];
+        return Ok(FramePlan { levels, steps, ss, direct, strip_rows: 0 });
     }
-    steps.push(Step::Resolve);
-    Ok(FramePlan { levels, steps, ss })
+    let n = levels.len();
+    let mut steps = Vec::new();
+    if n > 1 {
+        steps.push(Step::TraceAll { level: 0, rows: Rows::all(levels[0].height) });
+    }
+    for (level, l) in levels.iter().enumerate().take(n - 1).skip(1) {
+        steps.push(Step::Refine { level, rows: Rows::all(l.height) });
+        steps.push(Step::TraceMarked { level, rows: Rows::all(l.height) });
+    }
+    let budget = if s.strip_samples == 0 { u64::from(width) * u64::from(height) } else { s.strip_samples };
+    let strip = strip_rows(&finest, ss, budget);
+    let mut first = 0;
+    while first < finest.height {
+        let rows = Rows { first, count: strip.min(finest.height - first) };
+        if n > 1 {
+            steps.push(Step::Refine { level: n - 1, rows });
+            steps.push(Step::TraceMarked { level: n - 1, rows });
+        } else {
+            steps.push(Step::TraceAll { level: 0, rows });
+        }
+        steps.push(Step::Resolve { rows: Rows { first: first / ss, count: rows.count / ss } });
+        first += rows.count;
+    }
+    Ok(FramePlan { levels, steps, ss, direct, strip_rows: strip })
 }
 
 #[cfg(test)]
@@ -68,36 +126,72 @@ mod tests {
     use super::*;
     use crate::sampling::{Rule, TraceMode};
 
-    fn settings(method: Method, levels: u32) -> SamplingSettings {
+    fn settings(method: Method, levels: u32, ss: u32) -> SamplingSettings {
         SamplingSettings {
             method,
-            ss: 2,
+            ss,
             levels,
             threshold: 0.1,
             rule: Rule::Support,
             lattice: Lattice::Nested,
             trace_mode: TraceMode::List,
             offset: [0.0; 2],
+            strip_samples: 0,
         }
     }
 
     #[test]
-    fn adaptive_plan_refines_each_level() {
-        let p = plan_frame(64, 48, &settings(Method::Tri, 3)).unwrap();
+    fn adaptive_plan_refines_each_level_and_the_finest_in_strips() {
+        let p = plan_frame(64, 48, &settings(Method::Tri, 3, 2)).unwrap();
         assert_eq!(p.levels.len(), 3);
-        assert_eq!(p.steps.len(), 1 + 3 * 2 + 1);
-        assert_eq!(p.steps[1], Step::Decide { level: 0 });
-        assert!(p.finest().is_tri());
-        let c = plan_frame(64, 48, &settings(Method::Classic, 3)).unwrap();
-        assert_eq!(c.steps, vec![Step::TraceAll { level: 0 }, Step::Resolve]);
-        assert_eq!((c.finest().width, c.ss), (64, 1));
-        let r = plan_frame(64, 48, &settings(Method::Rgss, 3)).unwrap();
-        assert_eq!((r.finest().width, r.finest().pattern, r.ss), (128, Pattern::Rgss, 2));
+        // One screen's worth of samples a strip: 128×24 of the 128×96 finest level, 4 strips.
+        assert_eq!(p.strip_rows, 24 / 8 * 8);
+        assert_eq!(p.steps[0], Step::TraceAll { level: 0, rows: Rows::all(24) });
+        assert_eq!(p.steps[1], Step::Refine { level: 1, rows: Rows::all(48) });
+        assert_eq!(p.steps[2], Step::TraceMarked { level: 1, rows: Rows::all(48) });
+        assert_eq!(p.steps.len(), 3 + 4 * 3);
+        assert_eq!(p.steps[5], Step::Resolve { rows: Rows { first: 0, count: 12 } });
+        assert_eq!(p.steps[14], Step::Resolve { rows: Rows { first: 36, count: 12 } });
+        assert!(p.finest().is_tri() && !p.direct);
+        let c = plan_frame(64, 48, &settings(Method::Classic, 3, 2)).unwrap();
+        assert_eq!(c.steps, vec![Step::TraceAll { level: 0, rows: Rows::all(48) }]);
+        assert_eq!((c.finest().width, c.ss, c.direct), (64, 1, true));
+        let r = plan_frame(64, 48, &settings(Method::Rgss, 3, 2)).unwrap();
+        assert_eq!((r.finest().width, r.finest().pattern, r.ss, r.direct), (128, Pattern::Rgss, 2, false));
+        assert_eq!(r.steps[0], Step::TraceAll { level: 0, rows: Rows { first: 0, count: 24 } });
+    }
+
+    #[test]
+    fn strips_cover_the_finest_level_once_in_whole_screen_rows() {
+        for (w, h, ss, budget) in [
+            (64, 48, 2, 0),
+            (33, 17, 4, 1),
+            (10, 10, 16, 0),
+            (5, 3, 1, 0),
+            (64, 48, 2, u64::MAX),
+            (333, 197, 1, u64::MAX),
+        ] {
+            let mut s = settings(Method::Quad, 2, ss);
+            s.strip_samples = budget;
+            let p = plan_frame(w, h, &s).unwrap();
+            let mut next = 0;
+            for step in &p.steps {
+                if let Step::Refine { level: 1, rows } = step {
+                    assert_eq!(rows.first, next);
+                    assert!(rows.first % ss == 0 && rows.first % 8 == 0 && rows.count <= p.strip_rows);
+                    next += rows.count;
+                }
+            }
+            assert_eq!(next, h * ss, "{w}x{h} S={ss}");
+            if budget == u64::MAX {
+                assert_eq!(p.strip_rows, h * ss, "{w}x{h}: an unbounded budget is one strip");
+            }
+        }
     }
 
     #[test]
     fn impossible_levels_are_errors() {
-        assert!(plan_frame(4, 4, &settings(Method::Quad, 5)).is_err());
-        assert!(plan_frame(4, 4, &settings(Method::Quad, 4)).is_ok());
+        assert!(plan_frame(4, 4, &settings(Method::Quad, 5, 2)).is_err());
+        assert!(plan_frame(4, 4, &settings(Method::Quad, 4, 2)).is_ok());
     }
 }

@@ -3,9 +3,16 @@
 //! below one pixel per cell, the pixel that holds it.
 
 use super::lattice::position;
+use super::levels::Level;
 use crate::image_io::Rgba8Image;
 use crate::layout::STATE_TRACED;
-use crate::render::Capture;
+
+/// One level of a frame as the sample map needs it: its geometry and each sample's STATE_*.
+#[derive(Clone, Copy, Debug)]
+pub struct LevelStates<'a> {
+    pub level: &'a Level,
+    pub state: &'a [u32],
+}
 
 /// Tints, coarsest level first (README legend): blue, cyan, green, yellow, orange, red, …
 pub const LEVEL_TINTS: [[u8; 3]; 8] = [
@@ -20,10 +27,10 @@ pub const LEVEL_TINTS: [[u8; 3]; 8] = [
 ];
 
 /// For each screen pixel, the finest level that shot rays there.
-pub fn finest_levels(capture: &Capture, width: u32, height: u32) -> Vec<u8> {
+pub fn finest_levels(levels: &[LevelStates], width: u32, height: u32) -> Vec<u8> {
     let mut finest = vec![0u8; (width * height) as usize];
-    for lc in &capture.levels {
-        let lv = &lc.level;
+    for lc in levels {
+        let lv = lc.level;
         let half = 0.5 * lv.spacing.max(1.0);
         for (k, &state) in lc.state.iter().enumerate() {
             if state != STATE_TRACED {
@@ -53,8 +60,8 @@ pub fn finest_levels(capture: &Capture, width: u32, height: u32) -> Vec<u8> {
 }
 
 /// The image, darkened to its luminance and tinted by `finest_levels`.
-pub fn render_map(image: &Rgba8Image, capture: &Capture) -> Rgba8Image {
-    let finest = finest_levels(capture, image.width, image.height);
+pub fn render_map(image: &Rgba8Image, levels: &[LevelStates]) -> Rgba8Image {
+    let finest = finest_levels(levels, image.width, image.height);
     let pixels = image
         .pixels
         .iter()

@@ -1,12 +1,15 @@
-//! `trisample view`: the Cornell box in a window, re-rendered every frame by the full adaptive
+//! `trisample view`: a scene in a window, re-rendered every frame by the full adaptive
 //! pipeline (no caching), presented through a Vulkan swapchain.
 //!
 //! Keys: 1–4 classic / ssaa / quad / tri, +/− τ (×1.25 / ÷1.25, 0 below a floor), [ ] levels,
 //! M sample-map overlay, B back-end (ray query ↔ BVH), F12 screenshot, Esc quit. Dragging with
 //! the left button orbits the camera around its target; the wheel zooms.
 //!
-//! Each frame is rendered at the swapchain's size, read back as RGBA8 (the renderer's frame
-//! image) and handed to `gpu::Swapchain::present`, which uploads and blits it.
+//! Each frame is rendered at the swapchain's size and tone-mapped into a device-local display
+//! image that the frame's own command buffer copies into the acquired swapchain image: no pixel
+//! goes through the host. Two frames are in flight; each frame's statistics (for the title) are
+//! read when the frame after it is submitted. The sample-map overlay is the exception: it is
+//! drawn on the host from a captured frame and uploaded (a diagnostic, not a timed path).
 
 mod input;
 mod title;
@@ -14,17 +17,17 @@ mod title;
 pub use input::{map_key, threshold_down, threshold_up, Action, ViewKey, ViewState};
 pub use title::{format_threshold, title_text, FrameCounter, TitleStats};
 
+use crate::bench::timing::Spread;
 use crate::gpu::{
-    surface_instance_extensions, swapchain_device_extensions, DeviceSelector, GpuDesc, Presented, Swapchain,
-    ValidationLog,
+    surface_instance_extensions, swapchain_device_extensions, DeviceSelector, GpuDesc, Swapchain, ValidationLog,
+    FRAMES_IN_FLIGHT,
 };
 use crate::image_io::Rgba8Image;
-use crate::render::{BackendChoice, FrameStats, RenderSettings, Renderer};
+use crate::render::{BackendChoice, Finished, Readback, RenderSettings, Renderer};
 use crate::sampling::sample_map;
 use crate::scene::Scene;
 use crate::shaders::Backend;
 use anyhow::{bail, Context as _, Result};
-use clap::Args;
 use raw_window_handle::{HasDisplayHandle, HasWindowHandle};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -35,40 +38,22 @@ use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
-/// `trisample view` options.
-#[derive(Args, Debug, Clone)]
-pub struct ViewArgs {
-    #[command(flatten)]
-    pub scene: crate::cli::SceneArgs,
-    /// GPU to use: an index from `trisample info`, or part of its name.
-    #[arg(long, default_value = "auto")]
+/// What the viewer shows and how (the CLI's `trisample view` fills it).
+#[derive(Clone, Debug)]
+pub struct ViewConfig {
+    pub scene: Scene,
     pub device: DeviceSelector,
-    /// Enable VK_LAYER_KHRONOS_validation (with synchronization validation); exit non-zero if it
-    /// reports anything.
-    #[arg(long)]
     pub validate: bool,
-    /// Back-end at start (B switches), initial window size (frames render at the window's size).
-    #[command(flatten)]
-    pub frame: crate::cli::FrameArgs,
-    /// Sampling at start (1–4 switch the method, + and − τ, [ and ] the levels).
-    #[command(flatten)]
-    pub sampling: crate::cli::SamplingArgs,
+    /// Back-end at start (B switches).
+    pub backend: BackendChoice,
+    /// The first frame's settings; the window opens at its size.
+    pub settings: RenderSettings,
     /// Quit after this many presented frames.
-    #[arg(long)]
     pub frames: Option<u64>,
     /// Write the last frame shown to this PNG on exit.
-    #[arg(long)]
     pub screenshot: Option<PathBuf>,
     /// Test hook: resize the window a few times during the run.
-    #[arg(long, hide = true)]
     pub resize_test: bool,
-}
-
-impl ViewArgs {
-    /// The first frame's settings (at the initial window size).
-    pub fn settings(&self) -> RenderSettings {
-        self.frame.settings(self.sampling.settings())
-    }
 }
 
 /// Window sizes the hidden `--resize-test` asks for, in turn.
@@ -78,18 +63,16 @@ const RESIZE_TEST_HOLD: u32 = 3;
 /// Frames to wait for the window to take a requested size before giving up.
 const RESIZE_TEST_PATIENCE: u32 = 100;
 
-/// Opens the window and runs until Esc, the window closing, or `--frames`.
-pub fn run_view(args: &ViewArgs) -> Result<()> {
-    let settings = args.settings();
-    settings.validate()?;
-    if args.frames == Some(0) {
+/// Opens the window and runs until Esc, the window closing, or `frames`.
+pub fn run_view(config: ViewConfig) -> Result<()> {
+    config.settings.validate()?;
+    if config.frames == Some(0) {
         bail!("--frames 0: at least one frame");
     }
     let event_loop = EventLoop::new()
         .context("opening a window: no X11 display (set DISPLAY, e.g. `Xvfb :99 & export DISPLAY=:99`)")?;
     event_loop.set_control_flow(ControlFlow::Poll);
-    let scene = args.scene.load_scene()?;
-    let mut app = App::new(args, &settings, scene);
+    let mut app = App::new(&config);
     event_loop.run_app(&mut app).context("the window's event loop")?;
     app.shut_down();
     if let Some(e) = app.error.take() {
@@ -101,10 +84,44 @@ pub fn run_view(args: &ViewArgs) -> Result<()> {
         app.shown,
         app.last_image.as_ref().map(|i| format!("{}x{}", i.width, i.height)).unwrap_or_else(|| "none".into())
     );
-    if args.validate && messages > 0 {
+    if let Some(line) = app.timing.summary() {
+        println!("{line}");
+    }
+    if config.validate && messages > 0 {
         bail!("the validation layer reported {messages} message(s); see the log");
     }
     Ok(())
+}
+
+/// Host wall time between presented frames against the frames' GPU time, both medians: how much
+/// the host adds to what the GPU spends (the first frames, which compile shaders, are left out).
+#[derive(Default)]
+struct ViewTiming {
+    last: Option<Instant>,
+    wall_ms: Vec<f64>,
+    gpu_ms: Vec<f64>,
+}
+
+/// Frames at the start whose times are not counted.
+const TIMING_WARMUP: usize = 3;
+
+impl ViewTiming {
+    fn presented(&mut self, now: Instant) {
+        if let Some(last) = self.last.replace(now) {
+            self.wall_ms.push((now - last).as_secs_f64() * 1e3);
+        }
+    }
+
+    fn summary(&self) -> Option<String> {
+        let wall = self.wall_ms.get(TIMING_WARMUP..).filter(|w| !w.is_empty())?;
+        let gpu = self.gpu_ms.get(TIMING_WARMUP..).filter(|g| !g.is_empty())?;
+        let (w, g) = (Spread::of(wall).median, Spread::of(gpu).median);
+        Some(format!(
+            "view timing: {} frames, wall {w:.2} ms a frame, GPU {g:.2} ms a frame (medians), wall / GPU = {:.3}",
+            wall.len(),
+            w / g.max(1e-9)
+        ))
+    }
 }
 
 /// The renderer and the swapchain that shows its frames; the swapchain goes first.
@@ -120,7 +137,7 @@ struct ResizeTest {
 }
 
 struct App<'a> {
-    args: &'a ViewArgs,
+    config: &'a ViewConfig,
     /// The scene as loaded (the camera moves in `state`).
     scene: Scene,
     state: ViewState,
@@ -133,6 +150,11 @@ struct App<'a> {
     shown: u64,
     last_image: Option<Rgba8Image>,
     last_size: Option<[u32; 2]>,
+    /// A frame asked to read its image back (F12, or the last frame with `--screenshot`).
+    screenshot_due: bool,
+    /// Where F12 writes when the frame that carries its image finishes.
+    f12: bool,
+    timing: ViewTiming,
     counter: FrameCounter,
     stats: Option<TitleStats>,
     title_due: bool,
@@ -141,10 +163,11 @@ struct App<'a> {
 }
 
 impl<'a> App<'a> {
-    fn new(args: &'a ViewArgs, settings: &RenderSettings, scene: Scene) -> App<'a> {
+    fn new(config: &'a ViewConfig) -> App<'a> {
+        let scene = config.scene.clone();
         App {
-            args,
-            state: ViewState::new(settings, scene.camera.clone()),
+            config,
+            state: ViewState::new(&config.settings, scene.camera.clone()),
             scene,
             live: None,
             window: None,
@@ -153,10 +176,13 @@ impl<'a> App<'a> {
             shown: 0,
             last_image: None,
             last_size: None,
+            screenshot_due: false,
+            f12: false,
+            timing: ViewTiming::default(),
             counter: FrameCounter::new(Instant::now()),
             stats: None,
             title_due: true,
-            resize_test: args.resize_test.then_some(ResizeTest { next: 0, pending: None, frames: 0 }),
+            resize_test: config.resize_test.then_some(ResizeTest { next: 0, pending: None, frames: 0 }),
             finished: false,
         }
     }
@@ -176,14 +202,18 @@ impl<'a> App<'a> {
             return;
         }
         self.finished = true;
+        // The frames still in flight: their statistics and the last image.
+        if let Err(e) = self.finish_all() {
+            self.error.get_or_insert(e);
+        }
         if self.error.is_some() {
             // Leave no screenshot of a failed run.
-        } else if let (Some(path), Some(image)) = (&self.args.screenshot, &self.last_image) {
+        } else if let (Some(path), Some(image)) = (&self.config.screenshot, &self.last_image) {
             match image.save_png(path) {
                 Ok(()) => eprintln!("wrote {}", path.display()),
                 Err(e) => self.error = Some(e.context(format!("writing {}", path.display()))),
             }
-        } else if self.args.screenshot.is_some() {
+        } else if self.config.screenshot.is_some() {
             self.error = Some(anyhow::anyhow!("--screenshot: no frame was shown"));
         }
         self.live = None;
@@ -196,8 +226,8 @@ impl<'a> App<'a> {
         let display = window.display_handle().context("the window's display")?.as_raw();
         let handle = window.window_handle().context("the window's handle")?.as_raw();
         let desc = GpuDesc {
-            device: self.args.device.clone(),
-            validate: self.args.validate,
+            device: self.config.device.clone(),
+            validate: self.config.validate,
             want_ray_query: true,
             instance_extensions: surface_instance_extensions(display)?,
             device_extensions: swapchain_device_extensions(),
@@ -208,10 +238,10 @@ impl<'a> App<'a> {
         // SAFETY: the window outlives `live` (dropped first in `shut_down` and by field order).
         let swapchain = unsafe { Swapchain::new(renderer.gpu(), display, handle, [size.width, size.height]) }?;
         log::info!(
-            "view: {} on {}, swapchain {:?} {}x{} with {} images",
+            "view: {} on {}, swapchain {} {}x{} with {} images",
             renderer.backend,
             renderer.gpu().info.name,
-            swapchain.format(),
+            swapchain.format_name(),
             swapchain.extent()[0],
             swapchain.extent()[1],
             swapchain.image_count()
@@ -235,13 +265,13 @@ impl<'a> App<'a> {
         };
         let mut scene = live.renderer.scene().clone();
         scene.camera = self.state.camera().clone();
+        self.finish_all()?;
         // The old swapchain and device go before the new ones are made on the same window.
         self.live = None;
         self.open(next, scene)
     }
 
-    fn screenshot(&self) -> Result<()> {
-        let Some(image) = &self.last_image else { return Ok(()) };
+    fn screenshot(&self, image: &Rgba8Image) -> Result<()> {
         let path = (0..10000)
             .map(|i| PathBuf::from(format!("trisample-view-{i:03}.png")))
             .find(|p| !p.exists())
@@ -256,7 +286,10 @@ impl<'a> App<'a> {
             Action::None => {}
             Action::Changed => self.title_due = true,
             Action::SwitchBackend => self.switch_backend()?,
-            Action::Screenshot => self.screenshot()?,
+            Action::Screenshot => {
+                self.f12 = true;
+                self.screenshot_due = true;
+            }
             Action::Quit => {
                 self.shut_down();
                 event_loop.exit();
@@ -265,53 +298,95 @@ impl<'a> App<'a> {
         Ok(())
     }
 
-    /// Renders at the swapchain's size and presents.
+    /// Takes the results of a finished frame: title statistics, GPU time, a requested image.
+    fn took(&mut self, f: Finished) -> Result<()> {
+        let gpu_ms = f.stats.gpu_ms();
+        self.timing.gpu_ms.push(gpu_ms);
+        let rays_per_pixel = f.stats.rays as f64 / (f64::from(f.stats.width) * f64::from(f.stats.height)).max(1.0);
+        if let Some(s) = self.counter.frame(Instant::now(), gpu_ms, rays_per_pixel) {
+            self.stats = Some(s);
+            self.title_due = true;
+        }
+        if let Some(image) = f.image {
+            if std::mem::take(&mut self.f12) {
+                self.screenshot(&image)?;
+            }
+            self.last_image = Some(image);
+        }
+        Ok(())
+    }
+
+    /// Finishes every frame in flight.
+    fn finish_all(&mut self) -> Result<()> {
+        while let Some(live) = self.live.as_mut().filter(|l| l.renderer.in_flight() > 0) {
+            let f = live.renderer.finish()?;
+            self.took(f)?;
+        }
+        Ok(())
+    }
+
+    /// Renders at the swapchain's size and presents, keeping two frames in flight.
     fn frame(&mut self, event_loop: &ActiveEventLoop) -> Result<()> {
-        let (Some(window), Some(live)) = (&self.window, &mut self.live) else { return Ok(()) };
+        let Some(window) = &self.window else { return Ok(()) };
         let inner = window.inner_size();
+        // The frame that used this frame's acquire semaphore (two ago) must have run.
+        if let Some(live) = self.live.as_mut().filter(|l| l.renderer.in_flight() >= FRAMES_IN_FLIGHT) {
+            let f = live.renderer.finish()?;
+            self.took(f)?;
+        }
+        let Some(live) = &mut self.live else { return Ok(()) };
         live.swapchain.resize([inner.width, inner.height]);
-        live.swapchain.refresh(live.renderer.gpu())?;
-        let [w, h] = live.swapchain.extent();
-        if w == 0 || h == 0 {
+        if live.swapchain.refresh(live.renderer.gpu()).is_err() || live.swapchain.extent().contains(&0) {
             return Ok(());
         }
+        if self.state.overlay && live.renderer.in_flight() > 0 {
+            // The overlay renders synchronously: let the frames in flight finish first.
+            return self.finish_all();
+        }
+        let Some(target) = live.swapchain.acquire(live.renderer.gpu())? else { return Ok(()) };
+        let [w, h] = target.extent();
         self.state.resize(w, h);
         if let Some(camera) = self.state.take_camera_change() {
             live.renderer.set_camera(camera);
         }
         let settings = self.state.settings();
-        let (image, stats): (Rgba8Image, FrameStats) = if self.state.overlay {
+        let last = self.config.frames.is_some_and(|n| self.shown + 1 >= n);
+        let want_image = self.screenshot_due || (last && self.config.screenshot.is_some());
+        self.screenshot_due = false;
+        let overlay = if self.state.overlay {
             let (frame, capture) = live.renderer.render_captured(&settings)?;
-            (sample_map::render_map(&frame.image, &capture), frame.stats)
+            let map = sample_map::render_map(&frame.image, &capture.level_states());
+            live.renderer.submit_image(&map, &target)?;
+            Some((frame.stats, map))
         } else {
-            let frame = live.renderer.render(&settings)?;
-            (frame.image, frame.stats)
+            let readback = if want_image { Readback::DISPLAY } else { Readback::NONE };
+            live.renderer.submit_present(&settings, &target, readback)?;
+            None
         };
-        let presented =
-            live.swapchain.present(live.renderer.gpu(), w, h, bytemuck::cast_slice::<[u8; 4], u8>(&image.pixels))?;
-        if presented == Presented::Skipped {
-            return Ok(());
-        }
+        live.swapchain.present(target)?;
+        self.timing.presented(Instant::now());
         self.shown += 1;
         if self.last_size != Some([w, h]) {
             // One line per size change (the resize test reads them).
             println!("view: frame {} is {w}x{h}", self.shown);
             self.last_size = Some([w, h]);
         }
-        let gpu_ms: f64 = stats.passes.iter().map(|p| p.gpu_ms).sum();
-        let rays_per_pixel = stats.rays as f64 / (f64::from(w) * f64::from(h));
-        if let Some(s) = self.counter.frame(Instant::now(), gpu_ms, rays_per_pixel) {
-            self.stats = Some(s);
-            self.title_due = true;
+        if let Some((stats, map)) = overlay {
+            // The host-drawn image was submitted alone: finish it now, with the captured frame's
+            // statistics for the title.
+            let live = self.live.as_mut().context("renderer")?;
+            live.renderer.finish()?;
+            self.took(Finished { stats, image: Some(map), hdr: None })?;
         }
         if self.title_due {
-            let backend = live.renderer.backend.name();
-            window.set_title(&title_text(&settings, backend, self.state.overlay, self.stats.as_ref()));
+            if let (Some(window), Some(live)) = (&self.window, &self.live) {
+                let backend = live.renderer.backend.name();
+                window.set_title(&title_text(&settings, backend, self.state.overlay, self.stats.as_ref()));
+            }
             self.title_due = false;
         }
-        self.last_image = Some(image);
         self.step_resize_test([w, h])?;
-        if self.args.frames.is_some_and(|n| self.shown >= n) {
+        if self.config.frames.is_some_and(|n| self.shown >= n) {
             if let Some(t) = &self.resize_test {
                 if t.next < RESIZE_TEST_SIZES.len() || t.pending.is_some() {
                     bail!("--resize-test: {} frames ended before every resize was seen", self.shown);
@@ -363,10 +438,10 @@ impl ApplicationHandler for App<'_> {
         let s = self.state.settings();
         let attrs = Window::default_attributes()
             .with_title(title_text(&s, "…", false, None))
-            .with_inner_size(PhysicalSize::new(self.args.frame.width, self.args.frame.height));
+            .with_inner_size(PhysicalSize::new(self.config.settings.width, self.config.settings.height));
         let result = event_loop.create_window(attrs).context("creating the window").and_then(|w| {
             self.window = Some(w);
-            self.open(self.args.frame.backend, self.scene.clone())
+            self.open(self.config.backend, self.scene.clone())
         });
         if let Err(e) = result {
             self.fail(event_loop, e);

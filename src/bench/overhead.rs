@@ -1,0 +1,137 @@
+//! `trisample perf overhead`: where a frame's GPU time goes besides tracing, and what its sample
+//! stores cost — per-pass GPU ms, the non-trace share, level memory, and a model of the bytes the
+//! passes read and write in those stores — for classic, ssaa S = 2, and quad and tri at
+//! τ ∈ {0, 0.05, 0.2}, all in one run.
+
+use super::timing::{time_frames, Timing};
+use crate::gpu::GpuDesc;
+use crate::render::{BackendChoice, FrameStats, RenderSettings, Renderer};
+use crate::sampling::{plan_frame, FramePlan, Method, SamplingSettings, Step};
+use crate::scene::cornell_box;
+use anyhow::Result;
+use std::fmt::Write as _;
+
+/// Bytes the passes read and write in the sample stores (level images, strip, traced bits,
+/// trace list, screen), per screen pixel: a model from the plan and the frame's counters, not a
+/// measurement (scene and BVH reads by the trace are not counted).
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct Traffic {
+    pub read_per_pixel: f64,
+    pub written_per_pixel: f64,
+}
+
+/// The model: a trace writes 4 B a traced sample (RGB9E5; 20 B when classic writes the screen:
+/// RGBA32F radiance + RGBA8 display) and reads a 4 B list entry when it follows a list; a
+/// refinement workgroup reads its 10×10 coarse tile (4 B a cell) for 64 fine samples, writes 4 B
+/// for each sample it does not trace, a 4 B list entry for each it does, and 8 B of traced bits;
+/// the resolve reads S² samples of 4 B a pixel (1.5× that for tri, whose odd rows read two) and
+/// writes 20 B.
+pub fn traffic(plan: &FramePlan, stats: &FrameStats, width: u32, height: u32) -> Traffic {
+    let px = f64::from(width) * f64::from(height);
+    let (mut read, mut written) = (0.0f64, 0.0f64);
+    for (l, ls) in stats.levels.iter().enumerate() {
+        let traced = ls.traced as f64;
+        written += traced * if plan.direct { 20.0 } else { 4.0 };
+        if l > 0 {
+            let samples = ls.samples as f64;
+            read += traced * 4.0 + samples / 64.0 * 100.0 * 4.0;
+            written += (samples - traced) * 4.0 + traced * 4.0 + samples / 64.0 * 8.0;
+        }
+    }
+    if plan.steps.iter().any(|s| matches!(s, Step::Resolve { .. })) {
+        let per = f64::from(plan.ss * plan.ss) * 4.0 * if plan.finest().is_tri() { 1.5 } else { 1.0 };
+        read += px * per;
+        written += px * 20.0;
+    }
+    Traffic { read_per_pixel: read / px, written_per_pixel: written / px }
+}
+
+/// One configuration of the overhead table.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct OverheadRow {
+    pub config: String,
+    pub method: Method,
+    pub ss: u32,
+    pub levels: u32,
+    pub threshold: f32,
+    pub frame_ms: f64,
+    pub gpu_ms: f64,
+    pub trace_ms: f64,
+    pub non_trace_share: f64,
+    pub rays_per_pixel: f64,
+    pub level_bytes: u64,
+    pub traffic: Traffic,
+    pub timing: Timing,
+}
+
+/// The configurations: classic, ssaa at `s`'s S, then quad and tri (L, rule, lattice from `s`)
+/// at τ = 0, 0.05, 0.2.
+pub fn configs(s: &SamplingSettings) -> Vec<(String, SamplingSettings)> {
+    let mut out = vec![
+        ("classic".to_string(), SamplingSettings { method: Method::Classic, ..s.clone() }),
+        (format!("ssaa S={}", s.ss), SamplingSettings { method: Method::Ssaa, ..s.clone() }),
+    ];
+    for method in [Method::Quad, Method::Tri] {
+        for threshold in [0.0, 0.05, 0.2] {
+            out.push((
+                format!("{} L={} τ={threshold}", method.name(), s.levels),
+                SamplingSettings { method, threshold, ..s.clone() },
+            ));
+        }
+    }
+    out
+}
+
+pub fn overhead(desc: &GpuDesc, s: &RenderSettings, warmup: usize, frames: usize) -> Result<Vec<OverheadRow>> {
+    let mut r = Renderer::new(desc, BackendChoice::Auto, cornell_box())?;
+    let mut rows = Vec::new();
+    for (config, sampling) in configs(&s.sampling) {
+        let settings = RenderSettings { sampling: sampling.clone(), ..s.clone() };
+        let (timing, frame) = time_frames(&mut r, &settings, warmup, frames)?;
+        let plan = plan_frame(s.width, s.height, &sampling)?;
+        let px = f64::from(s.width) * f64::from(s.height);
+        rows.push(OverheadRow {
+            config,
+            method: sampling.method,
+            ss: sampling.effective_ss(),
+            levels: plan.levels.len() as u32,
+            threshold: sampling.threshold,
+            frame_ms: timing.frame_ms.median,
+            gpu_ms: timing.gpu_ms.median,
+            trace_ms: timing.trace_ms.median,
+            non_trace_share: timing.non_trace_share(),
+            rays_per_pixel: frame.stats.rays as f64 / px,
+            level_bytes: frame.stats.level_bytes,
+            traffic: traffic(&plan, &frame.stats, s.width, s.height),
+            timing,
+        });
+    }
+    Ok(rows)
+}
+
+pub fn table(rows: &[OverheadRow]) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{:<18} {:>9} {:>8} {:>9} {:>9} {:>8} {:>10} {:>8} {:>8}  passes (GPU ms)",
+        "config", "frame ms", "gpu ms", "trace ms", "non-trace", "rays/px", "level MB", "B read", "B wrtn"
+    );
+    for r in rows {
+        let passes: Vec<String> = r.timing.passes.iter().map(|(k, v)| format!("{k} {v:.2}")).collect();
+        let _ = writeln!(
+            out,
+            "{:<18} {:>9.2} {:>8.2} {:>9.2} {:>8.1}% {:>8.2} {:>10.2} {:>8.1} {:>8.1}  {}",
+            r.config,
+            r.frame_ms,
+            r.gpu_ms,
+            r.trace_ms,
+            100.0 * r.non_trace_share,
+            r.rays_per_pixel,
+            r.level_bytes as f64 / 1e6,
+            r.traffic.read_per_pixel,
+            r.traffic.written_per_pixel,
+            passes.join(", ")
+        );
+    }
+    out
+}

@@ -1,0 +1,52 @@
+//! `trisample view`: the command line of the real-time viewer (`viewer/`).
+
+use super::args::{FrameArgs, SamplingArgs};
+use super::scene::SceneArgs;
+use crate::gpu::DeviceSelector;
+use crate::viewer::ViewConfig;
+use anyhow::Result;
+use clap::Args;
+use std::path::PathBuf;
+
+/// `trisample view` options.
+#[derive(Args, Debug, Clone)]
+pub struct ViewArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// GPU to use: an index from `trisample info`, or part of its name.
+    #[arg(long, default_value = "auto")]
+    pub device: DeviceSelector,
+    /// Enable VK_LAYER_KHRONOS_validation (with synchronization validation); exit non-zero if it
+    /// reports anything.
+    #[arg(long)]
+    pub validate: bool,
+    /// Back-end at start (B switches), initial window size (frames render at the window's size).
+    #[command(flatten)]
+    pub frame: FrameArgs,
+    /// Sampling at start (1–4 switch the method, + and − τ, [ and ] the levels).
+    #[command(flatten)]
+    pub sampling: SamplingArgs,
+    /// Quit after this many presented frames.
+    #[arg(long)]
+    pub frames: Option<u64>,
+    /// Write the last frame shown to this PNG on exit.
+    #[arg(long)]
+    pub screenshot: Option<PathBuf>,
+    /// Test hook: resize the window a few times during the run.
+    #[arg(long, hide = true)]
+    pub resize_test: bool,
+}
+
+pub fn view(args: &ViewArgs) -> Result<()> {
+    let config = ViewConfig {
+        scene: args.scene.load_scene()?,
+        device: args.device.clone(),
+        validate: args.validate,
+        backend: args.frame.backend,
+        settings: args.frame.settings(args.sampling.settings()),
+        frames: args.frames,
+        screenshot: args.screenshot.clone(),
+        resize_test: args.resize_test,
+    };
+    crate::viewer::run_view(config)
+}
