@@ -105,8 +105,8 @@ struct TracePush {
     uint output_kind;    // OUTPUT_LEVEL (packed level colour) or OUTPUT_SCREEN (classic at S = 1)
     uint bgra;           // OUTPUT_SCREEN: display bytes in BGRA order
     uint record_hits;    // 1: write first-hit data of every traced sample (captures)
-    uint pad0;
-    uint pad1;
+    uint write_radiance; // OUTPUT_SCREEN: 1 writes the linear radiance too
+    float cone_spacing;  // the spacing a sample's texture footprint is taken at (see level_trace)
 };
 
 #define PATTERN_QUAD 0u
@@ -134,9 +134,32 @@ struct DispatchArgs {
     uint count;
 };
 
-// Push constants of the refinement pass, which decides on the coarse level (contrast >= τ, in a
-// shared-memory tile) and refines the fine level's rows [row0, row0 + rows): each fine sample is
-// reused, appended to the trace list, or interpolated.
+// Push constants of the decision pass over a coarse level.
+struct DecidePush {
+    uvec2 dims;          // samples of the coarse level
+    uint tri;            // 1: offset-row lattice
+    float threshold;     // τ: flag when d >= τ
+    uint record_decisions; // 1: write (contrast, flag) of every sample (captures)
+    uint pad0;
+    uint pad1;
+    uint pad2;
+};
+
+// The support of one class of fine samples (sample (i, j) is class (i & 1) + 2·(j & 3)),
+// relative to its base coarse sample (i >> 1, j >> 1); src/sampling/lattice.rs `support_table`.
+struct SupportClass {
+    ivec4 taps01;        // offsets (di, dj) of taps 0 and 1
+    ivec4 taps23;        // ... of taps 2 and 3 (tri: tap 3 repeats tap 0 with weight 0)
+    vec4 weights;
+    int parent;          // the tap of largest weight, the first on ties
+    int has_coincident;  // 1: a coarse sample sits at the very position (nested lattice)
+    ivec2 coincident;    // its offset
+};
+
+#define SUPPORT_CLASSES 8
+
+// Push constants of the refinement pass over the fine level's rows [row0, row0 + rows): each
+// fine sample is reused, appended to the trace list, or interpolated.
 struct RefinePush {
     uvec2 fine_dims;
     uvec2 coarse_dims;
@@ -147,13 +170,11 @@ struct RefinePush {
     uint tri;            // 1: offset-row lattice (both levels)
     uint rule;           // RULE_PARENT or RULE_SUPPORT
     uint nested;         // 1: coincident coarse samples are reused
-    float threshold;     // τ: flag a coarse sample when d >= τ
     uint row0;           // first fine row refined by this dispatch (a multiple of 8)
     uint rows;           // fine rows refined by this dispatch
     uint store_row0;     // the fine image holds rows from this one on
     uint max_groups_x;   // the device's maxComputeWorkGroupCount[0] (for DispatchArgs)
-    uint record_decisions; // 1: write (contrast, flag) of every coarse sample (captures)
-    uint pad0;
+    uint table_base;     // this level's first SupportClass in the table
 };
 
 #define RULE_PARENT  0u
@@ -170,7 +191,7 @@ struct ResolvePush {
     uint store_row0;     // the finest image holds rows from this one on
     float exposure;      // level colours are exposure-scaled; the radiance output is not
     uint bgra;           // display bytes in BGRA order
-    uint pad0;
+    uint write_radiance; // 1: write the linear radiance too (it is read back or kept)
 };
 
 #endif

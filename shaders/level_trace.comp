@@ -57,11 +57,13 @@ void main() {
         vec2 screen = sample_position(ij, pc.spacing, pc.pattern, pc.origin);
         PrimaryInfo info;
         // The ray cone's spread: the angle one sample covers, h pixels of the image plane at
-        // distance 1 (2·|cam_up| spans the screen height), so coarse levels sample coarser mips.
-        float spread = 2.0 * length(frame.cam_up.xyz) / float(frame.screen.y) * pc.spacing;
+        // distance 1 (2·|cam_up| spans the screen height). h is the level's spacing on the
+        // centred lattice; on the nested one every sample may be reused as a finest-level sample,
+        // so every level takes the finest spacing (a coarse footprint would blur textures there).
+        float spread = 2.0 * length(frame.cam_up.xyz) / float(frame.screen.y) * pc.cone_spacing;
         vec3 L = radiance(frame.cam_eye.xyz, camera_dir(screen), spread, info);
         if (pc.output_kind == OUTPUT_SCREEN) {
-            imageStore(screen_radiance, ivec2(ij), vec4(L, 1.0));
+            if (pc.write_radiance != 0u) imageStore(screen_radiance, ivec2(ij), vec4(L, 1.0));
             imageStore(screen_display, ivec2(ij), uvec4(pack_display(display_rgb(L, frame.exposure), pc.bgra != 0u)));
         } else {
             imageStore(level_color, ivec2(ij.x, ij.y - pc.store_row0), uvec4(pack_rgb9e5(L * frame.exposure)));

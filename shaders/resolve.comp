@@ -3,8 +3,9 @@
 // the screen. A tri level is first mapped to the square grid (even rows copy; odd rows, shifted
 // right by h/2, average the two samples either side of the square position, one-sided at the left
 // edge), then an S×S box filter downsamples to the screen. Sums run in a fixed order so equal
-// inputs give bit-equal outputs. Writes the screen's linear radiance (level colours are
-// exposure-scaled; the radiance is not) and its display colour (ACES, sRGB; tonemap.glsl).
+// inputs give bit-equal outputs. Writes the screen's display colour (ACES, sRGB; tonemap.glsl)
+// and, when the frame is asked for it, its linear radiance (level colours are exposure-scaled;
+// the radiance is not).
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 #include "pack.glsl"
@@ -45,6 +46,6 @@ void main() {
         }
     }
     vec3 exposed = sum / float(max(n, 1u));
-    imageStore(screen_radiance, ivec2(p), vec4(exposed / pc.exposure, 1.0));
+    if (pc.write_radiance != 0u) imageStore(screen_radiance, ivec2(p), vec4(exposed / pc.exposure, 1.0));
     imageStore(screen_display, ivec2(p), uvec4(pack_display(display_rgb(exposed, 1.0), pc.bgra != 0u)));
 }

@@ -131,8 +131,8 @@ pub struct TracePush {
     pub output_kind: u32,
     pub bgra: u32,
     pub record_hits: u32,
-    pub pad0: u32,
-    pub pad1: u32,
+    pub write_radiance: u32,
+    pub cone_spacing: f32,
 }
 
 pub const PATTERN_QUAD: u32 = 0;
@@ -159,7 +159,20 @@ pub struct DispatchArgs {
     pub count: u32,
 }
 
-/// Push constants of the refinement pass (with the coarse level's decision folded in).
+/// Push constants of the decision pass over a coarse level.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct DecidePush {
+    pub dims: [u32; 2],
+    pub tri: u32,
+    pub threshold: f32,
+    pub record_decisions: u32,
+    pub pad0: u32,
+    pub pad1: u32,
+    pub pad2: u32,
+}
+
+/// Push constants of the refinement pass.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct RefinePush {
@@ -172,13 +185,38 @@ pub struct RefinePush {
     pub tri: u32,
     pub rule: u32,
     pub nested: u32,
-    pub threshold: f32,
     pub row0: u32,
     pub rows: u32,
     pub store_row0: u32,
     pub max_groups_x: u32,
-    pub record_decisions: u32,
-    pub pad0: u32,
+    pub table_base: u32,
+}
+
+/// The support of one class of fine samples (`SupportClass` in common.glsl;
+/// `sampling::lattice::SupportClass` on the host).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuSupportClass {
+    pub taps01: [i32; 4],
+    pub taps23: [i32; 4],
+    pub weights: [f32; 4],
+    pub parent: i32,
+    pub has_coincident: i32,
+    pub coincident: [i32; 2],
+}
+
+impl GpuSupportClass {
+    pub fn of(c: &crate::sampling::lattice::SupportClass) -> GpuSupportClass {
+        let t = c.taps;
+        GpuSupportClass {
+            taps01: [t[0].0, t[0].1, t[1].0, t[1].1],
+            taps23: [t[2].0, t[2].1, t[3].0, t[3].1],
+            weights: c.weights,
+            parent: c.parent as i32,
+            has_coincident: c.coincident.is_some() as i32,
+            coincident: c.coincident.map_or([0, 0], |(i, j)| [i, j]),
+        }
+    }
 }
 
 /// Push constants of the resolve pass (finest rows to screen rows, tone mapped).
@@ -194,5 +232,5 @@ pub struct ResolvePush {
     pub store_row0: u32,
     pub exposure: f32,
     pub bgra: u32,
-    pub pad0: u32,
+    pub write_radiance: u32,
 }

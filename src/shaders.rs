@@ -40,4 +40,5 @@ pub fn level_trace(backend: Backend) -> &'static [u8] {
 
 pub const RESOLVE: &[u8] = spirv!("resolve");
 pub const LAYOUT_PROBE: &[u8] = spirv!("layout_probe");
+pub const DECIDE: &[u8] = spirv!("decide");
 pub const REFINE: &[u8] = spirv!("refine");

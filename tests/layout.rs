@@ -137,11 +137,13 @@ fn host_structs_match_glsl() {
             output_kind,
             bgra,
             record_hits,
-            pad0,
-            pad1
+            write_radiance,
+            cone_spacing
         ]
     );
     check_layout!(r, "DispatchArgs", DispatchArgs, [x, y, z, count]);
+    check_layout!(r, "SupportClass", GpuSupportClass, [taps01, taps23, weights, parent, has_coincident, coincident]);
+    check_layout!(r, "DecidePush", DecidePush, [dims, tri, threshold, record_decisions, pad0, pad1, pad2]);
     check_layout!(
         r,
         "RefinePush",
@@ -156,16 +158,19 @@ fn host_structs_match_glsl() {
             tri,
             rule,
             nested,
-            threshold,
             row0,
             rows,
             store_row0,
             max_groups_x,
-            record_decisions,
-            pad0
+            table_base
         ]
     );
-    check_layout!(r, "ResolvePush", ResolvePush, [screen, fine, ss, tri, row0, rows, store_row0, exposure, bgra, pad0]);
+    check_layout!(
+        r,
+        "ResolvePush",
+        ResolvePush,
+        [screen, fine, ss, tri, row0, rows, store_row0, exposure, bgra, write_radiance]
+    );
 }
 
 #[test]

@@ -54,16 +54,13 @@ fn tau_zero_equals_full_sampling_at_the_finest_level() {
             assert_eq!(bits(&quad.hdr), bits(&ssaa.hdr), "{backend:?} {rule:?}: quad τ=0 ≠ ssaa");
             let tri = r.render(&settings(Method::Tri, 3, 2, 0.0, rule, Lattice::Centred)).unwrap();
             assert_eq!(bits(&tri.hdr), bits(&tri_full.hdr), "{backend:?} {rule:?}: tri τ=0 ≠ full tri lattice");
-            // Nested: reused coarse rays start from positions computed from the coarse level's
-            // origin and spacing; they equal the fine positions up to f32 rounding of the sample
-            // position, which moves a ray by < 1e-6 px: radiance agrees to float rounding except
-            // where such a ray grazes an edge. Bound the mean and nearly all pixels.
+            // Nested: a reused coarse sample is the fine sample itself. Positions are dyadic
+            // ((2i + 1 + shift)·h/2 plus a dyadic origin), so the coarse level computes the very
+            // same f32 position, ray and (with the finest level's texture footprint) radiance:
+            // bit-equal on every channel too, at no more samples than full sampling.
             for (method, full) in [(Method::Quad, &ssaa), (Method::Tri, &tri_full)] {
                 let nested = r.render(&settings(method, 3, 2, 0.0, rule, Lattice::Nested)).unwrap();
-                let diffs: Vec<f32> = nested.hdr.iter().zip(&full.hdr).map(|(p, q)| (p[0] - q[0]).abs()).collect();
-                let big = diffs.iter().filter(|&&d| d > 1e-4).count();
-                assert!(big * 100 <= diffs.len(), "{backend:?} {method:?} nested τ=0: {big} pixels differ");
-                // ...and it never costs more samples than full sampling.
+                assert_eq!(bits(&nested.hdr), bits(&full.hdr), "{backend:?} {method:?} {rule:?}: nested τ=0 ≠ full");
                 assert!(nested.stats.samples_traced <= full.stats.samples_traced);
             }
         }

@@ -3,9 +3,9 @@
 //! (so all of it is still there afterwards) into capture targets, whose refinement also records
 //! every coarse sample's decision and whose trace passes record first hits.
 
-use super::{targets::Targets, Frame, Readback, RenderSettings, Renderer};
+use super::{groups, targets::Targets, Frame, Readback, RenderSettings, Renderer};
 use crate::gpu::{Binding, Buffer, BufferDesc, BufferUsage, Format, Gpu, ImageDesc, ImageUsage, MemoryLocation};
-use crate::layout::{RefinePush, RULE_SUPPORT, STATE_INTERPOLATED, STATE_REUSED, STATE_TRACED};
+use crate::layout::{DecidePush, STATE_INTERPOLATED, STATE_REUSED, STATE_TRACED};
 use crate::sampling::lattice::coincident;
 use crate::sampling::pack::{pack_rgb9e5, unpack_rgb9e5};
 use crate::sampling::sample_map::LevelStates;
@@ -146,9 +146,9 @@ impl Renderer {
         Ok(Capture { levels })
     }
 
-    /// Runs the refinement pass's decision alone on a given coarse level (`colors` as level
-    /// images store them: they are packed RGB9E5 on the way, so compare against
-    /// `sampling::pack::quantize` of them): returns (contrast, flagged) per sample.
+    /// Runs the decision pass alone on a given coarse level (`colors` as level images store
+    /// them: they are packed RGB9E5 on the way, so compare against `sampling::pack::quantize` of
+    /// them): returns (contrast, flagged) per sample.
     pub fn gpu_decide(
         &self,
         tri: bool,
@@ -160,33 +160,20 @@ impl Renderer {
         let n = u64::from(width) * u64::from(height);
         ensure!(colors.len() as u64 == n, "{} colours for a {width}x{height} texture", colors.len());
         let gpu = &self.gpu;
-        let image = |name: &str, w: u32, h: u32| {
-            gpu.create_image(&ImageDesc {
-                mip_levels: 1,
-                name,
-                width: w,
-                height: h,
-                format: Format::R32Uint,
-                usage: ImageUsage::STORAGE | ImageUsage::TRANSFER_DST,
-            })
-        };
+        let coarse = gpu.create_image(&ImageDesc {
+            mip_levels: 1,
+            name: "decide_check.coarse",
+            width,
+            height,
+            format: Format::R32Uint,
+            usage: ImageUsage::STORAGE | ImageUsage::TRANSFER_DST,
+        })?;
         let storage = |name: &str, bytes: u64| {
-            let usage = BufferUsage::STORAGE | BufferUsage::TRANSFER_DST;
+            let usage = BufferUsage::STORAGE | BufferUsage::TRANSFER_SRC | BufferUsage::TRANSFER_DST;
             gpu.create_buffer(&BufferDesc::new(name, bytes.max(16), usage, MemoryLocation::GpuOnly))
         };
-        // A fine level twice the size, so every coarse sample has a workgroup that owns it.
-        let (fw, fh) = (2 * width, 2 * height);
-        let coarse = image("decide_check.coarse", width, height)?;
-        let fine = image("decide_check.fine", fw, fh)?;
-        let traced = storage("decide_check.traced", 4 * bits::words(fw, fh))?;
-        let list = storage("decide_check.list", 4 * u64::from(fw) * u64::from(fh))?;
-        let args = storage("decide_check.args", 16)?;
-        let decisions = gpu.create_buffer(&BufferDesc::new(
-            "decide_check.decisions",
-            n * 8,
-            BufferUsage::STORAGE | BufferUsage::TRANSFER_SRC,
-            MemoryLocation::GpuOnly,
-        ))?;
+        let flags = storage("decide_check.flags", 4 * bits::words(width, height))?;
+        let decisions = storage("decide_check.decisions", n * 8)?;
         let mut input = gpu.create_buffer(&BufferDesc::new(
             "decide_check.input",
             n * 4,
@@ -195,47 +182,42 @@ impl Renderer {
         ))?;
         input.write(&colors.iter().map(|c| pack_rgb9e5([c[0], c[1], c[2]])).collect::<Vec<u32>>())?;
         let out = readback(gpu, "decide_check.out", n * 8)?;
+        let flags_out = readback(gpu, "decide_check.flags_out", flags.size)?;
         let set = gpu.create_descriptor_set(
             "decide_check",
-            &self.pipelines.refine,
+            &self.pipelines.decide,
             &[
                 ("coarse_color", Binding::Image(&coarse)),
-                ("fine_color", Binding::Image(&fine)),
-                ("Traced", Binding::Storage(&traced)),
-                ("List", Binding::Storage(&list)),
-                ("Args", Binding::Storage(&args)),
+                ("Flags", Binding::Storage(&flags)),
                 ("Decisions", Binding::Storage(&decisions)),
             ],
         )?;
-        let push = RefinePush {
-            fine_dims: [fw, fh],
-            coarse_dims: [width, height],
-            fine_spacing: 1.0,
-            coarse_spacing: 2.0,
-            tri: tri as u32,
-            rule: RULE_SUPPORT,
-            threshold,
-            rows: fh,
-            max_groups_x: 65535,
-            record_decisions: 1,
-            ..Default::default()
-        };
+        let push =
+            DecidePush { dims: [width, height], tri: tri as u32, threshold, record_decisions: 1, ..Default::default() };
         gpu.run_once("decide_check", |rec| {
             rec.copy_buffer_to_image(&input, &coarse);
-            rec.fill(&args, 0);
+            rec.fill(&flags, 0);
             rec.barrier();
-            rec.dispatch(
-                &self.pipelines.refine,
-                &set,
-                bytemuck::bytes_of(&push),
-                [bits::blocks(fw), bits::blocks(fh), 1],
-            );
+            rec.dispatch(&self.pipelines.decide, &set, bytemuck::bytes_of(&push), groups(width, height));
             rec.barrier();
             rec.copy_buffer(&decisions, &out, n * 8);
+            rec.copy_buffer(&flags, &flags_out, flags.size);
             rec.barrier_to_host();
             Ok(())
         })?;
-        Ok(decisions_of(&out.read::<[u32; 2]>()?[..n as usize]))
+        let decided = decisions_of(&out.read::<[u32; 2]>()?[..n as usize]);
+        // The flags the refinement reads agree with the recorded decisions.
+        let bits = flags_out.read::<u32>()?;
+        for j in 0..height {
+            for i in 0..width {
+                let k = (j * width + i) as usize;
+                ensure!(
+                    bits::traced(&bits, i, j, width) == decided[k].1,
+                    "flag bit of ({i}, {j}) disagrees with its decision"
+                );
+            }
+        }
+        Ok(decided)
     }
 }
 

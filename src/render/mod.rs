@@ -23,7 +23,8 @@ use crate::gpu::{
 };
 use crate::image_io::Rgba8Image;
 use crate::layout::*;
-use crate::sampling::{bits, plan_frame, Lattice, Level, Pattern, Rows, Rule, Step, TraceMode};
+use crate::sampling::lattice::{support_table, SUPPORT_CLASSES};
+use crate::sampling::{plan_frame, FramePlan, Lattice, Level, Pattern, Rows, Rule, Step, TraceMode};
 use crate::scene::{Scene, ShadingFeatures, WorldGeometry};
 use crate::shaders::Backend;
 use anyhow::{bail, Context, Result};
@@ -354,8 +355,13 @@ impl Renderer {
         let uniforms = self.frame_uniforms(settings);
         let slot = &mut self.slots[index];
         let mut rec = self.gpu.begin_frame(&mut slot.slot, targets.plan.passes())?;
-        let frame =
-            FrameContext { pipelines: &self.pipelines, targets, settings, bgra: present.is_some_and(|p| p.bgra()) };
+        let frame = FrameContext {
+            pipelines: &self.pipelines,
+            targets,
+            settings,
+            bgra: present.is_some_and(|p| p.bgra()),
+            radiance: readback.radiance,
+        };
         record_frame(&mut rec, &frame, &uniforms, &self.frame_ubo, &self.counters)?;
         rec.copy_buffer(&self.counters, &slot.counters, slot.counters.size);
         if let Some(b) = &slot.display {
@@ -510,6 +516,8 @@ struct FrameContext<'a> {
     settings: &'a RenderSettings,
     /// The display image is copied to a BGRA swapchain.
     bgra: bool,
+    /// The linear radiance is read back: the passes that make the screen write it.
+    radiance: bool,
 }
 
 /// The frame's commands: uniforms and counters reset, the plan's steps with a barrier after each.
@@ -523,6 +531,15 @@ fn record_frame(
     rec.barrier(); // after the frame before it on the queue, which used the same images
     rec.update(frame_ubo, 0, bytemuck::bytes_of(uniforms));
     rec.fill(counters, 0);
+    if let Some(table) = &f.targets.support {
+        rec.update(table, 0, bytemuck::cast_slice(&support_tables(&f.targets.plan)));
+    }
+    // Decisions and refinements set their bits with atomic ORs.
+    for lt in &f.targets.levels {
+        for bits in [&lt.traced, &lt.flags].into_iter().flatten() {
+            rec.fill(bits, 0);
+        }
+    }
     rec.barrier();
     for step in &f.targets.plan.steps {
         record_step(rec, f, *step)?;
@@ -540,6 +557,10 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
     let trace_push = |level: usize, mode: u32, rows: Rows| {
         let mut push = trace_push(&plan.levels[level], level, mode, rows, store_row0(level, rows));
         push.record_hits = t.levels[level].hits.is_some() as u32;
+        if s.sampling.lattice == Lattice::Nested {
+            // Nested samples may be reused at the finest level: its footprint for textures.
+            push.cone_spacing = plan.finest().spacing;
+        }
         push
     };
     match step {
@@ -549,9 +570,24 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
             if plan.direct {
                 push.output_kind = OUTPUT_SCREEN;
                 push.bgra = f.bgra as u32;
+                push.write_radiance = f.radiance as u32;
             }
             rec.begin_pass(&format!("trace.level{level}"))?;
             rec.dispatch(&p.trace, &t.levels[level].trace_set, bytemuck::bytes_of(&push), groups(lv.width, rows.count));
+        }
+        Step::Decide { level } => {
+            let lv = &plan.levels[level];
+            let push = DecidePush {
+                dims: [lv.width, lv.height],
+                tri: lv.is_tri() as u32,
+                threshold: s.sampling.threshold,
+                record_decisions: t.levels[level].decisions.is_some() as u32,
+                ..Default::default()
+            };
+            let set = t.levels[level].decide_set.as_ref().context("decide set")?;
+            // Named after the level it decides for, so a level's time includes its decision.
+            rec.begin_pass(&format!("decide.level{}", level + 1))?;
+            rec.dispatch(&p.decide, set, bytemuck::bytes_of(&push), groups(lv.width, lv.height));
         }
         Step::Refine { level, rows } => {
             let args = t.args.as_ref().context("a refined frame without dispatch arguments")?;
@@ -571,22 +607,15 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
                     Rule::Support => RULE_SUPPORT,
                 },
                 nested: (s.sampling.lattice == Lattice::Nested) as u32,
-                threshold: s.sampling.threshold,
                 row0: rows.first,
                 rows: rows.count,
                 store_row0: store_row0(level, rows),
                 max_groups_x: max_groups_x(rec),
-                record_decisions: t.levels[level - 1].decisions.is_some() as u32,
-                pad0: 0,
+                table_base: (level * SUPPORT_CLASSES) as u32,
             };
             let set = t.levels[level].refine_set.as_ref().context("refine set")?;
             rec.begin_pass(&format!("refine.level{level}"))?;
-            rec.dispatch(
-                &p.refine,
-                set,
-                bytemuck::bytes_of(&push),
-                [bits::blocks(fine.width), bits::blocks(rows.count), 1],
-            );
+            rec.dispatch(&p.refine, set, bytemuck::bytes_of(&push), groups(fine.width, rows.count));
         }
         Step::TraceMarked { level, rows } => {
             let lv = &plan.levels[level];
@@ -616,7 +645,7 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
                 store_row0: rows.first * plan.ss,
                 exposure: s.exposure,
                 bgra: f.bgra as u32,
-                pad0: 0,
+                write_radiance: f.radiance as u32,
             };
             let set = t.resolve_set.as_ref().context("resolve set")?;
             rec.begin_pass("resolve")?;
@@ -625,6 +654,15 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
     }
     rec.end_pass();
     Ok(())
+}
+
+/// Every refined level's support classes, at SUPPORT_CLASSES a level (level 0's are unused).
+fn support_tables(plan: &FramePlan) -> Vec<GpuSupportClass> {
+    let mut out = vec![GpuSupportClass::default(); SUPPORT_CLASSES];
+    for w in plan.levels.windows(2) {
+        out.extend(support_table(&w[1], &w[0]).iter().map(GpuSupportClass::of));
+    }
+    out
 }
 
 /// The device's limit on workgroups along x (the trace list's indirect dispatch stays within it).
@@ -649,6 +687,7 @@ fn trace_push(level: &Level, index: usize, mode: u32, rows: Rows, store_row0: u3
         rows: rows.count,
         store_row0,
         output_kind: OUTPUT_LEVEL,
+        cone_spacing: level.spacing,
         ..Default::default()
     }
 }

@@ -2,13 +2,14 @@
 //! SPIR-V (the GLSL declares each binding once); descriptor sets bind resources by name.
 
 use crate::gpu::{ComputePipeline, ComputePipelineDesc, Gpu};
-use crate::layout::{RefinePush, ResolvePush, TracePush};
+use crate::layout::{DecidePush, RefinePush, ResolvePush, TracePush};
 use crate::scene::ShadingFeatures;
 use crate::shaders::{self, Backend};
 use anyhow::Result;
 
 pub(crate) struct Pipelines {
     pub trace: ComputePipeline,
+    pub decide: ComputePipeline,
     pub refine: ComputePipeline,
     pub resolve: ComputePipeline,
 }
@@ -27,6 +28,7 @@ impl Pipelines {
                 std::mem::size_of::<TracePush>(),
                 &shading_constants(features),
             )?,
+            decide: create(gpu, "decide", shaders::DECIDE, std::mem::size_of::<DecidePush>(), &[])?,
             refine: create(gpu, "refine", shaders::REFINE, std::mem::size_of::<RefinePush>(), &[])?,
             resolve: create(gpu, "resolve", shaders::RESOLVE, std::mem::size_of::<ResolvePush>(), &[])?,
         })

@@ -11,7 +11,8 @@ use crate::gpu::{
     Binding, Buffer, BufferDesc, BufferUsage, DescriptorSet, DeviceLimits, Format, Gpu, Image, ImageDesc, ImageUsage,
     MemoryLocation,
 };
-use crate::layout::DispatchArgs;
+use crate::layout::{DispatchArgs, GpuSupportClass};
+use crate::sampling::lattice::SUPPORT_CLASSES;
 use crate::sampling::{bits, memory, FramePlan, Level};
 use anyhow::{bail, Result};
 
@@ -22,7 +23,10 @@ pub(crate) struct LevelTargets {
     pub color: Option<Image>,
     /// One bit a sample: traced at this level (levels ≥ 1).
     pub traced: Option<Buffer>,
+    /// One bit a sample: contrast ≥ τ (levels a finer one is decided from).
+    pub flags: Option<Buffer>,
     pub trace_set: DescriptorSet,
+    pub decide_set: Option<DescriptorSet>,
     pub refine_set: Option<DescriptorSet>,
     /// Captures: (contrast bits, flag) of every sample, for levels a finer one is decided from.
     pub decisions: Option<Buffer>,
@@ -37,6 +41,9 @@ pub(crate) struct Targets {
     pub display: Image,
     pub list: Option<Buffer>,
     pub args: Option<Buffer>,
+    /// SUPPORT_CLASSES support classes a level (`sampling::lattice::support_table`), written at
+    /// the start of each frame.
+    pub support: Option<Buffer>,
     pub resolve_set: Option<DescriptorSet>,
     /// Bytes of every sample store (`sampling::memory::level_bytes`).
     pub level_bytes: u64,
@@ -111,8 +118,8 @@ pub(crate) fn check_limits(plan: &FramePlan, width: u32, height: u32, limits: &D
         Ok(())
     };
     buffer("trace list", 4 * memory::list_entries(plan))?;
-    for level in &plan.levels[1..] {
-        buffer("traced-bit buffer", 4 * bits::words(level.width, level.height))?;
+    for level in &plan.levels {
+        buffer("traced-bit or flag buffer", 4 * bits::words(level.width, level.height))?;
     }
     Ok(())
 }
@@ -129,12 +136,15 @@ impl Targets {
         let list = (entries > 0).then(|| storage_buffer(gpu, "frame.trace_list", 4 * entries)).transpose()?;
         let args_bytes = std::mem::size_of::<DispatchArgs>() as u64;
         let args = (entries > 0).then(|| storage_buffer(gpu, "frame.trace_args", args_bytes)).transpose()?;
+        let table_bytes = (plan.levels.len() * SUPPORT_CLASSES * std::mem::size_of::<GpuSupportClass>()) as u64;
+        let support = (entries > 0).then(|| storage_buffer(gpu, "frame.support_table", table_bytes)).transpose()?;
         let mut t = Targets {
             levels: Vec::new(),
             radiance,
             display,
             list,
             args,
+            support,
             resolve_set: None,
             level_bytes: memory::level_bytes(&plan, width, height),
             plan,
@@ -145,6 +155,10 @@ impl Targets {
         for (l, level) in t.plan.levels.clone().iter().enumerate() {
             let lt = t.create_level(sh, level, l + 1 == n, capture)?;
             t.levels.push(lt);
+        }
+        for l in 0..n - 1 {
+            let set = t.decide_set(sh, l)?;
+            t.levels[l].decide_set = Some(set);
         }
         for l in 1..n {
             let set = t.refine_set(sh, l)?;
@@ -171,7 +185,8 @@ impl Targets {
         let image = |i: &Image| u64::from(i.width) * u64::from(i.height) * i.format.texel_bytes();
         let mut bytes = image(&self.radiance) + image(&self.display);
         for lt in &self.levels {
-            bytes += lt.color.as_ref().map_or(0, image) + lt.traced.as_ref().map_or(0, |b| b.size);
+            bytes += lt.color.as_ref().map_or(0, image);
+            bytes += lt.traced.as_ref().map_or(0, |b| b.size) + lt.flags.as_ref().map_or(0, |b| b.size);
         }
         bytes + self.list.as_ref().map_or(0, |b| b.size) + self.args.as_ref().map_or(0, |b| b.size)
     }
@@ -193,15 +208,15 @@ impl Targets {
                 Some(storage_image(gpu, &format!("level{l}.color"), level.width, level.height, Format::R32Uint)?)
             }
         };
-        let traced = (l > 0)
-            .then(|| storage_buffer(gpu, &format!("level{l}.traced"), 4 * bits::words(level.width, level.height)))
-            .transpose()?;
+        let bit_words = 4 * bits::words(level.width, level.height);
+        let traced = (l > 0).then(|| storage_buffer(gpu, &format!("level{l}.traced"), bit_words)).transpose()?;
+        let flags = (!finest).then(|| storage_buffer(gpu, &format!("level{l}.flags"), bit_words)).transpose()?;
         let decisions = (capture && !finest)
             .then(|| storage_buffer(gpu, &format!("level{l}.decisions"), samples * 8))
             .transpose()?;
         let hits = capture.then(|| storage_buffer(gpu, &format!("level{l}.hits"), samples * 16)).transpose()?;
         let trace_set = self.trace_set(sh, l, color.as_ref(), traced.as_ref(), hits.as_ref())?;
-        Ok(LevelTargets { color, traced, trace_set, refine_set: None, decisions, hits })
+        Ok(LevelTargets { color, traced, flags, trace_set, decide_set: None, refine_set: None, decisions, hits })
     }
 
     fn trace_set(
@@ -230,9 +245,21 @@ impl Targets {
         sh.gpu.create_descriptor_set(&format!("level{l}.trace"), &sh.pipelines.trace, &bindings)
     }
 
+    fn decide_set(&self, sh: &Shared, l: usize) -> Result<DescriptorSet> {
+        let lt = &self.levels[l];
+        sh.gpu.create_descriptor_set(
+            &format!("level{l}.decide"),
+            &sh.pipelines.decide,
+            &[
+                ("coarse_color", Binding::Image(lt.color.as_ref().expect("a decided level has a colour image"))),
+                ("Flags", Binding::Storage(lt.flags.as_ref().expect("a decided level has flags"))),
+                ("Decisions", Binding::Storage(lt.decisions.as_ref().unwrap_or(&self._dummy_buffer))),
+            ],
+        )
+    }
+
     fn refine_set(&self, sh: &Shared, l: usize) -> Result<DescriptorSet> {
         let (coarse, fine) = (&self.levels[l - 1], &self.levels[l]);
-        let dummy = &self._dummy_buffer;
         fn need<'b>(b: Option<&'b Buffer>, l: usize, what: &str) -> Result<&'b Buffer> {
             b.ok_or_else(|| anyhow::anyhow!("level {l}: a refined level without its {what}"))
         }
@@ -242,10 +269,11 @@ impl Targets {
             &[
                 ("coarse_color", Binding::Image(coarse.color.as_ref().expect("a coarse level has a colour image"))),
                 ("fine_color", Binding::Image(fine.color.as_ref().expect("a refined level has a colour image"))),
+                ("Flags", Binding::Storage(need(coarse.flags.as_ref(), l, "coarse level's flags")?)),
                 ("Traced", Binding::Storage(need(fine.traced.as_ref(), l, "traced bits")?)),
                 ("List", Binding::Storage(need(self.list.as_ref(), l, "trace list")?)),
                 ("Args", Binding::Storage(need(self.args.as_ref(), l, "dispatch arguments")?)),
-                ("Decisions", Binding::Storage(coarse.decisions.as_ref().unwrap_or(dummy))),
+                ("SupportTable", Binding::Storage(need(self.support.as_ref(), l, "support table")?)),
             ],
         )
     }

@@ -145,21 +145,72 @@ fn tri_taps(s: f32, j0: i32, t: f32) -> Vec<(Ij, f32)> {
     }
 }
 
-/// Coarse samples along each side of the tile a refinement workgroup decides on.
-pub const REFINE_TILE: i32 = 10;
+/// Classes of fine samples whose supports are alike: sample (i, j) is class (i mod 2) + 2·(j mod 4).
+pub const SUPPORT_CLASSES: usize = 8;
 
-/// The first coarse sample of the tile the refinement workgroup of 8×8 fine block (bx, by) reads
-/// (shaders/lattice.glsl `refine_tile_origin`): interior cells 1..8 hold every support tap of
-/// the block's samples and every coarse sample it owns; the ring 0 and 9 their contrast
-/// neighbours.
-pub fn refine_tile_origin(fine: &Level, coarse: &Level, bx: i32, by: i32) -> Ij {
-    let [s, v] = coarse_coords(fine, coarse, 8 * bx, 8 * by);
-    (s.floor() as i32 - 3, v.floor() as i32 - 2)
+/// The support of every fine sample of one class, relative to the sample's base coarse sample
+/// (i >> 1, j >> 1): levels are a factor 2 apart and every sample position is dyadic, so the
+/// geometry of `support` repeats with period 2 along rows and 4 across them (the tri lattice
+/// alternates its row shift every coarse row, two fine rows). The refinement pass reads this
+/// table instead of redoing the float geometry for each sample (shaders/refine.comp).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SupportClass {
+    /// Offsets of the four taps from the base (tri uses three; its fourth repeats the first
+    /// with weight 0).
+    pub taps: [Ij; 4],
+    pub weights: [f32; 4],
+    /// The tap of largest weight, the first on ties.
+    pub parent: usize,
+    /// Nested lattice: the offset of the coarse sample at the very position, if any.
+    pub coincident: Option<Ij>,
 }
 
-/// The refinement workgroup that decides (and, in captures, records) coarse sample (i, j).
-pub fn owner_block((i, j): Ij) -> Ij {
-    (i >> 2, j >> 2)
+/// The class of fine sample (i, j).
+pub fn support_class(i: i32, j: i32) -> usize {
+    ((i & 1) | ((j & 3) << 1)) as usize
+}
+
+/// The support table of `fine` refined from `coarse`, derived from `support` and `coincident`
+/// at one sample of each class far from the borders, on copies of the levels that keep only the
+/// difference of their origins (a sub-pixel offset shared by both levels cancels exactly: the
+/// offsets trisample uses are dyadic). `table_matches_the_float_geometry` checks it against
+/// `support` at every sample, border and parity.
+pub fn support_table(fine: &Level, coarse: &Level) -> [SupportClass; SUPPORT_CLASSES] {
+    let big = 1 << 12;
+    let c = Level { origin: [0.0, 0.0], width: big, height: big, ..*coarse };
+    let d = [fine.origin[0] - coarse.origin[0], fine.origin[1] - coarse.origin[1]];
+    let f = Level { origin: d, width: 2 * big, height: 2 * big, ..*fine };
+    std::array::from_fn(|k| {
+        let (i, j) = (64 + (k as i32 & 1), 64 + (k as i32 >> 1));
+        let base = (i >> 1, j >> 1);
+        let rel = |(ti, tj): Ij| (ti - base.0, tj - base.1);
+        let s = support(&f, &c, i, j);
+        let mut taps = [rel(s.taps[0].0); 4];
+        let mut weights = [0.0; 4];
+        for (n, (tap, w)) in s.taps.iter().enumerate() {
+            taps[n] = rel(*tap);
+            weights[n] = *w;
+        }
+        let parent = s.taps.iter().position(|(tap, _)| *tap == s.parent).expect("the parent is a tap");
+        SupportClass { taps, weights, parent, coincident: coincident(&f, &c, i, j).map(rel) }
+    })
+}
+
+/// The support of fine sample (i, j) from a table (taps clamped to the coarse level): what the
+/// refinement pass computes.
+pub fn support_from_table(table: &[SupportClass; SUPPORT_CLASSES], coarse: &Level, i: i32, j: i32) -> Support {
+    let class = &table[support_class(i, j)];
+    let base = (i >> 1, j >> 1);
+    let at = |(di, dj): Ij| clamp_ij((base.0 + di, base.1 + dj), coarse);
+    let taps = (0..4).map(|k| (at(class.taps[k]), class.weights[k])).collect();
+    Support { taps, parent: at(class.taps[class.parent]) }
+}
+
+/// The coincident coarse sample of fine sample (i, j) from a table, if it exists in the level.
+pub fn coincident_from_table(table: &[SupportClass; SUPPORT_CLASSES], coarse: &Level, i: i32, j: i32) -> Option<Ij> {
+    let (di, dj) = table[support_class(i, j)].coincident?;
+    let c = ((i >> 1) + di, (j >> 1) + dj);
+    inside(c, coarse.width, coarse.height).then_some(c)
 }
 
 /// In a nested lattice, the coarse sample at exactly the fine sample's position, if any.
@@ -240,49 +291,45 @@ mod tests {
         }
     }
 
-    /// Every configuration the refinement pass meets: patterns, lattices, odd sizes, offsets.
-    fn all_level_pairs() -> Vec<(Level, Level)> {
-        let mut pairs = Vec::new();
+    #[test]
+    fn table_matches_the_float_geometry() {
         for tri in [false, true] {
             for lattice in [Lattice::Centred, Lattice::Nested] {
-                for (w, h, ss, levels) in [(13, 9, 2, 3), (1, 1, 1, 1), (7, 5, 1, 2), (33, 17, 4, 4), (9, 31, 2, 2)] {
-                    let Ok(mut l) = plan_levels(w, h, ss, levels.max(2), tri, lattice) else { continue };
-                    for offset in [[0.0, 0.0], [0.3, -0.2]] {
+                for (w, h, ss, n) in [(13, 9, 2, 3), (7, 5, 1, 2), (33, 17, 4, 4), (9, 31, 2, 2), (1, 3, 2, 2)] {
+                    let Ok(mut l) = plan_levels(w, h, ss, n, tri, lattice) else { continue };
+                    // The reference's sub-frame offsets, (k + ½)/8 − ¼: dyadic.
+                    for offset in [[0.0, 0.0], [0.0625, -0.1875], [0.1875, 0.3125]] {
                         for lv in &mut l {
                             lv.origin = [lv.origin[0] + offset[0], lv.origin[1] + offset[1]];
                         }
                         for k in 1..l.len() {
-                            pairs.push((l[k], l[k - 1]));
+                            let (fine, coarse) = (&l[k], &l[k - 1]);
+                            let table = support_table(fine, coarse);
+                            for j in 0..fine.height as i32 {
+                                for i in 0..fine.width as i32 {
+                                    let (a, b) =
+                                        (support(fine, coarse, i, j), support_from_table(&table, coarse, i, j));
+                                    let what = format!(
+                                        "{tri} {lattice:?} {w}x{h} S={ss} L={n} {offset:?} level {k} ({i},{j})"
+                                    );
+                                    assert_eq!(a.parent, b.parent, "{what}");
+                                    for (t, (tap, wt)) in a.taps.iter().enumerate() {
+                                        assert_eq!(
+                                            (*tap, wt.to_bits()),
+                                            (b.taps[t].0, b.taps[t].1.to_bits()),
+                                            "{what}"
+                                        );
+                                    }
+                                    assert!(b.taps[a.taps.len()..].iter().all(|t| t.1 == 0.0), "{what}");
+                                    assert_eq!(
+                                        coincident(fine, coarse, i, j),
+                                        coincident_from_table(&table, coarse, i, j),
+                                        "{what}"
+                                    );
+                                }
+                            }
                         }
                     }
-                }
-            }
-        }
-        pairs
-    }
-
-    #[test]
-    fn refinement_tiles_hold_every_tap_and_every_owned_coarse_sample() {
-        let inside_interior = |(ci, cj): Ij, (ox, oy): Ij| (1..=8).contains(&(ci - ox)) && (1..=8).contains(&(cj - oy));
-        for (fine, coarse) in all_level_pairs() {
-            let blocks = |n: u32| n.div_ceil(8) as i32;
-            for j in 0..fine.height as i32 {
-                for i in 0..fine.width as i32 {
-                    let origin = refine_tile_origin(&fine, &coarse, i / 8, j / 8);
-                    for (tap, _) in support(&fine, &coarse, i, j).taps {
-                        assert!(
-                            inside_interior(tap, origin),
-                            "{fine:?} ({i},{j}): tap {tap:?} outside tile {origin:?}"
-                        );
-                    }
-                }
-            }
-            for cj in 0..coarse.height as i32 {
-                for ci in 0..coarse.width as i32 {
-                    let (bx, by) = owner_block((ci, cj));
-                    assert!(bx < blocks(fine.width) && by < blocks(fine.height), "{coarse:?} ({ci},{cj}) has no owner");
-                    let origin = refine_tile_origin(&fine, &coarse, bx, by);
-                    assert!(inside_interior((ci, cj), origin), "{coarse:?} ({ci},{cj}) outside its owner's tile");
                 }
             }
         }

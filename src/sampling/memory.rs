@@ -4,7 +4,8 @@
 //! - the screen: W·H·(16 + 4) — linear radiance (RGBA32F) and display colour (packed RGBA8);
 //! - each level above the finest: w_l·h_l·4 (RGB9E5 colour);
 //! - the finest level's strip: w_f·strip_rows·4 (none when the trace writes the screen directly);
-//! - each refined level (l ≥ 1): its traced bits, 8 bytes an 8×8 block;
+//! - each refined level (l ≥ 1): its traced bits, 8 bytes an 8×8 block; each level a finer one is
+//!   decided from (l < L − 1): its decision flags, the same;
 //! - the trace list, shared by every refinement: 4 bytes an entry, as many entries as the largest
 //!   refinement dispatch has samples (a whole level above the finest, or a strip), plus its
 //!   16-byte dispatch arguments;
@@ -32,8 +33,10 @@ pub fn level_bytes(plan: &FramePlan, width: u32, height: u32) -> u64 {
     }
     let strip = samples(plan.finest().width, plan.strip_rows);
     bytes += strip * 4;
-    bytes += plan.levels[1..].iter().map(|l| buffer_bytes(bits::words(l.width, l.height) * 4)).sum::<u64>();
+    let bit_bytes = |l: &super::Level| buffer_bytes(bits::words(l.width, l.height) * 4);
+    bytes += plan.levels[1..].iter().map(bit_bytes).sum::<u64>();
     if n > 1 {
+        bytes += plan.levels[..n - 1].iter().map(bit_bytes).sum::<u64>();
         bytes += buffer_bytes(4 * list_entries(plan)) + 16;
     }
     bytes

@@ -6,7 +6,7 @@
 //! The finest level holds S² samples a pixel, so it is processed in strips of whole screen rows:
 //! refine, trace and resolve one strip, then the next. Only one strip is ever in memory, so a
 //! frame's memory follows the screen, not S² (`memory.rs`); the levels above it are at most a
-//! quarter of its size and are kept whole.
+//! quarter of its size and are kept whole, and are decided on once for all the strips.
 
 use super::levels::{plan_levels, Level, Pattern};
 use super::{Lattice, Method, SamplingSettings};
@@ -30,8 +30,10 @@ impl Rows {
 pub enum Step {
     /// Trace every sample of `rows` of a level.
     TraceAll { level: usize, rows: Rows },
-    /// Decide on `level − 1` (contrast ≥ τ) and refine `rows` of `level`: each sample is reused,
-    /// marked for tracing, or interpolated from `level − 1`.
+    /// Contrast of every sample of a level, flagged where d ≥ τ.
+    Decide { level: usize },
+    /// Refine `rows` of `level`: each sample is reused, marked for tracing, or interpolated from
+    /// `level − 1`, by the flags of `level − 1`.
     Refine { level: usize, rows: Rows },
     /// Trace the samples of `rows` of a level that the refinement before it marked.
     TraceMarked { level: usize, rows: Rows },
@@ -63,8 +65,8 @@ impl FramePlan {
     }
 }
 
-/// Strip height: whole screen rows (a multiple of S) that are also whole 8-row refinement blocks,
-/// as many as fit `budget` samples (at least one block row), or the whole level.
+/// Strip height: whole screen rows (a multiple of S) that are also whole rows of 8×8 traced-bit
+/// blocks, as many as fit `budget` samples (at least one block row), or the whole level.
 fn strip_rows(fine: &Level, ss: u32, budget: u64) -> u32 {
     let unit = ss.max(8);
     let rows = budget / u64::from(fine.width).max(1);
@@ -101,8 +103,13 @@ pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<Frame
         steps.push(Step::TraceAll { level: 0, rows: Rows::all(levels[0].height) });
     }
     for (level, l) in levels.iter().enumerate().take(n - 1).skip(1) {
+        steps.push(Step::Decide { level: level - 1 });
         steps.push(Step::Refine { level, rows: Rows::all(l.height) });
         steps.push(Step::TraceMarked { level, rows: Rows::all(l.height) });
+    }
+    if n > 1 {
+        // The finest level's strips all refine from one decision on the level above it.
+        steps.push(Step::Decide { level: n - 2 });
     }
     let budget = if s.strip_samples == 0 { u64::from(width) * u64::from(height) } else { s.strip_samples };
     let strip = strip_rows(&finest, ss, budget);
@@ -145,13 +152,15 @@ mod tests {
         let p = plan_frame(64, 48, &settings(Method::Tri, 3, 2)).unwrap();
         assert_eq!(p.levels.len(), 3);
         // One screen's worth of samples a strip: 128×24 of the 128×96 finest level, 4 strips.
-        assert_eq!(p.strip_rows, 24 / 8 * 8);
+        assert_eq!(p.strip_rows, 24);
         assert_eq!(p.steps[0], Step::TraceAll { level: 0, rows: Rows::all(24) });
-        assert_eq!(p.steps[1], Step::Refine { level: 1, rows: Rows::all(48) });
-        assert_eq!(p.steps[2], Step::TraceMarked { level: 1, rows: Rows::all(48) });
-        assert_eq!(p.steps.len(), 3 + 4 * 3);
-        assert_eq!(p.steps[5], Step::Resolve { rows: Rows { first: 0, count: 12 } });
-        assert_eq!(p.steps[14], Step::Resolve { rows: Rows { first: 36, count: 12 } });
+        assert_eq!(p.steps[1], Step::Decide { level: 0 });
+        assert_eq!(p.steps[2], Step::Refine { level: 1, rows: Rows::all(48) });
+        assert_eq!(p.steps[3], Step::TraceMarked { level: 1, rows: Rows::all(48) });
+        assert_eq!(p.steps[4], Step::Decide { level: 1 });
+        assert_eq!(p.steps.len(), 5 + 4 * 3);
+        assert_eq!(p.steps[7], Step::Resolve { rows: Rows { first: 0, count: 12 } });
+        assert_eq!(p.steps[16], Step::Resolve { rows: Rows { first: 36, count: 12 } });
         assert!(p.finest().is_tri() && !p.direct);
         let c = plan_frame(64, 48, &settings(Method::Classic, 3, 2)).unwrap();
         assert_eq!(c.steps, vec![Step::TraceAll { level: 0, rows: Rows::all(48) }]);
