@@ -1,0 +1,222 @@
+//! The lean frame (issue 10): memory that follows the screen (the documented `level_bytes`
+//! formula, strips of the finest level that do not change the image), frames in flight that are
+//! deterministic, a trace list longer than one indirect dispatch row of workgroups, and
+//! descriptor bindings that come from the shaders.
+
+mod common;
+
+use common::*;
+use trisample::gpu::{reflect_bindings, FRAMES_IN_FLIGHT};
+use trisample::render::{BackendChoice, Readback, RenderSettings};
+use trisample::sampling::{level_bytes, plan_frame, Lattice, Method, SamplingSettings};
+use trisample::scene::cornell_box;
+
+fn bits(hdr: &[[f32; 4]]) -> Vec<[u32; 4]> {
+    hdr.iter().map(|p| p.map(f32::to_bits)).collect()
+}
+
+fn sampling(method: Method, ss: u32, levels: u32, threshold: f32) -> SamplingSettings {
+    SamplingSettings { method, ss, levels, threshold, ..SamplingSettings::default() }
+}
+
+/// The formula of sampling/memory.rs written out for one shape: screen W·H·20, RGB9E5 levels
+/// above the finest, the finest level's strip, 8 bytes an 8×8 block for traced bits (levels ≥ 1)
+/// and decision flags (levels < L − 1), the trace list (4 bytes an entry, as many as the largest
+/// refinement) and its 16-byte arguments.
+#[test]
+fn level_bytes_follow_the_documented_formula() {
+    // 512², S = 2, L = 3: levels 256², 512², 1024²; strips of one screen's worth (1024 × 256).
+    let plan = plan_frame(512, 512, &sampling(Method::Tri, 2, 3, 0.05)).unwrap();
+    assert_eq!(plan.strip_rows, 256);
+    let blocks = |n: u64| n.div_ceil(8);
+    let bit_bytes = |w: u64, h: u64| (8 * blocks(w) * blocks(h)).max(16);
+    let expect = 512 * 512 * 20
+        + (256 * 256 + 512 * 512) * 4
+        + 1024 * 256 * 4
+        + bit_bytes(512, 512) + bit_bytes(1024, 1024)
+        + bit_bytes(256, 256) + bit_bytes(512, 512)
+        + 4 * (512 * 512).max(1024 * 256) + 16;
+    assert_eq!(level_bytes(&plan, 512, 512), expect);
+    let classic = plan_frame(512, 512, &sampling(Method::Classic, 1, 1, 0.05)).unwrap();
+    assert_eq!(level_bytes(&classic, 512, 512), 512 * 512 * 20, "classic holds the screen alone");
+    // Memory follows the screen: at S = 2 the adaptive frame holds under 2.5× classic's, and
+    // 3840×2160 at S = 4, L = 4 fits 1.5 GiB (it held 6.9 GiB when every level was RGBA32F
+    // colour and hit data in full).
+    assert!(expect * 10 <= 25 * 512 * 512 * 20, "{expect} bytes at S = 2");
+    let uhd = plan_frame(3840, 2160, &sampling(Method::Tri, 4, 4, 0.05)).unwrap();
+    let uhd_bytes = level_bytes(&uhd, 3840, 2160);
+    assert!(uhd_bytes <= 3 << 29, "3840x2160 S=4 L=4: {uhd_bytes} bytes");
+    // What the renderer allocates and reports is the formula (small frames, every shape).
+    let mut r = renderer(BackendChoice::Bvh, cornell_box());
+    for s in [
+        sampling(Method::Classic, 1, 1, 0.05),
+        sampling(Method::Ssaa, 2, 1, 0.05),
+        sampling(Method::Rgss, 2, 1, 0.05),
+        sampling(Method::Quad, 2, 3, 0.05),
+        sampling(Method::Tri, 4, 4, 0.05),
+        sampling(Method::Tri, 1, 2, 0.05),
+    ] {
+        let settings = RenderSettings { width: 40, height: 24, light_samples: 1, sampling: s.clone(), ..Default::default() };
+        let f = r.render(&settings).unwrap();
+        let plan = plan_frame(40, 24, &s).unwrap();
+        assert_eq!(f.stats.level_bytes, level_bytes(&plan, 40, 24), "{s:?}");
+    }
+    assert_no_validation_messages(&r);
+}
+
+#[test]
+fn strips_of_the_finest_level_do_not_change_the_image() {
+    for backend in BACKENDS {
+        let mut r = renderer(backend, cornell_box());
+        for method in [Method::Ssaa, Method::Quad, Method::Tri, Method::Rgss] {
+            let one = RenderSettings {
+                width: 48,
+                height: 40,
+                sampling: SamplingSettings { strip_samples: u64::MAX, ..sampling(method, 2, 3, 0.05) },
+                ..Default::default()
+            };
+            // One block row (8 finest rows, 4 screen rows) a strip: ten strips.
+            let mut many = one.clone();
+            many.sampling.strip_samples = 1;
+            let (a, b) = (r.render(&one).unwrap(), r.render(&many).unwrap());
+            assert_eq!(plan_frame(48, 40, &many.sampling).unwrap().strip_rows, 8);
+            assert_eq!(bits(&a.hdr), bits(&b.hdr), "{backend:?} {method:?}: strips changed the image");
+            assert_eq!(a.stats.rays, b.stats.rays, "{backend:?} {method:?}");
+            assert!(b.stats.level_bytes < a.stats.level_bytes, "{backend:?} {method:?}: strips should save memory");
+        }
+        assert_no_validation_messages(&r);
+    }
+}
+
+#[test]
+fn frames_in_flight_are_deterministic_and_validation_clean() {
+    for backend in BACKENDS {
+        let mut r = renderer(backend, cornell_box());
+        let s = RenderSettings { width: 40, height: 32, sampling: sampling(Method::Tri, 2, 3, 0.05), ..Default::default() };
+        let single = r.render(&s).unwrap();
+        // Ten frames, two in flight, each reading its own image back; the reads of frame N happen
+        // after frame N + 1 was submitted.
+        let mut frames = Vec::new();
+        for _ in 0..10 {
+            if r.in_flight() >= FRAMES_IN_FLIGHT {
+                frames.push(r.finish().unwrap());
+            }
+            r.submit(&s, Readback::ALL).unwrap();
+        }
+        while r.in_flight() > 0 {
+            frames.push(r.finish().unwrap());
+        }
+        assert_eq!(frames.len(), 10);
+        for (n, f) in frames.iter().enumerate() {
+            assert_eq!(f.image.as_ref().unwrap(), &single.image, "{backend:?}: frame {n} of the loop");
+            assert_eq!(bits(f.hdr.as_ref().unwrap()), bits(&single.hdr), "{backend:?}: frame {n} radiance");
+            assert_eq!(f.stats.rays, single.stats.rays, "{backend:?}: frame {n} rays");
+        }
+        // A third submission is refused rather than overwriting a frame in flight.
+        r.submit(&s, Readback::NONE).unwrap();
+        r.submit(&s, Readback::NONE).unwrap();
+        let err = r.submit(&s, Readback::NONE).unwrap_err().to_string();
+        assert!(err.contains("in flight"), "{err}");
+        // A frame of another shape finishes the frames before it, whose results stay readable.
+        let other = RenderSettings { width: 24, ..s.clone() };
+        let e = r.render(&other).err().expect("render with frames in flight").to_string();
+        assert!(e.contains("in flight"), "render with frames in flight: {e}");
+        while r.in_flight() > 0 {
+            r.finish().unwrap();
+        }
+        r.render(&other).unwrap();
+        assert_no_validation_messages(&r);
+    }
+}
+
+/// More than 65535 workgroups of 64 (4,194,240 samples) in one trace list: the indirect dispatch
+/// goes 2D instead of past maxComputeWorkGroupCount[0], and the level still equals full sampling.
+#[test]
+fn a_refined_level_beyond_one_row_of_workgroups_equals_full_sampling() {
+    let mut r = renderer(BackendChoice::RayQuery, cornell_box());
+    // Primary rays only (no light samples, diffuse box: no bounces) keep 2·4.8M rays quick.
+    let base = RenderSettings { width: 1100, height: 1100, light_samples: 0, bounces: 0, ..Default::default() };
+    let adaptive = RenderSettings {
+        sampling: SamplingSettings {
+            lattice: Lattice::Centred,
+            strip_samples: u64::MAX,
+            ..sampling(Method::Quad, 2, 2, 0.0)
+        },
+        ..base.clone()
+    };
+    let full = RenderSettings { sampling: sampling(Method::Ssaa, 2, 1, 0.0), ..base };
+    let a = r.render(&adaptive).unwrap();
+    let finest = a.stats.levels.last().unwrap();
+    assert_eq!(finest.samples, 2200 * 2200);
+    assert!(finest.traced > 65535 * 64, "the list must be longer than one row of workgroups: {}", finest.traced);
+    assert_eq!(finest.traced, finest.samples, "centred τ = 0 traces every finest sample");
+    let f = r.render(&full).unwrap();
+    assert_eq!(bits(&a.hdr), bits(&f.hdr), "τ = 0 past 65535 workgroups is not full sampling");
+    assert_no_validation_messages(&r);
+}
+
+/// The shaders declare their bindings; the host binds by those names. The reflection reads the
+/// names, numbers and kinds a real shader has, and a set that misses or adds a name is refused.
+#[test]
+fn descriptor_bindings_come_from_the_shaders() {
+    let refine = reflect_bindings(trisample::shaders::REFINE).unwrap();
+    let names: Vec<(&str, u32)> = refine.iter().map(|b| (b.name.as_str(), b.binding)).collect();
+    assert_eq!(
+        names,
+        [
+            ("coarse_color", 0),
+            ("fine_color", 1),
+            ("Flags", 2),
+            ("Traced", 3),
+            ("List", 4),
+            ("Args", 5),
+            ("SupportTable", 6)
+        ]
+    );
+    let trace = reflect_bindings(trisample::shaders::level_trace(trisample::shaders::Backend::Bvh)).unwrap();
+    for name in ["FrameBlock", "Triangles", "textures", "BvhNodes", "BvhTris", "List", "CounterBlock", "screen_display"] {
+        assert!(trace.iter().any(|b| b.name == name), "level_trace.bvh lacks {name}: {trace:?}");
+    }
+    let textures = trace.iter().find(|b| b.name == "textures").unwrap();
+    assert_eq!(textures.count, trisample::gpu::SAMPLED_ARRAY_LEN);
+    let rq = reflect_bindings(trisample::shaders::level_trace(trisample::shaders::Backend::RayQuery)).unwrap();
+    assert!(rq.iter().any(|b| b.name == "tlas") && !rq.iter().any(|b| b.name == "BvhNodes"));
+    assert!(reflect_bindings(&[0u8; 20]).is_err(), "not SPIR-V");
+    assert!(r_decide_with(&["coarse_color", "Flags"]).contains("'Decisions' of pipeline 'decide' not given"));
+    assert!(r_decide_with(&["coarse_color", "Flags", "Decisions", "Extra"]).contains("has no binding 'Extra'"));
+}
+
+/// Tries to make a decide set that binds exactly `names` (all to one buffer or image).
+fn r_decide_with(names: &[&str]) -> String {
+    use trisample::gpu::{
+        Binding, BufferDesc, BufferUsage, ComputePipelineDesc, Format, ImageDesc, ImageUsage, MemoryLocation,
+    };
+    let r = renderer(BackendChoice::Bvh, cornell_box());
+    let gpu = r.gpu();
+    let buffer =
+        gpu.create_buffer(&BufferDesc::new("t.buffer", 64, BufferUsage::STORAGE, MemoryLocation::GpuOnly)).unwrap();
+    let image = gpu
+        .create_image(&ImageDesc {
+            name: "t.image",
+            width: 4,
+            height: 4,
+            format: Format::R32Uint,
+            usage: ImageUsage::STORAGE,
+            mip_levels: 1,
+        })
+        .unwrap();
+    let bindings: Vec<(&str, Binding)> = names
+        .iter()
+        .map(|&n| (n, if n == "coarse_color" { Binding::Image(&image) } else { Binding::Storage(&buffer) }))
+        .collect();
+    let pipeline = gpu
+        .create_compute_pipeline(&ComputePipelineDesc {
+            name: "decide",
+            spirv: trisample::shaders::DECIDE,
+            push_constant_size: std::mem::size_of::<trisample::layout::DecidePush>() as u32,
+            specialization: &[],
+        })
+        .unwrap();
+    let err = gpu.create_descriptor_set("t", &pipeline, &bindings).err().expect("refused");
+    format!("{err:#}")
+}
