@@ -35,14 +35,44 @@ pub struct ErrorMetrics {
 
 /// All metrics of `test` against `reference`; computes the FLIP map once.
 pub fn compare(test: &Rgba8Image, reference: &Rgba8Image) -> Result<ErrorMetrics> {
+    Ok(compare_with_map(test, reference)?.0)
+}
+
+/// [`compare`], also returning the per-pixel FLIP map it was computed from (row-major, top row
+/// first), for measures over a subset of pixels such as [`missed_features`].
+pub fn compare_with_map(test: &Rgba8Image, reference: &Rgba8Image) -> Result<(ErrorMetrics, Vec<f32>)> {
     let map = flip_map(test, reference)?;
     let mse = mse(test, reference)?;
-    Ok(ErrorMetrics {
+    let metrics = ErrorMetrics {
         flip_mean: mean(&map),
         psnr: psnr_from_mse(mse),
         flip_over_0_1: share_above(&map, FLIP_VISIBLE_THRESHOLD),
         mse,
-    })
+    };
+    Ok((metrics, map))
+}
+
+/// Missed features: the share of edge pixels (`edges[i]`: pixel i of the reference covers more
+/// than one object or material at the reference's sampling rate) whose FLIP exceeds
+/// [`FLIP_VISIBLE_THRESHOLD`] (0.1), in [0, 1]. A frame without edge pixels has nothing to miss:
+/// 0. `flip_map` and `edges` are the same screen's pixels in the same order; a length mismatch is
+/// a caller's bug and panics.
+pub fn missed_features(flip_map: &[f32], edges: &[bool]) -> f64 {
+    assert_eq!(flip_map.len(), edges.len(), "missed_features: FLIP map and edge mask of different sizes");
+    let (mut edge, mut missed) = (0usize, 0usize);
+    for (&f, &e) in flip_map.iter().zip(edges) {
+        if e {
+            edge += 1;
+            if f > FLIP_VISIBLE_THRESHOLD {
+                missed += 1;
+            }
+        }
+    }
+    if edge == 0 {
+        0.0
+    } else {
+        missed as f64 / edge as f64
+    }
 }
 
 /// Mean in f64: NVIDIA's pool sums in f32, which drifts on multi-megapixel maps.
@@ -122,6 +152,39 @@ mod tests {
     #[test]
     fn empty_image_is_an_error() {
         assert!(compare(&image(0, 3, 0), &image(0, 3, 0)).is_err());
+    }
+
+    #[test]
+    fn missed_features_counts_edge_pixels_strictly_above_0_1() {
+        let map = [0.5, 0.1, 0.0, 0.9, 0.2, 0.05];
+        // Edge pixels: 0 (0.5: missed), 1 (0.1: not above), 2 (0.0), 4 (0.2: missed); 3 is not an edge.
+        let edges = [true, true, true, false, true, false];
+        assert_eq!(missed_features(&map, &edges), 0.5);
+        assert_eq!(missed_features(&map, &[true; 6]), 0.5);
+        assert_eq!(missed_features(&[0.0; 3], &[true; 3]), 0.0);
+        assert_eq!(missed_features(&[1.0; 3], &[true; 3]), 1.0);
+    }
+
+    #[test]
+    fn missed_features_without_edges_is_zero() {
+        assert_eq!(missed_features(&[0.9, 0.9], &[false, false]), 0.0);
+        assert_eq!(missed_features(&[], &[]), 0.0);
+    }
+
+    #[test]
+    #[should_panic(expected = "different sizes")]
+    fn missed_features_rejects_mismatched_sizes() {
+        missed_features(&[0.0; 3], &[true; 2]);
+    }
+
+    #[test]
+    fn compare_with_map_agrees_with_compare() {
+        let a = image(8, 8, 100);
+        let b = image(8, 8, 140);
+        let (m, map) = compare_with_map(&a, &b).unwrap();
+        assert_eq!(m, compare(&a, &b).unwrap());
+        assert_eq!(map.len(), 64);
+        assert!((mean(&map) - m.flip_mean).abs() < 1e-12);
     }
 
     #[test]
