@@ -11,7 +11,7 @@ pub mod quality;
 pub mod reference;
 pub mod timing;
 
-use crate::metrics::{compare, ErrorMetrics};
+use crate::metrics::{compare_with_map, missed_features, ErrorMetrics};
 use crate::render::{RenderSettings, Renderer};
 use crate::sampling::{Lattice, Method, Rule, SamplingSettings};
 use anyhow::Result;
@@ -26,6 +26,7 @@ pub struct RunSpec {
     pub lattice: Lattice,
     pub levels: u32,
     pub ss: u32,
+    #[serde(serialize_with = "output::f32_finite_or_string")]
     pub threshold: f32,
 }
 
@@ -48,6 +49,9 @@ pub struct RunResult {
     #[serde(serialize_with = "output::finite_or_string")]
     pub psnr: f64,
     pub flip_over_0_1: f64,
+    /// Share of the reference's edge pixels whose FLIP exceeds 0.1; None (JSON null) until the
+    /// object-id edge mask at the reference's rate exists (see `run_bench`).
+    pub missed_features: Option<f64>,
     pub level_bytes: u64,
     pub timing: Timing,
 }
@@ -59,6 +63,7 @@ pub struct BenchSettings {
     pub frames: usize,
     pub warmup: usize,
     pub reference_ss: u32,
+    #[serde(serialize_with = "output::f32s_finite_or_string")]
     pub thresholds: Vec<f32>,
     pub levels: Vec<u32>,
     pub rules: Vec<Rule>,
@@ -116,16 +121,18 @@ impl RunSpec {
     }
 }
 
-/// Measures one configuration against the reference.
+/// Measures one configuration against the reference; `edges` (one bool per screen pixel: the
+/// reference's edge pixels) gives its missed-features share.
 pub fn measure(
     r: &mut Renderer,
     b: &BenchSettings,
     spec: &RunSpec,
     reference: &crate::image_io::Rgba8Image,
+    edges: Option<&[bool]>,
 ) -> Result<RunResult> {
     let s = RenderSettings { sampling: spec.sampling(&b.frame.sampling), ..b.frame.clone() };
     let (timing, frame) = time_frames(r, &s, b.warmup, b.frames)?;
-    let ErrorMetrics { flip_mean, psnr, flip_over_0_1, .. } = compare(&frame.image, reference)?;
+    let (ErrorMetrics { flip_mean, psnr, flip_over_0_1, .. }, flip) = compare_with_map(&frame.image, reference)?;
     let pixels = f64::from(s.width) * f64::from(s.height);
     Ok(RunResult {
         spec: spec.clone(),
@@ -141,6 +148,7 @@ pub fn measure(
         flip_mean,
         psnr,
         flip_over_0_1,
+        missed_features: edges.map(|e| missed_features(&flip, e)),
         level_bytes: frame.stats.level_bytes,
         timing,
     })
@@ -161,6 +169,8 @@ pub struct BenchReport {
     pub runs: Vec<RunResult>,
     /// Indices into `runs` of the Pareto front (frame time vs FLIP).
     pub pareto_front: Vec<usize>,
+    /// Indices into `runs` of the Pareto front on rays per pixel vs FLIP.
+    pub pareto_front_rays: Vec<usize>,
     pub equal_quality: Vec<quality::EqualQuality>,
 }
 
@@ -178,6 +188,10 @@ pub fn run_bench(r: &mut Renderer, b: &BenchSettings, progress: bool) -> Result<
     let start = std::time::Instant::now();
     let (reference, cached) = reference::reference_image(r, &b.frame, b.reference_ss, &b.cache_dir)?;
     let render_ms = start.elapsed().as_secs_f64() * 1e3;
+    // TODO(edge_mask): `let edges = Some(edge_mask(r, &b.frame, b.reference_ss)?);` once the
+    // object-id edge pass exists (one bool per pixel: the reference-rate samples of the pixel hit
+    // more than one object/material). Until then `missed_features` is null, never estimated.
+    let edges: Option<Vec<bool>> = None;
     let specs = b.specs();
     let bar = progress.then(|| {
         let bar = indicatif::ProgressBar::new(specs.len() as u64);
@@ -192,7 +206,7 @@ pub fn run_bench(r: &mut Renderer, b: &BenchSettings, progress: bool) -> Result<
         if let Some(bar) = &bar {
             bar.set_message(format!("{} τ={}", spec.label(), spec.threshold));
         }
-        runs.push(measure(r, b, spec, &reference)?);
+        runs.push(measure(r, b, spec, &reference, edges.as_deref())?);
         if let Some(bar) = &bar {
             bar.inc(1);
         }
@@ -200,7 +214,7 @@ pub fn run_bench(r: &mut Renderer, b: &BenchSettings, progress: bool) -> Result<
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }
-    let equal_quality = equal_quality_rows(&runs);
+    let equal_quality = quality::equal_quality_rows(&runs);
     let info = &r.gpu().info;
     let report = BenchReport {
         device: info.name.clone(),
@@ -213,26 +227,12 @@ pub fn run_bench(r: &mut Renderer, b: &BenchSettings, progress: bool) -> Result<
         settings: b.clone(),
         reference: ReferenceInfo { method: "ssaa".into(), ss: b.reference_ss, cached, render_ms },
         pareto_front: quality::pareto_front(&runs),
+        pareto_front_rays: quality::pareto_front_rays(&runs),
         runs,
         equal_quality,
     };
     write_outputs(b, &report)?;
     Ok(report)
-}
-
-/// For each adaptive curve: the τ matching ssaa (S of the bench) exactly, within 5 % and 10 %,
-/// on FLIP and on PSNR.
-fn equal_quality_rows(runs: &[RunResult]) -> Vec<quality::EqualQuality> {
-    let Some(ssaa) = runs.iter().find(|r| r.spec.method == Method::Ssaa) else { return Vec::new() };
-    let mut rows = Vec::new();
-    for (label, curve) in quality::curves(runs) {
-        for metric in [quality::Metric::Flip, quality::Metric::Psnr] {
-            for tolerance in [0.0, 0.05, 0.10] {
-                rows.push(quality::equal_quality(&label, &curve, ssaa, metric, tolerance));
-            }
-        }
-    }
-    rows
 }
 
 fn write_outputs(b: &BenchSettings, report: &BenchReport) -> Result<()> {

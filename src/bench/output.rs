@@ -1,6 +1,6 @@
 //! The bench's outputs: the printed table, results.json and results.csv.
 
-use super::quality::EqualQuality;
+use super::quality::{Criterion, EqualQuality};
 use super::RunResult;
 use anyhow::{Context, Result};
 use std::fmt::Write as _;
@@ -19,7 +19,12 @@ pub fn finite_or_string<S: serde::Serializer>(v: &f64, s: S) -> Result<S::Ok, S:
     }
 }
 
-fn num(v: f64) -> String {
+/// An optional number for CSV: empty when absent.
+pub fn opt_num(v: Option<f64>) -> String {
+    v.map(num).unwrap_or_default()
+}
+
+pub fn num(v: f64) -> String {
     if v.is_finite() {
         format!("{v:.6}")
     } else {
@@ -27,8 +32,9 @@ fn num(v: f64) -> String {
     }
 }
 
-/// The CSV columns: the `runs` fields of results.json, one row per run.
-pub const CSV_COLUMNS: [&str; 14] = [
+/// The CSV columns: the `runs` fields of results.json, one row per run (`missed_features` is
+/// empty while it is null).
+pub const CSV_COLUMNS: [&str; 15] = [
     "method",
     "rule",
     "lattice",
@@ -43,6 +49,7 @@ pub const CSV_COLUMNS: [&str; 14] = [
     "flip_mean",
     "psnr",
     "flip_over_0_1",
+    "missed_features",
 ];
 
 pub fn csv(runs: &[RunResult]) -> String {
@@ -55,7 +62,7 @@ pub fn csv(runs: &[RunResult]) -> String {
             serde_json::to_value(s.lattice).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default();
         let _ = writeln!(
             out,
-            "{},{rule},{lattice},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{rule},{lattice},{},{},{},{},{},{},{},{},{},{},{},{}",
             s.method.name(),
             s.levels,
             s.ss,
@@ -67,7 +74,8 @@ pub fn csv(runs: &[RunResult]) -> String {
             num(r.samples_per_pixel),
             num(r.flip_mean),
             num(r.psnr),
-            num(r.flip_over_0_1)
+            num(r.flip_over_0_1),
+            opt_num(r.missed_features)
         );
     }
     out
@@ -99,6 +107,25 @@ pub fn table(runs: &[RunResult]) -> String {
     out
 }
 
+/// [`finite_or_string`] for an f32 (τ: ∞ is "inf", not null).
+pub fn f32_finite_or_string<S: serde::Serializer>(v: &f32, s: S) -> Result<S::Ok, S::Error> {
+    finite_or_string(&f64::from(*v), s)
+}
+
+/// A list of f32 with ∞ as "inf".
+pub fn f32s_finite_or_string<S: serde::Serializer>(v: &[f32], s: S) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeSeq;
+    let mut seq = s.serialize_seq(Some(v.len()))?;
+    for &x in v {
+        if x.is_finite() {
+            seq.serialize_element(&x)?;
+        } else {
+            seq.serialize_element(&num(f64::from(x)))?;
+        }
+    }
+    seq.end()
+}
+
 fn num_short(v: f32) -> String {
     if v.is_finite() {
         format!("{v}")
@@ -109,22 +136,38 @@ fn num_short(v: f32) -> String {
 
 pub fn equal_quality_table(rows: &[EqualQuality]) -> String {
     let mut out = String::new();
-    let _ = writeln!(out, "{:<22} {:>6} {:>5} {:>8} {:>8} {:>9}", "curve", "metric", "tol", "τ", "speedup", "ray save");
+    let _ = writeln!(
+        out,
+        "{:<22} {:<9} {:>6} {:>13} {:>8} {:>8} {:>9}",
+        "curve", "baseline", "metric", "tolerance", "τ", "speedup", "ray save"
+    );
     for e in rows {
         let opt = |v: Option<f64>, f: &dyn Fn(f64) -> String| v.map(f).unwrap_or_else(|| "-".into());
         let _ = writeln!(
             out,
-            "{:<22} {:>6} {:>4.0}% {:>8} {:>8} {:>9}{}",
+            "{:<22} {:<9} {:>6} {:>13} {:>8} {:>8} {:>9}{}",
             e.curve,
-            format!("{:?}", e.metric).to_lowercase(),
-            100.0 * e.tolerance,
-            opt(e.threshold, &|t| format!("{t:.4}")),
+            e.baseline,
+            serde_json::to_value(e.metric).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default(),
+            tolerance_text(e),
+            if e.met { opt(e.threshold, &|t| format!("{t:.4}")) } else { "-".into() },
             opt(e.speedup, &|s| format!("{s:.2}x")),
             opt(e.ray_saving, &|s| format!("{:.0}%", 100.0 * s)),
             if e.at_sweep_end { " (sweep end)" } else { "" }
         );
     }
     out
+}
+
+/// "+5%", "-0.1dB", "+5% -0.1dB" (joint).
+pub fn tolerance_text(e: &EqualQuality) -> String {
+    let flip = format!("+{:.0}%", 100.0 * e.tolerance);
+    let db = |d: f64| format!("-{d}dB");
+    match e.metric {
+        Criterion::Flip => flip,
+        Criterion::Psnr => db(e.tolerance),
+        Criterion::Joint => format!("{flip} {}", db(e.psnr_db_tolerance.unwrap_or(0.0))),
+    }
 }
 
 pub fn write(path: &Path, text: &str) -> Result<()> {
