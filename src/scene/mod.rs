@@ -9,6 +9,7 @@ mod gen;
 mod gltf;
 mod info;
 mod lights;
+pub mod suite;
 
 pub use self::gltf::{
     load_scene, load_scene_with, load_slice, LoadOptions, Loaded, MAX_COORDINATE, SUPPORTED_EXTENSIONS,
