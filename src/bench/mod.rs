@@ -9,6 +9,8 @@ pub mod perf;
 pub mod plot;
 pub mod quality;
 pub mod reference;
+pub mod suite;
+pub mod summary;
 pub mod timing;
 
 use crate::metrics::{compare_with_map, missed_features, ErrorMetrics};

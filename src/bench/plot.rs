@@ -135,3 +135,170 @@ fn bounds(v: &[f64]) -> (f64, f64) {
     let pad = ((hi - lo) * 0.08).max(1e-6);
     (lo - pad, hi + pad)
 }
+
+/// The x axis of a panel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum XAxis {
+    FrameMs,
+    RaysPerPixel,
+}
+
+impl XAxis {
+    fn of(self, r: &RunResult) -> f64 {
+        match self {
+            XAxis::FrameMs => r.frame_ms,
+            XAxis::RaysPerPixel => r.rays_per_pixel,
+        }
+    }
+
+    fn label(self) -> &'static str {
+        match self {
+            XAxis::FrameMs => "frame time, ms (median, log)",
+            XAxis::RaysPerPixel => "rays per pixel (log)",
+        }
+    }
+
+    fn front(self, runs: &[RunResult]) -> Vec<usize> {
+        match self {
+            XAxis::FrameMs => pareto_front(runs),
+            XAxis::RaysPerPixel => super::quality::pareto_front_rays(runs),
+        }
+    }
+}
+
+/// Panel size in pixels: one of the two panels of a scene.
+const PANEL: (u32, u32) = (480, 300);
+
+/// Writes `stem.png` and `stem.svg`: FLIP against frame time and against rays per pixel, side
+/// by side (one scene's panel pair).
+pub fn write_panel(dir: &Path, stem: &str, runs: &[RunResult], title: &str) -> Result<()> {
+    write_summary_plot(dir, stem, &[(title.to_string(), runs)], "")
+}
+
+/// Writes `stem.png` and `stem.svg`: one row per scene, FLIP against frame time (left) and against
+/// rays per pixel (right), log x; the Pareto front of each axis ringed; `title` on top.
+pub fn write_summary_plot(dir: &Path, stem: &str, scenes: &[(String, &[RunResult])], title: &str) -> Result<()> {
+    ensure_font()?;
+    if scenes.is_empty() || scenes.iter().any(|(_, r)| r.is_empty()) {
+        bail!("no runs to plot");
+    }
+    let head = if title.is_empty() { 0 } else { 30 };
+    let size = (2 * PANEL.0, PANEL.1 * scenes.len() as u32 + head);
+    let png = dir.join(format!("{stem}.png"));
+    let svg = dir.join(format!("{stem}.svg"));
+    draw_grid(BitMapBackend::new(&png, size).into_drawing_area(), scenes, title, head)
+        .with_context(|| format!("plotting {}", png.display()))?;
+    draw_grid(SVGBackend::new(&svg, size).into_drawing_area(), scenes, title, head)
+        .with_context(|| format!("plotting {}", svg.display()))?;
+    Ok(())
+}
+
+fn draw_grid<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    scenes: &[(String, &[RunResult])],
+    title: &str,
+    head: u32,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("{e:?}");
+    root.fill(&WHITE).map_err(err)?;
+    let body = if head > 0 {
+        let (top, body) = root.split_vertically(head);
+        top.titled(title, ("sans-serif", 18)).map_err(err)?;
+        body
+    } else {
+        root.clone()
+    };
+    let cells = body.split_evenly((scenes.len(), 2));
+    for (k, (name, runs)) in scenes.iter().enumerate() {
+        draw_panel(&cells[2 * k], runs, XAxis::FrameMs, &format!("{name}: FLIP vs time"), false)?;
+        draw_panel(&cells[2 * k + 1], runs, XAxis::RaysPerPixel, &format!("{name}: FLIP vs rays"), true)?;
+    }
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    runs: &[RunResult],
+    x: XAxis,
+    caption: &str,
+    legend: bool,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("{e:?}");
+    // Log x as log10 of the value on a linear axis, labelled with the values themselves.
+    let lx = |r: &RunResult| x.of(r).max(1e-6).log10();
+    let xs: Vec<f64> = runs.iter().map(lx).collect();
+    let ys: Vec<f64> = runs.iter().map(|r| r.flip_mean).collect();
+    let lo = xs.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max).max(lo + 0.01);
+    let pad = 0.06 * (hi - lo);
+    let (y0, y1) = bounds(&ys);
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 15))
+        .margin(8)
+        .x_label_area_size(32)
+        .y_label_area_size(52)
+        .build_cartesian_2d(lo - pad..hi + pad, y0.max(0.0)..y1)
+        .map_err(err)?;
+    // Two significant digits: the ticks sit at round logarithms, not round values.
+    let value_label = |v: &f64| {
+        let t = 10f64.powf(*v);
+        if t >= 10.0 {
+            format!("{t:.0}")
+        } else if t >= 1.0 {
+            format!("{t:.1}")
+        } else {
+            format!("{t:.2}")
+        }
+    };
+    chart
+        .configure_mesh()
+        .x_desc(x.label())
+        .y_desc("FLIP mean")
+        .x_labels(7)
+        .y_labels(5)
+        .x_label_formatter(&value_label)
+        .label_style(("sans-serif", 11))
+        .axis_desc_style(("sans-serif", 12))
+        .draw()
+        .map_err(err)?;
+    let point = |r: &RunResult| (lx(r), r.flip_mean);
+    for (k, (label, curve)) in curves(runs).iter().enumerate() {
+        let color = PALETTE[k % PALETTE.len()];
+        let pts: Vec<(f64, f64)> = curve.iter().map(|r| point(r)).collect();
+        chart
+            .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
+            .map_err(err)?
+            .label(label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2)));
+        chart.draw_series(pts.iter().map(|&p| Circle::new(p, 2, color.filled()))).map_err(err)?;
+    }
+    for r in runs.iter().filter(|r| !r.spec.method.is_adaptive()) {
+        let p = point(r);
+        chart.draw_series(std::iter::once(TriangleMarker::new(p, 6, BLACK.filled()))).map_err(err)?;
+        chart.draw_series(std::iter::once(Text::new(r.spec.label(), p, ("sans-serif", 11)))).map_err(err)?;
+    }
+    let front = x.front(runs);
+    chart
+        .draw_series(front.iter().map(|&i| Circle::new(point(&runs[i]), 6, RED.stroke_width(1))))
+        .map_err(err)?
+        .label("Pareto front")
+        .legend(|(x, y)| Circle::new((x + 8, y), 5, RED.stroke_width(1)));
+    if legend {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 10))
+            .draw()
+            .map_err(err)?;
+    }
+    Ok(())
+}

@@ -46,6 +46,17 @@ pub struct BenchArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Run the bench on every suite scene (cornell, checker, thin, stripes, highlights, and the
+    /// --suite-scenes files) into <out-dir>/<scene>/, then write summary.json, summary.csv and
+    /// summary.png/svg into <out-dir>.
+    #[arg(long)]
+    pub suite: bool,
+    /// With --suite: only these built-in scenes, comma-separated, in this order.
+    #[arg(long, value_delimiter = ',', requires = "suite")]
+    pub suite_only: Vec<String>,
+    /// With --suite: glTF files (.gltf/.glb) to add to the suite, comma-separated.
+    #[arg(long, value_delimiter = ',', requires = "suite")]
+    pub suite_scenes: Vec<PathBuf>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -82,6 +93,15 @@ pub struct PerfArgs {
 
 pub fn bench(a: &BenchArgs) -> Result<()> {
     use crate::bench::{output, run_bench, BenchSettings};
+    if a.suite
+        && (a.scene.scene.is_some()
+            || a.scene.camera.is_some()
+            || a.scene.look_from.is_some()
+            || a.scene.look_at.is_some()
+            || a.scene.fov.is_some())
+    {
+        anyhow::bail!("--suite runs its own scenes with their cameras: add files with --suite-scenes instead of --scene/--camera/--look-from/--look-at/--fov");
+    }
     if a.thresholds.iter().any(|t| t.is_nan() || *t < 0.0) {
         anyhow::bail!("--thresholds {:?}: every τ must be >= 0 (inf allowed)", a.thresholds);
     }
@@ -105,8 +125,12 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
         out_dir: a.out_dir.clone(),
         cache_dir: a.cache_dir.clone().unwrap_or_else(crate::bench::reference::default_cache_dir),
     };
+    if a.suite {
+        return suite(a, &settings);
+    }
     let mut renderer = Renderer::new(&a.gpu.desc(), a.frame.backend, a.scene.load_scene()?)?;
     let report = run_bench(&mut renderer, &settings, !a.quiet && !a.gpu.json)?;
+    let validation = renderer.gpu().validation().count();
     if a.gpu.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
@@ -124,6 +148,45 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
         println!("\nequal quality against ssaa S={}:", a.ss);
         print!("{}", output::equal_quality_table(&report.equal_quality));
         println!("wrote {}/results.json, results.csv, tradeoff.png/svg, tradeoff_psnr.png/svg", a.out_dir.display());
+    }
+    if a.gpu.validate && validation > 0 {
+        anyhow::bail!("the validation layer reported {validation} message(s); see the log");
+    }
+    Ok(())
+}
+
+/// `bench --suite`: every suite scene, then the summary.
+fn suite(a: &BenchArgs, settings: &crate::bench::BenchSettings) -> Result<()> {
+    use crate::bench::{suite, summary};
+    let scenes = suite::suite_scenes(&a.suite_only, &a.suite_scenes)?;
+    let names: Vec<String> = scenes.iter().map(|s| s.name.clone()).collect();
+    let summary = suite::run_suite(&a.gpu.desc(), a.frame.backend, scenes, settings, !a.quiet && !a.gpu.json)?;
+    if a.gpu.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        println!(
+            "{} ({}), back-end {}, {}x{}, {} frames after {} warm-up, scenes {}",
+            summary.device,
+            summary.driver,
+            summary.backend,
+            a.frame.width,
+            a.frame.height,
+            a.timing.frames,
+            a.timing.warmup,
+            names.join(", ")
+        );
+        println!("\nequal quality (exact: FLIP <= baseline's, PSNR >= baseline's): fps ratio, ray ratio; front T = time, R = rays");
+        print!("{}", summary::table(&summary, 0.0, 0.0, false));
+        println!("\nequal quality within FLIP +10 %, PSNR -0.5 dB:");
+        print!("{}", summary::table(&summary, 0.10, 0.5, false));
+        println!(
+            "wrote {0}/summary.json, summary.csv, summary.png/svg and {0}/<scene>/results.json, results.csv, tradeoff*.png/svg, panel.png/svg",
+            a.out_dir.display()
+        );
+    }
+    let messages: u64 = summary.scenes.iter().map(|s| s.validation_messages).sum();
+    if a.gpu.validate && messages > 0 {
+        anyhow::bail!("the validation layer reported {messages} message(s); see the log");
     }
     Ok(())
 }
