@@ -33,9 +33,12 @@ fn level_bytes_follow_the_documented_formula() {
     let expect = 512 * 512 * 20
         + (256 * 256 + 512 * 512) * 4
         + 1024 * 256 * 4
-        + bit_bytes(512, 512) + bit_bytes(1024, 1024)
-        + bit_bytes(256, 256) + bit_bytes(512, 512)
-        + 4 * (512 * 512).max(1024 * 256) + 16;
+        + bit_bytes(512, 512)
+        + bit_bytes(1024, 1024)
+        + bit_bytes(256, 256)
+        + bit_bytes(512, 512)
+        + 4 * (512 * 512)
+        + 16; // the list: level 1 (512²) and a strip (1024 × 256) are as long
     assert_eq!(level_bytes(&plan, 512, 512), expect);
     let classic = plan_frame(512, 512, &sampling(Method::Classic, 1, 1, 0.05)).unwrap();
     assert_eq!(level_bytes(&classic, 512, 512), 512 * 512 * 20, "classic holds the screen alone");
@@ -56,7 +59,8 @@ fn level_bytes_follow_the_documented_formula() {
         sampling(Method::Tri, 4, 4, 0.05),
         sampling(Method::Tri, 1, 2, 0.05),
     ] {
-        let settings = RenderSettings { width: 40, height: 24, light_samples: 1, sampling: s.clone(), ..Default::default() };
+        let settings =
+            RenderSettings { width: 40, height: 24, light_samples: 1, sampling: s.clone(), ..Default::default() };
         let f = r.render(&settings).unwrap();
         let plan = plan_frame(40, 24, &s).unwrap();
         assert_eq!(f.stats.level_bytes, level_bytes(&plan, 40, 24), "{s:?}");
@@ -92,7 +96,8 @@ fn strips_of_the_finest_level_do_not_change_the_image() {
 fn frames_in_flight_are_deterministic_and_validation_clean() {
     for backend in BACKENDS {
         let mut r = renderer(backend, cornell_box());
-        let s = RenderSettings { width: 40, height: 32, sampling: sampling(Method::Tri, 2, 3, 0.05), ..Default::default() };
+        let s =
+            RenderSettings { width: 40, height: 32, sampling: sampling(Method::Tri, 2, 3, 0.05), ..Default::default() };
         let single = r.render(&s).unwrap();
         // Ten frames, two in flight, each reading its own image back; the reads of frame N happen
         // after frame N + 1 was submitted.
@@ -174,7 +179,8 @@ fn descriptor_bindings_come_from_the_shaders() {
         ]
     );
     let trace = reflect_bindings(trisample::shaders::level_trace(trisample::shaders::Backend::Bvh)).unwrap();
-    for name in ["FrameBlock", "Triangles", "textures", "BvhNodes", "BvhTris", "List", "CounterBlock", "screen_display"] {
+    for name in ["FrameBlock", "Triangles", "textures", "BvhNodes", "BvhTris", "List", "CounterBlock", "screen_display"]
+    {
         assert!(trace.iter().any(|b| b.name == name), "level_trace.bvh lacks {name}: {trace:?}");
     }
     let textures = trace.iter().find(|b| b.name == "textures").unwrap();
