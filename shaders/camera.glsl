@@ -18,6 +18,16 @@ vec2 sample_position(uvec2 ij, float h, uint pattern, vec2 origin) {
     return origin + vec2((float(ij.x) + 0.5 + shift) * h, (float(ij.y) + 0.5) * h);
 }
 
+// Supersample k of n of a pixel, as an offset from its centre: the rotated grid for n = 4 (the
+// rgss method's positions, in its order), else an N-rooks pattern, the rank-1 lattice
+// ((k + ½)/n, ((g·k mod n) + ½)/n) with g = 3 for n = 8 and g = 5 for n = 16 (one sample in every
+// row and column of the n×n grid, the lattice's shortest vector 0.35 and 0.2 pixel).
+vec2 supersample_offset(uint k, uint n) {
+    if (n == 4u) return RGSS_OFFSETS[k] / 16.0;
+    uint g = n == 8u ? 3u : 5u;
+    return (vec2(float(k), float((g * k) % n)) + 0.5) / float(n) - 0.5;
+}
+
 // Direction of the camera ray through a screen position (not normalised).
 vec3 camera_dir(vec2 screen) {
     vec2 ndc = vec2(2.0 * screen.x / float(frame.screen.x) - 1.0,

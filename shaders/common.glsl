@@ -107,15 +107,19 @@ struct TracePush {
     uint record_hits;    // 1: write first-hit data of every traced sample (captures)
     uint write_radiance; // OUTPUT_SCREEN: 1 writes the linear radiance too
     float cone_spacing;  // the spacing a sample's texture footprint is taken at (see level_trace)
+    uint sample_count;   // TRACE_SAMPLES: supersamples a listed pixel (4: rotated grid, 8/16: N-rooks)
+    uint pad0;
 };
 
 #define PATTERN_QUAD 0u
 #define PATTERN_TRI  1u
 #define PATTERN_RGSS 2u
 
-#define TRACE_ALL   0u
-#define TRACE_LIST  1u
-#define TRACE_FLAGS 2u
+#define TRACE_ALL     0u
+#define TRACE_LIST    1u
+#define TRACE_FLAGS   2u
+#define TRACE_CHECKER 3u   // the pixels with x + y even (checkerboard)
+#define TRACE_SAMPLES 4u   // sample_count supersamples of each pixel the mask listed (selective)
 
 #define OUTPUT_LEVEL  0u
 #define OUTPUT_SCREEN 1u
@@ -192,6 +196,21 @@ struct ResolvePush {
     float exposure;      // level colours are exposure-scaled; the radiance output is not
     uint bgra;           // display bytes in BGRA order
     uint write_radiance; // 1: write the linear radiance too (it is read back or kept)
+};
+
+// Push constants of the passes of the methods users pick instead (issue 12): fxaa, upscale,
+// sharpen, reconstruct, mask, combine.
+struct PostPush {
+    uvec2 screen;        // screen pixels
+    uvec2 source;        // pixels of the source image (upscale: the low-resolution frame)
+    float scale;         // upscale: screen pixels per source pixel
+    float exposure;      // source radiance is not exposure-scaled; supersamples are
+    float param;         // mask: threshold; sharpen: sharpness in stops
+    uint mode;           // upscale: 0 bilinear, 1 edge (EASU)
+    uint sample_count;   // combine: supersamples a pixel
+    uint write_radiance; // 1: write the linear radiance too
+    uint max_groups_x;   // mask: the device's maxComputeWorkGroupCount[0]
+    uint bgra;           // display bytes in BGRA order
 };
 
 #endif

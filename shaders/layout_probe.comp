@@ -19,6 +19,7 @@ layout(std430, set = 0, binding = 10) buffer ArgsProbe { DispatchArgs args_probe
 layout(std430, set = 0, binding = 12) buffer RefineProbe { RefinePush refine_probe[]; };
 layout(std430, set = 0, binding = 11) buffer DecideProbe { DecidePush decide_probe[]; };
 layout(std430, set = 0, binding = 15) buffer SupportProbe { SupportClass support_probe[]; };
+layout(std430, set = 0, binding = 16) buffer PostProbe { PostPush post_probe[]; };
 layout(std430, set = 0, binding = 13) buffer PunctualProbe { PunctualLightGpu punctual_probe[]; };
 layout(std430, set = 0, binding = 14) buffer TriUvProbe { TriUv tri_uv_probe[]; };
 
@@ -26,6 +27,6 @@ void main() {
     // Touch every block so none is optimised away.
     material_probe[0].ior = frame_probe[1].exposure + triangle_probe[0].p2.w + shading_probe[0].n2.w
         + light_probe[0].cdf_end + node_probe[0].bmax.z + float(counter_probe[0].paths)
-        + float(trace_push_probe[0].mode) + float(args_probe[0].count) + float(refine_probe[0].table_base) + float(support_probe[0].coincident.y) + float(decide_probe[0].pad2) + float(resolve_push_probe[0].write_radiance)
+        + float(trace_push_probe[0].mode) + float(args_probe[0].count) + float(refine_probe[0].table_base) + float(support_probe[0].coincident.y) + float(post_probe[0].bgra) + float(decide_probe[0].pad2) + float(resolve_push_probe[0].write_radiance)
         + punctual_probe[0].range + tri_uv_probe[0].uv2_pad.w + float(material_probe[1].pad2);
 }

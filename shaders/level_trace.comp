@@ -30,31 +30,37 @@ layout(set = 0, binding = 7, rgba32f) uniform writeonly image2D screen_radiance;
 layout(set = 0, binding = 16, r32ui) uniform writeonly uimage2D screen_display;
 layout(std430, set = 0, binding = 10) readonly buffer List { uint list[]; };
 layout(std430, set = 0, binding = 11) readonly buffer Args { DispatchArgs args; };
+// Selective supersampling (TRACE_SAMPLES): one packed sample a slot, in list order.
+layout(std430, set = 0, binding = 18) writeonly buffer Samples { uint samples[]; };
 layout(std430, set = 0, binding = 12) readonly buffer Traced { uint traced_bits[]; };
 // Captures only (record_hits: capture targets bind one vec4 per sample of the level, frames a
 // dummy never written): the first hit's (distance, octahedral normal, material), -1 on a miss.
 layout(std430, set = 0, binding = 17) writeonly buffer Hits { vec4 hits[]; };
 
-// Which sample this invocation traces, if any.
-bool select_sample(out uvec2 ij) {
-    if (pc.mode == TRACE_LIST) {
-        uint group = gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
-        uint slot = group * 64u + gl_LocalInvocationIndex;
+// Which sample this invocation traces, if any (TRACE_SAMPLES: `slot` is its place in the list of
+// supersamples).
+bool select_sample(out uvec2 ij, out uint slot) {
+    slot = (gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) * 64u + gl_LocalInvocationIndex;
+    if (pc.mode == TRACE_LIST || pc.mode == TRACE_SAMPLES) {
         if (slot >= args.count) return false;
-        uint packed = list[slot];
+        uint packed = list[pc.mode == TRACE_LIST ? slot : slot / pc.sample_count];
         ij = uvec2(packed & 0xffffu, packed >> 16);
         return true;
     }
     ij = uvec2(gl_GlobalInvocationID.x, pc.row0 + gl_GlobalInvocationID.y);
     if (ij.x >= pc.dims.x || ij.y >= pc.dims.y || gl_GlobalInvocationID.y >= pc.rows) return false;
+    if (pc.mode == TRACE_CHECKER) return ((ij.x + ij.y) & 1u) == 0u;
     return pc.mode == TRACE_ALL || (traced_bits[traced_word(ivec2(ij), pc.dims.x)] & traced_bit(ivec2(ij))) != 0u;
 }
 
 void main() {
     uvec2 ij;
-    bool has_sample = select_sample(ij);
+    uint slot;
+    bool has_sample = select_sample(ij, slot);
     if (has_sample) {
-        vec2 screen = sample_position(ij, pc.spacing, pc.pattern, pc.origin);
+        vec2 screen = pc.mode == TRACE_SAMPLES
+            ? pc.origin + (vec2(ij) + 0.5) + supersample_offset(slot % pc.sample_count, pc.sample_count)
+            : sample_position(ij, pc.spacing, pc.pattern, pc.origin);
         PrimaryInfo info;
         // The ray cone's spread: the angle one sample covers, h pixels of the image plane at
         // distance 1 (2·|cam_up| spans the screen height). h is the level's spacing on the
@@ -62,7 +68,9 @@ void main() {
         // so every level takes the finest spacing (a coarse footprint would blur textures there).
         float spread = 2.0 * length(frame.cam_up.xyz) / float(frame.screen.y) * pc.cone_spacing;
         vec3 L = radiance(frame.cam_eye.xyz, camera_dir(screen), spread, info);
-        if (pc.output_kind == OUTPUT_SCREEN) {
+        if (pc.mode == TRACE_SAMPLES) {
+            samples[slot] = pack_rgb9e5(L * frame.exposure);
+        } else if (pc.output_kind == OUTPUT_SCREEN) {
             if (pc.write_radiance != 0u) imageStore(screen_radiance, ivec2(ij), vec4(L, 1.0));
             imageStore(screen_display, ivec2(ij), uvec4(pack_display(display_rgb(L, frame.exposure), pc.bgra != 0u)));
         } else {

@@ -133,6 +133,8 @@ pub struct TracePush {
     pub record_hits: u32,
     pub write_radiance: u32,
     pub cone_spacing: f32,
+    pub sample_count: u32,
+    pub pad0: u32,
 }
 
 pub const PATTERN_QUAD: u32 = 0;
@@ -141,6 +143,8 @@ pub const PATTERN_RGSS: u32 = 2;
 pub const TRACE_ALL: u32 = 0;
 pub const TRACE_LIST: u32 = 1;
 pub const TRACE_FLAGS: u32 = 2;
+pub const TRACE_CHECKER: u32 = 3;
+pub const TRACE_SAMPLES: u32 = 4;
 pub const OUTPUT_LEVEL: u32 = 0;
 pub const OUTPUT_SCREEN: u32 = 1;
 pub const STATE_INTERPOLATED: u32 = 0;
@@ -233,4 +237,21 @@ pub struct ResolvePush {
     pub exposure: f32,
     pub bgra: u32,
     pub write_radiance: u32,
+}
+
+/// Push constants of the passes of the methods users pick instead (fxaa, upscale, sharpen,
+/// reconstruct, mask, combine).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct PostPush {
+    pub screen: [u32; 2],
+    pub source: [u32; 2],
+    pub scale: f32,
+    pub exposure: f32,
+    pub param: f32,
+    pub mode: u32,
+    pub sample_count: u32,
+    pub write_radiance: u32,
+    pub max_groups_x: u32,
+    pub bgra: u32,
 }

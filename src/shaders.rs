@@ -38,7 +38,20 @@ pub fn level_trace(backend: Backend) -> &'static [u8] {
     }
 }
 
+pub fn edge_ids(backend: Backend) -> &'static [u8] {
+    match backend {
+        Backend::RayQuery => spirv!("edge_ids.rayquery"),
+        Backend::Bvh => spirv!("edge_ids.bvh"),
+    }
+}
+
 pub const RESOLVE: &[u8] = spirv!("resolve");
 pub const LAYOUT_PROBE: &[u8] = spirv!("layout_probe");
 pub const DECIDE: &[u8] = spirv!("decide");
+pub const FXAA: &[u8] = spirv!("fxaa");
+pub const UPSCALE: &[u8] = spirv!("upscale");
+pub const SHARPEN: &[u8] = spirv!("sharpen");
+pub const RECONSTRUCT: &[u8] = spirv!("reconstruct");
+pub const MASK: &[u8] = spirv!("mask");
+pub const COMBINE: &[u8] = spirv!("combine");
 pub const REFINE: &[u8] = spirv!("refine");

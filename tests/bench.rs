@@ -124,8 +124,17 @@ fn bench_writes_json_csv_and_plots() {
         assert!(v.get(key).is_some(), "results.json lacks '{key}'");
     }
     let runs = v["runs"].as_array().unwrap();
-    // classic, ssaa, rgss + {quad, tri} × {parent, support} × 1 L × 3 τ.
-    assert_eq!(runs.len(), 3 + 2 * 2 * 3);
+    // classic, ssaa, rgss; fxaa, upscale ×2 bilinear and edge, checkerboard, selective at 4 mask
+    // thresholds; {quad, tri} × {parent, support} × 1 L × 3 τ.
+    assert_eq!(runs.len(), 3 + (1 + 2 + 1 + 4) + 2 * 2 * 3);
+    for m in ["fxaa", "upscale", "checkerboard", "selective"] {
+        assert!(runs.iter().any(|r| r["method"] == m), "no {m} run");
+    }
+    let upscales: Vec<_> = runs.iter().filter(|r| r["method"] == "upscale").collect();
+    assert_eq!(upscales.iter().map(|r| r["upscaler"].as_str().unwrap()).collect::<Vec<_>>(), ["bilinear", "edge"]);
+    assert!(upscales.iter().all(|r| r["scale"] == 2.0));
+    assert!(runs.iter().filter(|r| r["method"] == "selective").all(|r| r["selective_samples"] == 8));
+    assert!(runs.iter().all(|r| r["missed_features"].as_f64().is_some_and(|m| (0.0..=1.0).contains(&m))));
     for run in runs {
         for key in [
             "method",

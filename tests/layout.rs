@@ -138,10 +138,18 @@ fn host_structs_match_glsl() {
             bgra,
             record_hits,
             write_radiance,
-            cone_spacing
+            cone_spacing,
+            sample_count,
+            pad0
         ]
     );
     check_layout!(r, "DispatchArgs", DispatchArgs, [x, y, z, count]);
+    check_layout!(
+        r,
+        "PostPush",
+        PostPush,
+        [screen, source, scale, exposure, param, mode, sample_count, write_radiance, max_groups_x, bgra]
+    );
     check_layout!(r, "SupportClass", GpuSupportClass, [taps01, taps23, weights, parent, has_coincident, coincident]);
     check_layout!(r, "DecidePush", DecidePush, [dims, tri, threshold, record_decisions, pad0, pad1, pad2]);
     check_layout!(

@@ -29,6 +29,7 @@ fn settings(method: Method, levels: u32, ss: u32, threshold: f32, rule: Rule, la
             trace_mode: TraceMode::List,
             offset: [0.0; 2],
             strip_samples: 0,
+            ..SamplingSettings::default()
         },
         ..RenderSettings::default()
     }

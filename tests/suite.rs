@@ -1,7 +1,7 @@
 //! The bench suite (issue 12): its scenes render on both back-ends and read back from their
 //! committed glTF files; the thin features are there in a high-rate render; `bench --suite`
-//! writes every file and field; missed features on a real frame, with a test-only stand-in for
-//! the edge mask.
+//! writes every file and field; missed features on a real frame, with the GPU edge mask checked
+//! against a host twin by materials.
 
 mod common;
 
@@ -187,12 +187,15 @@ fn thin_features_are_visible_in_a_high_rate_render() {
     }
 }
 
-/// TEMPORARY, TESTS ONLY: a host-side stand-in for the object-id edge pass the frame rewrite will
-/// add (`edge_mask(renderer, settings, factor)`, same signature). It renders SSAA at `factor`,
-/// reads back the first-hit material of every sample, and marks the pixels whose samples hit
-/// more than one material (a miss counts as one more). Materials, not objects: two objects of
-/// one material meeting are not an edge here.
-fn edge_mask_stand_in(renderer: &mut Renderer, settings: &RenderSettings, factor: u32) -> anyhow::Result<Vec<bool>> {
+/// A host twin of `Renderer::edge_mask` by materials alone: SSAA at `factor`, the first-hit
+/// material of every sample read back, the pixels whose samples hit more than one material (a
+/// miss counts as one more). The GPU mask also tells objects of one material apart, so it holds
+/// every pixel this one does.
+fn edge_mask_by_materials(
+    renderer: &mut Renderer,
+    settings: &RenderSettings,
+    factor: u32,
+) -> anyhow::Result<Vec<bool>> {
     let s = RenderSettings {
         sampling: SamplingSettings {
             method: Method::Ssaa,
@@ -219,14 +222,18 @@ fn edge_mask_stand_in(renderer: &mut Renderer, settings: &RenderSettings, factor
 }
 
 #[test]
-fn missed_features_on_the_thin_scene_with_the_edge_mask_stand_in() {
+fn missed_features_on_the_thin_scene() {
     use trisample::bench::reference::reference_image;
     use trisample::metrics::{compare_with_map, missed_features};
     let mut r = renderer(BackendChoice::Bvh, thin_scene());
     let s = small_settings(64, 64);
     let cache = tmp_dir("missed");
     let (reference, _) = reference_image(&mut r, &s, 8, &cache).unwrap();
-    let edges = edge_mask_stand_in(&mut r, &s, 8).unwrap();
+    let edges = r.edge_mask(&s, 8).unwrap();
+    let by_materials = edge_mask_by_materials(&mut r, &s, 8).unwrap();
+    for (k, (e, m)) in edges.iter().zip(&by_materials).enumerate() {
+        assert!(*e || !*m, "pixel {k}: an edge between materials the GPU mask does not hold");
+    }
     let edge_share = edges.iter().filter(|&&e| e).count() as f64 / edges.len() as f64;
     // Walls meeting, the light's outline and 34 thin features: a real share of the frame, not all.
     assert!((0.05..0.6).contains(&edge_share), "edge share {edge_share}");
@@ -243,7 +250,7 @@ fn missed_features_on_the_thin_scene_with_the_edge_mask_stand_in() {
     let ssaa = missed(Method::Ssaa, 2, 0.0);
     let tri_full = missed(Method::Tri, 2, 0.0);
     let tri_inf = missed(Method::Tri, 2, f32::INFINITY);
-    eprintln!("missed features (stand-in mask, 64², SSAA 8×8 reference): classic {classic:.3}, ssaa S=2 {ssaa:.3}, tri τ=0 {tri_full:.3}, tri τ=∞ {tri_inf:.3}");
+    eprintln!("missed features (64², SSAA 8×8 reference): classic {classic:.3}, ssaa S=2 {ssaa:.3}, tri τ=0 {tri_full:.3}, tri τ=∞ {tri_inf:.3}");
     for v in [classic, ssaa, tri_full, tri_inf] {
         assert!((0.0..=1.0).contains(&v));
     }
@@ -282,6 +289,10 @@ fn bench_suite_writes_every_file_and_field() {
         "support",
         "--thresholds",
         "0,0.05,inf",
+        "--baselines",
+        "fxaa,selective",
+        "--mask-thresholds",
+        "0.05",
         "--quiet",
         "--out-dir",
         out.to_str().unwrap(),
@@ -291,8 +302,8 @@ fn bench_suite_writes_every_file_and_field() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("=FLIP ssaa S=2") && stdout.contains("both rgss"), "{stdout}");
-    // classic, ssaa, rgss + {quad, tri} × support × 1 L × 3 τ.
-    let runs_per_scene = 3 + 2 * 3;
+    // classic, ssaa, rgss, fxaa, selective at one mask threshold + {quad, tri} × support × 1 L × 3 τ.
+    let runs_per_scene = 5 + 2 * 3;
     for scene in SUITE_SCENES {
         let dir = out.join(scene);
         let v: serde_json::Value =
@@ -305,12 +316,13 @@ fn bench_suite_writes_every_file_and_field() {
         let runs = v["runs"].as_array().unwrap();
         assert_eq!(runs.len(), runs_per_scene, "{scene}");
         for run in runs {
-            assert!(run.get("missed_features").is_some_and(|m| m.is_null()), "{scene}: {run}");
+            let m = run.get("missed_features").and_then(|m| m.as_f64());
+            assert!(m.is_some_and(|m| (0.0..=1.0).contains(&m)), "{scene}: {run}");
         }
         assert_eq!(runs.last().unwrap()["threshold"], "inf");
-        // 2 baselines × 2 curves × 9 tolerances.
+        // 2 baselines × 3 curves (quad, tri, selective) × 9 tolerances.
         let eq = v["equal_quality"].as_array().unwrap();
-        assert_eq!(eq.len(), 2 * 2 * 9, "{scene}");
+        assert_eq!(eq.len(), 2 * 3 * 9, "{scene}");
         for row in eq {
             for key in [
                 "curve",
@@ -365,9 +377,9 @@ fn bench_suite_writes_every_file_and_field() {
         assert_eq!(e["validation_messages"], 0);
         assert!(out.join(e["results"].as_str().unwrap()).exists());
     }
-    // classic, ssaa, rgss, quad, tri on each scene.
+    // classic, ssaa, rgss, fxaa, selective, quad, tri on each scene.
     let methods = s["methods"].as_array().unwrap();
-    assert_eq!(methods.len(), SUITE_SCENES.len() * 5);
+    assert_eq!(methods.len(), SUITE_SCENES.len() * 7);
     for m in methods {
         for key in [
             "scene",

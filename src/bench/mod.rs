@@ -16,7 +16,7 @@ pub mod timing;
 
 use crate::metrics::{compare_with_map, missed_features, ErrorMetrics};
 use crate::render::{RenderSettings, Renderer};
-use crate::sampling::{Lattice, Method, Rule, SamplingSettings};
+use crate::sampling::{Lattice, Method, Rule, SamplingSettings, Upscaler};
 use anyhow::Result;
 use std::path::PathBuf;
 use timing::{time_frames, Timing};
@@ -29,8 +29,49 @@ pub struct RunSpec {
     pub lattice: Lattice,
     pub levels: u32,
     pub ss: u32,
+    /// τ for quad and tri; the mask threshold for selective.
     #[serde(serialize_with = "output::f32_finite_or_string")]
     pub threshold: f32,
+    /// upscale: the factor and the upscaler (null otherwise).
+    pub scale: Option<f32>,
+    pub upscaler: Option<Upscaler>,
+    /// selective: supersamples a flagged pixel (null otherwise).
+    pub selective_samples: Option<u32>,
+}
+
+/// The methods users pick instead that a sweep includes (`--baselines`), and their parameters.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Baselines {
+    pub fxaa: bool,
+    pub checkerboard: bool,
+    /// upscale factors, each with the bilinear and the edge upscaler.
+    pub scales: Vec<f32>,
+    /// selective supersampling's mask thresholds (its curve), empty for none.
+    #[serde(serialize_with = "output::f32s_finite_or_string")]
+    pub mask_thresholds: Vec<f32>,
+    pub selective_samples: u32,
+}
+
+impl Default for Baselines {
+    fn default() -> Self {
+        Baselines {
+            fxaa: true,
+            checkerboard: true,
+            scales: vec![2.0],
+            mask_thresholds: vec![0.02, 0.05, 0.1, 0.2],
+            selective_samples: 8,
+        }
+    }
+}
+
+impl Baselines {
+    pub const NONE: Baselines = Baselines {
+        fxaa: false,
+        checkerboard: false,
+        scales: Vec::new(),
+        mask_thresholds: Vec::new(),
+        selective_samples: 8,
+    };
 }
 
 /// What one configuration measured (the `runs` entries of results.json).
@@ -71,22 +112,49 @@ pub struct BenchSettings {
     pub levels: Vec<u32>,
     pub rules: Vec<Rule>,
     pub lattice: Lattice,
+    pub baselines: Baselines,
     pub out_dir: PathBuf,
     pub cache_dir: PathBuf,
 }
 
 impl BenchSettings {
-    /// The configurations, baselines first, then each adaptive method × rule × L over τ.
+    /// The configurations: classic, ssaa and rgss; the methods users pick instead; then each
+    /// adaptive method × rule × L over τ.
     pub fn specs(&self) -> Vec<RunSpec> {
         let ss = self.frame.sampling.ss;
-        let base =
-            |method, ss| RunSpec { method, rule: Rule::Support, lattice: self.lattice, levels: 1, ss, threshold: 0.0 };
+        let base = |method, ss| RunSpec {
+            method,
+            rule: Rule::Support,
+            lattice: self.lattice,
+            levels: 1,
+            ss,
+            threshold: 0.0,
+            scale: None,
+            upscaler: None,
+            selective_samples: None,
+        };
         let mut specs = vec![base(Method::Classic, 1), base(Method::Ssaa, ss), base(Method::Rgss, 2)];
+        let b = &self.baselines;
+        if b.fxaa {
+            specs.push(base(Method::Fxaa, 1));
+        }
+        for &scale in &b.scales {
+            for upscaler in [Upscaler::Bilinear, Upscaler::Edge] {
+                specs.push(RunSpec { scale: Some(scale), upscaler: Some(upscaler), ..base(Method::Upscale, 1) });
+            }
+        }
+        if b.checkerboard {
+            specs.push(base(Method::Checkerboard, 1));
+        }
+        for &threshold in &b.mask_thresholds {
+            let n = Some(b.selective_samples);
+            specs.push(RunSpec { threshold, selective_samples: n, ..base(Method::Selective, 1) });
+        }
         for method in [Method::Quad, Method::Tri] {
             for &rule in &self.rules {
                 for &levels in &self.levels {
                     for &threshold in &self.thresholds {
-                        specs.push(RunSpec { method, rule, lattice: self.lattice, levels, ss, threshold });
+                        specs.push(RunSpec { method, rule, levels, ss, threshold, ..base(method, ss) });
                     }
                 }
             }
@@ -104,6 +172,10 @@ impl RunSpec {
             threshold: self.threshold,
             rule: self.rule,
             lattice: self.lattice,
+            scale: self.scale.unwrap_or(base.scale),
+            upscaler: self.upscaler.unwrap_or(base.upscaler),
+            selective_samples: self.selective_samples.unwrap_or(base.selective_samples),
+            mask_threshold: if self.method == Method::Selective { self.threshold } else { base.mask_threshold },
             ..base.clone()
         }
     }
@@ -112,6 +184,12 @@ impl RunSpec {
         match self.method {
             Method::Quad | Method::Tri => format!("{} {} L={}", self.method.name(), self.rule_name(), self.levels),
             Method::Ssaa => format!("ssaa S={}", self.ss),
+            Method::Upscale => format!(
+                "upscale {} x{}",
+                self.upscaler.map_or("edge", Upscaler::name),
+                self.scale.map_or_else(|| "2".to_string(), |s| format!("{s}"))
+            ),
+            Method::Selective => format!("selective N={}", self.selective_samples.unwrap_or(8)),
             m => m.name().to_string(),
         }
     }
@@ -191,10 +269,10 @@ pub fn run_bench(r: &mut Renderer, b: &BenchSettings, progress: bool) -> Result<
     let start = std::time::Instant::now();
     let (reference, cached) = reference::reference_image(r, &b.frame, b.reference_ss, &b.cache_dir)?;
     let render_ms = start.elapsed().as_secs_f64() * 1e3;
-    // TODO(edge_mask): `let edges = Some(edge_mask(r, &b.frame, b.reference_ss)?);` once the
-    // object-id edge pass exists (one bool per pixel: the reference-rate samples of the pixel hit
-    // more than one object/material). Until then `missed_features` is null, never estimated.
-    let edges: Option<Vec<bool>> = None;
+    // The reference's edge pixels: where its reference-rate primary rays hit more than one
+    // object or material.
+    let (edges, _) = reference::edge_mask(r, &b.frame, b.reference_ss, &b.cache_dir)?;
+    let edges = Some(edges);
     let specs = b.specs();
     let bar = progress.then(|| {
         let bar = indicatif::ProgressBar::new(specs.len() as u64);

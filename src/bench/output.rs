@@ -89,7 +89,7 @@ pub fn table(runs: &[RunResult]) -> String {
         "method", "τ", "fps", "frame ms", "rays/px", "spp", "FLIP", "PSNR", "non-trace"
     );
     for r in runs {
-        let tau = if r.spec.method.is_adaptive() { num_short(r.spec.threshold) } else { "-".into() };
+        let tau = if r.spec.method.sweeps_threshold() { num_short(r.spec.threshold) } else { "-".into() };
         let _ = writeln!(
             out,
             "{:<22} {:>7} {:>8.2} {:>9.2} {:>8.2} {:>8.2} {:>8.4} {:>8.2} {:>8.1}%",

@@ -234,7 +234,7 @@ pub fn equal_quality(
     let lerp = |a: f64, b: f64| a + w * (b - a);
     let rays = lerp(good.rays_per_pixel, bad.rays_per_pixel);
     let fps = lerp(good.fps, bad.fps);
-    let fixed = !good.spec.method.is_adaptive();
+    let fixed = !good.spec.method.sweeps_threshold();
     EqualQuality {
         met: true,
         threshold: (!fixed).then(|| lerp(f64::from(good.spec.threshold), f64::from(bad.spec.threshold))),
@@ -322,7 +322,7 @@ pub fn groups(runs: &[RunResult]) -> Vec<(String, Vec<usize>)> {
 pub fn curves(runs: &[RunResult]) -> Vec<(String, Vec<&RunResult>)> {
     groups(runs)
         .into_iter()
-        .filter(|(_, v)| runs[v[0]].spec.method.is_adaptive())
+        .filter(|(_, v)| runs[v[0]].spec.method.sweeps_threshold())
         .map(|(label, v)| (label, v.into_iter().map(|i| &runs[i]).collect()))
         .collect()
 }
@@ -358,6 +358,9 @@ pub(crate) mod tests {
                 levels: if method.is_adaptive() { 3 } else { 1 },
                 ss: 2,
                 threshold,
+                scale: None,
+                upscaler: None,
+                selective_samples: None,
             },
             fps,
             frame_ms: ms,

@@ -125,3 +125,23 @@ fn render_reference(r: &mut Renderer, s: &RenderSettings, factor: u32) -> Result
         .collect();
     Ok(Rgba8Image { width: s.width, height: s.height, pixels })
 }
+
+/// The reference's edge pixels (`Renderer::edge_mask` at the reference's rate), cached next to the
+/// reference image as a black-and-white PNG. Returns the mask and whether it came from the cache.
+pub fn edge_mask(r: &mut Renderer, s: &RenderSettings, factor: u32, cache_dir: &Path) -> Result<(Vec<bool>, bool)> {
+    let path = cache_dir.join(format!("edges-{}.png", reference_key(r, s, factor)));
+    if let Ok(img) = image::open(&path) {
+        let luma = img.to_luma8();
+        if luma.width() == s.width && luma.height() == s.height {
+            return Ok((luma.pixels().map(|p| p.0[0] > 127).collect(), true));
+        }
+    }
+    let mask = r.edge_mask(s, factor)?;
+    std::fs::create_dir_all(cache_dir).with_context(|| format!("creating {}", cache_dir.display()))?;
+    let bytes: Vec<u8> = mask.iter().map(|&e| if e { 255 } else { 0 }).collect();
+    image::GrayImage::from_raw(s.width, s.height, bytes)
+        .context("edge mask size")?
+        .save(&path)
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok((mask, false))
+}

@@ -3,7 +3,7 @@
 
 use crate::gpu::{DeviceSelector, GpuDesc};
 use crate::render::{BackendChoice, RenderSettings};
-use crate::sampling::{Lattice, Method, Rule, SamplingSettings, TraceMode};
+use crate::sampling::{Lattice, Method, Rule, SamplingSettings, TraceMode, Upscaler};
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::Args;
 
@@ -101,6 +101,22 @@ pub struct SamplingArgs {
     /// resolved in strips of whole screen rows); 0: one screen's worth, W·H.
     #[arg(long, default_value_t = 0)]
     pub strip_samples: u64,
+    /// upscale: screen pixels per traced pixel along each axis (1 to 8; 1 is classic).
+    #[arg(long, default_value_t = 2.0)]
+    pub scale: f32,
+    /// upscale: bilinear, or edge (EASU edge-adaptive upsampling + RCAS sharpening).
+    #[arg(long, value_parser = named(&Upscaler::ALL, Upscaler::name), default_value = "edge")]
+    pub upscaler: Upscaler,
+    /// upscale --upscaler edge: RCAS sharpening in stops, 0 (sharpest) to 2.
+    #[arg(long, default_value_t = 0.25)]
+    pub sharpness: f32,
+    /// selective: supersamples of each flagged pixel (4: rotated grid; 8 or 16: N-rooks).
+    #[arg(long, default_value_t = 8)]
+    pub selective_samples: u32,
+    /// selective: supersample the pixels whose contrast over their 8 neighbours is at least this
+    /// (0 all, inf none).
+    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
+    pub mask_threshold: f32,
 }
 
 impl SamplingArgs {
@@ -115,6 +131,11 @@ impl SamplingArgs {
             trace_mode: self.trace_mode,
             offset: [0.0, 0.0],
             strip_samples: self.strip_samples,
+            scale: self.scale,
+            upscaler: self.upscaler,
+            sharpness: self.sharpness,
+            selective_samples: self.selective_samples,
+            mask_threshold: self.mask_threshold,
         }
     }
 }

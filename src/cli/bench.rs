@@ -38,6 +38,19 @@ pub struct BenchArgs {
     pub lattice: Lattice,
     #[arg(long, value_parser = named(&TraceMode::ALL, TraceMode::name), default_value = "list")]
     pub trace_mode: TraceMode,
+    /// The methods users pick instead to include, comma-separated (fxaa, upscale, checkerboard,
+    /// selective; "none" for none).
+    #[arg(long, value_delimiter = ',', default_value = "fxaa,upscale,checkerboard,selective")]
+    pub baselines: Vec<String>,
+    /// upscale factors of the sweep (each with the bilinear and the edge upscaler).
+    #[arg(long, value_delimiter = ',', default_value = "2")]
+    pub scales: Vec<f32>,
+    /// selective supersampling's mask thresholds (its curve).
+    #[arg(long, value_delimiter = ',', default_value = "0.02,0.05,0.1,0.2")]
+    pub mask_thresholds: Vec<f32>,
+    /// selective: supersamples a flagged pixel (4, 8 or 16).
+    #[arg(long, default_value_t = 8)]
+    pub selective_samples: u32,
     #[arg(long, default_value = "results")]
     pub out_dir: PathBuf,
     /// Where reference images are cached (default: $TRISAMPLE_CACHE or ~/.cache/trisample).
@@ -109,6 +122,7 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
         anyhow::bail!("--thresholds {:?}: every τ must be >= 0 (inf allowed)", a.thresholds);
     }
     a.timing.validate()?;
+    let baselines = baselines(a)?;
     let frame = a.frame.settings(SamplingSettings {
         ss: a.ss,
         lattice: a.lattice,
@@ -125,6 +139,7 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
         levels: a.levels.clone(),
         rules: a.rules.clone(),
         lattice: a.lattice,
+        baselines,
         out_dir: a.out_dir.clone(),
         cache_dir: a.cache_dir.clone().unwrap_or_else(crate::bench::reference::default_cache_dir),
     };
@@ -224,4 +239,29 @@ fn overhead(a: &PerfArgs, s: &crate::render::RenderSettings) -> Result<()> {
         print!("{}", overhead::table(&rows));
     }
     Ok(())
+}
+
+/// `--baselines`, `--scales`, `--mask-thresholds`, `--selective-samples`, checked.
+fn baselines(a: &BenchArgs) -> Result<crate::bench::Baselines> {
+    let known = ["fxaa", "upscale", "checkerboard", "selective", "none"];
+    if let Some(bad) = a.baselines.iter().find(|b| !known.contains(&b.as_str())) {
+        anyhow::bail!("--baselines: '{bad}' is not one of {}", known.join(", "));
+    }
+    let has = |name: &str| a.baselines.iter().any(|b| b == name);
+    if let Some(s) = a.scales.iter().find(|s| !(s.is_finite() && (1.0..=8.0).contains(*s))) {
+        anyhow::bail!("--scales: {s} is not an upscale factor from 1 to 8");
+    }
+    if let Some(t) = a.mask_thresholds.iter().find(|t| t.is_nan() || **t < 0.0) {
+        anyhow::bail!("--mask-thresholds: {t} must be >= 0 (inf allowed)");
+    }
+    if ![4, 8, 16].contains(&a.selective_samples) {
+        anyhow::bail!("--selective-samples {}: 4, 8 or 16", a.selective_samples);
+    }
+    Ok(crate::bench::Baselines {
+        fxaa: has("fxaa"),
+        checkerboard: has("checkerboard"),
+        scales: if has("upscale") { a.scales.clone() } else { Vec::new() },
+        mask_thresholds: if has("selective") { a.mask_thresholds.clone() } else { Vec::new() },
+        selective_samples: a.selective_samples,
+    })
 }

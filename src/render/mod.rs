@@ -8,7 +8,10 @@
 
 mod camera_control;
 mod capture;
+mod edges;
 mod pipelines;
+mod post;
+mod post_targets;
 mod scene_gpu;
 mod settings;
 mod targets;
@@ -24,7 +27,7 @@ use crate::gpu::{
 use crate::image_io::Rgba8Image;
 use crate::layout::*;
 use crate::sampling::lattice::{support_table, SUPPORT_CLASSES};
-use crate::sampling::{plan_frame, FramePlan, Lattice, Level, Pattern, Rows, Rule, Step, TraceMode};
+use crate::sampling::{plan_frame, CountedLevel, FramePlan, Lattice, Level, Pattern, Rows, Rule, Step, TraceMode};
 use crate::scene::{Scene, ShadingFeatures, WorldGeometry};
 use crate::shaders::Backend;
 use anyhow::{bail, Context, Result};
@@ -130,7 +133,7 @@ struct Slot {
 
 /// What a submitted frame needs to be finished.
 struct Job {
-    levels: Vec<Level>,
+    levels: Vec<CountedLevel>,
     width: u32,
     height: u32,
     readback: Readback,
@@ -151,6 +154,8 @@ pub struct Renderer {
     in_flight: VecDeque<usize>,
     /// Frames finished early (their targets had to go), returned by `finish` first.
     done: VecDeque<Finished>,
+    /// The edge-mask pass, made on first use (`edge_mask`).
+    edges: Option<edges::EdgePass>,
     accel: SceneAccel,
     pub accel_stats: AccelStats,
     scene_buffers: SceneBuffers,
@@ -230,6 +235,7 @@ impl Renderer {
             slots,
             in_flight: VecDeque::new(),
             done: VecDeque::new(),
+            edges: None,
             accel,
             accel_stats,
             scene_buffers,
@@ -376,7 +382,7 @@ impl Renderer {
         rec.barrier_to_host();
         self.gpu.submit_frame(rec, present)?;
         slot.job = Some(Job {
-            levels: targets.plan.levels.clone(),
+            levels: targets.plan.counted_levels(),
             width: settings.width,
             height: settings.height,
             readback,
@@ -569,8 +575,9 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
             let mut push = trace_push(level, TRACE_ALL, rows);
             if plan.direct {
                 push.output_kind = OUTPUT_SCREEN;
-                push.bgra = f.bgra as u32;
-                push.write_radiance = f.radiance as u32;
+                let (bgra, radiance) = post::trace_output_flags(f);
+                push.bgra = bgra as u32;
+                push.write_radiance = radiance as u32;
             }
             rec.begin_pass(&format!("trace.level{level}"))?;
             rec.dispatch(&p.trace, &t.levels[level].trace_set, bytemuck::bytes_of(&push), groups(lv.width, rows.count));
@@ -633,6 +640,14 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
                 }
             }
         }
+        Step::Fxaa
+        | Step::Upscale
+        | Step::Sharpen
+        | Step::TraceCheckerboard
+        | Step::Reconstruct
+        | Step::Mask
+        | Step::TraceSamples
+        | Step::Combine => return post::record(rec, f, step),
         Step::Resolve { rows } => {
             let fine = plan.finest();
             let push = ResolvePush {
@@ -709,7 +724,7 @@ fn merge_passes(passes: Vec<PassTiming>) -> Vec<PassTiming> {
 }
 
 fn frame_stats(
-    levels: &[Level],
+    levels: &[CountedLevel],
     counters: &[Counters],
     passes: Vec<PassTiming>,
     gpu_timing: bool,
@@ -726,7 +741,7 @@ fn frame_stats(
                 level: level.index,
                 width: level.width,
                 height: level.height,
-                samples: level.samples(),
+                samples: level.samples,
                 traced: u64::from(counters[l].samples),
                 rays: counters[l].rays(),
                 gpu_ms: passes.iter().filter(|p| p.name.ends_with(&suffix)).map(|p| p.gpu_ms).sum(),

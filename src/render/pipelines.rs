@@ -2,7 +2,7 @@
 //! SPIR-V (the GLSL declares each binding once); descriptor sets bind resources by name.
 
 use crate::gpu::{ComputePipeline, ComputePipelineDesc, Gpu};
-use crate::layout::{DecidePush, RefinePush, ResolvePush, TracePush};
+use crate::layout::{DecidePush, PostPush, RefinePush, ResolvePush, TracePush};
 use crate::scene::ShadingFeatures;
 use crate::shaders::{self, Backend};
 use anyhow::Result;
@@ -12,7 +12,16 @@ pub(crate) struct Pipelines {
     pub decide: ComputePipeline,
     pub refine: ComputePipeline,
     pub resolve: ComputePipeline,
+    /// The passes of the methods users pick instead (issue 12).
+    pub fxaa: ComputePipeline,
+    pub upscale: ComputePipeline,
+    pub sharpen: ComputePipeline,
+    pub reconstruct: ComputePipeline,
+    pub mask: ComputePipeline,
+    pub combine: ComputePipeline,
 }
+
+const POST: usize = std::mem::size_of::<PostPush>();
 
 fn create(gpu: &Gpu, name: &str, spirv: &[u8], push: usize, specialization: &[(u32, u32)]) -> Result<ComputePipeline> {
     gpu.create_compute_pipeline(&ComputePipelineDesc { name, spirv, push_constant_size: push as u32, specialization })
@@ -31,6 +40,12 @@ impl Pipelines {
             decide: create(gpu, "decide", shaders::DECIDE, std::mem::size_of::<DecidePush>(), &[])?,
             refine: create(gpu, "refine", shaders::REFINE, std::mem::size_of::<RefinePush>(), &[])?,
             resolve: create(gpu, "resolve", shaders::RESOLVE, std::mem::size_of::<ResolvePush>(), &[])?,
+            fxaa: create(gpu, "fxaa", shaders::FXAA, POST, &[])?,
+            upscale: create(gpu, "upscale", shaders::UPSCALE, POST, &[])?,
+            sharpen: create(gpu, "sharpen", shaders::SHARPEN, POST, &[])?,
+            reconstruct: create(gpu, "reconstruct", shaders::RECONSTRUCT, POST, &[])?,
+            mask: create(gpu, "mask", shaders::MASK, POST, &[])?,
+            combine: create(gpu, "combine", shaders::COMBINE, POST, &[])?,
         })
     }
 }

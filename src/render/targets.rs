@@ -5,13 +5,14 @@
 //! bind them. Capture targets (tests, sample maps) add per-level decision and first-hit buffers.
 
 use super::pipelines::Pipelines;
+use super::post_targets::{PostTargets, Screen};
 use super::scene_gpu::SceneBuffers;
 use crate::accel::SceneAccel;
 use crate::gpu::{
     Binding, Buffer, BufferDesc, BufferUsage, DescriptorSet, DeviceLimits, Format, Gpu, Image, ImageDesc, ImageUsage,
     MemoryLocation,
 };
-use crate::layout::{DispatchArgs, GpuSupportClass};
+use crate::layout::GpuSupportClass;
 use crate::sampling::lattice::SUPPORT_CLASSES;
 use crate::sampling::{bits, memory, FramePlan, Level};
 use anyhow::{bail, Result};
@@ -44,6 +45,8 @@ pub(crate) struct Targets {
     /// SUPPORT_CLASSES support classes a level (`sampling::lattice::support_table`), written at
     /// the start of each frame.
     pub support: Option<Buffer>,
+    /// The baselines' own images, buffers and sets (issue 12).
+    pub post: PostTargets,
     pub resolve_set: Option<DescriptorSet>,
     /// Bytes of every sample store (`sampling::memory::level_bytes`).
     pub level_bytes: u64,
@@ -134,10 +137,14 @@ impl Targets {
         let display = storage_image(gpu, "screen.display", width, height, Format::R32Uint)?;
         let entries = memory::list_entries(&plan);
         let list = (entries > 0).then(|| storage_buffer(gpu, "frame.trace_list", 4 * entries)).transpose()?;
-        let args_bytes = std::mem::size_of::<DispatchArgs>() as u64;
-        let args = (entries > 0).then(|| storage_buffer(gpu, "frame.trace_args", args_bytes)).transpose()?;
+        let args_bytes = memory::args_bytes(&plan);
+        let args = (args_bytes > 0).then(|| storage_buffer(gpu, "frame.trace_args", args_bytes)).transpose()?;
+        let refined = plan.levels.len() > 1;
         let table_bytes = (plan.levels.len() * SUPPORT_CLASSES * std::mem::size_of::<GpuSupportClass>()) as u64;
-        let support = (entries > 0).then(|| storage_buffer(gpu, "frame.support_table", table_bytes)).transpose()?;
+        let support = refined.then(|| storage_buffer(gpu, "frame.support_table", table_bytes)).transpose()?;
+        let image = |name: &str, w: u32, h: u32, f: Format| storage_image(gpu, name, w, h, f);
+        let buffer = |name: &str, bytes: u64| storage_buffer(gpu, name, bytes);
+        let post = PostTargets::new(&plan, width, height, &image, &buffer)?;
         let mut t = Targets {
             levels: Vec::new(),
             radiance,
@@ -145,6 +152,7 @@ impl Targets {
             list,
             args,
             support,
+            post,
             resolve_set: None,
             level_bytes: memory::level_bytes(&plan, width, height),
             plan,
@@ -164,6 +172,11 @@ impl Targets {
             let set = t.refine_set(sh, l)?;
             t.levels[l].refine_set = Some(set);
         }
+        let screen =
+            Screen { radiance: &t.radiance, display: &t.display, list: t.list.as_ref(), args: t.args.as_ref() };
+        let mut post = std::mem::replace(&mut t.post, PostTargets::empty());
+        post.make_sets(gpu, sh.pipelines, &t.plan, &screen)?;
+        t.post = post;
         if !t.plan.direct {
             let strip = t.levels[n - 1].color.as_ref().expect("the finest level has a strip");
             t.resolve_set = Some(gpu.create_descriptor_set(
@@ -188,7 +201,7 @@ impl Targets {
             bytes += lt.color.as_ref().map_or(0, image);
             bytes += lt.traced.as_ref().map_or(0, |b| b.size) + lt.flags.as_ref().map_or(0, |b| b.size);
         }
-        bytes + self.list.as_ref().map_or(0, |b| b.size) + self.args.as_ref().map_or(0, |b| b.size)
+        bytes + self.list.as_ref().map_or(0, |b| b.size) + self.args.as_ref().map_or(0, |b| b.size) + self.post.bytes()
     }
 
     fn create_level(&self, sh: &Shared, level: &Level, finest: bool, capture: bool) -> Result<LevelTargets> {
@@ -231,12 +244,15 @@ impl Targets {
         let textures = sh.scene.texture_slots();
         let mut bindings = sh.scene.bindings(&textures);
         bindings.extend(sh.accel.bindings());
+        let screen = Screen { radiance: &self.radiance, display: &self.display, list: None, args: None };
+        let (out_radiance, out_display) = self.post.trace_outputs(&screen);
         bindings.extend([
             ("FrameBlock", Binding::Uniform(sh.frame_ubo)),
             ("CounterBlock", Binding::Storage(sh.counters)),
             ("level_color", Binding::Image(color.unwrap_or(&self._dummy_image))),
-            ("screen_radiance", Binding::Image(&self.radiance)),
-            ("screen_display", Binding::Image(&self.display)),
+            ("screen_radiance", Binding::Image(out_radiance)),
+            ("screen_display", Binding::Image(out_display)),
+            ("Samples", Binding::Storage(self.post.samples.as_ref().unwrap_or(dummy))),
             ("List", Binding::Storage(self.list.as_ref().unwrap_or(dummy))),
             ("Args", Binding::Storage(self.args.as_ref().unwrap_or(dummy))),
             ("Traced", Binding::Storage(traced.unwrap_or(dummy))),

@@ -9,13 +9,17 @@
 //! - the trace list, shared by every refinement: 4 bytes an entry, as many entries as the largest
 //!   refinement dispatch has samples (a whole level above the finest, or a strip), plus its
 //!   16-byte dispatch arguments;
-//! - every buffer is at least 16 bytes (a one-block level's traced bits take 16, not 8).
+//! - every buffer is at least 16 bytes (a one-block level's traced bits take 16, not 8);
+//! - the baselines (issue 12): fxaa and upscale keep the traced frame before their pass (its
+//!   pixels × 20), the edge upscaler EASU's output (W·H·4) for the sharpening; selective a list
+//!   of W·H pixels (4 bytes each), 32 bytes of dispatch arguments and the supersamples
+//!   (W·H·N·4).
 //!
 //! Fixed-size buffers (per-level counters, the frame's uniforms, 16-byte placeholders bound where
 //! a pass has nothing to bind) do not grow with the frame and are not counted.
 
 use super::bits;
-use super::plan::FramePlan;
+use super::plan::{FramePlan, Post};
 
 /// A buffer of `bytes` as allocated (never below 16 bytes).
 pub fn buffer_bytes(bytes: u64) -> u64 {
@@ -37,18 +41,51 @@ pub fn level_bytes(plan: &FramePlan, width: u32, height: u32) -> u64 {
     bytes += plan.levels[1..].iter().map(bit_bytes).sum::<u64>();
     if n > 1 {
         bytes += plan.levels[..n - 1].iter().map(bit_bytes).sum::<u64>();
-        bytes += buffer_bytes(4 * list_entries(plan)) + 16;
     }
-    bytes
+    if list_entries(plan) > 0 {
+        bytes += buffer_bytes(4 * list_entries(plan)) + args_bytes(plan);
+    }
+    let traced = samples(plan.levels[0].width, plan.levels[0].height);
+    bytes += match plan.post {
+        Post::None | Post::Checkerboard | Post::Selective { .. } => 0,
+        Post::Fxaa | Post::Upscale { edge: false } => traced * 20,
+        Post::Upscale { edge: true } => traced * 20 + px * 4,
+    };
+    bytes + supersample_bytes(plan)
 }
 
-/// Entries of the trace list a plan needs (0 without refinement).
+/// Bytes of selective supersampling's samples: W·H·N·4 (0 for every other method).
+pub fn supersample_bytes(plan: &FramePlan) -> u64 {
+    match plan.post {
+        Post::Selective { samples } => {
+            let l = &plan.levels[0];
+            buffer_bytes(4 * u64::from(l.width) * u64::from(l.height) * u64::from(samples))
+        }
+        _ => 0,
+    }
+}
+
+/// Bytes of the indirect dispatch arguments: one set for refinement, two for selective (its
+/// supersamples and its combine).
+pub fn args_bytes(plan: &FramePlan) -> u64 {
+    match plan.post {
+        Post::Selective { .. } => 32,
+        _ if plan.levels.len() > 1 => 16,
+        _ => 0,
+    }
+}
+
+/// Entries of the trace list a plan needs: the largest refinement dispatch, or selective's pixels
+/// (0 without either).
 pub fn list_entries(plan: &FramePlan) -> u64 {
     let n = plan.levels.len();
+    let samples = |w: u32, h: u32| u64::from(w) * u64::from(h);
+    if let Post::Selective { .. } = plan.post {
+        return samples(plan.levels[0].width, plan.levels[0].height);
+    }
     if n < 2 {
         return 0;
     }
-    let samples = |w: u32, h: u32| u64::from(w) * u64::from(h);
     let coarse = plan.levels[1..n - 1].iter().map(|l| samples(l.width, l.height)).max().unwrap_or(0);
     coarse.max(samples(plan.finest().width, plan.strip_rows))
 }

@@ -13,7 +13,7 @@ pub mod sample_map;
 
 pub use levels::{plan_levels, Level, Pattern};
 pub use memory::level_bytes;
-pub use plan::{plan_frame, FramePlan, Rows, Step};
+pub use plan::{checkerboard_samples, plan_frame, CountedLevel, FramePlan, Post, Rows, Step};
 
 use anyhow::{bail, Result};
 
@@ -31,6 +31,37 @@ pub enum Method {
     Tri,
     /// Rotated-grid 4× supersampling (the pattern GPUs ship as 4× MSAA).
     Rgss,
+    /// One ray per pixel, then FXAA: a post-process edge blend on the display image (Lottes).
+    Fxaa,
+    /// Fewer pixels (1/scale² of them), upscaled: bilinear, or edge-adaptive with sharpening in
+    /// the manner of FidelityFX Super Resolution 1 (EASU + RCAS).
+    Upscale,
+    /// Half the pixels in a checkerboard, the others reconstructed from their four neighbours.
+    Checkerboard,
+    /// One ray per pixel, a contrast mask, then rotated-grid or N-rooks supersamples at the
+    /// flagged pixels only (the spatial half of adaptive temporal AA, Marrs et al. 2018; Jin et
+    /// al. 2009).
+    Selective,
+}
+
+/// How `upscale` brings its pixels to the screen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Upscaler {
+    Bilinear,
+    /// Edge-adaptive upsampling (EASU) then robust contrast-adaptive sharpening (RCAS).
+    Edge,
+}
+
+impl Upscaler {
+    pub const ALL: [Upscaler; 2] = [Upscaler::Bilinear, Upscaler::Edge];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Upscaler::Bilinear => "bilinear",
+            Upscaler::Edge => "edge",
+        }
+    }
 }
 
 /// When a fine sample is traced rather than interpolated (ALGORITHM.md §2, §6).
@@ -54,7 +85,17 @@ pub enum Lattice {
 }
 
 impl Method {
-    pub const ALL: [Method; 5] = [Method::Classic, Method::Ssaa, Method::Quad, Method::Tri, Method::Rgss];
+    pub const ALL: [Method; 9] = [
+        Method::Classic,
+        Method::Ssaa,
+        Method::Quad,
+        Method::Tri,
+        Method::Rgss,
+        Method::Fxaa,
+        Method::Upscale,
+        Method::Checkerboard,
+        Method::Selective,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -63,11 +104,21 @@ impl Method {
             Method::Quad => "quad",
             Method::Tri => "tri",
             Method::Rgss => "rgss",
+            Method::Fxaa => "fxaa",
+            Method::Upscale => "upscale",
+            Method::Checkerboard => "checkerboard",
+            Method::Selective => "selective",
         }
     }
 
     pub fn is_adaptive(self) -> bool {
         matches!(self, Method::Quad | Method::Tri)
+    }
+
+    /// Its runs form a curve over a threshold: τ for quad and tri, the mask threshold for
+    /// selective.
+    pub fn sweeps_threshold(self) -> bool {
+        matches!(self, Method::Quad | Method::Tri | Method::Selective)
     }
 }
 
@@ -131,6 +182,16 @@ pub struct SamplingSettings {
     pub offset: [f32; 2],
     /// Finest-level samples held at once (the strip, `plan.rs`); 0: one screen's worth (W·H).
     pub strip_samples: u64,
+    /// upscale: screen pixels per traced pixel along each axis (≥ 1; 1 is classic).
+    pub scale: f32,
+    pub upscaler: Upscaler,
+    /// upscale with the edge upscaler: RCAS sharpening in stops (0 = sharpest; larger is softer).
+    pub sharpness: f32,
+    /// selective: samples per flagged pixel (4: rotated grid; 8 or 16: N-rooks).
+    pub selective_samples: u32,
+    /// selective: a pixel is supersampled where its contrast (the decision metric of §2 over its
+    /// eight neighbours) is at least this (0 flags every pixel, inf none).
+    pub mask_threshold: f32,
 }
 
 impl Default for SamplingSettings {
@@ -145,6 +206,11 @@ impl Default for SamplingSettings {
             trace_mode: TraceMode::List,
             offset: [0.0, 0.0],
             strip_samples: 0,
+            scale: 2.0,
+            upscaler: Upscaler::Edge,
+            sharpness: 0.25,
+            selective_samples: 8,
+            mask_threshold: 0.05,
         }
     }
 }
@@ -153,17 +219,25 @@ impl SamplingSettings {
     /// The factor the finest level really uses (classic is always 1).
     pub fn effective_ss(&self) -> u32 {
         match self.method {
-            Method::Classic => 1,
+            Method::Classic | Method::Fxaa | Method::Upscale | Method::Checkerboard | Method::Selective => 1,
             Method::Rgss => 2,
-            _ => self.ss,
+            Method::Ssaa | Method::Quad | Method::Tri => self.ss,
         }
     }
 
-    /// The settings that decide which levels and buffers a frame needs (τ, rule and trace mode
-    /// change only what the passes do).
-    pub fn shape(&self) -> (Method, u32, u32, Lattice, u64) {
-        let levels = if self.method.is_adaptive() { self.levels } else { 1 };
-        (self.method, self.effective_ss(), levels, self.lattice, self.strip_samples)
+    /// The settings that decide which levels and buffers a frame needs (τ, rule, trace mode and
+    /// thresholds change only what the passes do).
+    pub fn shape(&self) -> Shape {
+        Shape {
+            method: self.method,
+            ss: self.effective_ss(),
+            levels: if self.method.is_adaptive() { self.levels } else { 1 },
+            lattice: self.lattice,
+            strip_samples: self.strip_samples,
+            scale_bits: if self.method == Method::Upscale { self.scale.to_bits() } else { 0 },
+            upscaler: if self.method == Method::Upscale { Some(self.upscaler) } else { None },
+            selective_samples: if self.method == Method::Selective { self.selective_samples } else { 0 },
+        }
     }
 
     pub fn validate(&self) -> Result<()> {
@@ -176,6 +250,31 @@ impl SamplingSettings {
         if self.levels == 0 {
             bail!("--levels 0: at least one level is needed");
         }
+        if !(self.scale.is_finite() && (1.0..=8.0).contains(&self.scale)) {
+            bail!("--scale {}: the upscale factor must be from 1 to 8", self.scale);
+        }
+        if !(self.sharpness.is_finite() && (0.0..=2.0).contains(&self.sharpness)) {
+            bail!("--sharpness {}: RCAS sharpness is in stops, from 0 (sharpest) to 2", self.sharpness);
+        }
+        if ![4, 8, 16].contains(&self.selective_samples) {
+            bail!("--selective-samples {}: 4 (rotated grid), 8 or 16 (N-rooks)", self.selective_samples);
+        }
+        if self.mask_threshold.is_nan() || self.mask_threshold < 0.0 {
+            bail!("--mask-threshold {}: must be a number >= 0 (0 flags every pixel, inf none)", self.mask_threshold);
+        }
         Ok(())
     }
+}
+
+/// What decides a frame's images and buffers (`SamplingSettings::shape`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shape {
+    pub method: Method,
+    pub ss: u32,
+    pub levels: u32,
+    pub lattice: Lattice,
+    pub strip_samples: u64,
+    pub scale_bits: u32,
+    pub upscaler: Option<Upscaler>,
+    pub selective_samples: u32,
 }

@@ -9,7 +9,7 @@
 //! quarter of its size and are kept whole, and are decided on once for all the strips.
 
 use super::levels::{plan_levels, Level, Pattern};
-use super::{Lattice, Method, SamplingSettings};
+use super::{Lattice, Method, SamplingSettings, Upscaler};
 use anyhow::Result;
 
 /// Rows [first, first + count) of a level, or of the screen.
@@ -39,6 +39,38 @@ pub enum Step {
     TraceMarked { level: usize, rows: Rows },
     /// Finest-level rows → `rows` of the screen (tri → square, then an S×S box), tone mapped.
     Resolve { rows: Rows },
+    /// fxaa: the edge blend of the one-ray-per-pixel frame to the screen.
+    Fxaa,
+    /// upscale: the low-resolution frame to the screen (bilinear, or EASU).
+    Upscale,
+    /// upscale, edge: RCAS sharpening of what EASU made.
+    Sharpen,
+    /// checkerboard: trace the pixels with x + y even.
+    TraceCheckerboard,
+    /// checkerboard: the other pixels from their four neighbours.
+    Reconstruct,
+    /// selective: list the pixels whose contrast is at least the mask threshold.
+    Mask,
+    /// selective: trace the listed pixels' supersamples.
+    TraceSamples,
+    /// selective: each listed pixel becomes the mean of its supersamples.
+    Combine,
+}
+
+/// What a baseline method does after its one level (`Post::None` for the paper's methods).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Post {
+    None,
+    Fxaa,
+    /// `edge`: EASU then RCAS (else bilinear).
+    Upscale {
+        edge: bool,
+    },
+    Checkerboard,
+    /// Supersamples a flagged pixel.
+    Selective {
+        samples: u32,
+    },
 }
 
 /// The levels and steps of one frame.
@@ -52,9 +84,43 @@ pub struct FramePlan {
     pub direct: bool,
     /// Rows of the finest level held at once (0 when direct).
     pub strip_rows: u32,
+    pub post: Post,
+}
+
+/// What one GPU counter slot of a frame counts: a level, or selective's supersamples.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CountedLevel {
+    pub index: u32,
+    pub width: u32,
+    pub height: u32,
+    /// Samples the slot's passes may trace (a checkerboard level: its half of the pixels;
+    /// selective's supersamples: N a pixel).
+    pub samples: u64,
 }
 
 impl FramePlan {
+    /// The frame's counter slots in order: its levels (checkerboard: the traced half), then, for
+    /// selective supersampling, its supersamples as "level 1".
+    pub fn counted_levels(&self) -> Vec<CountedLevel> {
+        let mut out: Vec<CountedLevel> = self
+            .levels
+            .iter()
+            .map(|l| CountedLevel { index: l.index, width: l.width, height: l.height, samples: l.samples() })
+            .collect();
+        let l0 = self.levels[0];
+        match self.post {
+            Post::Checkerboard => out[0].samples = checkerboard_samples(l0.width, l0.height),
+            Post::Selective { samples } => out.push(CountedLevel {
+                index: 1,
+                width: l0.width,
+                height: l0.height,
+                samples: l0.samples() * u64::from(samples),
+            }),
+            _ => {}
+        }
+        out
+    }
+
     pub fn finest(&self) -> &Level {
         self.levels.last().expect("a plan has at least one level")
     }
@@ -63,6 +129,13 @@ impl FramePlan {
     pub fn passes(&self) -> u32 {
         self.steps.len() as u32
     }
+}
+
+/// Pixels (x, y) with x + y even in a w×h image: what a checkerboard frame traces.
+pub fn checkerboard_samples(w: u32, h: u32) -> u64 {
+    let (w, h) = (u64::from(w), u64::from(h));
+    // Even rows hold ⌈w/2⌉ of them, odd rows ⌊w/2⌋.
+    h.div_ceil(2) * w.div_ceil(2) + (h / 2) * (w / 2)
 }
 
 /// Strip height: whole screen rows (a multiple of S) that are also whole rows of 8×8 traced-bit
@@ -76,10 +149,39 @@ fn strip_rows(fine: &Level, ss: u32, budget: u64) -> u32 {
     ((rows as u32) / unit * unit).max(unit).min(fine.height)
 }
 
+/// The frame of the methods users pick instead of supersampling (issue 12): one level at the
+/// screen's rate (the upscaler's: 1/scale of it) whose trace writes radiance and display colour
+/// directly, then their own passes.
+fn baseline_plan(width: u32, height: u32, s: &SamplingSettings) -> Result<FramePlan> {
+    let mut level = plan_levels(width, height, 1, 1, false, Lattice::Centred)?[0];
+    if s.method == Method::Upscale {
+        let down = |n: u32| ((n as f32 / s.scale).ceil() as u32).max(1);
+        level.width = down(width);
+        level.height = down(height);
+        level.spacing = s.scale;
+    }
+    level.origin = [level.origin[0] + s.offset[0], level.origin[1] + s.offset[1]];
+    let all = Step::TraceAll { level: 0, rows: Rows::all(level.height) };
+    let edge = s.upscaler == Upscaler::Edge;
+    let (post, steps) = match s.method {
+        Method::Fxaa => (Post::Fxaa, vec![all, Step::Fxaa]),
+        Method::Upscale if edge => (Post::Upscale { edge }, vec![all, Step::Upscale, Step::Sharpen]),
+        Method::Upscale => (Post::Upscale { edge }, vec![all, Step::Upscale]),
+        Method::Checkerboard => (Post::Checkerboard, vec![Step::TraceCheckerboard, Step::Reconstruct]),
+        _ => {
+            (Post::Selective { samples: s.selective_samples }, vec![all, Step::Mask, Step::TraceSamples, Step::Combine])
+        }
+    };
+    Ok(FramePlan { levels: vec![level], steps, ss: 1, direct: true, strip_rows: 0, post })
+}
+
 pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<FramePlan> {
     s.validate()?;
     let ss = s.effective_ss();
     let mut levels = match s.method {
+        Method::Fxaa | Method::Upscale | Method::Checkerboard | Method::Selective => {
+            return baseline_plan(width, height, s)
+        }
         Method::Classic | Method::Ssaa => plan_levels(width, height, ss, 1, false, Lattice::Centred)?,
         Method::Rgss => {
             let mut l = plan_levels(width, height, 2, 1, false, Lattice::Centred)?;
@@ -95,7 +197,7 @@ pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<Frame
     let direct = levels.len() == 1 && ss == 1 && finest.pattern == Pattern::Quad;
     if direct {
         let steps = vec![Step::TraceAll { level: 0, rows: Rows::all(finest.height) }];
-        return Ok(FramePlan { levels, steps, ss, direct, strip_rows: 0 });
+        return Ok(FramePlan { levels, steps, ss, direct, strip_rows: 0, post: Post::None });
     }
     let n = levels.len();
     let mut steps = Vec::new();
@@ -125,7 +227,7 @@ pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<Frame
         steps.push(Step::Resolve { rows: Rows { first: first / ss, count: rows.count / ss } });
         first += rows.count;
     }
-    Ok(FramePlan { levels, steps, ss, direct, strip_rows: strip })
+    Ok(FramePlan { levels, steps, ss, direct, strip_rows: strip, post: Post::None })
 }
 
 #[cfg(test)]
@@ -144,6 +246,7 @@ mod tests {
             trace_mode: TraceMode::List,
             offset: [0.0; 2],
             strip_samples: 0,
+            ..SamplingSettings::default()
         }
     }
 

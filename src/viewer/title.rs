@@ -66,7 +66,8 @@ pub fn format_threshold(t: f32) -> String {
 /// The title text for the frame settings `s` (as rendered: levels already clamped).
 pub fn title_text(s: &RenderSettings, backend: &str, overlay: bool, stats: Option<&TitleStats>) -> String {
     let sampling = &s.sampling;
-    let (method, ss, levels, _, _) = sampling.shape();
+    let shape = sampling.shape();
+    let (method, ss, levels) = (shape.method, shape.ss, shape.levels);
     let mut t = format!("trisample — {} S={ss} τ={} L={levels}", method.name(), format_threshold(sampling.threshold));
     t.push_str(&format!(" · {backend} · {}x{}", s.width, s.height));
     if let Some(st) = stats {

@@ -1,0 +1,42 @@
+#version 460
+// trisample: backend-variants
+// The reference's edge pixels, for the missed-features figure (issue 12): a pixel is an edge
+// pixel when the primary rays of its factor × factor reference samples (the positions of the
+// SSAA reference, (a + ½)/factor across the pixel) do not all hit the same object with the same
+// material, or some hit and some miss. Primary rays only: no shading, no counters.
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+#include "trace_api.glsl"
+#ifdef BACKEND_RAYQUERY
+#include "trace_rayquery.glsl"
+#else
+#include "trace_bvh.glsl"
+#endif
+
+layout(std140, set = 0, binding = BINDING_FRAME) uniform FrameBlock { FrameUniforms frame; };
+#include "camera.glsl"
+
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(push_constant) uniform PushBlock { uvec2 screen; uint factor; uint pad0; } pc;
+// Per world triangle: (instance, material).
+layout(std430, set = 0, binding = 1) readonly buffer TriObjects { uvec2 tri_objects[]; };
+layout(std430, set = 0, binding = 2) writeonly buffer Edges { uint edges[]; };
+
+uvec2 object_at(vec2 screen) {
+    Hit h = trace(frame.cam_eye.xyz, camera_dir(screen), 1e30);
+    return h.triangle == NO_HIT ? uvec2(0xffffffffu) : tri_objects[h.triangle];
+}
+
+void main() {
+    uvec2 p = gl_GlobalInvocationID.xy;
+    if (any(greaterThanEqual(p, pc.screen))) return;
+    uvec2 first = object_at(vec2(p) + 0.5 / float(pc.factor));
+    bool edge = false;
+    for (uint b = 0u; b < pc.factor && !edge; b++) {
+        for (uint a = 0u; a < pc.factor && !edge; a++) {
+            vec2 screen = vec2(p) + (vec2(a, b) + 0.5) / float(pc.factor);
+            edge = object_at(screen) != first;
+        }
+    }
+    edges[p.y * pc.screen.x + p.x] = edge ? 1u : 0u;
+}
