@@ -158,6 +158,9 @@ struct SupportClass {
     int parent;          // the tap of largest weight, the first on ties
     int has_coincident;  // 1: a coarse sample sits at the very position (nested lattice)
     ivec2 coincident;    // its offset
+    ivec4 row_taps;      // tri, a triangle tap on a row outside the level: linear along the
+    vec2 row_weights;    // nearest row instead (sampling/lattice.rs `tri_row_taps`)
+    uvec2 pad;
 };
 
 #define SUPPORT_CLASSES 8

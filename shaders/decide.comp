@@ -1,7 +1,7 @@
 #version 460
 // The decision pass over a coarse level (ALGORITHM.md §2): the contrast of each sample,
-// d(c) = (1/P)·Σ_pairs ‖f(c) − (f(a)+f(b))/2‖₁ over the opposite pairs that exist (4 for quad,
-// 3 for tri; none: d = 0), with f the tone-mapped display RGB; the sample is flagged when
+// d(c) = (1/P)·Σ_pairs ‖f(c) − (f(a)+f(b))/2‖₁ over the opposite pairs with a sample in the
+// level (4 for quad, 3 for tri; a missing member stands in as c; none: d = 0), with f the tone-mapped display RGB; the sample is flagged when
 // d ≥ τ, one bit a sample (the layout of traced bits, lattice.glsl; the frame clears them). A
 // workgroup decides an 8×8 block from a shared-memory tile with a one-sample halo, so every
 // colour is unpacked and tone-mapped once a workgroup rather than once a pair.
@@ -41,9 +41,13 @@ void main() {
     for (int k = 0; k < npairs; k++) {
         ivec2 a, b;
         neighbour_pair(tri, c, k, a, b);
-        if (!inside_level(a, pc.dims) || !inside_level(b, pc.dims)) continue;
+        bool in_a = inside_level(a, pc.dims), in_b = inside_level(b, pc.dims);
+        if (!in_a && !in_b) continue;
+        // A missing pair member stands in as the centre (the host twin's border rule).
         ivec2 ta = a - origin, tb = b - origin;
-        vec3 d = abs(fc - 0.5 * (s_feature[ta.y * TILE + ta.x] + s_feature[tb.y * TILE + tb.x]));
+        vec3 fa = in_a ? s_feature[ta.y * TILE + ta.x] : fc;
+        vec3 fb = in_b ? s_feature[tb.y * TILE + tb.x] : fc;
+        vec3 d = abs(fc - 0.5 * (fa + fb));
         sum += d.x + d.y + d.z;
         pairs++;
     }

@@ -43,12 +43,23 @@ uint fate(ivec2 p, out uint packed) {
     }
     ivec2 tap[4] = ivec2[4](clamp(base + sc.taps01.xy, ivec2(0), last), clamp(base + sc.taps01.zw, ivec2(0), last),
                             clamp(base + sc.taps23.xy, ivec2(0), last), clamp(base + sc.taps23.zw, ivec2(0), last));
+    vec4 weights = sc.weights;
     // Selects, not tap[sc.parent]: a dynamically indexed array becomes memory on some compilers.
     ivec2 parent = sc.parent == 0 ? tap[0] : sc.parent == 1 ? tap[1] : sc.parent == 2 ? tap[2] : tap[3];
+    ivec4 rows = base.y + ivec4(sc.taps01.y, sc.taps01.w, sc.taps23.y, sc.taps23.w);
+    if (pc.tri != 0u && (any(lessThan(rows, ivec4(0))) || any(greaterThan(rows, ivec4(last.y))))) {
+        // The coarse triangle leaves the level's rows: linear along the nearest row.
+        tap[0] = clamp(base + sc.row_taps.xy, ivec2(0), last);
+        tap[1] = clamp(base + sc.row_taps.zw, ivec2(0), last);
+        tap[2] = tap[0];
+        tap[3] = tap[0];
+        weights = vec4(sc.row_weights, 0.0, 0.0);
+        parent = weights.y > weights.x ? tap[1] : tap[0];
+    }
     bool trace_it = flagged(parent);
     if (pc.rule == RULE_SUPPORT) {
         for (int k = 0; k < 4; k++) {
-            if (sc.weights[k] > 0.0 && flagged(tap[k])) trace_it = true;
+            if (weights[k] > 0.0 && flagged(tap[k])) trace_it = true;
         }
     }
     if (trace_it) return STATE_TRACED;
@@ -57,7 +68,7 @@ uint fate(ivec2 p, out uint packed) {
     // it is not loaded).
     precise vec3 color = vec3(0.0);
     for (int k = 0; k < 4; k++) {
-        if (sc.weights[k] > 0.0) color += sc.weights[k] * unpack_rgb9e5(imageLoad(coarse_color, tap[k]).r);
+        if (weights[k] > 0.0) color += weights[k] * unpack_rgb9e5(imageLoad(coarse_color, tap[k]).r);
     }
     packed = pack_rgb9e5(color);
     return STATE_INTERPOLATED;

@@ -207,6 +207,9 @@ pub struct GpuSupportClass {
     pub parent: i32,
     pub has_coincident: i32,
     pub coincident: [i32; 2],
+    pub row_taps: [i32; 4],
+    pub row_weights: [f32; 2],
+    pub pad: [u32; 2],
 }
 
 impl GpuSupportClass {
@@ -219,6 +222,9 @@ impl GpuSupportClass {
             parent: c.parent as i32,
             has_coincident: c.coincident.is_some() as i32,
             coincident: c.coincident.map_or([0, 0], |(i, j)| [i, j]),
+            row_taps: [c.row_taps[0].0, c.row_taps[0].1, c.row_taps[1].0, c.row_taps[1].1],
+            row_weights: c.row_weights,
+            pad: [0; 2],
         }
     }
 }

@@ -366,8 +366,8 @@ fn impossible_frame_values() {
         v.extend_from_slice(extra);
         v
     };
-    assert_fails(&render(&["--method", "quad", "--levels", "99"]), 1, &["--levels 99", "coarsest grid is 1x1"]);
-    assert_fails(&render(&["--method", "tri", "--levels", "99"]), 1, &["--levels 99", "coarsest grid is 1x1"]);
+    assert_fails(&render(&["--method", "quad", "--levels", "99"]), 1, &["--levels 99", "stops shrinking at"]);
+    assert_fails(&render(&["--method", "tri", "--levels", "99"]), 1, &["--levels 99", "stops shrinking at"]);
     assert_fails(&render(&["--light-samples", "5000"]), 1, &["--light-samples 5000: at most 1024"]);
     assert_fails(&render(&["--light-samples", "-1"]), 2, &["unexpected argument '-1'"]);
     assert_fails(&render(&["--ss", "0"]), 1, &["--ss 0", "power of two from 1 to 16"]);

@@ -93,7 +93,7 @@ fn impossible_values_are_clear_errors() {
     assert_clear_error(&with(&["--method", "quad", "--levels", "0"]), "--levels 0");
     assert_clear_error(
         &with(&["--method", "quad", "--width", "4", "--height", "4", "--levels", "9"]),
-        "coarsest grid is 1x1",
+        "stops shrinking at",
     );
     assert_clear_error(&with(&["--method", "ssaa", "--ss", "3"]), "power of two");
     assert_clear_error(

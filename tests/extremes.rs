@@ -37,7 +37,7 @@ fn frame_settings(width: u32, height: u32, light_samples: u32, sampling: Samplin
 
 /// Every method at a representative setting (S = 2, L = 3 where the image allows, τ = 0.05).
 fn every_method(width: u32, height: u32) -> Vec<SamplingSettings> {
-    let levels = 3.min(max_levels(width, height, 2));
+    let levels = 3.min(max_levels(width, height, 2, true));
     vec![
         sampling(Method::Classic, 1, 1, 0.05),
         sampling(Method::Ssaa, 2, 1, 0.05),
@@ -183,7 +183,7 @@ fn check_against_host(frame: &Frame, cap: &Capture, s: &RenderSettings, what: &s
 /// L = 2 and the two deepest, max_levels − 1 and max_levels (L = 1 is full sampling: for quad
 /// the ssaa case, for tri the τ = 0 reference at S ≤ 2).
 fn level_sweep(width: u32, height: u32, ss: u32) -> Vec<u32> {
-    let max = max_levels(width, height, ss);
+    let max = max_levels(width, height, ss, true);
     if u64::from(width) * u64::from(height) * u64::from(ss * ss) > 70_000 {
         let mut v = vec![2, max - 1, max];
         v.dedup();
@@ -293,7 +293,7 @@ fn image_shape_case(width: u32, height: u32) {
             if ss == 4 && u64::from(width) * u64::from(height) > 16_384 {
                 continue;
             }
-            let max = max_levels(width, height, ss);
+            let max = max_levels(width, height, ss, true);
             let full_quad = frame_settings(width, height, SHAPE_LIGHT_SAMPLES, sampling(Method::Ssaa, ss, 1, 0.0));
             let full_tri = frame_settings(width, height, SHAPE_LIGHT_SAMPLES, sampling(Method::Tri, ss, 1, 0.0));
             for (method, full) in [(Method::Quad, full_quad), (Method::Tri, full_tri)] {

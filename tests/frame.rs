@@ -25,20 +25,24 @@ fn sampling(method: Method, ss: u32, levels: u32, threshold: f32) -> SamplingSet
 /// refinement) and its 16-byte arguments.
 #[test]
 fn level_bytes_follow_the_documented_formula() {
-    // 512², S = 2, L = 3: levels 256², 512², 1024²; strips of one screen's worth (1024 × 256).
+    // 512², S = 2, L = 3: the finest level is 1024², each coarser one ⌊n/2⌋ + 1 rows and, tri,
+    // ⌈n/2⌉ + 2 columns (levels.rs: it covers the finer level's extent); strips of one screen's
+    // worth (1024 × 256).
     let plan = plan_frame(512, 512, &sampling(Method::Tri, 2, 3, 0.05)).unwrap();
+    let dims: Vec<(u64, u64)> = plan.levels.iter().map(|l| (u64::from(l.width), u64::from(l.height))).collect();
+    assert_eq!(dims, [(259, 257), (514, 513), (1024, 1024)]);
     assert_eq!(plan.strip_rows, 256);
     let blocks = |n: u64| n.div_ceil(8);
-    let bit_bytes = |w: u64, h: u64| (8 * blocks(w) * blocks(h)).max(16);
+    let bit_bytes = |(w, h): (u64, u64)| (8 * blocks(w) * blocks(h)).max(16);
     let expect = 512 * 512 * 20
-        + (256 * 256 + 512 * 512) * 4
+        + (259 * 257 + 514 * 513) * 4
         + 1024 * 256 * 4
-        + bit_bytes(512, 512)
-        + bit_bytes(1024, 1024)
-        + bit_bytes(256, 256)
-        + bit_bytes(512, 512)
-        + 4 * (512 * 512)
-        + 16; // the list: level 1 (512²) and a strip (1024 × 256) are as long
+        + bit_bytes(dims[1])
+        + bit_bytes(dims[2])
+        + bit_bytes(dims[0])
+        + bit_bytes(dims[1])
+        + 4 * (514 * 513)
+        + 16; // the list: level 1 (514 × 513) is longer than a strip (1024 × 256)
     assert_eq!(level_bytes(&plan, 512, 512), expect);
     let classic = plan_frame(512, 512, &sampling(Method::Classic, 1, 1, 0.05)).unwrap();
     assert_eq!(level_bytes(&classic, 512, 512), 512 * 512 * 20, "classic holds the screen alone");

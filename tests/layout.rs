@@ -150,7 +150,12 @@ fn host_structs_match_glsl() {
         PostPush,
         [screen, source, scale, exposure, param, mode, sample_count, write_radiance, max_groups_x, bgra]
     );
-    check_layout!(r, "SupportClass", GpuSupportClass, [taps01, taps23, weights, parent, has_coincident, coincident]);
+    check_layout!(
+        r,
+        "SupportClass",
+        GpuSupportClass,
+        [taps01, taps23, weights, parent, has_coincident, coincident, row_taps, row_weights, pad]
+    );
     check_layout!(r, "DecidePush", DecidePush, [dims, tri, threshold, record_decisions, pad0, pad1, pad2]);
     check_layout!(
         r,

@@ -9,7 +9,8 @@ use glam::{Mat4, Vec3};
 use trisample::layout::STATE_TRACED;
 use trisample::render::{Capture, RenderSettings};
 use trisample::sampling::host::{self, Fate};
-use trisample::sampling::{sample_map, Lattice, Method, Rule, SamplingSettings, TraceMode};
+use trisample::sampling::lattice::coincident;
+use trisample::sampling::{plan_frame, sample_map, Lattice, Method, Rule, SamplingSettings, TraceMode};
 use trisample::scene::{cornell_box, Camera, Instance, Material, Mesh, Scene};
 
 const W: u32 = 48;
@@ -35,6 +36,21 @@ fn settings(method: Method, levels: u32, ss: u32, threshold: f32, rule: Rule, la
     }
 }
 
+/// Samples nested τ = 0 traces: every sample of the coarsest level and each finer level's samples
+/// that no coarse sample coincides with.
+fn nested_full_samples(s: &RenderSettings) -> u64 {
+    let plan = plan_frame(s.width, s.height, &s.sampling).unwrap();
+    let l = &plan.levels;
+    let fresh = |k: usize| {
+        let (f, c) = (&l[k], &l[k - 1]);
+        (0..f.height as i32)
+            .flat_map(|j| (0..f.width as i32).map(move |i| (i, j)))
+            .filter(|&(i, j)| coincident(f, c, i, j).is_none())
+            .count() as u64
+    };
+    u64::from(l[0].width * l[0].height) + (1..l.len()).map(fresh).sum::<u64>()
+}
+
 fn bits(hdr: &[[f32; 4]]) -> Vec<[u32; 4]> {
     hdr.iter().map(|p| p.map(f32::to_bits)).collect()
 }
@@ -58,11 +74,14 @@ fn tau_zero_equals_full_sampling_at_the_finest_level() {
             // Nested: a reused coarse sample is the fine sample itself. Positions are dyadic
             // ((2i + 1 + shift)·h/2 plus a dyadic origin), so the coarse level computes the very
             // same f32 position, ray and (with the finest level's texture footprint) radiance:
-            // bit-equal on every channel too, at no more samples than full sampling.
+            // bit-equal on every channel too, at full sampling's samples plus the coarse ones past
+            // the finest level's extent (levels.rs: a coarser level covers the finer one's).
             for (method, full) in [(Method::Quad, &ssaa), (Method::Tri, &tri_full)] {
-                let nested = r.render(&settings(method, 3, 2, 0.0, rule, Lattice::Nested)).unwrap();
+                let s = settings(method, 3, 2, 0.0, rule, Lattice::Nested);
+                let nested = r.render(&s).unwrap();
                 assert_eq!(bits(&nested.hdr), bits(&full.hdr), "{backend:?} {method:?} {rule:?}: nested τ=0 ≠ full");
-                assert!(nested.stats.samples_traced <= full.stats.samples_traced);
+                assert_eq!(nested.stats.samples_traced, nested_full_samples(&s));
+                assert!(nested.stats.samples_traced * 10 <= full.stats.samples_traced * 11, "{method:?}: ≤ 10% extra");
             }
         }
         assert_no_validation_messages(&r);
@@ -70,17 +89,22 @@ fn tau_zero_equals_full_sampling_at_the_finest_level() {
 }
 
 #[test]
-fn centred_tau_zero_costs_5_25_samples_per_pixel_and_nested_4() {
+fn tau_zero_costs_every_level_centred_and_the_finest_nested() {
     let mut r = renderer(trisample::render::BackendChoice::Bvh, cornell_box());
     let mut s = settings(Method::Quad, 3, 2, 0.0, Rule::Parent, Lattice::Centred);
     s.width = 64;
     s.height = 64;
     let centred = r.render(&s).unwrap();
-    // (1/16 + 1/4 + 1)·S² = 5.25 samples per screen pixel at L = 3, S = 2.
-    assert_eq!(centred.stats.samples_traced, 64 * 64 * 21 / 4);
+    // Every sample of every level: 33² + 65² + 128² at 64², L = 3, S = 2 (coarser levels are
+    // ⌊n/2⌋ + 1 a side, levels.rs), 5.3 samples per screen pixel (the paper's (1/16 + 1/4 + 1)·S²
+    // = 5.25 plus the coarse samples past the finest level's extent).
+    assert_eq!(centred.stats.samples_traced, 33 * 33 + 65 * 65 + 128 * 128);
     s.sampling.lattice = Lattice::Nested;
     let nested = r.render(&s).unwrap();
-    assert_eq!(nested.stats.samples_traced, 64 * 64 * 4);
+    // S² = 4 a pixel, plus the coarse samples past the finest level's last one.
+    assert_eq!(nested.stats.samples_traced, nested_full_samples(&s));
+    // Level 1's last row and column (65² − 64²) lie past the finest level; level 0's all coincide.
+    assert_eq!(nested.stats.samples_traced, 64 * 64 * 4 + 129);
 }
 
 #[test]

@@ -58,7 +58,7 @@ pub fn choose(r: &mut Renderer, s: &RenderSettings, goal: Goal, frames: usize, c
         bail!("--budget-ms / --max-error choose τ and L of an adaptive method: use --method quad or tri");
     }
     let (reference, _) = reference_image(r, s, REFERENCE_SS, cache_dir)?;
-    let max_l = max_levels(s.width, s.height, s.sampling.ss);
+    let max_l = max_levels(s.width, s.height, s.sampling.ss, s.sampling.method == crate::sampling::Method::Tri);
     let pixels = f64::from(s.width) * f64::from(s.height);
     let mut calibration = Vec::new();
     for levels in (2..=4).filter(|&l| l <= max_l) {

@@ -32,18 +32,22 @@ fn inside((i, j): Ij, w: u32, h: u32) -> bool {
     i >= 0 && j >= 0 && (i as u32) < w && (j as u32) < h
 }
 
-/// d(c) = (1/P)·Σ_pairs ‖f(c) − (f(a)+f(b))/2‖₁ over the pairs whose both samples exist;
-/// 0 when none does. `f` is the feature vector of every sample, row-major.
+/// d(c) = (1/P)·Σ_pairs ‖f(c) − (f(a)+f(b))/2‖₁ over the pairs with at least one sample in the
+/// level, a missing one standing in as c itself (so a border sample still sees an edge to its one
+/// neighbour across it, at half weight: ALGORITHM.md §2 used only complete pairs, which left the
+/// pair perpendicular to the border blind); 0 when no pair has a sample. `f` is the feature
+/// vector of every sample, row-major.
 pub fn contrast(tri: bool, f: &[[f32; 3]], w: u32, h: u32, i: i32, j: i32) -> f32 {
     let at = |(x, y): Ij| f[(y as u32 * w + x as u32) as usize];
     let c = at((i, j));
+    let or_c = |p: Ij| if inside(p, w, h) { at(p) } else { c };
     let mut sum = 0.0f32;
     let mut pairs = 0u32;
     for (a, b) in neighbour_pairs(tri, i, j) {
-        if !(inside(a, w, h) && inside(b, w, h)) {
+        if !(inside(a, w, h) || inside(b, w, h)) {
             continue;
         }
-        let (fa, fb) = (at(a), at(b));
+        let (fa, fb) = (or_c(a), or_c(b));
         let mut l1 = 0.0f32;
         for k in 0..3 {
             l1 += (c[k] - 0.5 * (fa[k] + fb[k])).abs();
@@ -119,10 +123,25 @@ pub fn support(fine: &Level, coarse: &Level, i: i32, j: i32) -> Support {
             ((i0, j0 + 1), (1.0 - f) * t),
             ((i0 + 1, j0 + 1), f * t),
         ]
+    } else if j0 < 0 || j0 + 1 >= coarse.height as i32 {
+        tri_row_taps(coarse, s, v)
     } else {
         tri_taps(s, j0, t)
     };
     with_parent(taps.into_iter().map(|(ij, w)| (clamp_ij(ij, coarse), w)).collect())
+}
+
+/// A tri sample whose coarse triangle would need a row outside the level: linear along the
+/// nearest row of the level, at the sample's own x in that row's index space (that row's samples
+/// sit half a spacing from the missing row's: clamping the missing row's index onto it, as a
+/// square grid may, would put the tap h/2 off).
+pub fn tri_row_taps(coarse: &Level, s: f32, v: f32) -> Vec<(Ij, f32)> {
+    let row = ((v + 0.5).floor() as i32).clamp(0, coarse.height as i32 - 1);
+    let x = s - 0.5 * (row & 1) as f32;
+    let i0 = x.floor();
+    let f = x - i0;
+    let i0 = i0 as i32;
+    vec![((i0, row), 1.0 - f), ((i0 + 1, row), f), ((i0, row), 0.0)]
 }
 
 /// Barycentric taps of the point (s, j0 + t) in the offset-row lattice: rows j0 (A) and j0+1 (B).
@@ -163,6 +182,10 @@ pub struct SupportClass {
     pub parent: usize,
     /// Nested lattice: the offset of the coarse sample at the very position, if any.
     pub coincident: Option<Ij>,
+    /// Tri: the two taps (and weights) of `tri_row_taps`, taken when a tap of the triangle lies
+    /// on a row outside the level (the first and last rows of a centred lattice).
+    pub row_taps: [Ij; 2],
+    pub row_weights: [f32; 2],
 }
 
 /// The class of fine sample (i, j).
@@ -192,16 +215,36 @@ pub fn support_table(fine: &Level, coarse: &Level) -> [SupportClass; SUPPORT_CLA
             weights[n] = *w;
         }
         let parent = s.taps.iter().position(|(tap, _)| *tap == s.parent).expect("the parent is a tap");
-        SupportClass { taps, weights, parent, coincident: coincident(&f, &c, i, j).map(rel) }
+        let [cs, cv] = coarse_coords(&f, &c, i, j);
+        let row = tri_row_taps(&c, cs, cv);
+        SupportClass {
+            taps,
+            weights,
+            parent,
+            coincident: coincident(&f, &c, i, j).map(rel),
+            row_taps: [rel(row[0].0), rel(row[1].0)],
+            row_weights: [row[0].1, row[1].1],
+        }
     })
 }
 
-/// The support of fine sample (i, j) from a table (taps clamped to the coarse level): what the
-/// refinement pass computes.
+/// The support of fine sample (i, j) from a table (taps clamped to the coarse level; a tri
+/// sample whose triangle leaves the level's rows takes `tri_row_taps`): what the refinement pass
+/// computes.
 pub fn support_from_table(table: &[SupportClass; SUPPORT_CLASSES], coarse: &Level, i: i32, j: i32) -> Support {
     let class = &table[support_class(i, j)];
     let base = (i >> 1, j >> 1);
+    let row_out = |k: usize| {
+        let r = base.1 + class.taps[k].1;
+        r < 0 || r >= coarse.height as i32
+    };
     let at = |(di, dj): Ij| clamp_ij((base.0 + di, base.1 + dj), coarse);
+    if coarse.is_tri() && (0..4).any(row_out) {
+        let [a, b] = class.row_taps.map(at);
+        let [wa, wb] = class.row_weights;
+        let parent = if wb > wa { b } else { a };
+        return Support { taps: vec![(a, wa), (b, wb), (a, 0.0), (a, 0.0)], parent };
+    }
     let taps = (0..4).map(|k| (at(class.taps[k]), class.weights[k])).collect();
     Support { taps, parent: at(class.taps[class.parent]) }
 }
@@ -285,9 +328,91 @@ mod tests {
                     }
                 }
             }
-            assert_eq!(hits, l[1].width * l[1].height, "tri={tri}: every coarse sample reused once");
+            // Every coarse sample inside the fine level's extent is reused once; the extra ones past
+            // its last sample (levels.rs) are not.
+            let (fw, fh) = (l[2].width as i32, l[2].height as i32);
+            let first = position(&l[2], 0, 0);
+            let last = [
+                position(&l[2], fw - 1, 0)[0].max(position(&l[2], fw - 1, 1.min(fh - 1))[0]),
+                position(&l[2], 0, fh - 1)[1],
+            ];
+            let inside_fine = (0..l[1].height as i32)
+                .flat_map(|cj| (0..l[1].width as i32).map(move |ci| (ci, cj)))
+                .filter(|&(ci, cj)| {
+                    let p = position(&l[1], ci, cj);
+                    p[0] >= first[0] && p[0] <= last[0] && p[1] <= last[1]
+                })
+                .count() as u32;
+            assert_eq!(hits, inside_fine, "tri={tri}: every coarse sample within the fine level reused once");
+            assert!(inside_fine < l[1].width * l[1].height, "tri={tri}: the extra coarse samples lie outside");
             let c = levels(tri, Lattice::Centred);
             assert!((0..c[2].width as i32).all(|i| coincident(&c[2], &c[1], i, 0).is_none()));
+        }
+    }
+
+    /// Every shape of level pair: both patterns and lattices, odd and even sizes, 1-wide levels.
+    fn level_pairs() -> Vec<(Level, Level)> {
+        let mut pairs = Vec::new();
+        for tri in [false, true] {
+            for lattice in [Lattice::Centred, Lattice::Nested] {
+                for (w, h, ss, n) in
+                    [(13, 9, 2, 3), (7, 5, 1, 3), (33, 17, 4, 4), (9, 31, 2, 2), (1, 3, 2, 2), (6, 6, 1, 3)]
+                {
+                    let Ok(l) = plan_levels(w, h, ss, n, tri, lattice) else { continue };
+                    for k in 1..l.len() {
+                        pairs.push((l[k], l[k - 1]));
+                    }
+                }
+            }
+        }
+        pairs
+    }
+
+    #[test]
+    fn every_neighbour_pair_is_centred_on_its_sample() {
+        for (_, coarse) in level_pairs() {
+            for j in 0..coarse.height as i32 {
+                for i in 0..coarse.width as i32 {
+                    let p = position(&coarse, i, j);
+                    for (a, b) in neighbour_pairs(coarse.is_tri(), i, j) {
+                        let (pa, pb) = (position(&coarse, a.0, a.1), position(&coarse, b.0, b.1));
+                        let mid = [0.5 * (pa[0] + pb[0]), 0.5 * (pa[1] + pb[1])];
+                        assert_eq!(mid, p, "{coarse:?} ({i},{j}) pair {a:?} {b:?}");
+                        // Neighbours are one spacing away (tri: the six of a triangular lattice).
+                        let d = ((pa[0] - p[0]).powi(2) + (pa[1] - p[1]).powi(2)).sqrt();
+                        let h = coarse.spacing;
+                        let expect = if coarse.is_tri() || a.0 == i || a.1 == j { h } else { h * 2f32.sqrt() };
+                        assert!(
+                            (d - expect).abs() < 1e-5 * h
+                                || (coarse.is_tri() && a.1 != j && (d - h * 1.25f32.sqrt()).abs() < 1e-5 * h),
+                            "{coarse:?} ({i},{j}) to {a:?}: {d}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn every_interpolation_tap_lies_within_one_coarse_spacing() {
+        for (fine, coarse) in level_pairs() {
+            let h = coarse.spacing;
+            for j in 0..fine.height as i32 {
+                for i in 0..fine.width as i32 {
+                    let p = position(&fine, i, j);
+                    let s = support(&fine, &coarse, i, j);
+                    for (ci, cj) in s.contributing() {
+                        let q = position(&coarse, ci, cj);
+                        let (dx, dy) = ((q[0] - p[0]).abs(), (q[1] - p[1]).abs());
+                        let ok =
+                            if coarse.is_tri() { (dx * dx + dy * dy).sqrt() <= h * 1.0001 } else { dx <= h && dy <= h };
+                        assert!(
+                            ok,
+                            "{fine:?} ({i},{j}) at {p:?}: tap ({ci},{cj}) at {q:?} is ({dx}, {dy}) away, spacing {h}"
+                        );
+                    }
+                }
+            }
         }
     }
 

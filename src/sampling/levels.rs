@@ -1,6 +1,11 @@
 //! Level geometry (ALGORITHM.md §2). Screen W×H, supersampling S = 2^s, levels l = 0 … L−1 with
-//! spacing h_l = 2^(L−1−l) / S screen pixels and ceil(W/h_l) × ceil(H/h_l) samples. Level 0 is
-//! traced in full; the finest level L−1 has spacing 1/S.
+//! spacing h_l = 2^(L−1−l) / S screen pixels. The finest level L−1 has W·S × H·S samples. Each
+//! coarser one reaches past the finer level's outermost samples, so no finer sample is
+//! extrapolated (issue 13: ALGORITHM.md's ⌈W/h_l⌉ left a band up to one coarse spacing wide at
+//! the right and bottom borders clamped to a constant): ⌊h/2⌋ + 1 rows for a finer level of h
+//! rows; ⌊w/2⌋ + 1 columns on the square grid; on the tri grid, whose odd rows start half a spacing
+//! further right, one more column on the left (the level's origin moved one spacing left) and
+//! ⌈w/2⌉ + 2 columns in all. Level 0 is traced in full.
 
 use super::Lattice;
 use anyhow::{bail, Result};
@@ -40,10 +45,25 @@ impl Level {
     }
 }
 
-/// Samples along an axis of `screen` pixels at spacing 2^k / S, i.e. ceil(screen · S / 2^k).
-fn samples_along(screen: u32, ss: u32, k: u32) -> u32 {
-    let fine = u64::from(screen) * u64::from(ss);
-    fine.div_ceil(1u64 << k) as u32
+/// Samples of a coarser level along an axis where the finer has `n`: ⌊n/2⌋ + 1, or for the tri
+/// grid's rows (the x axis), whose coarse level also has a column left of the finer one's first
+/// sample, ⌈n/2⌉ + 2.
+fn coarser(n: u64, tri_rows: bool) -> u64 {
+    if tri_rows {
+        n.div_ceil(2) + 2
+    } else {
+        n / 2 + 1
+    }
+}
+
+/// Samples along an axis of `screen` pixels at spacing 2^k / S: W·S for the finest level (k = 0),
+/// then `coarser` at each step.
+fn samples_along(screen: u32, ss: u32, k: u32, tri_rows: bool) -> u32 {
+    let mut n = u64::from(screen) * u64::from(ss);
+    for _ in 0..k {
+        n = coarser(n, tri_rows);
+    }
+    n.min(u64::from(u32::MAX)) as u32
 }
 
 /// The levels, coarsest first. `Centred`: every level's samples sit at the centres of its own
@@ -56,9 +76,11 @@ pub fn plan_levels(width: u32, height: u32, ss: u32, levels: u32, tri: bool, lat
     if levels == 0 {
         bail!("--levels 0: at least one level is needed");
     }
-    let max = max_levels(width, height, ss);
+    let max = max_levels(width, height, ss, tri);
     if levels > max {
-        bail!("--levels {levels}: at {width}x{height} with --ss {ss} the coarsest grid is 1x1 at {max} levels");
+        bail!(
+            "--levels {levels}: at {width}x{height} with --ss {ss} the coarsest grid stops shrinking at {max} levels"
+        );
     }
     Ok((0..levels)
         .map(|l| {
@@ -68,28 +90,34 @@ pub fn plan_levels(width: u32, height: u32, ss: u32, levels: u32, tri: bool, lat
                 Lattice::Centred => 0.0,
                 Lattice::Nested => 0.5 / ss as f32 - 0.5 * spacing,
             };
+            // The tri grid's coarser levels: one column more on the left.
+            let left = if tri && k > 0 { spacing } else { 0.0 };
             Level {
                 index: l,
-                width: samples_along(width, ss, k),
-                height: samples_along(height, ss, k),
+                width: samples_along(width, ss, k, tri),
+                height: samples_along(height, ss, k, false),
                 spacing,
                 pattern: if tri { Pattern::Tri } else { Pattern::Quad },
-                origin: [o, o],
+                origin: [o - left, o],
             }
         })
         .collect())
 }
 
-/// The most levels for which the coarsest grid is still at least 1×1 along the longer axis and
-/// every level is distinct: the level where the coarsest grid is 1×1.
-pub fn max_levels(width: u32, height: u32, ss: u32) -> u32 {
-    let fine = u64::from(width.max(height)) * u64::from(ss);
-    // ceil(fine / 2^k) == 1 once 2^k >= fine.
-    let mut k = 0;
-    while (1u64 << k) < fine {
-        k += 1;
+/// The most levels for which every coarser level is smaller than the one below it along one
+/// axis at least (the coarsening stops shrinking at 2 samples on the square grid, at 5 along tri
+/// rows).
+pub fn max_levels(width: u32, height: u32, ss: u32, tri: bool) -> u32 {
+    let (mut w, mut h) = (u64::from(width) * u64::from(ss), u64::from(height) * u64::from(ss));
+    let mut levels = 1;
+    loop {
+        let (cw, ch) = (coarser(w, tri), coarser(h, false));
+        if cw >= w && ch >= h {
+            return levels;
+        }
+        (w, h) = (cw, ch);
+        levels += 1;
     }
-    k + 1
 }
 
 #[cfg(test)]
@@ -97,22 +125,32 @@ mod tests {
     use super::*;
 
     #[test]
-    fn finest_level_is_screen_times_s() {
+    fn finest_level_is_screen_times_s_and_each_coarser_one_reaches_past_it() {
         let l = plan_levels(333, 197, 2, 3, false, Lattice::Centred).unwrap();
         assert_eq!(l.len(), 3);
         assert_eq!((l[2].width, l[2].height), (666, 394));
-        assert_eq!((l[1].width, l[1].height), (333, 197));
-        assert_eq!((l[0].width, l[0].height), (167, 99));
+        assert_eq!((l[1].width, l[1].height), (334, 198));
+        assert_eq!((l[0].width, l[0].height), (168, 100));
         assert_eq!(l[0].spacing, 2.0);
+        let t = plan_levels(333, 197, 2, 3, true, Lattice::Centred).unwrap();
+        assert_eq!((t[1].width, t[1].height, t[1].origin), (335, 198, [-1.0, 0.0]));
+        assert_eq!((t[0].width, t[0].origin), (170, [-2.0, 0.0]));
     }
 
     #[test]
-    fn coarsest_can_be_one_by_one() {
-        let max = max_levels(512, 512, 2);
-        let l = plan_levels(512, 512, 2, max, true, Lattice::Nested).unwrap();
-        assert_eq!((l[0].width, l[0].height), (1, 1));
-        assert!(plan_levels(512, 512, 2, max + 1, true, Lattice::Centred).is_err());
-        assert_eq!(max_levels(1, 1, 1), 1);
+    fn levels_stop_where_the_coarsest_stops_shrinking() {
+        let max = max_levels(512, 512, 2, false);
+        let l = plan_levels(512, 512, 2, max, false, Lattice::Nested).unwrap();
+        // 1024 → 513 → 257 → 129 → 65 → 33 → 17 → 9 → 5 → 3 → 2.
+        assert_eq!(max, 11);
+        assert_eq!((l[0].width, l[0].height), (2, 2));
+        assert!(plan_levels(512, 512, 2, max + 1, false, Lattice::Centred).is_err());
+        // Tri rows: 1024 → 514 → 259 → 132 → 68 → 36 → 20 → 12 → 8 → 6 → 5 (rows keep shrinking).
+        let t = plan_levels(512, 512, 2, max, true, Lattice::Nested).unwrap();
+        assert_eq!((t[0].width, t[0].height), (5, 2));
+        assert_eq!(max_levels(1, 1, 1, false), 1);
+        assert_eq!(max_levels(1, 1, 2, false), 1, "2 → 2: nothing coarser is smaller");
+        assert_eq!(max_levels(3, 1, 1, false), 2);
         assert!(plan_levels(0, 5, 1, 1, false, Lattice::Centred).is_err());
     }
 }

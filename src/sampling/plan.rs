@@ -256,10 +256,12 @@ mod tests {
         assert_eq!(p.levels.len(), 3);
         // One screen's worth of samples a strip: 128×24 of the 128×96 finest level, 4 strips.
         assert_eq!(p.strip_rows, 24);
-        assert_eq!(p.steps[0], Step::TraceAll { level: 0, rows: Rows::all(24) });
+        // Coarser levels reach past the finer one's last sample (levels.rs): 66×49, 35×25.
+        assert_eq!((p.levels[1].width, p.levels[1].height, p.levels[0].width, p.levels[0].height), (66, 49, 35, 25));
+        assert_eq!(p.steps[0], Step::TraceAll { level: 0, rows: Rows::all(25) });
         assert_eq!(p.steps[1], Step::Decide { level: 0 });
-        assert_eq!(p.steps[2], Step::Refine { level: 1, rows: Rows::all(48) });
-        assert_eq!(p.steps[3], Step::TraceMarked { level: 1, rows: Rows::all(48) });
+        assert_eq!(p.steps[2], Step::Refine { level: 1, rows: Rows::all(49) });
+        assert_eq!(p.steps[3], Step::TraceMarked { level: 1, rows: Rows::all(49) });
         assert_eq!(p.steps[4], Step::Decide { level: 1 });
         assert_eq!(p.steps.len(), 5 + 4 * 3);
         assert_eq!(p.steps[7], Step::Resolve { rows: Rows { first: 0, count: 12 } });

@@ -119,7 +119,12 @@ impl ViewState {
 
     /// The most levels the current size and supersampling allow.
     pub fn max_levels(&self) -> u32 {
-        max_levels(self.size[0].max(1), self.size[1].max(1), self.sampling.ss.max(1))
+        max_levels(
+            self.size[0].max(1),
+            self.size[1].max(1),
+            self.sampling.ss.max(1),
+            self.sampling.method == Method::Tri,
+        )
     }
 
     /// The next frame's settings at the current size (levels clamped to what the size allows).
@@ -313,7 +318,7 @@ mod tests {
 
     #[test]
     fn levels_clamp_to_the_valid_range() {
-        // 8x8 at S = 2: 16 finest samples a side, the coarsest grid is 1x1 at 5 levels.
+        // 8x8 at S = 2: 16, 9, 5, 3, 2 samples a side; a sixth level would not shrink.
         let mut v = state(Method::Quad, 8);
         assert_eq!(v.max_levels(), 5);
         for _ in 0..10 {
