@@ -368,6 +368,9 @@ fn impossible_frame_values() {
     };
     assert_fails(&render(&["--method", "quad", "--levels", "99"]), 1, &["--levels 99", "stops shrinking at"]);
     assert_fails(&render(&["--method", "tri", "--levels", "99"]), 1, &["--levels 99", "stops shrinking at"]);
+    let rotated = ["--finest rgss", "--method quad --ss 2"];
+    assert_fails(&render(&["--method", "tri", "--finest", "rgss"]), 1, &rotated);
+    assert_fails(&render(&["--method", "quad", "--ss", "4", "--finest", "rgss"]), 1, &rotated);
     assert_fails(&render(&["--light-samples", "5000"]), 1, &["--light-samples 5000: at most 1024"]);
     assert_fails(&render(&["--light-samples", "-1"]), 2, &["unexpected argument '-1'"]);
     assert_fails(&render(&["--ss", "0"]), 1, &["--ss 0", "power of two from 1 to 16"]);

@@ -10,7 +10,7 @@ use trisample::layout::STATE_TRACED;
 use trisample::render::{Capture, RenderSettings};
 use trisample::sampling::host::{self, Fate};
 use trisample::sampling::lattice::coincident;
-use trisample::sampling::{plan_frame, sample_map, Lattice, Method, Rule, SamplingSettings, TraceMode};
+use trisample::sampling::{plan_frame, sample_map, Finest, Lattice, Method, Rule, SamplingSettings, TraceMode};
 use trisample::scene::{cornell_box, Camera, Instance, Material, Mesh, Scene};
 
 const W: u32 = 48;
@@ -84,8 +84,25 @@ fn tau_zero_equals_full_sampling_at_the_finest_level() {
                 assert!(nested.stats.samples_traced * 10 <= full.stats.samples_traced * 11, "{method:?}: ≤ 10% extra");
             }
         }
+        // The rotated finest grid: every finest sample at rgss's very position (centred), or
+        // coarse samples on each pixel's first rotated-grid sample (nested): bit-equal to rgss.
+        let rgss = r.render(&settings(Method::Rgss, 1, 2, 0.0, Rule::Parent, Lattice::Centred)).unwrap();
+        let mut traced = Vec::new();
+        for lattice in [Lattice::Centred, Lattice::Nested] {
+            let q = r.render(&rgss_finest(settings(Method::Quad, 3, 2, 0.0, Rule::Support, lattice))).unwrap();
+            assert_eq!(bits(&q.hdr), bits(&rgss.hdr), "{backend:?} {lattice:?}: quad rgss τ=0 ≠ rgss");
+            traced.push(q.stats.samples_traced);
+        }
+        let nested = rgss_finest(settings(Method::Quad, 3, 2, 0.0, Rule::Support, Lattice::Nested));
+        assert_eq!(traced[1], nested_full_samples(&nested), "nested rgss reuses every coincident coarse ray");
+        assert!(traced[1] < traced[0], "{traced:?}");
         assert_no_validation_messages(&r);
     }
+}
+
+fn rgss_finest(mut s: RenderSettings) -> RenderSettings {
+    s.sampling.finest = Finest::Rgss;
+    s
 }
 
 #[test]
@@ -111,10 +128,14 @@ fn tau_zero_costs_every_level_centred_and_the_finest_nested() {
 fn tau_infinite_shoots_nothing_after_level_0_and_equals_level_0_interpolated_up() {
     for backend in BACKENDS {
         let mut r = renderer(backend, cornell_box());
-        for (method, lattice) in
-            [(Method::Quad, Lattice::Centred), (Method::Tri, Lattice::Centred), (Method::Tri, Lattice::Nested)]
-        {
-            let s = settings(method, 3, 2, f32::INFINITY, Rule::Support, lattice);
+        for (method, lattice, finest) in [
+            (Method::Quad, Lattice::Centred, Finest::Lattice),
+            (Method::Tri, Lattice::Centred, Finest::Lattice),
+            (Method::Tri, Lattice::Nested, Finest::Lattice),
+            (Method::Quad, Lattice::Nested, Finest::Rgss),
+        ] {
+            let mut s = settings(method, 3, 2, f32::INFINITY, Rule::Support, lattice);
+            s.sampling.finest = finest;
             let (frame, cap) = r.render_captured(&s).unwrap();
             for l in &frame.stats.levels[1..] {
                 assert_eq!((l.traced, l.rays), (0, 0), "{backend:?} {method:?}: level {} shot rays", l.level);
@@ -189,11 +210,20 @@ fn gpu_refinement_matches_the_host_rule_and_counts_every_ray() {
         let mut r = renderer(backend, cornell_box());
         for method in [Method::Quad, Method::Tri] {
             for rule in [Rule::Parent, Rule::Support] {
-                for lattice in [Lattice::Centred, Lattice::Nested] {
+                for (lattice, finest) in [
+                    (Lattice::Centred, Finest::Lattice),
+                    (Lattice::Nested, Finest::Lattice),
+                    (Lattice::Centred, Finest::Rgss),
+                    (Lattice::Nested, Finest::Rgss),
+                ] {
+                    if method == Method::Tri && finest == Finest::Rgss {
+                        continue;
+                    }
                     let mut s = settings(method, 3, 2, 0.05, rule, lattice);
+                    s.sampling.finest = finest;
                     s.light_samples = 0; // diffuse Cornell box: exactly one ray per traced sample
                     let (frame, cap) = r.render_captured(&s).unwrap();
-                    let what = format!("{backend:?} {method:?} {rule:?} {lattice:?}");
+                    let what = format!("{backend:?} {method:?} {rule:?} {lattice:?} {finest:?}");
                     check_capture_against_host(&cap, &s, &what);
                     for (stats, lc) in frame.stats.levels.iter().zip(&cap.levels) {
                         assert_eq!(stats.traced as usize, lc.traced(), "{what}: level {} traced", stats.level);

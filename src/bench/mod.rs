@@ -16,7 +16,7 @@ pub mod timing;
 
 use crate::metrics::{compare_with_map, missed_features, ErrorMetrics};
 use crate::render::{RenderSettings, Renderer};
-use crate::sampling::{Lattice, Method, Rule, SamplingSettings, Upscaler};
+use crate::sampling::{Finest, Lattice, Method, Rule, SamplingSettings, Upscaler};
 use anyhow::Result;
 use std::path::PathBuf;
 use timing::{time_frames, Timing};
@@ -37,6 +37,8 @@ pub struct RunSpec {
     pub upscaler: Option<Upscaler>,
     /// selective: supersamples a flagged pixel (null otherwise).
     pub selective_samples: Option<u32>,
+    /// quad: the finest level's pattern ("lattice" for every other method).
+    pub finest: Finest,
 }
 
 /// The methods users pick instead that a sweep includes (`--baselines`), and their parameters.
@@ -112,6 +114,8 @@ pub struct BenchSettings {
     pub levels: Vec<u32>,
     pub rules: Vec<Rule>,
     pub lattice: Lattice,
+    /// quad's finest patterns to sweep.
+    pub finests: Vec<Finest>,
     pub baselines: Baselines,
     pub out_dir: PathBuf,
     pub cache_dir: PathBuf,
@@ -132,6 +136,7 @@ impl BenchSettings {
             scale: None,
             upscaler: None,
             selective_samples: None,
+            finest: Finest::Lattice,
         };
         let mut specs = vec![base(Method::Classic, 1), base(Method::Ssaa, ss), base(Method::Rgss, 2)];
         let b = &self.baselines;
@@ -150,11 +155,20 @@ impl BenchSettings {
             let n = Some(b.selective_samples);
             specs.push(RunSpec { threshold, selective_samples: n, ..base(Method::Selective, 1) });
         }
-        for method in [Method::Quad, Method::Tri] {
+        let rgss = ss == 2 && self.finests.contains(&Finest::Rgss);
+        let adaptive = [(Method::Quad, Finest::Lattice), (Method::Quad, Finest::Rgss), (Method::Tri, Finest::Lattice)];
+        for (method, finest) in adaptive {
+            let wanted = match finest {
+                Finest::Lattice => method == Method::Tri || self.finests.contains(&Finest::Lattice),
+                Finest::Rgss => rgss,
+            };
+            if !wanted {
+                continue;
+            }
             for &rule in &self.rules {
                 for &levels in &self.levels {
                     for &threshold in &self.thresholds {
-                        specs.push(RunSpec { method, rule, levels, ss, threshold, ..base(method, ss) });
+                        specs.push(RunSpec { method, rule, levels, ss, threshold, finest, ..base(method, ss) });
                     }
                 }
             }
@@ -176,12 +190,14 @@ impl RunSpec {
             upscaler: self.upscaler.unwrap_or(base.upscaler),
             selective_samples: self.selective_samples.unwrap_or(base.selective_samples),
             mask_threshold: if self.method == Method::Selective { self.threshold } else { base.mask_threshold },
+            finest: self.finest,
             ..base.clone()
         }
     }
 
     pub fn label(&self) -> String {
         match self.method {
+            Method::Quad if self.finest == Finest::Rgss => format!("quad rgss {} L={}", self.rule_name(), self.levels),
             Method::Quad | Method::Tri => format!("{} {} L={}", self.method.name(), self.rule_name(), self.levels),
             Method::Ssaa => format!("ssaa S={}", self.ss),
             Method::Upscale => format!(

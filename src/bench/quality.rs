@@ -361,6 +361,7 @@ pub(crate) mod tests {
                 scale: None,
                 upscaler: None,
                 selective_samples: None,
+                finest: crate::sampling::Finest::Lattice,
             },
             fps,
             frame_ms: ms,

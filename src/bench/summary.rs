@@ -375,6 +375,7 @@ mod tests {
                 levels: vec![3],
                 rules: vec![Rule::Support],
                 lattice: Lattice::Nested,
+                finests: vec![crate::sampling::Finest::Lattice],
                 baselines: crate::bench::Baselines::NONE,
                 out_dir: "out".into(),
                 cache_dir: "cache".into(),

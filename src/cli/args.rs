@@ -3,7 +3,7 @@
 
 use crate::gpu::{DeviceSelector, GpuDesc};
 use crate::render::{BackendChoice, RenderSettings};
-use crate::sampling::{Lattice, Method, Rule, SamplingSettings, TraceMode, Upscaler};
+use crate::sampling::{Finest, Lattice, Method, Rule, SamplingSettings, TraceMode, Upscaler};
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::Args;
 
@@ -117,6 +117,9 @@ pub struct SamplingArgs {
     /// (0 all, inf none).
     #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
     pub mask_threshold: f32,
+    /// quad: the finest level's pattern, the square lattice or the rotated grid (rgss; --ss 2).
+    #[arg(long, value_parser = named(&Finest::ALL, Finest::name), default_value = "lattice")]
+    pub finest: Finest,
 }
 
 impl SamplingArgs {
@@ -136,6 +139,7 @@ impl SamplingArgs {
             sharpness: self.sharpness,
             selective_samples: self.selective_samples,
             mask_threshold: self.mask_threshold,
+            finest: self.finest,
         }
     }
 }

@@ -4,7 +4,7 @@
 use super::args::{named, FrameArgs, GpuArgs, TimingArgs};
 use super::scene::SceneArgs;
 use crate::render::Renderer;
-use crate::sampling::{Lattice, Rule, SamplingSettings, TraceMode};
+use crate::sampling::{Finest, Lattice, Rule, SamplingSettings, TraceMode};
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
@@ -38,6 +38,9 @@ pub struct BenchArgs {
     pub lattice: Lattice,
     #[arg(long, value_parser = named(&TraceMode::ALL, TraceMode::name), default_value = "list")]
     pub trace_mode: TraceMode,
+    /// quad's finest patterns to sweep, comma-separated: lattice, rgss (the rotated grid; --ss 2).
+    #[arg(long, value_parser = named(&Finest::ALL, Finest::name), value_delimiter = ',', default_value = "lattice")]
+    pub finests: Vec<Finest>,
     /// The methods users pick instead to include, comma-separated (fxaa, upscale, checkerboard,
     /// selective; "none" for none).
     #[arg(long, value_delimiter = ',', default_value = "fxaa,upscale,checkerboard,selective")]
@@ -118,6 +121,9 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
     {
         anyhow::bail!("--suite runs its own scenes with their cameras: add files with --suite-scenes instead of --scene/--camera/--look-from/--look-at/--fov");
     }
+    if a.finests.contains(&Finest::Rgss) && a.ss != 2 {
+        anyhow::bail!("--finests rgss with --ss {}: the rotated grid is 2×2 samples a pixel (--ss 2)", a.ss);
+    }
     if a.thresholds.iter().any(|t| t.is_nan() || *t < 0.0) {
         anyhow::bail!("--thresholds {:?}: every τ must be >= 0 (inf allowed)", a.thresholds);
     }
@@ -139,6 +145,7 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
         levels: a.levels.clone(),
         rules: a.rules.clone(),
         lattice: a.lattice,
+        finests: a.finests.clone(),
         baselines,
         out_dir: a.out_dir.clone(),
         cache_dir: a.cache_dir.clone().unwrap_or_else(crate::bench::reference::default_cache_dir),

@@ -149,6 +149,7 @@ pub fn frame_json(r: &Renderer, s: &RenderSettings, f: &Frame, validation_messag
         "threshold": threshold_json(s.sampling.threshold),
         "rule": s.sampling.rule,
         "lattice": s.sampling.lattice,
+        "finest": s.sampling.finest,
         "trace_mode": s.sampling.trace_mode,
         "ss": s.sampling.effective_ss(),
         "level_bytes": f.stats.level_bytes,

@@ -3,7 +3,7 @@
 //! level. shaders/lattice.glsl is the GPU twin, written to the same formulas in the same order;
 //! tests compare them on random textures.
 
-use super::levels::Level;
+use super::levels::{Level, Pattern, RGSS_OFFSETS};
 
 /// A sample index (i, j) in a level; i along the row.
 pub type Ij = (i32, i32);
@@ -81,6 +81,12 @@ impl Support {
 
 /// Screen position of sample (i, j) of a level.
 pub fn position(level: &Level, i: i32, j: i32) -> [f32; 2] {
+    if level.pattern == Pattern::Rgss {
+        // As camera.glsl sums it: origin + pixel centre + offset.
+        let o = RGSS_OFFSETS[((i & 1) + 2 * (j & 1)) as usize];
+        let centre = [(i >> 1) as f32 + 0.5, (j >> 1) as f32 + 0.5];
+        return [level.origin[0] + centre[0] + o[0] / 16.0, level.origin[1] + centre[1] + o[1] / 16.0];
+    }
     let shift = if level.is_tri() && (j & 1) == 1 { 0.5 } else { 0.0 };
     [level.origin[0] + (i as f32 + 0.5 + shift) * level.spacing, level.origin[1] + (j as f32 + 0.5) * level.spacing]
 }
@@ -348,6 +354,23 @@ mod tests {
             let c = levels(tri, Lattice::Centred);
             assert!((0..c[2].width as i32).all(|i| coincident(&c[2], &c[1], i, 0).is_none()));
         }
+    }
+
+    #[test]
+    fn nested_coarse_samples_sit_on_each_pixels_first_rotated_grid_sample() {
+        let mut l = plan_levels(13, 9, 2, 3, false, Lattice::Nested).unwrap();
+        super::super::levels::with_rgss_finest(&mut l, Lattice::Nested);
+        let (fine, coarse) = (&l[2], &l[1]);
+        for j in 0..fine.height as i32 {
+            for i in 0..fine.width as i32 {
+                let expect = (i % 2 == 0 && j % 2 == 0).then_some((i / 2, j / 2));
+                assert_eq!(coincident(fine, coarse, i, j), expect, "({i},{j})");
+            }
+        }
+        // Level 0 on level 1's even samples, as on the square nested lattice.
+        assert_eq!(coincident(coarse, &l[0], 2, 4), Some((1, 2)));
+        assert_eq!(position(fine, 0, 0), [0.375, 0.125]);
+        assert_eq!(position(fine, 3, 1), [1.625, 0.875]);
     }
 
     /// Every shape of level pair: both patterns and lattices, odd and even sizes, 1-wide levels.

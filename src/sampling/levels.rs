@@ -45,6 +45,24 @@ impl Level {
     }
 }
 
+/// The rotated grid's offsets from the pixel centre in 1/16 pixel, sample (i mod 2) + 2·(j mod 2)
+/// of a pixel (camera.glsl's RGSS_OFFSETS: the standard 4× MSAA positions).
+pub const RGSS_OFFSETS: [[f32; 2]; 4] = [[-2.0, -6.0], [6.0, -2.0], [-6.0, 2.0], [2.0, 6.0]];
+
+/// A quad frame's finest level on the rotated grid (S = 2, so its sample (i, j) is sample
+/// (i mod 2, j mod 2) of pixel (i/2, j/2)). Nested coarser levels move onto each pixel's first
+/// rotated-grid sample, (−⅛, −⅜) from its centre, so each coarse sample is still a fine one.
+pub fn with_rgss_finest(levels: &mut [Level], lattice: Lattice) {
+    let n = levels.len();
+    levels[n - 1].pattern = Pattern::Rgss;
+    if lattice == Lattice::Nested {
+        let first = RGSS_OFFSETS[0].map(|o| 0.5 + o / 16.0);
+        for l in &mut levels[..n - 1] {
+            l.origin = first.map(|p| p - 0.5 * l.spacing);
+        }
+    }
+}
+
 /// Samples of a coarser level along an axis where the finer has `n`: ⌊n/2⌋ + 1, or for the tri
 /// grid's rows (the x axis), whose coarse level also has a column left of the finer one's first
 /// sample, ⌈n/2⌉ + 2.

@@ -84,6 +84,28 @@ pub enum Lattice {
     Nested,
 }
 
+/// The finest level's pattern for quad (issue 13): the square lattice of the other levels, or the
+/// rotated grid (RGSS, the 4× MSAA positions; S = 2), whose four samples a pixel see the near
+/// horizontal and vertical edges a square grid aliases. Coarser levels stay square; nested ones
+/// sit on each pixel's first rotated-grid sample, so coarse rays are still reused.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Finest {
+    Lattice,
+    Rgss,
+}
+
+impl Finest {
+    pub const ALL: [Finest; 2] = [Finest::Lattice, Finest::Rgss];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Finest::Lattice => "lattice",
+            Finest::Rgss => "rgss",
+        }
+    }
+}
+
 impl Method {
     pub const ALL: [Method; 9] = [
         Method::Classic,
@@ -192,6 +214,8 @@ pub struct SamplingSettings {
     /// selective: a pixel is supersampled where its contrast (the decision metric of §2 over its
     /// eight neighbours) is at least this (0 flags every pixel, inf none).
     pub mask_threshold: f32,
+    /// quad: the finest level's pattern.
+    pub finest: Finest,
 }
 
 impl Default for SamplingSettings {
@@ -211,6 +235,7 @@ impl Default for SamplingSettings {
             sharpness: 0.25,
             selective_samples: 8,
             mask_threshold: 0.05,
+            finest: Finest::Lattice,
         }
     }
 }
@@ -237,6 +262,7 @@ impl SamplingSettings {
             scale_bits: if self.method == Method::Upscale { self.scale.to_bits() } else { 0 },
             upscaler: if self.method == Method::Upscale { Some(self.upscaler) } else { None },
             selective_samples: if self.method == Method::Selective { self.selective_samples } else { 0 },
+            finest: if self.method == Method::Quad { self.finest } else { Finest::Lattice },
         }
     }
 
@@ -259,6 +285,14 @@ impl SamplingSettings {
         if ![4, 8, 16].contains(&self.selective_samples) {
             bail!("--selective-samples {}: 4 (rotated grid), 8 or 16 (N-rooks)", self.selective_samples);
         }
+        if self.finest == Finest::Rgss && !(self.method == Method::Quad && self.ss == 2) {
+            bail!(
+                "--finest rgss with --method {} --ss {}: the rotated grid is 2×2 samples a pixel on the square \
+                 grid (--method quad --ss 2)",
+                self.method.name(),
+                self.ss
+            );
+        }
         if self.mask_threshold.is_nan() || self.mask_threshold < 0.0 {
             bail!("--mask-threshold {}: must be a number >= 0 (0 flags every pixel, inf none)", self.mask_threshold);
         }
@@ -277,4 +311,5 @@ pub struct Shape {
     pub scale_bits: u32,
     pub upscaler: Option<Upscaler>,
     pub selective_samples: u32,
+    pub finest: Finest,
 }

@@ -8,8 +8,8 @@
 //! frame's memory follows the screen, not S² (`memory.rs`); the levels above it are at most a
 //! quarter of its size and are kept whole, and are decided on once for all the strips.
 
-use super::levels::{plan_levels, Level, Pattern};
-use super::{Lattice, Method, SamplingSettings, Upscaler};
+use super::levels::{plan_levels, with_rgss_finest, Level, Pattern};
+use super::{Finest, Lattice, Method, SamplingSettings, Upscaler};
 use anyhow::Result;
 
 /// Rows [first, first + count) of a level, or of the screen.
@@ -188,7 +188,13 @@ pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<Frame
             l[0].pattern = Pattern::Rgss;
             l
         }
-        Method::Quad | Method::Tri => plan_levels(width, height, ss, s.levels, s.method == Method::Tri, s.lattice)?,
+        Method::Quad | Method::Tri => {
+            let mut l = plan_levels(width, height, ss, s.levels, s.method == Method::Tri, s.lattice)?;
+            if s.method == Method::Quad && s.finest == Finest::Rgss {
+                with_rgss_finest(&mut l, s.lattice);
+            }
+            l
+        }
     };
     for l in &mut levels {
         l.origin = [l.origin[0] + s.offset[0], l.origin[1] + s.offset[1]];
