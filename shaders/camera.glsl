@@ -35,13 +35,4 @@ vec3 camera_dir(vec2 screen) {
     return frame.cam_forward.xyz + ndc.x * frame.cam_right.xyz + ndc.y * frame.cam_up.xyz;
 }
 
-// Octahedral encoding of a unit normal into two numbers in [-1, 1].
-vec2 encode_normal(vec3 n) {
-    float l1 = abs(n.x) + abs(n.y) + abs(n.z);
-    if (l1 == 0.0) return vec2(0.0);
-    vec2 p = n.xy / l1;
-    if (n.z < 0.0) p = (1.0 - abs(p.yx)) * vec2(p.x >= 0.0 ? 1.0 : -1.0, p.y >= 0.0 ? 1.0 : -1.0);
-    return p;
-}
-
 #endif

@@ -108,7 +108,7 @@ struct TracePush {
     uint write_radiance; // OUTPUT_SCREEN: 1 writes the linear radiance too
     float cone_spacing;  // the spacing a sample's texture footprint is taken at (see level_trace)
     uint sample_count;   // TRACE_SAMPLES: supersamples a listed pixel (4: rotated grid, 8/16: N-rooks)
-    uint pad0;
+    uint write_geo;      // 1: write each sample's packed first hit (geometry-aware decisions)
 };
 
 #define PATTERN_QUAD 0u
@@ -144,10 +144,14 @@ struct DecidePush {
     uint tri;            // 1: offset-row lattice
     float threshold;     // τ: flag when d >= τ
     uint record_decisions; // 1: write (contrast, flag) of every sample (captures)
-    uint pad0;
+    uint metric;         // METRIC_COLOUR, METRIC_GEOMETRY or METRIC_BOTH
     uint pad1;
     uint pad2;
 };
+
+#define METRIC_COLOUR   0u
+#define METRIC_GEOMETRY 1u
+#define METRIC_BOTH     2u
 
 // The support of one class of fine samples (sample (i, j) is class (i & 1) + 2·(j & 3)),
 // relative to its base coarse sample (i >> 1, j >> 1); src/sampling/lattice.rs `support_table`.
@@ -182,6 +186,8 @@ struct RefinePush {
     uint store_row0;     // the fine image holds rows from this one on
     uint max_groups_x;   // the device's maxComputeWorkGroupCount[0] (for DispatchArgs)
     uint table_base;     // this level's first SupportClass in the table
+    uint fine_geo;       // 1: the fine level is decided from too: write its non-traced samples' hits
+    uint pad0;
 };
 
 #define RULE_PARENT  0u

@@ -1,15 +1,18 @@
 #version 460
 // The decision pass over a coarse level (ALGORITHM.md §2): the contrast of each sample,
 // d(c) = (1/P)·Σ_pairs ‖f(c) − (f(a)+f(b))/2‖₁ over the opposite pairs with a sample in the
-// level (4 for quad, 3 for tri; a missing member stands in as c; none: d = 0), with f the tone-mapped display RGB; the sample is flagged when
-// d ≥ τ, one bit a sample (the layout of traced bits, lattice.glsl; the frame clears them). A
+// level (4 for quad, 3 for tri; a missing member stands in as c; none: d = 0), with f the
+// tone-mapped display RGB; the sample is flagged when d ≥ τ, one bit a sample (the layout of traced bits, lattice.glsl; the frame clears them). A
 // workgroup decides an 8×8 block from a shared-memory tile with a one-sample halo, so every
-// colour is unpacked and tone-mapped once a workgroup rather than once a pair.
+// colour is unpacked and tone-mapped once a workgroup rather than once a pair. Geometry-aware
+// metrics (issue 13) add the level's first hits: a geometric edge (geometry.glsl) between a
+// sample and a pair counts as contrast 1.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 #include "pack.glsl"
 #include "tonemap.glsl"
 #include "lattice.glsl"
+#include "geometry.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(push_constant) uniform PushBlock { DecidePush pc; };
@@ -18,9 +21,12 @@ layout(std430, set = 0, binding = 1) buffer Flags { uint flag_bits[]; };
 // Captures only (record_decisions): (contrast bits, flag) of every sample; frames bind a dummy
 // that is never written.
 layout(std430, set = 0, binding = 2) writeonly buffer Decisions { uvec2 decisions[]; };
+// METRIC_GEOMETRY / METRIC_BOTH: the level's packed first hits (geometry.glsl).
+layout(set = 0, binding = 3, rg32ui) uniform readonly uimage2D coarse_geo;
 
 const int TILE = 10;
 shared vec3 s_feature[TILE * TILE];
+shared uvec2 s_geo[TILE * TILE];
 
 void main() {
     ivec2 origin = ivec2(gl_WorkGroupID.xy) * 8 - 1;
@@ -29,14 +35,17 @@ void main() {
         uint packed = inside_level(c, pc.dims) ? imageLoad(coarse_color, c).r : 0u;
         // Level colours are exposure-scaled already: the feature is their display colour.
         s_feature[k] = display_rgb(unpack_rgb9e5(packed), 1.0);
+        if (pc.metric != METRIC_COLOUR) s_geo[k] = inside_level(c, pc.dims) ? imageLoad(coarse_geo, c).rg : uvec2(GEO_MISS, 0u);
     }
     barrier();
     ivec2 c = ivec2(gl_GlobalInvocationID.xy);
     if (!inside_level(c, pc.dims)) return;
     bool tri = pc.tri != 0u;
-    vec3 fc = s_feature[(c.y - origin.y) * TILE + c.x - origin.x];
+    int tc = (c.y - origin.y) * TILE + c.x - origin.x;
+    vec3 fc = s_feature[tc];
     float sum = 0.0;
     uint pairs = 0u;
+    bool edge = false;
     int npairs = tri ? 3 : 4;
     for (int k = 0; k < npairs; k++) {
         ivec2 a, b;
@@ -44,14 +53,17 @@ void main() {
         bool in_a = inside_level(a, pc.dims), in_b = inside_level(b, pc.dims);
         if (!in_a && !in_b) continue;
         // A missing pair member stands in as the centre (the host twin's border rule).
-        ivec2 ta = a - origin, tb = b - origin;
-        vec3 fa = in_a ? s_feature[ta.y * TILE + ta.x] : fc;
-        vec3 fb = in_b ? s_feature[tb.y * TILE + tb.x] : fc;
-        vec3 d = abs(fc - 0.5 * (fa + fb));
+        int ta = in_a ? (a.y - origin.y) * TILE + a.x - origin.x : tc;
+        int tb = in_b ? (b.y - origin.y) * TILE + b.x - origin.x : tc;
+        vec3 d = abs(fc - 0.5 * (s_feature[ta] + s_feature[tb]));
         sum += d.x + d.y + d.z;
         pairs++;
+        if (pc.metric != METRIC_COLOUR) edge = edge || geometric_edge(s_geo[tc], s_geo[ta], s_geo[tb]);
     }
-    float contrast = pairs == 0u ? 0.0 : sum / float(pairs);
+    // Geometry: a geometric edge has contrast 1 (flagged for every τ <= 1; τ = inf flags
+    // nothing), else 0; both: the larger of it and the colour contrast.
+    float colour = pc.metric == METRIC_GEOMETRY || pairs == 0u ? 0.0 : sum / float(pairs);
+    float contrast = edge ? max(colour, 1.0) : colour;
     bool flag = contrast >= pc.threshold;
     if (flag) atomicOr(flag_bits[traced_word(c, pc.dims.x)], traced_bit(c));
     if (pc.record_decisions != 0u) {

@@ -18,19 +18,19 @@ layout(std140, set = 0, binding = BINDING_FRAME) uniform FrameBlock { FrameUnifo
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(push_constant) uniform PushBlock { uvec2 screen; uint factor; uint pad0; } pc;
-// Per world triangle: (instance, material).
-layout(std430, set = 0, binding = 1) readonly buffer TriObjects { uvec2 tri_objects[]; };
+// Per world triangle: the key of its (instance, material) pair (src/render/objects.rs).
+layout(std430, set = 0, binding = 1) readonly buffer ObjectKeys { uint object_keys[]; };
 layout(std430, set = 0, binding = 2) writeonly buffer Edges { uint edges[]; };
 
-uvec2 object_at(vec2 screen) {
+uint object_at(vec2 screen) {
     Hit h = trace(frame.cam_eye.xyz, camera_dir(screen), 1e30);
-    return h.triangle == NO_HIT ? uvec2(0xffffffffu) : tri_objects[h.triangle];
+    return h.triangle == NO_HIT ? 0xffffffffu : object_keys[h.triangle];
 }
 
 void main() {
     uvec2 p = gl_GlobalInvocationID.xy;
     if (any(greaterThanEqual(p, pc.screen))) return;
-    uvec2 first = object_at(vec2(p) + 0.5 / float(pc.factor));
+    uint first = object_at(vec2(p) + 0.5 / float(pc.factor));
     bool edge = false;
     for (uint b = 0u; b < pc.factor && !edge; b++) {
         for (uint a = 0u; a < pc.factor && !edge; a++) {

@@ -22,6 +22,7 @@
 #include "pack.glsl"
 #include "tonemap.glsl"
 #include "lattice.glsl"
+#include "geometry.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(push_constant) uniform PushBlock { TracePush pc; };
@@ -36,6 +37,10 @@ layout(std430, set = 0, binding = 12) readonly buffer Traced { uint traced_bits[
 // Captures only (record_hits: capture targets bind one vec4 per sample of the level, frames a
 // dummy never written): the first hit's (distance, octahedral normal, material), -1 on a miss.
 layout(std430, set = 0, binding = 17) writeonly buffer Hits { vec4 hits[]; };
+// Geometry-aware decisions (write_geo): each sample's packed first hit (geometry.glsl), for the
+// levels a finer one is decided from; the object key of every world triangle.
+layout(set = 0, binding = 24, rg32ui) uniform writeonly uimage2D level_geo;
+layout(std430, set = 0, binding = 25) readonly buffer ObjectKeys { uint object_keys[]; };
 
 // Which sample this invocation traces, if any (TRACE_SAMPLES: `slot` is its place in the list of
 // supersamples).
@@ -75,6 +80,10 @@ void main() {
             imageStore(screen_display, ivec2(ij), uvec4(pack_display(display_rgb(L, frame.exposure), pc.bgra != 0u)));
         } else {
             imageStore(level_color, ivec2(ij.x, ij.y - pc.store_row0), uvec4(pack_rgb9e5(L * frame.exposure)));
+        }
+        if (pc.write_geo != 0u) {
+            uint object = info.triangle == NO_HIT ? GEO_MISS : object_keys[info.triangle];
+            imageStore(level_geo, ivec2(ij), uvec4(pack_geo(object, info.normal, info.depth), 0u, 0u));
         }
         if (pc.record_hits != 0u) {
             hits[ij.y * pc.dims.x + ij.x] = vec4(info.depth, encode_normal(info.normal), info.material);

@@ -13,6 +13,7 @@
 #include "common.glsl"
 #include "pack.glsl"
 #include "lattice.glsl"
+#include "geometry.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(push_constant) uniform PushBlock { RefinePush pc; };
@@ -23,14 +24,36 @@ layout(std430, set = 0, binding = 3) buffer Traced { uint traced_bits[]; };
 layout(std430, set = 0, binding = 4) writeonly buffer List { uint list[]; };
 layout(std430, set = 0, binding = 5) buffer Args { DispatchArgs args; };
 layout(std430, set = 0, binding = 6) readonly buffer SupportTable { SupportClass support_table[]; };
+// fine_geo: the levels' packed first hits (geometry.glsl), where the fine level is decided from.
+layout(set = 0, binding = 7, rg32ui) uniform readonly uimage2D coarse_geo;
+layout(set = 0, binding = 8, rg32ui) uniform writeonly uimage2D fine_geo;
 
 bool flagged(ivec2 c) {
     return (flag_bits[traced_word(c, pc.coarse_dims.x)] & traced_bit(c)) != 0u;
 }
 
-// What becomes of fine sample p: STATE_*; reused and interpolated samples get their value.
-uint fate(ivec2 p, out uint packed) {
+// The first hit an interpolated sample stands for: its parent's object and normal, and the
+// inverse distance interpolated with the colour's weights when every tap shows that object (exact
+// across a plane; host twin: sampling/geometry.rs `interpolate_geo`).
+uvec2 interpolated_geo(ivec2 tap[4], vec4 weights, ivec2 parent) {
+    uvec2 g = imageLoad(coarse_geo, parent).rg;
+    if (g.x == GEO_MISS) return g;
+    precise float w = 0.0;
+    for (int k = 0; k < 4; k++) {
+        if (weights[k] > 0.0) {
+            uvec2 t = imageLoad(coarse_geo, tap[k]).rg;
+            if (t.x != g.x) return g;
+            w += weights[k] * geo_inv_distance(t);
+        }
+    }
+    return uvec2(g.x, (g.y & 0xffffu) | (packHalf2x16(vec2(w, 0.0)) << 16));
+}
+
+// What becomes of fine sample p: STATE_*; reused and interpolated samples get their value (and,
+// with fine_geo, their first hit).
+uint fate(ivec2 p, out uint packed, out uvec2 geo) {
     packed = 0u;
+    geo = uvec2(GEO_MISS, 0u);
     SupportClass sc = support_table[pc.table_base + uint((p.x & 1) | ((p.y & 3) << 1))];
     ivec2 base = p >> 1;
     ivec2 last = ivec2(pc.coarse_dims) - 1;
@@ -38,6 +61,7 @@ uint fate(ivec2 p, out uint packed) {
         ivec2 c = base + sc.coincident;
         if (all(greaterThanEqual(c, ivec2(0))) && all(lessThanEqual(c, last))) {
             packed = imageLoad(coarse_color, c).r;
+            if (pc.fine_geo != 0u) geo = imageLoad(coarse_geo, c).rg;
             return STATE_REUSED;
         }
     }
@@ -71,6 +95,7 @@ uint fate(ivec2 p, out uint packed) {
         if (weights[k] > 0.0) color += weights[k] * unpack_rgb9e5(imageLoad(coarse_color, tap[k]).r);
     }
     packed = pack_rgb9e5(color);
+    if (pc.fine_geo != 0u) geo = interpolated_geo(tap, weights, parent);
     return STATE_INTERPOLATED;
 }
 
@@ -80,11 +105,13 @@ void main() {
     bool traced = false;
     if (in_level) {
         uint packed;
-        traced = fate(p, packed) == STATE_TRACED;
+        uvec2 geo;
+        traced = fate(p, packed, geo) == STATE_TRACED;
         if (traced) {
             atomicOr(traced_bits[traced_word(p, pc.fine_dims.x)], traced_bit(p));
         } else {
             imageStore(fine_color, ivec2(p.x, p.y - int(pc.store_row0)), uvec4(packed));
+            if (pc.fine_geo != 0u) imageStore(fine_geo, p, uvec4(geo, 0u, 0u));
         }
     }
     uvec4 ballot = subgroupBallot(traced);

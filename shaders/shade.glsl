@@ -305,6 +305,7 @@ struct PrimaryInfo {
     float depth;     // distance to the first hit, -1 on a miss
     vec3 normal;     // shading normal of the first hit
     float material;  // material index, -1 on a miss
+    uint triangle;   // world triangle of the first hit, NO_HIT on a miss
 };
 
 struct Branch {
@@ -362,6 +363,7 @@ vec3 radiance(vec3 origin, vec3 dir, float spread, out PrimaryInfo primary) {
     primary.depth = -1.0;
     primary.normal = vec3(0.0);
     primary.material = -1.0;
+    primary.triangle = NO_HIT;
     Branch stack[BRANCH_STACK];
     int top = 0;
     Branch cur = Branch(origin, dir, vec3(1.0), 0u);
@@ -380,6 +382,7 @@ vec3 radiance(vec3 origin, vec3 dir, float spread, out PrimaryInfo primary) {
                 primary.depth = h.t * length(cur.d);
                 primary.normal = s.ns;
                 primary.material = float(s.material);
+                primary.triangle = h.triangle;
             }
             if (s.emit_cos > 0.0) L += cur.weight * m.emittance.rgb;
             float kd = (1.0 - m.reflectance) * (1.0 - m.transparency);

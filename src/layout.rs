@@ -134,7 +134,7 @@ pub struct TracePush {
     pub write_radiance: u32,
     pub cone_spacing: f32,
     pub sample_count: u32,
-    pub pad0: u32,
+    pub write_geo: u32,
 }
 
 pub const PATTERN_QUAD: u32 = 0;
@@ -171,10 +171,14 @@ pub struct DecidePush {
     pub tri: u32,
     pub threshold: f32,
     pub record_decisions: u32,
-    pub pad0: u32,
+    pub metric: u32,
     pub pad1: u32,
     pub pad2: u32,
 }
+
+pub const METRIC_COLOUR: u32 = 0;
+pub const METRIC_GEOMETRY: u32 = 1;
+pub const METRIC_BOTH: u32 = 2;
 
 /// Push constants of the refinement pass.
 #[repr(C)]
@@ -194,6 +198,8 @@ pub struct RefinePush {
     pub store_row0: u32,
     pub max_groups_x: u32,
     pub table_base: u32,
+    pub fine_geo: u32,
+    pub pad0: u32,
 }
 
 /// The support of one class of fine samples (`SupportClass` in common.glsl;

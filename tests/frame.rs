@@ -179,7 +179,9 @@ fn descriptor_bindings_come_from_the_shaders() {
             ("Traced", 3),
             ("List", 4),
             ("Args", 5),
-            ("SupportTable", 6)
+            ("SupportTable", 6),
+            ("coarse_geo", 7),
+            ("fine_geo", 8)
         ]
     );
     let trace = reflect_bindings(trisample::shaders::level_trace(trisample::shaders::Backend::Bvh)).unwrap();

@@ -140,7 +140,7 @@ fn host_structs_match_glsl() {
             write_radiance,
             cone_spacing,
             sample_count,
-            pad0
+            write_geo
         ]
     );
     check_layout!(r, "DispatchArgs", DispatchArgs, [x, y, z, count]);
@@ -156,7 +156,7 @@ fn host_structs_match_glsl() {
         GpuSupportClass,
         [taps01, taps23, weights, parent, has_coincident, coincident, row_taps, row_weights, pad]
     );
-    check_layout!(r, "DecidePush", DecidePush, [dims, tri, threshold, record_decisions, pad0, pad1, pad2]);
+    check_layout!(r, "DecidePush", DecidePush, [dims, tri, threshold, record_decisions, metric, pad1, pad2]);
     check_layout!(
         r,
         "RefinePush",
@@ -175,7 +175,9 @@ fn host_structs_match_glsl() {
             rows,
             store_row0,
             max_groups_x,
-            table_base
+            table_base,
+            fine_geo,
+            pad0
         ]
     );
     check_layout!(

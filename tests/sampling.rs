@@ -7,10 +7,10 @@ mod common;
 use common::*;
 use glam::{Mat4, Vec3};
 use trisample::layout::STATE_TRACED;
-use trisample::render::{Capture, RenderSettings};
+use trisample::render::{Capture, DecideInput, RenderSettings};
 use trisample::sampling::host::{self, Fate};
 use trisample::sampling::lattice::coincident;
-use trisample::sampling::{plan_frame, sample_map, Finest, Lattice, Method, Rule, SamplingSettings, TraceMode};
+use trisample::sampling::{plan_frame, sample_map, Finest, Lattice, Method, Metric, Rule, SamplingSettings, TraceMode};
 use trisample::scene::{cornell_box, Camera, Instance, Material, Mesh, Scene};
 
 const W: u32 = 48;
@@ -273,7 +273,8 @@ fn gpu_decision_pass_matches_host_contrast_on_random_textures() {
                 })
                 .collect();
             let tau = 0.2;
-            let gpu = r.gpu_decide(tri, w, h, &colors, tau).unwrap();
+            let input = DecideInput { tri, width: w, height: h, colors: &colors, geo: None, metric: Metric::Colour };
+            let gpu = r.gpu_decide(&input, tau).unwrap();
             let level = trisample::sampling::plan_levels(w, h, 1, 1, tri, Lattice::Centred).unwrap()[0];
             // The GPU decides on the colours as a level image stores them.
             let stored: Vec<[f32; 4]> = colors.iter().map(|&c| trisample::sampling::pack::quantize(c)).collect();

@@ -16,7 +16,7 @@ pub mod timing;
 
 use crate::metrics::{compare_with_map, missed_features, ErrorMetrics};
 use crate::render::{RenderSettings, Renderer};
-use crate::sampling::{Finest, Lattice, Method, Rule, SamplingSettings, Upscaler};
+use crate::sampling::{Finest, Lattice, Method, Metric, Rule, SamplingSettings, Upscaler};
 use anyhow::Result;
 use std::path::PathBuf;
 use timing::{time_frames, Timing};
@@ -39,6 +39,8 @@ pub struct RunSpec {
     pub selective_samples: Option<u32>,
     /// quad: the finest level's pattern ("lattice" for every other method).
     pub finest: Finest,
+    /// quad and tri: what the decision reads ("colour" for every other method).
+    pub metric: Metric,
 }
 
 /// The methods users pick instead that a sweep includes (`--baselines`), and their parameters.
@@ -116,6 +118,8 @@ pub struct BenchSettings {
     pub lattice: Lattice,
     /// quad's finest patterns to sweep.
     pub finests: Vec<Finest>,
+    /// Decision metrics to sweep (quad and tri).
+    pub metrics: Vec<Metric>,
     pub baselines: Baselines,
     pub out_dir: PathBuf,
     pub cache_dir: PathBuf,
@@ -137,6 +141,7 @@ impl BenchSettings {
             upscaler: None,
             selective_samples: None,
             finest: Finest::Lattice,
+            metric: Metric::Colour,
         };
         let mut specs = vec![base(Method::Classic, 1), base(Method::Ssaa, ss), base(Method::Rgss, 2)];
         let b = &self.baselines;
@@ -165,10 +170,14 @@ impl BenchSettings {
             if !wanted {
                 continue;
             }
-            for &rule in &self.rules {
-                for &levels in &self.levels {
-                    for &threshold in &self.thresholds {
-                        specs.push(RunSpec { method, rule, levels, ss, threshold, finest, ..base(method, ss) });
+            for &metric in &self.metrics {
+                for &rule in &self.rules {
+                    for &levels in &self.levels {
+                        for &threshold in &self.thresholds {
+                            let spec =
+                                RunSpec { method, rule, levels, ss, threshold, finest, metric, ..base(method, ss) };
+                            specs.push(spec);
+                        }
                     }
                 }
             }
@@ -191,14 +200,22 @@ impl RunSpec {
             selective_samples: self.selective_samples.unwrap_or(base.selective_samples),
             mask_threshold: if self.method == Method::Selective { self.threshold } else { base.mask_threshold },
             finest: self.finest,
+            metric: self.metric,
             ..base.clone()
         }
     }
 
     pub fn label(&self) -> String {
         match self.method {
-            Method::Quad if self.finest == Finest::Rgss => format!("quad rgss {} L={}", self.rule_name(), self.levels),
-            Method::Quad | Method::Tri => format!("{} {} L={}", self.method.name(), self.rule_name(), self.levels),
+            Method::Quad | Method::Tri => {
+                let finest = if self.finest == Finest::Rgss { " rgss" } else { "" };
+                let metric = match self.metric {
+                    Metric::Colour => "",
+                    Metric::Geometry => " geometry",
+                    Metric::Both => " both",
+                };
+                format!("{}{finest}{metric} {} L={}", self.method.name(), self.rule_name(), self.levels)
+            }
             Method::Ssaa => format!("ssaa S={}", self.ss),
             Method::Upscale => format!(
                 "upscale {} x{}",

@@ -362,6 +362,7 @@ pub(crate) mod tests {
                 upscaler: None,
                 selective_samples: None,
                 finest: crate::sampling::Finest::Lattice,
+                metric: crate::sampling::Metric::Colour,
             },
             fps,
             frame_ms: ms,

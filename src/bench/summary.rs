@@ -376,6 +376,7 @@ mod tests {
                 rules: vec![Rule::Support],
                 lattice: Lattice::Nested,
                 finests: vec![crate::sampling::Finest::Lattice],
+                metrics: vec![crate::sampling::Metric::Colour],
                 baselines: crate::bench::Baselines::NONE,
                 out_dir: "out".into(),
                 cache_dir: "cache".into(),

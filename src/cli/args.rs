@@ -3,7 +3,7 @@
 
 use crate::gpu::{DeviceSelector, GpuDesc};
 use crate::render::{BackendChoice, RenderSettings};
-use crate::sampling::{Finest, Lattice, Method, Rule, SamplingSettings, TraceMode, Upscaler};
+use crate::sampling::{Finest, Lattice, Method, Metric, Rule, SamplingSettings, TraceMode, Upscaler};
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::Args;
 
@@ -120,6 +120,10 @@ pub struct SamplingArgs {
     /// quad: the finest level's pattern, the square lattice or the rotated grid (rgss; --ss 2).
     #[arg(long, value_parser = named(&Finest::ALL, Finest::name), default_value = "lattice")]
     pub finest: Finest,
+    /// quad, tri: what decides refinement — colour contrast, geometric edges (object, normal,
+    /// depth), or both.
+    #[arg(long, value_parser = named(&Metric::ALL, Metric::name), default_value = "colour")]
+    pub metric: Metric,
 }
 
 impl SamplingArgs {
@@ -140,6 +144,7 @@ impl SamplingArgs {
             selective_samples: self.selective_samples,
             mask_threshold: self.mask_threshold,
             finest: self.finest,
+            metric: self.metric,
         }
     }
 }

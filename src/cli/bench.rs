@@ -4,7 +4,7 @@
 use super::args::{named, FrameArgs, GpuArgs, TimingArgs};
 use super::scene::SceneArgs;
 use crate::render::Renderer;
-use crate::sampling::{Finest, Lattice, Rule, SamplingSettings, TraceMode};
+use crate::sampling::{Finest, Lattice, Metric, Rule, SamplingSettings, TraceMode};
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
@@ -41,6 +41,9 @@ pub struct BenchArgs {
     /// quad's finest patterns to sweep, comma-separated: lattice, rgss (the rotated grid; --ss 2).
     #[arg(long, value_parser = named(&Finest::ALL, Finest::name), value_delimiter = ',', default_value = "lattice")]
     pub finests: Vec<Finest>,
+    /// Decision metrics to sweep, comma-separated: colour, geometry, both.
+    #[arg(long, value_parser = named(&Metric::ALL, Metric::name), value_delimiter = ',', default_value = "colour")]
+    pub metrics: Vec<Metric>,
     /// The methods users pick instead to include, comma-separated (fxaa, upscale, checkerboard,
     /// selective; "none" for none).
     #[arg(long, value_delimiter = ',', default_value = "fxaa,upscale,checkerboard,selective")]
@@ -146,6 +149,7 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
         rules: a.rules.clone(),
         lattice: a.lattice,
         finests: a.finests.clone(),
+        metrics: a.metrics.clone(),
         baselines,
         out_dir: a.out_dir.clone(),
         cache_dir: a.cache_dir.clone().unwrap_or_else(crate::bench::reference::default_cache_dir),

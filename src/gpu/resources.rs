@@ -61,6 +61,8 @@ pub enum Format {
     Rgba32Float,
     /// One 32-bit unsigned integer (packed level colours, packed display bytes).
     R32Uint,
+    /// Two 32-bit unsigned integers (packed first hits of geometry-aware decisions).
+    Rg32Uint,
     /// 8-bit sRGB-encoded RGBA (sampled textures).
     Rgba8Srgb,
 }
@@ -70,6 +72,7 @@ impl Format {
         match self {
             Format::Rgba32Float => vk::Format::R32G32B32A32_SFLOAT,
             Format::R32Uint => vk::Format::R32_UINT,
+            Format::Rg32Uint => vk::Format::R32G32_UINT,
             Format::Rgba8Srgb => vk::Format::R8G8B8A8_SRGB,
         }
     }
@@ -78,6 +81,7 @@ impl Format {
     pub fn texel_bytes(self) -> u64 {
         match self {
             Format::Rgba32Float => 16,
+            Format::Rg32Uint => 8,
             Format::R32Uint | Format::Rgba8Srgb => 4,
         }
     }

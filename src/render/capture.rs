@@ -6,10 +6,11 @@
 use super::{groups, targets::Targets, Frame, Readback, RenderSettings, Renderer};
 use crate::gpu::{Binding, Buffer, BufferDesc, BufferUsage, Format, Gpu, ImageDesc, ImageUsage, MemoryLocation};
 use crate::layout::{DecidePush, STATE_INTERPOLATED, STATE_REUSED, STATE_TRACED};
+use crate::sampling::geometry::{PackedGeo, MISS};
 use crate::sampling::lattice::coincident;
 use crate::sampling::pack::{pack_rgb9e5, unpack_rgb9e5};
 use crate::sampling::sample_map::LevelStates;
-use crate::sampling::{bits, Lattice, Level};
+use crate::sampling::{bits, Lattice, Level, Metric};
 use anyhow::{ensure, Context, Result};
 
 /// One level as the frame left it.
@@ -26,6 +27,9 @@ pub struct LevelCapture {
     pub state: Vec<u32>,
     /// Per sample (contrast, flag) when a finer level was decided from this one.
     pub decision: Option<Vec<(f32, bool)>>,
+    /// Geometry-aware decisions: every sample's packed first hit (`sampling::geometry`), for the
+    /// levels a finer one is decided from.
+    pub geo: Option<Vec<PackedGeo>>,
 }
 
 impl LevelCapture {
@@ -57,6 +61,7 @@ struct LevelReadback {
     traced: Option<Buffer>,
     decisions: Option<Buffer>,
     hits: Option<Buffer>,
+    geo: Option<Buffer>,
 }
 
 fn decisions_of(words: &[[u32; 2]]) -> Vec<(f32, bool)> {
@@ -98,14 +103,18 @@ impl Renderer {
             for (l, lt) in t.levels.iter().enumerate() {
                 let level = &t.plan.levels[l];
                 let name = |what: &str| format!("capture.level{l}.{what}");
-                let color = match &lt.color {
-                    Some(image) => {
-                        let b = readback(gpu, &name("color"), level.samples() * 4)?;
-                        rec.copy_image_to_buffer(image, &b);
-                        Some(b)
-                    }
-                    None => None,
-                };
+                let image =
+                    |image: Option<&crate::gpu::Image>, what: &str, texel: u64, rec: &mut crate::gpu::Recorder| {
+                        image
+                            .map(|image| -> Result<Buffer> {
+                                let b = readback(gpu, &name(what), level.samples() * texel)?;
+                                rec.copy_image_to_buffer(image, &b);
+                                Ok(b)
+                            })
+                            .transpose()
+                    };
+                let color = image(lt.color.as_ref(), "color", 4, rec)?;
+                let geo = image(lt.geo.as_ref(), "geo", 8, rec)?;
                 let copy =
                     |src: Option<&Buffer>, what: &str, rec: &mut crate::gpu::Recorder| -> Result<Option<Buffer>> {
                         let Some(src) = src else { return Ok(None) };
@@ -116,7 +125,7 @@ impl Renderer {
                 let traced = copy(lt.traced.as_ref(), "traced", rec)?;
                 let decisions = copy(lt.decisions.as_ref(), "decisions", rec)?;
                 let hits = copy(lt.hits.as_ref(), "hits", rec)?;
-                copies.push(LevelReadback { color, traced, decisions, hits });
+                copies.push(LevelReadback { color, traced, decisions, hits, geo });
             }
             rec.barrier_to_host();
             Ok(())
@@ -141,33 +150,38 @@ impl Renderer {
                 Some(b) => Some(decisions_of(&b.read::<[u32; 2]>()?[..n])),
                 None => None,
             };
-            levels.push(LevelCapture { level: *level, color, hit, state, decision });
+            let geo = match &rb.geo {
+                Some(b) => Some(b.read::<PackedGeo>()?[..n].to_vec()),
+                None => None,
+            };
+            levels.push(LevelCapture { level: *level, color, hit, state, decision, geo });
         }
         Ok(Capture { levels })
     }
 
     /// Runs the decision pass alone on a given coarse level (`colors` as level images store
     /// them: they are packed RGB9E5 on the way, so compare against `sampling::pack::quantize` of
-    /// them): returns (contrast, flagged) per sample.
-    pub fn gpu_decide(
-        &self,
-        tri: bool,
-        width: u32,
-        height: u32,
-        colors: &[[f32; 4]],
-        threshold: f32,
-    ) -> Result<Vec<(f32, bool)>> {
+    /// them; `geo` its packed first hits, needed unless the metric is colour): returns (contrast,
+    /// flagged) per sample.
+    pub fn gpu_decide(&self, input: &DecideInput, threshold: f32) -> Result<Vec<(f32, bool)>> {
+        let DecideInput { tri, width, height, colors, geo, metric } = *input;
         let n = u64::from(width) * u64::from(height);
         ensure!(colors.len() as u64 == n, "{} colours for a {width}x{height} texture", colors.len());
+        ensure!(geo.is_some() || !metric.uses_geometry(), "metric {} without hits", metric.name());
         let gpu = &self.gpu;
-        let coarse = gpu.create_image(&ImageDesc {
-            mip_levels: 1,
-            name: "decide_check.coarse",
-            width,
-            height,
-            format: Format::R32Uint,
-            usage: ImageUsage::STORAGE | ImageUsage::TRANSFER_DST,
-        })?;
+        let image = |name: &str, format: Format| {
+            let usage = ImageUsage::STORAGE | ImageUsage::TRANSFER_DST;
+            gpu.create_image(&ImageDesc { mip_levels: 1, name, width, height, format, usage })
+        };
+        let coarse = image("decide_check.coarse", Format::R32Uint)?;
+        let coarse_geo = image("decide_check.geo", Format::Rg32Uint)?;
+        let mut geo_input = gpu.create_buffer(&BufferDesc::new(
+            "decide_check.geo_input",
+            n * 8,
+            BufferUsage::TRANSFER_SRC,
+            MemoryLocation::CpuToGpu,
+        ))?;
+        geo_input.write(geo.unwrap_or(&vec![[MISS, 0]; n as usize]))?;
         let storage = |name: &str, bytes: u64| {
             let usage = BufferUsage::STORAGE | BufferUsage::TRANSFER_SRC | BufferUsage::TRANSFER_DST;
             gpu.create_buffer(&BufferDesc::new(name, bytes.max(16), usage, MemoryLocation::GpuOnly))
@@ -190,12 +204,20 @@ impl Renderer {
                 ("coarse_color", Binding::Image(&coarse)),
                 ("Flags", Binding::Storage(&flags)),
                 ("Decisions", Binding::Storage(&decisions)),
+                ("coarse_geo", Binding::Image(&coarse_geo)),
             ],
         )?;
-        let push =
-            DecidePush { dims: [width, height], tri: tri as u32, threshold, record_decisions: 1, ..Default::default() };
+        let push = DecidePush {
+            dims: [width, height],
+            tri: tri as u32,
+            threshold,
+            record_decisions: 1,
+            metric: super::metric_code(metric),
+            ..Default::default()
+        };
         gpu.run_once("decide_check", |rec| {
             rec.copy_buffer_to_image(&input, &coarse);
+            rec.copy_buffer_to_image(&geo_input, &coarse_geo);
             rec.fill(&flags, 0);
             rec.barrier();
             rec.dispatch(&self.pipelines.decide, &set, bytemuck::bytes_of(&push), groups(width, height));
@@ -219,6 +241,17 @@ impl Renderer {
         }
         Ok(decided)
     }
+}
+
+/// A coarse level for `Renderer::gpu_decide`.
+#[derive(Clone, Copy)]
+pub struct DecideInput<'a> {
+    pub tri: bool,
+    pub width: u32,
+    pub height: u32,
+    pub colors: &'a [[f32; 4]],
+    pub geo: Option<&'a [PackedGeo]>,
+    pub metric: Metric,
 }
 
 fn unpack_rgba(v: u32) -> [f32; 4] {

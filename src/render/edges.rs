@@ -1,18 +1,16 @@
 //! The reference's edge pixels (issue 12's missed-features figure): a pixel whose
 //! reference-rate primary rays hit more than one object or material (or hit and miss). Traced
-//! by shaders/edge_ids.comp, on demand: its pipeline and the per-triangle object ids are made the
-//! first time a bench asks.
+//! by shaders/edge_ids.comp, on demand: its pipeline is made the first time a bench asks; it
+//! compares the renderer's object keys (`objects.rs`).
 
 use super::{RenderSettings, Renderer};
-use crate::gpu::{Binding, Buffer, BufferDesc, BufferUsage, ComputePipeline, ComputePipelineDesc, MemoryLocation};
+use crate::gpu::{Binding, BufferDesc, BufferUsage, ComputePipeline, ComputePipelineDesc, MemoryLocation};
 use crate::layout::FrameUniforms;
 use crate::shaders;
 use anyhow::{bail, Result};
 
 pub(super) struct EdgePass {
     pipeline: ComputePipeline,
-    /// (instance, material) of every world triangle.
-    objects: Buffer,
 }
 
 impl Renderer {
@@ -44,7 +42,7 @@ impl Renderer {
         let mut bindings = self.accel.bindings();
         bindings.extend([
             ("FrameBlock", Binding::Uniform(&self.frame_ubo)),
-            ("TriObjects", Binding::Storage(&pass.objects)),
+            ("ObjectKeys", Binding::Storage(&self.object_keys)),
             ("Edges", Binding::Storage(&out)),
         ]);
         let set = gpu.create_descriptor_set("edges", &pass.pipeline, &bindings)?;
@@ -69,20 +67,12 @@ impl Renderer {
     }
 
     fn make_edge_pass(&self) -> Result<EdgePass> {
-        let geo = &self.scene_buffers.geo;
-        let mut objects = Vec::with_capacity(geo.material.len());
-        for (i, range) in geo.instance_first.iter().enumerate() {
-            let end = geo.instance_first.get(i + 1).copied().unwrap_or(geo.material.len() as u32);
-            objects.extend((*range..end).map(|t| [i as u32, geo.material[t as usize]]));
-        }
-        let desc = BufferDesc::new("edges.tri_objects", 0, BufferUsage::STORAGE, MemoryLocation::GpuOnly);
-        let objects = self.gpu.create_buffer_with_data(&desc, &objects)?;
         let pipeline = self.gpu.create_compute_pipeline(&ComputePipelineDesc {
             name: &format!("edge_ids.{}", self.backend),
             spirv: shaders::edge_ids(self.backend),
             push_constant_size: 16,
             specialization: &[],
         })?;
-        Ok(EdgePass { pipeline, objects })
+        Ok(EdgePass { pipeline })
     }
 }

@@ -9,6 +9,7 @@
 mod camera_control;
 mod capture;
 mod edges;
+mod objects;
 mod pipelines;
 mod post;
 mod post_targets;
@@ -16,7 +17,7 @@ mod scene_gpu;
 mod settings;
 mod targets;
 
-pub use capture::{Capture, LevelCapture};
+pub use capture::{Capture, DecideInput, LevelCapture};
 pub use settings::{BackendChoice, RenderSettings};
 
 use crate::accel::{AccelStats, SceneAccel};
@@ -27,7 +28,9 @@ use crate::gpu::{
 use crate::image_io::Rgba8Image;
 use crate::layout::*;
 use crate::sampling::lattice::{support_table, SUPPORT_CLASSES};
-use crate::sampling::{plan_frame, CountedLevel, FramePlan, Lattice, Level, Pattern, Rows, Rule, Step, TraceMode};
+use crate::sampling::{
+    plan_frame, CountedLevel, FramePlan, Lattice, Level, Metric, Pattern, Rows, Rule, Step, TraceMode,
+};
 use crate::scene::{Scene, ShadingFeatures, WorldGeometry};
 use crate::shaders::Backend;
 use anyhow::{bail, Context, Result};
@@ -156,6 +159,8 @@ pub struct Renderer {
     done: VecDeque<Finished>,
     /// The edge-mask pass, made on first use (`edge_mask`).
     edges: Option<edges::EdgePass>,
+    /// The object key of every world triangle (`objects.rs`).
+    object_keys: Buffer,
     accel: SceneAccel,
     pub accel_stats: AccelStats,
     scene_buffers: SceneBuffers,
@@ -201,6 +206,7 @@ impl Renderer {
         let geo = WorldGeometry::from_scene(&scene);
         let scene_buffers = upload_scene(&gpu, &scene, geo)?;
         let (accel, accel_stats) = SceneAccel::build(&gpu, backend, &scene, &scene_buffers.geo)?;
+        let object_keys = objects::upload_object_keys(&gpu, &scene_buffers.geo)?;
         let pipelines = Pipelines::new(&gpu, backend, &features)?;
         let frame_ubo = gpu.create_buffer(&BufferDesc::new(
             "frame.uniforms",
@@ -236,6 +242,7 @@ impl Renderer {
             in_flight: VecDeque::new(),
             done: VecDeque::new(),
             edges: None,
+            object_keys,
             accel,
             accel_stats,
             scene_buffers,
@@ -508,6 +515,7 @@ impl Renderer {
             accel: &self.accel,
             frame_ubo: &self.frame_ubo,
             counters: &self.counters,
+            object_keys: &self.object_keys,
         };
         let targets = Targets::new(&shared, settings.width, settings.height, plan, capture)?;
         self.targets = Some((settings.clone(), capture, targets));
@@ -563,6 +571,7 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
     let trace_push = |level: usize, mode: u32, rows: Rows| {
         let mut push = trace_push(&plan.levels[level], level, mode, rows, store_row0(level, rows));
         push.record_hits = t.levels[level].hits.is_some() as u32;
+        push.write_geo = t.levels[level].geo.is_some() as u32;
         if s.sampling.lattice == Lattice::Nested {
             // Nested samples may be reused at the finest level: its footprint for textures.
             push.cone_spacing = plan.finest().spacing;
@@ -589,6 +598,7 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
                 tri: lv.is_tri() as u32,
                 threshold: s.sampling.threshold,
                 record_decisions: t.levels[level].decisions.is_some() as u32,
+                metric: metric_code(s.sampling.metric),
                 ..Default::default()
             };
             let set = t.levels[level].decide_set.as_ref().context("decide set")?;
@@ -619,6 +629,8 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
                 store_row0: store_row0(level, rows),
                 max_groups_x: max_groups_x(rec),
                 table_base: (level * SUPPORT_CLASSES) as u32,
+                fine_geo: t.levels[level].geo.is_some() as u32,
+                pad0: 0,
             };
             let set = t.levels[level].refine_set.as_ref().context("refine set")?;
             rec.begin_pass(&format!("refine.level{level}"))?;
@@ -669,6 +681,14 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
     }
     rec.end_pass();
     Ok(())
+}
+
+pub(crate) fn metric_code(m: Metric) -> u32 {
+    match m {
+        Metric::Colour => METRIC_COLOUR,
+        Metric::Geometry => METRIC_GEOMETRY,
+        Metric::Both => METRIC_BOTH,
+    }
 }
 
 /// Every refined level's support classes, at SUPPORT_CLASSES a level (level 0's are unused).

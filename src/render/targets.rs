@@ -33,6 +33,9 @@ pub(crate) struct LevelTargets {
     pub decisions: Option<Buffer>,
     /// Captures: first-hit data of every traced sample.
     pub hits: Option<Buffer>,
+    /// Geometry-aware decisions: every sample's packed first hit (levels a finer one is decided
+    /// from).
+    pub geo: Option<Image>,
 }
 
 pub(crate) struct Targets {
@@ -53,6 +56,15 @@ pub(crate) struct Targets {
     /// Bound where a pass has nothing to bind (never read or written there).
     _dummy_buffer: Buffer,
     _dummy_image: Image,
+    _dummy_geo: Image,
+}
+
+/// What one level's trace pass writes besides the screen.
+struct TraceOutputs<'a> {
+    color: Option<&'a Image>,
+    traced: Option<&'a Buffer>,
+    hits: Option<&'a Buffer>,
+    geo: Option<&'a Image>,
 }
 
 /// The shared per-frame resources a trace set binds besides the level's own.
@@ -63,6 +75,7 @@ pub(crate) struct Shared<'a> {
     pub accel: &'a SceneAccel,
     pub frame_ubo: &'a Buffer,
     pub counters: &'a Buffer,
+    pub object_keys: &'a Buffer,
 }
 
 fn storage_buffer(gpu: &Gpu, name: &str, bytes: u64) -> Result<Buffer> {
@@ -133,6 +146,7 @@ impl Targets {
         check_limits(&plan, width, height, &gpu.limits)?;
         let dummy_buffer = storage_buffer(gpu, "frame.unused", 16)?;
         let dummy_image = storage_image(gpu, "frame.unused_image", 1, 1, Format::R32Uint)?;
+        let dummy_geo = storage_image(gpu, "frame.unused_geo", 1, 1, Format::Rg32Uint)?;
         let radiance = storage_image(gpu, "screen.radiance", width, height, Format::Rgba32Float)?;
         let display = storage_image(gpu, "screen.display", width, height, Format::R32Uint)?;
         let entries = memory::list_entries(&plan);
@@ -158,6 +172,7 @@ impl Targets {
             plan,
             _dummy_buffer: dummy_buffer,
             _dummy_image: dummy_image,
+            _dummy_geo: dummy_geo,
         };
         let n = t.plan.levels.len();
         for (l, level) in t.plan.levels.clone().iter().enumerate() {
@@ -198,7 +213,7 @@ impl Targets {
         let image = |i: &Image| u64::from(i.width) * u64::from(i.height) * i.format.texel_bytes();
         let mut bytes = image(&self.radiance) + image(&self.display);
         for lt in &self.levels {
-            bytes += lt.color.as_ref().map_or(0, image);
+            bytes += lt.color.as_ref().map_or(0, image) + lt.geo.as_ref().map_or(0, image);
             bytes += lt.traced.as_ref().map_or(0, |b| b.size) + lt.flags.as_ref().map_or(0, |b| b.size);
         }
         bytes + self.list.as_ref().map_or(0, |b| b.size) + self.args.as_ref().map_or(0, |b| b.size) + self.post.bytes()
@@ -228,18 +243,16 @@ impl Targets {
             .then(|| storage_buffer(gpu, &format!("level{l}.decisions"), samples * 8))
             .transpose()?;
         let hits = capture.then(|| storage_buffer(gpu, &format!("level{l}.hits"), samples * 16)).transpose()?;
-        let trace_set = self.trace_set(sh, l, color.as_ref(), traced.as_ref(), hits.as_ref())?;
-        Ok(LevelTargets { color, traced, flags, trace_set, decide_set: None, refine_set: None, decisions, hits })
+        let geo = (self.plan.geometry && !finest)
+            .then(|| storage_image(gpu, &format!("level{l}.geo"), level.width, level.height, Format::Rg32Uint))
+            .transpose()?;
+        let outputs =
+            TraceOutputs { color: color.as_ref(), traced: traced.as_ref(), hits: hits.as_ref(), geo: geo.as_ref() };
+        let trace_set = self.trace_set(sh, l, &outputs)?;
+        Ok(LevelTargets { color, traced, flags, trace_set, decide_set: None, refine_set: None, decisions, hits, geo })
     }
 
-    fn trace_set(
-        &self,
-        sh: &Shared,
-        l: u32,
-        color: Option<&Image>,
-        traced: Option<&Buffer>,
-        hits: Option<&Buffer>,
-    ) -> Result<DescriptorSet> {
+    fn trace_set(&self, sh: &Shared, l: u32, out: &TraceOutputs) -> Result<DescriptorSet> {
         let dummy = &self._dummy_buffer;
         let textures = sh.scene.texture_slots();
         let mut bindings = sh.scene.bindings(&textures);
@@ -249,14 +262,16 @@ impl Targets {
         bindings.extend([
             ("FrameBlock", Binding::Uniform(sh.frame_ubo)),
             ("CounterBlock", Binding::Storage(sh.counters)),
-            ("level_color", Binding::Image(color.unwrap_or(&self._dummy_image))),
+            ("level_color", Binding::Image(out.color.unwrap_or(&self._dummy_image))),
+            ("level_geo", Binding::Image(out.geo.unwrap_or(&self._dummy_geo))),
+            ("ObjectKeys", Binding::Storage(sh.object_keys)),
             ("screen_radiance", Binding::Image(out_radiance)),
             ("screen_display", Binding::Image(out_display)),
             ("Samples", Binding::Storage(self.post.samples.as_ref().unwrap_or(dummy))),
             ("List", Binding::Storage(self.list.as_ref().unwrap_or(dummy))),
             ("Args", Binding::Storage(self.args.as_ref().unwrap_or(dummy))),
-            ("Traced", Binding::Storage(traced.unwrap_or(dummy))),
-            ("Hits", Binding::Storage(hits.unwrap_or(dummy))),
+            ("Traced", Binding::Storage(out.traced.unwrap_or(dummy))),
+            ("Hits", Binding::Storage(out.hits.unwrap_or(dummy))),
         ]);
         sh.gpu.create_descriptor_set(&format!("level{l}.trace"), &sh.pipelines.trace, &bindings)
     }
@@ -270,6 +285,7 @@ impl Targets {
                 ("coarse_color", Binding::Image(lt.color.as_ref().expect("a decided level has a colour image"))),
                 ("Flags", Binding::Storage(lt.flags.as_ref().expect("a decided level has flags"))),
                 ("Decisions", Binding::Storage(lt.decisions.as_ref().unwrap_or(&self._dummy_buffer))),
+                ("coarse_geo", Binding::Image(lt.geo.as_ref().unwrap_or(&self._dummy_geo))),
             ],
         )
     }
@@ -290,6 +306,8 @@ impl Targets {
                 ("List", Binding::Storage(need(self.list.as_ref(), l, "trace list")?)),
                 ("Args", Binding::Storage(need(self.args.as_ref(), l, "dispatch arguments")?)),
                 ("SupportTable", Binding::Storage(need(self.support.as_ref(), l, "support table")?)),
+                ("coarse_geo", Binding::Image(coarse.geo.as_ref().unwrap_or(&self._dummy_geo))),
+                ("fine_geo", Binding::Image(fine.geo.as_ref().unwrap_or(&self._dummy_geo))),
             ],
         )
     }

@@ -9,6 +9,8 @@
 //! - the trace list, shared by every refinement: 4 bytes an entry, as many entries as the largest
 //!   refinement dispatch has samples (a whole level above the finest, or a strip), plus its
 //!   16-byte dispatch arguments;
+//! - geometry-aware decisions (`--metric geometry|both`): each level a finer one is decided from
+//!   (l < L − 1) keeps its first hits, w_l·h_l·8 (object key, packed normal and inverse depth);
 //! - every buffer is at least 16 bytes (a one-block level's traced bits take 16, not 8);
 //! - the baselines (issue 12): fxaa and upscale keep the traced frame before their pass (its
 //!   pixels × 20), the edge upscaler EASU's output (W·H·4) for the sharpening; selective a list
@@ -41,6 +43,9 @@ pub fn level_bytes(plan: &FramePlan, width: u32, height: u32) -> u64 {
     bytes += plan.levels[1..].iter().map(bit_bytes).sum::<u64>();
     if n > 1 {
         bytes += plan.levels[..n - 1].iter().map(bit_bytes).sum::<u64>();
+    }
+    if plan.geometry {
+        bytes += plan.levels[..n - 1].iter().map(|l| samples(l.width, l.height) * 8).sum::<u64>();
     }
     if list_entries(plan) > 0 {
         bytes += buffer_bytes(4 * list_entries(plan)) + args_bytes(plan);

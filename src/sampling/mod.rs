@@ -3,6 +3,7 @@
 //! The GPU passes live in shaders/; this module says what they compute, free of Vulkan.
 
 pub mod bits;
+pub mod geometry;
 pub mod host;
 pub mod lattice;
 pub mod levels;
@@ -103,6 +104,34 @@ impl Finest {
             Finest::Lattice => "lattice",
             Finest::Rgss => "rgss",
         }
+    }
+}
+
+/// What the decision pass reads (issue 13; ALGORITHM.md §2 allows hit data in the metric): the
+/// colour contrast alone; geometric edges alone (another object or material, a normal more than
+/// 25° off, a depth step: `geometry.rs`), each counting as contrast 1; or both.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Metric {
+    Colour,
+    Geometry,
+    Both,
+}
+
+impl Metric {
+    pub const ALL: [Metric; 3] = [Metric::Colour, Metric::Geometry, Metric::Both];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Metric::Colour => "colour",
+            Metric::Geometry => "geometry",
+            Metric::Both => "both",
+        }
+    }
+
+    /// Levels a finer one is decided from keep their first hits.
+    pub fn uses_geometry(self) -> bool {
+        self != Metric::Colour
     }
 }
 
@@ -216,6 +245,8 @@ pub struct SamplingSettings {
     pub mask_threshold: f32,
     /// quad: the finest level's pattern.
     pub finest: Finest,
+    /// quad and tri: what the decision reads.
+    pub metric: Metric,
 }
 
 impl Default for SamplingSettings {
@@ -236,6 +267,7 @@ impl Default for SamplingSettings {
             selective_samples: 8,
             mask_threshold: 0.05,
             finest: Finest::Lattice,
+            metric: Metric::Colour,
         }
     }
 }
@@ -263,6 +295,7 @@ impl SamplingSettings {
             upscaler: if self.method == Method::Upscale { Some(self.upscaler) } else { None },
             selective_samples: if self.method == Method::Selective { self.selective_samples } else { 0 },
             finest: if self.method == Method::Quad { self.finest } else { Finest::Lattice },
+            metric: if self.method.is_adaptive() { self.metric } else { Metric::Colour },
         }
     }
 
@@ -312,4 +345,5 @@ pub struct Shape {
     pub upscaler: Option<Upscaler>,
     pub selective_samples: u32,
     pub finest: Finest,
+    pub metric: Metric,
 }

@@ -85,6 +85,8 @@ pub struct FramePlan {
     /// Rows of the finest level held at once (0 when direct).
     pub strip_rows: u32,
     pub post: Post,
+    /// Geometry-aware decisions: the levels a finer one is decided from keep their first hits.
+    pub geometry: bool,
 }
 
 /// What one GPU counter slot of a frame counts: a level, or selective's supersamples.
@@ -172,7 +174,7 @@ fn baseline_plan(width: u32, height: u32, s: &SamplingSettings) -> Result<FrameP
             (Post::Selective { samples: s.selective_samples }, vec![all, Step::Mask, Step::TraceSamples, Step::Combine])
         }
     };
-    Ok(FramePlan { levels: vec![level], steps, ss: 1, direct: true, strip_rows: 0, post })
+    Ok(FramePlan { levels: vec![level], steps, ss: 1, direct: true, strip_rows: 0, post, geometry: false })
 }
 
 pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<FramePlan> {
@@ -203,7 +205,7 @@ pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<Frame
     let direct = levels.len() == 1 && ss == 1 && finest.pattern == Pattern::Quad;
     if direct {
         let steps = vec![Step::TraceAll { level: 0, rows: Rows::all(finest.height) }];
-        return Ok(FramePlan { levels, steps, ss, direct, strip_rows: 0, post: Post::None });
+        return Ok(FramePlan { levels, steps, ss, direct, strip_rows: 0, post: Post::None, geometry: false });
     }
     let n = levels.len();
     let mut steps = Vec::new();
@@ -233,7 +235,8 @@ pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<Frame
         steps.push(Step::Resolve { rows: Rows { first: first / ss, count: rows.count / ss } });
         first += rows.count;
     }
-    Ok(FramePlan { levels, steps, ss, direct, strip_rows: strip, post: Post::None })
+    let geometry = n > 1 && s.metric.uses_geometry();
+    Ok(FramePlan { levels, steps, ss, direct, strip_rows: strip, post: Post::None, geometry })
 }
 
 #[cfg(test)]
