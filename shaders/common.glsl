@@ -20,18 +20,60 @@ struct FrameUniforms {
     uint punctual_count; // point and directional lights in `punctual`
 };
 
-// A material: the paper's five properties plus a base colour.
+// A material's use of a texture (src/scene TextureRef, placed in an array by
+// src/scene/textures.rs).
+struct TexRef {
+    vec4 row0;           // xyz: u' = row0 · (u, v, 1) (KHR_texture_transform), w unused
+    vec4 row1;           // xyz: v' = row1 · (u, v, 1), w unused
+    int slot;            // texture array (element of binding 14), -1: none
+    int layer;           // layer of that array
+    uint tex_coord;      // 0: TEXCOORD_0, 1: TEXCOORD_1
+    float lod_bias;      // ½·log2 |det| of the transform: its change of texel density
+};
+
+#define ALPHA_OPAQUE 0u
+#define ALPHA_MASK   1u
+
+// A material: the paper's five properties plus a base colour, and the maps that feed them.
 struct Material {
-    vec4 base_color;     // rgb albedo (diffuse and metal tint), a unused
+    vec4 base_color;     // rgb albedo (diffuse and metal tint), a: alpha (coverage of a mask)
     vec4 emittance;      // rgb emitted radiance, w unused
     float roughness;     // 0 = mirror, 1 = widest lobe
     float reflectance;   // share reflected specularly (metal/mirror)
     float transparency;  // share transmitted through a dielectric
     float ior;           // index of refraction of the dielectric
-    int base_color_texture; // index into the texture array (binding 14), -1 for none
-    uint pad0;
-    uint pad1;
-    uint pad2;
+    uint alpha_mode;     // ALPHA_OPAQUE or ALPHA_MASK
+    float alpha_cutoff;  // a mask passes rays where alpha < cutoff
+    float normal_scale;  // glTF normalTexture.scale
+    float occlusion_strength; // glTF occlusionTexture.strength
+    TexRef base_color_tex;    // sRGB: × base colour (rgb) and alpha (a)
+    TexRef metal_rough_tex;   // linear: B × reflectance, G × roughness
+    TexRef normal_tex;        // linear: tangent-space normal
+    TexRef occlusion_tex;     // linear: R = occlusion of the sky and ground light
+    TexRef emissive_tex;      // sRGB: × emittance
+};
+
+// Per-triangle flags (TriShading.n1.w's bits): which optional per-triangle data it has.
+#define TRI_HAS_COLORS   1u
+#define TRI_HAS_TANGENTS 2u
+#define TRI_HAS_UV1      4u
+#define TRI_MASKED       8u
+
+// Three vec4 per world triangle, one per vertex: vertex colours (linear RGBA) or tangents
+// (camera-relative xyz, w = bitangent sign).
+struct TriVec4 {
+    vec4 v0;
+    vec4 v1;
+    vec4 v2;
+};
+
+// The sky (src/scene/rig.rs): radiance zenith → horizon above the horizon, ground below.
+struct SkyGpu {
+    vec4 zenith;         // rgb radiance straight up
+    vec4 horizon;        // rgb radiance at the horizon
+    vec4 ground;         // rgb radiance below the horizon
+    vec4 up;             // xyz: world up (unit); w: 0 = no sky, 1 = a sky that lights, 2 = one that
+                         // is also the background
 };
 
 // Texture coordinates of a world triangle's vertices.
@@ -47,7 +89,8 @@ struct Triangle {
     vec4 p2;
 };
 
-// Shading data of a world triangle: vertex normals; n0.w holds the material index's bits.
+// Shading data of a world triangle: vertex normals; n0.w holds the material index's bits, n1.w
+// the TRI_* flags' bits.
 struct TriShading {
     vec4 n0;
     vec4 n1;

@@ -21,11 +21,15 @@ layout(std430, set = 0, binding = 11) buffer DecideProbe { DecidePush decide_pro
 layout(std430, set = 0, binding = 12) buffer RefineProbe { RefinePush refine_probe[]; };
 layout(std430, set = 0, binding = 13) buffer PunctualProbe { PunctualLightGpu punctual_probe[]; };
 layout(std430, set = 0, binding = 14) buffer TriUvProbe { TriUv tri_uv_probe[]; };
+layout(std430, set = 0, binding = 15) buffer TexRefProbe { TexRef tex_ref_probe[]; };
+layout(std430, set = 0, binding = 16) buffer TriVec4Probe { TriVec4 tri_vec4_probe[]; };
+layout(std430, set = 0, binding = 17) buffer SkyProbe { SkyGpu sky_probe[]; };
 
 void main() {
     // Touch every block so none is optimised away.
     material_probe[0].ior = frame_probe[1].exposure + triangle_probe[0].p2.w + shading_probe[0].n2.w
         + light_probe[0].cdf_end + node_probe[0].bmax.z + float(counter_probe[0].paths)
         + float(trace_push_probe[0].mode) + float(args_probe[0].count) + float(decide_probe[0].pad2) + float(refine_probe[0].pad2) + float(tonemap_push_probe[0].pad0) + float(resolve_push_probe[0].pad1)
-        + punctual_probe[0].range + tri_uv_probe[0].uv2_pad.w + float(material_probe[1].pad2);
+        + punctual_probe[0].range + tri_uv_probe[0].uv2_pad.w + material_probe[1].emissive_tex.lod_bias
+        + tex_ref_probe[0].lod_bias + tri_vec4_probe[0].v2.w + sky_probe[0].up.w;
 }

@@ -1,23 +1,35 @@
 // The ray chain of ALGORITHM.md §4, shared by both trace back-ends: at each hit add emittance
-// and direct light from the area lights (shadow rays on a fixed stratified pattern) and the
-// punctual lights (one shadow ray each), then go on along the reflection and/or refraction
-// direction, weighted by reflectance, transparency and Fresnel. Deterministic: every sample sees the same light pattern, so adaptive decisions see
-// edges, not noise. Needs common.glsl, trace_api.glsl and one back-end's trace()/occluded().
+// and direct light from the area lights (shadow rays on a fixed stratified pattern), the
+// punctual lights (one shadow ray each) and the sky (shadow rays along fixed directions), then go
+// on along the reflection and/or refraction direction, weighted by reflectance, transparency and
+// Fresnel. The material's inputs come from its factors and maps (base colour, metallic-roughness,
+// emissive, occlusion and normal textures, vertex colours), evaluated at the hit. Deterministic:
+// every sample sees the same light pattern, so adaptive decisions see edges, not noise. Needs
+// common.glsl, trace_api.glsl and one back-end's trace()/occluded().
 #ifndef TRISAMPLE_SHADE_GLSL
 #define TRISAMPLE_SHADE_GLSL
 
 const float PI = 3.14159265358979;
+// Textures: a fixed array (src/gpu/descriptors.rs SAMPLED_ARRAY_LEN) of 2D-array images, one per
+// size × colour space × sampler (src/scene/textures.rs); unused slots hold a 1×1 white array.
+#define MAX_TEXTURES 16
+
 // Specialisation constants: what the scene's materials need (src/scene/features.rs). A pipeline
-// for a scene without them compiles the paths out.
+// for a scene without them compiles the paths out. (7, FEATURE_ALPHA_MASK, is in trace_api.glsl:
+// the back-ends need it.)
 layout(constant_id = 0) const bool FEATURE_REFLECTION = true;
 layout(constant_id = 1) const bool FEATURE_REFRACTION = true;
 layout(constant_id = 2) const bool FEATURE_GLOSSY = true;
 layout(constant_id = 3) const bool FEATURE_PUNCTUAL = true;
 layout(constant_id = 4) const bool FEATURE_TEXTURES = true;
+layout(constant_id = 5) const bool FEATURE_MATERIAL_MAPS = true;
+layout(constant_id = 6) const bool FEATURE_NORMAL_MAPS = true;
+layout(constant_id = 8) const bool FEATURE_VERTEX_COLORS = true;
+layout(constant_id = 9) const bool FEATURE_SKY = true;
+// How many of the MAX_TEXTURES array images the scene uses: the cases beyond it are compiled out
+// (each texture lookup is a switch over the arrays, inlined at every call site).
+layout(constant_id = 10) const int TEXTURE_ARRAYS = MAX_TEXTURES;
 
-// Base-colour textures: a fixed array (src/gpu/descriptors.rs SAMPLED_ARRAY_LEN), unused slots
-// hold a 1×1 white image; sampled trilinearly with REPEAT wrapping.
-#define MAX_TEXTURES 16
 
 // Deferred branches (the refraction or reflection not followed at once).
 #define BRANCH_STACK 4
@@ -30,8 +42,12 @@ layout(std430, set = 0, binding = BINDING_SHADING) readonly buffer Shading { Tri
 layout(std430, set = 0, binding = BINDING_MATERIALS) readonly buffer Materials { Material materials[]; };
 layout(std430, set = 0, binding = BINDING_LIGHTS) readonly buffer Lights { Light lights[]; };
 layout(std430, set = 0, binding = BINDING_PUNCTUAL) readonly buffer Punctual { PunctualLightGpu punctual[]; };
-layout(set = 0, binding = BINDING_TEXTURES) uniform sampler2D textures[MAX_TEXTURES];
+layout(set = 0, binding = BINDING_TEXTURES) uniform sampler2DArray textures[MAX_TEXTURES];
 layout(std430, set = 0, binding = BINDING_TRI_UVS) readonly buffer TriUvs { TriUv tri_uvs[]; };
+layout(std430, set = 0, binding = BINDING_TRI_UVS1) readonly buffer TriUvs1 { TriUv tri_uvs1[]; };
+layout(std430, set = 0, binding = BINDING_TRI_TANGENTS) readonly buffer TriTangents { TriVec4 tri_tangents[]; };
+layout(std430, set = 0, binding = BINDING_TRI_COLORS) readonly buffer TriColors { TriVec4 tri_colors[]; };
+layout(std430, set = 0, binding = BINDING_SKY) readonly buffer SkyBlock { SkyGpu sky; };
 
 // Rays this invocation traced (primary, shadow and secondary), added to the counters at the end.
 uint g_rays = 0u;
@@ -91,6 +107,7 @@ struct Surface {
     vec3 p;          // hit point
     vec3 ng;         // geometric normal, facing the incoming ray
     vec3 ns;         // shading normal, on the same side as ng
+    vec3 nv;         // interpolated vertex normal as the mesh gives it (not flipped)
     bool front;      // the ray arrived on the side the vertex normals point to
     float emit_cos;  // cosine between the emitter's normal and the outgoing direction (<= 0: dark side)
     uint material;
@@ -107,6 +124,7 @@ Surface surface_at(Hit h, vec3 d) {
     vec3 ng = triangle_normal(tri);
     vec3 ns = b0 * sh.n0.xyz + h.bary.x * sh.n1.xyz + h.bary.y * sh.n2.xyz;
     ns = dot(ns, ns) > 0.0 ? normalize(ns) : ng;
+    s.nv = ns;
     s.front = dot(ns, d) < 0.0;
     s.emit_cos = -dot(ns, normalize(d));
     s.ng = dot(ng, d) < 0.0 ? ng : -ng;
@@ -115,46 +133,170 @@ Surface surface_at(Hit h, vec3 d) {
     return s;
 }
 
-// Texture `idx` at uv with LOD lod_base + ½·log2(its texel count). Every array element is indexed
-// by a constant (no dynamic-indexing feature needed).
-#define TEX_CASE(i) case i: { vec2 sz = vec2(textureSize(textures[i], 0)); \
-    c = textureLod(textures[i], uv, lod_base + 0.5 * log2(sz.x * sz.y)); break; }
-vec3 sample_texture(int idx, vec2 uv, float lod_base) {
+uint tri_flags(uint tri) {
+    return floatBitsToUint(shading[tri].n1.w);
+}
+
+// Layer `layer` of texture array `slot` at uv with LOD lod_base + ½·log2(its texel count). Every
+// array element is indexed by a constant (no dynamic-indexing feature needed).
+#define TEX_CASE(i) case i: if (i < TEXTURE_ARRAYS) { vec2 sz = vec2(textureSize(textures[i], 0).xy); \
+    c = textureLod(textures[i], vec3(uv, float(layer)), lod_base + 0.5 * log2(sz.x * sz.y)); } break;
+vec4 sample_texture(int slot, int layer, vec2 uv, float lod_base) {
     vec4 c = vec4(1.0);
-    switch (idx) {
+    switch (slot) {
         TEX_CASE(0) TEX_CASE(1) TEX_CASE(2) TEX_CASE(3) TEX_CASE(4) TEX_CASE(5) TEX_CASE(6) TEX_CASE(7)
         TEX_CASE(8) TEX_CASE(9) TEX_CASE(10) TEX_CASE(11) TEX_CASE(12) TEX_CASE(13) TEX_CASE(14) TEX_CASE(15)
         default: break;
     }
-    return c.rgb;
+    return c;
 }
 
-// The base colour of a hit: the material's factor times its texture (if any) at the hit's uv.
-// Texture LOD from a ray cone (Akenine-Möller et al., Ray Tracing Gems ch. 20): `cone_width` is
-// the cone's width at the hit (primary rays: distance × the pixel footprint's angle), so
+// Where a hit is in texture space: both uv sets and their LOD bases.
+struct TexCoords {
+    vec2 uv0;
+    vec2 uv1;
+    float lod0;
+    float lod1;
+};
+
+vec2 interp_uv(TriUv tu, vec2 bary) {
+    float b0 = 1.0 - bary.x - bary.y;
+    return b0 * tu.uv01.xy + bary.x * tu.uv01.zw + bary.y * tu.uv2_pad.xy;
+}
+
+// The LOD base of a triangle's uv set for a ray cone of width cone_width at the hit (Akenine-Möller
+// et al., Ray Tracing Gems ch. 20):
 //   LOD = log2(width / |cos θ|) − log2(texel_world_size),
-//   texel_world_size = sqrt(triangle world area / (uv area · texel count)).
-// cone_width <= 0 samples level 0 (secondary rays; see radiance()).
-vec3 base_color_at(Material m, Hit h, vec3 d, float cone_width) {
-    vec3 base = m.base_color.rgb;
-    if (!FEATURE_TEXTURES || m.base_color_texture < 0) return base;
-    TriUv tu = tri_uvs[h.triangle];
-    float b0 = 1.0 - h.bary.x - h.bary.y;
-    vec2 uv = b0 * tu.uv01.xy + h.bary.x * tu.uv01.zw + h.bary.y * tu.uv2_pad.xy;
-    float lod_base = -1e4;
-    if (cone_width > 0.0) {
-        Triangle tri = triangles[h.triangle];
-        vec3 e1 = tri.p1.xyz - tri.p0.xyz, e2 = tri.p2.xyz - tri.p0.xyz;
-        float m_len = max(max(abs(e1.x), abs(e1.y)), max(max(abs(e1.z), abs(e2.x)), max(abs(e2.y), abs(e2.z))));
-        vec3 c = cross(e1 / m_len, e2 / m_len);   // scaled: no overflow for huge triangles
-        float world_area = 0.5 * length(c) * m_len * m_len;
-        vec2 a1 = tu.uv01.zw - tu.uv01.xy, a2 = tu.uv2_pad.xy - tu.uv01.xy;
-        float uv_area = 0.5 * abs(a1.x * a2.y - a1.y * a2.x);
-        float cos_t = abs(dot(normalize(c), normalize(d)));
-        float width = cone_width / max(cos_t, 1e-4);
-        lod_base = log2(width) - 0.5 * log2(max(world_area, 1e-30) / max(uv_area, 1e-30));
+//   texel_world_size = sqrt(triangle world area / (uv area · texel count)),
+// the texel count being added by sample_texture. cone_width <= 0 samples level 0 (secondary rays).
+float uv_lod(TriUv tu, Triangle tri, vec3 d, float cone_width) {
+    if (cone_width <= 0.0) return -1e4;
+    vec3 e1 = tri.p1.xyz - tri.p0.xyz, e2 = tri.p2.xyz - tri.p0.xyz;
+    float m_len = max(max(abs(e1.x), abs(e1.y)), max(max(abs(e1.z), abs(e2.x)), max(abs(e2.y), abs(e2.z))));
+    vec3 c = cross(e1 / m_len, e2 / m_len);   // scaled: no overflow for huge triangles
+    float world_area = 0.5 * length(c) * m_len * m_len;
+    vec2 a1 = tu.uv01.zw - tu.uv01.xy, a2 = tu.uv2_pad.xy - tu.uv01.xy;
+    float uv_area = 0.5 * abs(a1.x * a2.y - a1.y * a2.x);
+    float cos_t = abs(dot(normalize(c), normalize(d)));
+    float width = cone_width / max(cos_t, 1e-4);
+    return log2(width) - 0.5 * log2(max(world_area, 1e-30) / max(uv_area, 1e-30));
+}
+
+TexCoords tex_coords(uint tri, vec2 bary, vec3 d, float cone_width) {
+    TexCoords tc;
+    TriUv tu = tri_uvs[tri];
+    Triangle t = triangles[tri];
+    tc.uv0 = interp_uv(tu, bary);
+    tc.lod0 = uv_lod(tu, t, d, cone_width);
+    tc.uv1 = vec2(0.0);
+    tc.lod1 = tc.lod0;
+    if (FEATURE_MATERIAL_MAPS && (tri_flags(tri) & TRI_HAS_UV1) != 0u) {
+        TriUv tu1 = tri_uvs1[tri];
+        tc.uv1 = interp_uv(tu1, bary);
+        tc.lod1 = uv_lod(tu1, t, d, cone_width);
     }
-    return base * sample_texture(m.base_color_texture, uv, lod_base);
+    return tc;
+}
+
+// A material's texture at the hit: its uv set, transform (KHR_texture_transform) and LOD.
+vec4 sample_ref(TexRef r, TexCoords tc) {
+    bool second = FEATURE_MATERIAL_MAPS && r.tex_coord == 1u;
+    vec3 uv = vec3(second ? tc.uv1 : tc.uv0, 1.0);
+    vec2 t = vec2(dot(r.row0.xyz, uv), dot(r.row1.xyz, uv));
+    return sample_texture(r.slot, r.layer, t, (second ? tc.lod1 : tc.lod0) + r.lod_bias);
+}
+
+vec4 interp_vec4(TriVec4 v, vec2 bary) {
+    return (1.0 - bary.x - bary.y) * v.v0 + bary.x * v.v1 + bary.y * v.v2;
+}
+
+// What the maps make of a material at a hit.
+struct Inputs {
+    vec3 base;       // base colour × texture × vertex colour
+    float roughness;
+    float reflectance;
+    vec3 emission;
+    float occlusion; // of the sky and ground light
+};
+
+// The material's inputs at hit h (ray direction d; cone_width as in uv_lod) and, with a normal
+// map, the surface's shading normal bent by it.
+Inputs shade_inputs(Material m, Hit h, vec3 d, float cone_width, inout Surface s) {
+    Inputs in_;
+    in_.base = m.base_color.rgb;
+    in_.roughness = m.roughness;
+    in_.reflectance = m.reflectance;
+    in_.emission = m.emittance.rgb;
+    in_.occlusion = 1.0;
+    if (FEATURE_VERTEX_COLORS && (tri_flags(h.triangle) & TRI_HAS_COLORS) != 0u) {
+        in_.base *= interp_vec4(tri_colors[h.triangle], h.bary).rgb;
+    }
+    if (!FEATURE_TEXTURES) return in_;
+    TexCoords tc = tex_coords(h.triangle, h.bary, d, cone_width);
+    if (m.base_color_tex.slot >= 0) in_.base *= sample_ref(m.base_color_tex, tc).rgb;
+    if (FEATURE_MATERIAL_MAPS) {
+        if (m.metal_rough_tex.slot >= 0) {
+            vec4 mr = sample_ref(m.metal_rough_tex, tc);
+            in_.roughness = clamp(in_.roughness * mr.g, 0.0, 1.0);
+            in_.reflectance = clamp(in_.reflectance * mr.b, 0.0, 1.0);
+        }
+        if (m.emissive_tex.slot >= 0) in_.emission *= sample_ref(m.emissive_tex, tc).rgb;
+        if (m.occlusion_tex.slot >= 0) {
+            in_.occlusion = 1.0 + m.occlusion_strength * (sample_ref(m.occlusion_tex, tc).r - 1.0);
+        }
+    }
+    if (FEATURE_NORMAL_MAPS && m.normal_tex.slot >= 0 && (tri_flags(h.triangle) & TRI_HAS_TANGENTS) != 0u) {
+        // glTF: bitangent = cross(normal, tangent.xyz) · tangent.w; the map's XY scaled by
+        // normalTexture.scale. The tangent is made orthogonal to the interpolated normal.
+        vec4 t4 = interp_vec4(tri_tangents[h.triangle], h.bary);
+        vec3 n = s.nv;
+        vec3 t = t4.xyz - n * dot(n, t4.xyz);
+        if (dot(t, t) > 1e-12) {
+            t = normalize(t);
+            vec3 b = cross(n, t) * (t4.w < 0.0 ? -1.0 : 1.0);
+            vec3 tn = sample_ref(m.normal_tex, tc).xyz * 2.0 - 1.0;
+            tn.xy *= m.normal_scale;
+            vec3 mapped = t * tn.x + b * tn.y + n * tn.z;
+            if (dot(mapped, mapped) > 0.0) {
+                mapped = normalize(mapped);
+                s.ns = dot(mapped, s.ng) < 0.0 ? -mapped : mapped;
+            }
+        }
+    }
+    return in_;
+}
+
+// Whether a candidate hit on triangle `tri` at `bary` is opaque: its alpha (factor × base-colour
+// texture at level 0 × vertex colour) reaches the material's cutoff. Opaque materials always are.
+bool alpha_pass(uint tri, vec2 bary) {
+    if (!FEATURE_ALPHA_MASK) return true;
+    uint mi = floatBitsToUint(shading[tri].n0.w);
+    if (materials[mi].alpha_mode != ALPHA_MASK) return true;
+    float a = materials[mi].base_color.a;
+    if (FEATURE_VERTEX_COLORS && (tri_flags(tri) & TRI_HAS_COLORS) != 0u) {
+        a *= interp_vec4(tri_colors[tri], bary).a;
+    }
+    if (FEATURE_TEXTURES && materials[mi].base_color_tex.slot >= 0) {
+        TexRef r = materials[mi].base_color_tex;
+        vec2 uv = (FEATURE_MATERIAL_MAPS && r.tex_coord == 1u && (tri_flags(tri) & TRI_HAS_UV1) != 0u)
+            ? interp_uv(tri_uvs1[tri], bary) : interp_uv(tri_uvs[tri], bary);
+        vec3 uv1 = vec3(uv, 1.0);
+        a *= sample_texture(r.slot, r.layer, vec2(dot(r.row0.xyz, uv1), dot(r.row1.xyz, uv1)), -1e4).a;
+    }
+    return a >= materials[mi].alpha_cutoff;
+}
+
+// What rays that leave the scene see.
+// Matches Sky::radiance (src/scene/rig.rs): below the horizon it fades to the ground within a
+// height of 0.3 (GROUND_FADE).
+vec3 sky_radiance(vec3 dir) {
+    float y = dot(normalize(dir), sky.up.xyz);
+    return y >= 0.0 ? mix(sky.horizon.rgb, sky.zenith.rgb, sqrt(y))
+                    : mix(sky.horizon.rgb, sky.ground.rgb, smoothstep(0.0, 0.3, -y));
+}
+
+vec3 background(vec3 dir) {
+    return (FEATURE_SKY && sky.up.w > 1.5) ? sky_radiance(dir) : frame.background.rgb;
 }
 
 // The light whose power-CDF slice holds u (binary search).
@@ -203,91 +345,124 @@ LightPoint light_point(uint k, uint count) {
     lp.y = (1.0 - su) * tri.p0.xyz + su * (1.0 - v) * tri.p1.xyz + su * v * tri.p2.xyz;
     lp.n = triangle_normal(tri);
     if (dot(lp.n, sh.n0.xyz) < 0.0) lp.n = -lp.n;
-    lp.le = materials[floatBitsToUint(sh.n0.w)].emittance.rgb;
+    uint mi = floatBitsToUint(sh.n0.w);
+    lp.le = materials[mi].emittance.rgb;
+    if (FEATURE_TEXTURES && FEATURE_MATERIAL_MAPS && materials[mi].emissive_tex.slot >= 0) {
+        // A textured emitter emits what its texture shows at the light point (level 0).
+        TexCoords tc = tex_coords(light.triangle, vec2(su * (1.0 - v), su * v), vec3(0.0, 0.0, 1.0), 0.0);
+        lp.le *= sample_ref(materials[mi].emissive_tex, tc).rgb;
+    }
     lp.pdf = share / light.area;
     lp.scale = triangle_scale(tri);
     return lp;
 }
 
-// Light from the emitters reaching p (normal n, offset_ray's `scale`) through the BRDF
-// `brdf_kind`: 0 = Lambertian (returns Σ Le·G·V / pdf / N, the caller multiplies by albedo/π),
-// 1 = GGX specular with roughness `roughness` seen from wo (returns Σ Le·f·G·V / pdf / N). Area
-// lights are integrated over their area with the geometry term (cosines and 1/r²) and visibility.
-vec3 light_from_emitters(vec3 p, vec3 n, float scale, vec3 wo, uint brdf_kind, float roughness) {
-    uint count = frame.light_samples;
-    if (frame.light_count == 0u || count == 0u) return vec3(0.0);
-    vec3 origin = offset_ray(p, n, scale);
-    float a = max(roughness * roughness, 1e-3);
-    vec3 sum = vec3(0.0);
-    for (uint k = 0u; k < count; k++) {
-        LightPoint lp = light_point(k, count);
-        vec3 w = lp.y - origin;
-        float dist2 = dot(w, w);
-        vec3 wi = w * inversesqrt(dist2);
-        float cos_x = dot(n, wi);
-        float cos_l = -dot(lp.n, wi);
-        if (cos_x <= 0.0 || cos_l <= 0.0) continue;
-        float f = 1.0;
-        if (brdf_kind == 1u) {
-            f = ggx_brdf(n, wo, wi, a);
-            if (f <= 0.0) continue;
-        }
-        vec3 target = offset_ray(lp.y, -wi, lp.scale);
-        if (occluded_counted(origin, target - origin, 1.0)) continue;
-        sum += lp.le * (f * cos_x * cos_l / (dist2 * lp.pdf));
-    }
-    return sum / float(count);
+// The sky's direction k of `count` over the hemisphere above the horizon: uniform in solid
+// angle, heights 1 − (k + ½)/count and golden-angle azimuths. Each stands for 2π/count sr.
+vec3 sky_direction(uint k, uint count) {
+    vec3 up = sky.up.xyz;
+    vec3 t1 = normalize(abs(up.x) < 0.9 ? cross(up, vec3(1.0, 0.0, 0.0)) : cross(up, vec3(0.0, 1.0, 0.0)));
+    vec3 t2 = cross(up, t1);
+    float y = 1.0 - (float(k) + 0.5) / float(count);
+    float r = sqrt(max(1.0 - y * y, 0.0));
+    float phi = 2.0 * PI * fract(float(k) * 0.6180339887);
+    return up * y + (t1 * cos(phi) + t2 * sin(phi)) * r;
 }
 
-// Light from the point and directional lights reaching p (normal n) through the BRDF
-// `brdf_kind` (as light_from_emitters: 0 returns Σ E·V, the caller multiplies by albedo/π; 1
-// returns Σ E·f_GGX·V seen from wo), E the irradiance: I·cosθ/r² for a point light (intensity I,
-// times glTF's range window), E⊥·cosθ for a directional one. One shadow ray per light; no
-// sampling, so the result is exact up to float rounding.
-vec3 light_from_punctual(vec3 p, vec3 n, float scale, vec3 wo, uint brdf_kind, float roughness) {
-    if (!FEATURE_PUNCTUAL) return vec3(0.0);
+// Irradiance on normal n from the ground's hemisphere of the sky (unshadowed): π·ground·(1 − n·up)/2.
+vec3 ground_light(vec3 n) {
+    if (!FEATURE_SKY || sky.up.w < 0.5) return vec3(0.0);
+    return PI * sky.ground.rgb * 0.5 * (1.0 - dot(n, sky.up.xyz));
+}
+
+// What reaches a surface point directly, each light's shadow ray shared by both lobes.
+struct Direct {
+    vec3 diffuse;  // Σ E·V from emitters and punctual lights (the caller × albedo/π)
+    vec3 glossy;   // Σ E·f_GGX·V from the same lights, seen from wo
+    vec3 sky;      // Σ E·V from the sky's directions (the caller × occlusion × albedo/π)
+};
+
+// Direct light at p (normal n, offset_ray's `scale`), through one loop of shadow rays (one
+// occluded() call site: every call site is a whole traversal once the shader is inlined):
+// - emitters: frame.light_samples points of the fixed stratified pattern, Le·cos_x·cos_l / (r²·pdf)
+//   averaged (area lights integrated over their area with the geometry term);
+// - point lights I·cos θ / r² (times glTF's range window; r from the surface point itself, so the
+//   ray offset does not bias 1/r²), directional lights E⊥·cos θ, one shadow ray each, exact up
+//   to float rounding;
+// - the sky (diffuse only): frame.light_samples fixed directions, L·cos θ·2π/count.
+// `want_diffuse` / `want_glossy` (GGX of `roughness` seen from wo) say which sums are needed; a
+// light that adds to neither costs no ray.
+Direct direct_light(vec3 p, vec3 n, float scale, vec3 wo, float roughness, bool want_diffuse, bool want_glossy) {
+    Direct d;
+    d.diffuse = vec3(0.0);
+    d.glossy = vec3(0.0);
+    d.sky = vec3(0.0);
+    uint n_emit = frame.light_count > 0u ? frame.light_samples : 0u;
+    uint n_punct = FEATURE_PUNCTUAL ? frame.punctual_count : 0u;
+    uint n_sky = (FEATURE_SKY && want_diffuse && sky.up.w > 0.5) ? frame.light_samples : 0u;
     vec3 origin = offset_ray(p, n, scale);
     float a = max(roughness * roughness, 1e-3);
-    vec3 sum = vec3(0.0);
-    for (uint i = 0u; i < frame.punctual_count; i++) {
-        PunctualLightGpu light = punctual[i];
-        vec3 wi;
-        vec3 e;
+    for (uint i = 0u; i < n_emit + n_punct + n_sky; i++) {
+        vec3 wi;         // unit direction to the light
+        vec3 e;          // what the light gives before the receiver's cosine and visibility
         vec3 shadow_dir;
         float shadow_tmax;
-        if (light.kind == PUNCTUAL_POINT) {
-            // Distance from the surface point itself: the ray offset must not bias 1/r².
-            vec3 w = light.vector - p;
+        bool sky_ray = false;
+        if (i < n_emit) {
+            LightPoint lp = light_point(i, n_emit);
+            vec3 w = lp.y - origin;
             float dist2 = dot(w, w);
-            if (dist2 <= 0.0) continue;
-            float dist = sqrt(dist2);
-            wi = w / dist;
-            float falloff = 1.0 / dist2;
-            if (light.range > 0.0) {
-                float x = dist / light.range;
-                float window = clamp(1.0 - x * x * x * x, 0.0, 1.0);
-                falloff *= window * window;
-            }
-            e = light.intensity * falloff;
-            shadow_dir = light.vector - origin;
+            wi = w * inversesqrt(dist2);
+            float cos_l = -dot(lp.n, wi);
+            if (cos_l <= 0.0) continue;
+            e = lp.le * (cos_l / (dist2 * lp.pdf * float(n_emit)));
+            vec3 target = offset_ray(lp.y, -wi, lp.scale);
+            shadow_dir = target - origin;
             shadow_tmax = 1.0;
+        } else if (i < n_emit + n_punct) {
+            PunctualLightGpu light = punctual[i - n_emit];
+            if (light.kind == PUNCTUAL_POINT) {
+                vec3 w = light.vector - p;
+                float dist2 = dot(w, w);
+                if (dist2 <= 0.0) continue;
+                float dist = sqrt(dist2);
+                wi = w / dist;
+                float falloff = 1.0 / dist2;
+                if (light.range > 0.0) {
+                    float x = dist / light.range;
+                    float window = clamp(1.0 - x * x * x * x, 0.0, 1.0);
+                    falloff *= window * window;
+                }
+                e = light.intensity * falloff;
+                shadow_dir = light.vector - origin;
+                shadow_tmax = 1.0;
+            } else {
+                wi = -light.vector;
+                e = light.intensity;
+                shadow_dir = wi;
+                shadow_tmax = 1e30;
+            }
         } else {
-            wi = -light.vector;
-            e = light.intensity;
+            uint k = i - n_emit - n_punct;
+            wi = sky_direction(k, n_sky);
+            e = sky_radiance(wi) * (2.0 * PI / float(n_sky));
             shadow_dir = wi;
             shadow_tmax = 1e30;
+            sky_ray = true;
         }
         float cos_x = dot(n, wi);
         if (cos_x <= 0.0 || max(e.r, max(e.g, e.b)) <= 0.0) continue;
-        float f = 1.0;
-        if (brdf_kind == 1u) {
-            f = ggx_brdf(n, wo, wi, a);
-            if (f <= 0.0) continue;
-        }
+        float f = (want_glossy && !sky_ray) ? ggx_brdf(n, wo, wi, a) : 0.0;
+        if (!want_diffuse && f <= 0.0) continue;
         if (occluded_counted(origin, shadow_dir, shadow_tmax)) continue;
-        sum += e * (f * cos_x);
+        if (sky_ray) {
+            d.sky += e * cos_x;
+        } else {
+            d.diffuse += e * cos_x;
+            d.glossy += e * (f * cos_x);
+        }
     }
-    return sum;
+    return d;
 }
 
 // Unpolarised Fresnel reflectance of a dielectric; eta = n_incident / n_transmitted.
@@ -314,31 +489,37 @@ struct Branch {
     uint depth;
 };
 
-// Specular continuation of a hit: adds the glossy highlight, then replaces `cur` with the
-// reflected or refracted ray and defers the other one. False when the chain ends here.
-bool continue_chain(Surface s, Material m, inout Branch cur, inout vec3 L, inout Branch stack[BRANCH_STACK], inout int top) {
-    vec3 wo = -normalize(cur.d);
+// The specular shares of a hit: the metal share tinted by base colour plus the dielectric's
+// Fresnel reflection (spec), and the transmitted share (trans); eta for the refracted ray.
+struct Specular {
+    vec3 spec;
+    vec3 trans;
+    float eta;
+};
+
+Specular specular_shares(Surface s, Material m, Inputs in_, vec3 d) {
+    vec3 wo = -normalize(d);
     float cos_i = clamp(dot(wo, s.ns), 0.0, 1.0);
-    // Specular: the metal share tinted by base colour, plus the dielectric's Fresnel.
-    float eta = s.front ? 1.0 / m.ior : m.ior;
-    float F = (FEATURE_REFRACTION && m.transparency > 0.0) ? fresnel_dielectric(cos_i, eta) : 0.0;
-    float dielectric = FEATURE_REFRACTION ? (1.0 - m.reflectance) * m.transparency : 0.0;
-    vec3 spec = m.reflectance * m.base_color.rgb + vec3(dielectric * F);
-    vec3 trans = dielectric * (1.0 - F) * m.base_color.rgb;
-    // Roughness widens the lobe: its glossy share lights from the emitters (GGX), the rest
-    // follows the mirror direction.
-    if (FEATURE_GLOSSY && m.roughness > 0.0 && max(spec.r, max(spec.g, spec.b)) > 0.0) {
-        vec3 direct = light_from_emitters(s.p, s.ns, s.scale, wo, 1u, m.roughness)
-            + light_from_punctual(s.p, s.ns, s.scale, wo, 1u, m.roughness);
-        L += cur.weight * spec * m.roughness * direct;
-    }
-    vec3 mirror_w = cur.weight * spec * (1.0 - m.roughness);
-    vec3 refract_w = cur.weight * trans;
+    Specular sp;
+    sp.eta = s.front ? 1.0 / m.ior : m.ior;
+    float F = (FEATURE_REFRACTION && m.transparency > 0.0) ? fresnel_dielectric(cos_i, sp.eta) : 0.0;
+    float dielectric = FEATURE_REFRACTION ? (1.0 - in_.reflectance) * m.transparency : 0.0;
+    sp.spec = in_.reflectance * in_.base + vec3(dielectric * F);
+    sp.trans = dielectric * (1.0 - F) * in_.base;
+    return sp;
+}
+
+// Specular continuation of a hit: replaces `cur` with the reflected or refracted ray and defers
+// the other one. Roughness r splits the specular share into the mirror ray (1 − r) and the GGX
+// highlight (r, added by the caller). False when the chain ends here.
+bool continue_chain(Surface s, Specular sp, float roughness, inout Branch cur, inout Branch stack[BRANCH_STACK], inout int top) {
+    vec3 mirror_w = cur.weight * sp.spec * (1.0 - roughness);
+    vec3 refract_w = cur.weight * sp.trans;
     bool deeper = cur.depth < frame.max_bounces;
     bool do_refl = deeper && max(mirror_w.r, max(mirror_w.g, mirror_w.b)) > MIN_WEIGHT;
     bool do_refr = FEATURE_REFRACTION && deeper && max(refract_w.r, max(refract_w.g, refract_w.b)) > MIN_WEIGHT;
     Branch refl = Branch(offset_ray(s.p, s.ns, s.scale), reflect(cur.d, s.ns), mirror_w, cur.depth + 1u);
-    Branch refr = Branch(offset_ray(s.p, -s.ns, s.scale), refract(normalize(cur.d), s.ns, eta), refract_w, cur.depth + 1u);
+    Branch refr = Branch(offset_ray(s.p, -s.ns, s.scale), refract(normalize(cur.d), s.ns, sp.eta), refract_w, cur.depth + 1u);
     if (do_refr && do_refl && top < BRANCH_STACK) {
         stack[top++] = refr;
         cur = refl;
@@ -371,25 +552,35 @@ vec3 radiance(vec3 origin, vec3 dir, float spread, out PrimaryInfo primary) {
         Hit h = trace_counted(cur.o, cur.d, 1e30);
         bool go_on = false;
         if (h.triangle == NO_HIT) {
-            L += cur.weight * frame.background.rgb;
+            L += cur.weight * background(cur.d);
         } else {
             Surface s = surface_at(h, cur.d);
             Material m = materials[s.material];
-            m.base_color.rgb = base_color_at(m, h, cur.d, first ? spread * h.t * length(cur.d) : 0.0);
+            Inputs in_ = shade_inputs(m, h, cur.d, first ? spread * h.t * length(cur.d) : 0.0, s);
             if (first) {
                 primary.depth = h.t * length(cur.d);
                 primary.normal = s.ns;
                 primary.material = float(s.material);
             }
-            if (s.emit_cos > 0.0) L += cur.weight * m.emittance.rgb;
-            float kd = (1.0 - m.reflectance) * (1.0 - m.transparency);
-            if (kd > 0.0 && dot(m.base_color.rgb, m.base_color.rgb) > 0.0) {
-                vec3 direct = light_from_emitters(s.p, s.ns, s.scale, vec3(0.0), 0u, 1.0)
-                    + light_from_punctual(s.p, s.ns, s.scale, vec3(0.0), 0u, 1.0);
-                L += cur.weight * kd * (m.base_color.rgb / PI) * direct;
+            if (s.emit_cos > 0.0) L += cur.weight * in_.emission;
+            float kd = (1.0 - in_.reflectance) * (1.0 - m.transparency);
+            bool diffuse = kd > 0.0 && dot(in_.base, in_.base) > 0.0;
+            Specular sp;
+            sp.spec = vec3(0.0);
+            sp.trans = vec3(0.0);
+            sp.eta = 1.0;
+            if (FEATURE_REFLECTION || FEATURE_REFRACTION) sp = specular_shares(s, m, in_, cur.d);
+            bool glossy = FEATURE_GLOSSY && in_.roughness > 0.0 && max(sp.spec.r, max(sp.spec.g, sp.spec.b)) > 0.0;
+            if (diffuse || glossy) {
+                Direct dl = direct_light(s.p, s.ns, s.scale, -normalize(cur.d), in_.roughness, diffuse, glossy);
+                if (diffuse) {
+                    vec3 ambient = in_.occlusion * (dl.sky + ground_light(s.ns));
+                    L += cur.weight * kd * (in_.base / PI) * (dl.diffuse + ambient);
+                }
+                if (glossy) L += cur.weight * sp.spec * in_.roughness * dl.glossy;
             }
             if (FEATURE_REFLECTION || FEATURE_REFRACTION) {
-                go_on = continue_chain(s, m, cur, L, stack, top);
+                go_on = continue_chain(s, sp, in_.roughness, cur, stack, top);
             }
         }
         first = false;

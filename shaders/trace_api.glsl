@@ -1,5 +1,6 @@
 // The interface between shading and a trace back-end. Each back-end (trace_bvh.glsl,
-// trace_rayquery.glsl) implements exactly these two functions over the world triangles:
+// trace_rayquery.glsl) implements exactly these two functions over the world triangles (hits
+// on alpha-masked triangles count only where alpha_pass says so):
 //   Hit  trace(vec3 origin, vec3 dir, float tmax);     // closest hit in (0, tmax)
 //   bool occluded(vec3 origin, vec3 dir, float tmax);  // any hit in (0, tmax)
 // `dir` need not be unit length; t is in units of `dir`.
@@ -24,9 +25,20 @@ struct Hit {
 #define BINDING_PUNCTUAL  13
 #define BINDING_TEXTURES  14
 #define BINDING_TRI_UVS   15
+// Scene bindings of the glTF inputs (src/render/scene_gpu.rs SceneBuffers::bindings).
+#define BINDING_TRI_UVS1     20
+#define BINDING_TRI_TANGENTS 21
+#define BINDING_TRI_COLORS   22
+#define BINDING_SKY          23
 // Back-end bindings: BVH nodes + BVH-ordered triangles, or the TLAS.
 #define BINDING_BVH_NODES  8
 #define BINDING_BVH_TRIS   9
 #define BINDING_TLAS       8
+
+// Alpha-masked geometry (glTF alphaMode MASK): specialisation constant 7. Both back-ends call
+// alpha_pass (shade.glsl) on every candidate hit of a masked triangle, for closest hits and
+// shadow rays alike, and skip the triangle where it fails.
+layout(constant_id = 7) const bool FEATURE_ALPHA_MASK = true;
+bool alpha_pass(uint triangle, vec2 bary);
 
 #endif

@@ -3,7 +3,7 @@
 //
 // Include after common.glsl and trace_api.glsl. It binds set 0, BINDING_BVH_NODES (the nodes of
 // src/accel/bvh.rs, depth first) and BINDING_BVH_TRIS (the triangles in BVH order, p0.w holding
-// the original index's bits). Every step here mirrors src/accel/bvh.rs (`Bvh::traverse`,
+// the original index's bits, p1.w the TRI_MASKED flag's). Every step here mirrors src/accel/bvh.rs (`Bvh::traverse`,
 // `TraversalRay::box_hit`) and src/accel/watertight.rs (`WatertightRay::new`, `intersect`), so
 // that the CPU twin predicts the GPU to float rounding. The one deliberate difference: the
 // watertight test has no double-precision re-evaluation of an edge function that is exactly 0
@@ -163,10 +163,13 @@ Hit bvh_traverse(vec3 origin, vec3 dir, float tmax, bool any_hit) {
                 vec3 tb;
                 if (!bvh_triangle(r, tri.p0.xyz, tri.p1.xyz, tri.p2.xyz, tmax, tb)) continue;
                 uint id = floatBitsToUint(tri.p0.w);
-                if (hit.triangle == NO_HIT || tb.x < hit.t || (tb.x == hit.t && id < hit.triangle)) {
-                    hit = Hit(tb.x, id, tb.yz);
-                    if (any_hit) return hit;
+                if (!(hit.triangle == NO_HIT || tb.x < hit.t || (tb.x == hit.t && id < hit.triangle))) continue;
+                // The leaf test of alpha masks: a masked triangle counts only where it is opaque.
+                if (FEATURE_ALPHA_MASK && (floatBitsToUint(tri.p1.w) & TRI_MASKED) != 0u && !alpha_pass(id, tb.yz)) {
+                    continue;
                 }
+                hit = Hit(tb.x, id, tb.yz);
+                if (any_hit) return hit;
             }
         }
         // Pop the next subtree that may still hold a closer hit.

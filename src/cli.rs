@@ -1,4 +1,4 @@
-//! The command line: info, render, bench, perf, scene-info, view. Flag groups shared between
+//! The command line: info, render, bench, perf, scene-info, view, generate. Flag groups shared between
 //! commands live in `cli/args.rs`; each command's code in its own file.
 
 mod args;
@@ -42,6 +42,33 @@ pub enum Command {
     /// Real-time viewer (keys: 1-4 method, +/- τ, [ ] levels, M sample map, B back-end,
     /// F12 screenshot, Esc quit; drag orbits, wheel zooms).
     View(crate::viewer::ViewArgs),
+    /// Write a generated scene as glTF (.gltf or .glb).
+    Generate(GenerateArgs),
+}
+
+/// Scenes `trisample generate` writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum GeneratedScene {
+    /// The Cornell box.
+    Cornell,
+    /// The paper's figure 2: checkerboard, mirror and glass spheres, glossy cube, sky.
+    Checker,
+    /// A scaling scene of --triangles triangles.
+    Heavy,
+    /// The Sponza-class benchmark interior: ~265k triangles, textures, a normal map,
+    /// alpha-masked foliage, a sun and eight lanterns.
+    Interior,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct GenerateArgs {
+    pub which: GeneratedScene,
+    /// Triangles of the heavy scene.
+    #[arg(long, default_value_t = 1_000_000)]
+    pub triangles: usize,
+    /// Output file (.glb: binary; .gltf: JSON with its buffer embedded or beside it).
+    #[arg(long)]
+    pub out: PathBuf,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -50,6 +77,12 @@ pub struct SceneInfoArgs {
     pub path: Option<PathBuf>,
     #[arg(long)]
     pub camera: Option<usize>,
+    /// The file's scene to describe (glTF `scenes[N]`).
+    #[arg(long)]
+    pub scene_index: Option<usize>,
+    /// Lights the description assumes (as `render --lights`).
+    #[arg(long, value_enum, default_value = "auto")]
+    pub lights: crate::scene::LightsChoice,
     #[arg(long)]
     pub json: bool,
 }
@@ -61,9 +94,28 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Bench(args) => bench::bench(&args),
         Command::Perf(args) => bench::perf(&args),
         Command::SceneInfo(a) => {
-            let args = SceneArgs { scene: a.path.clone(), camera: a.camera, ..Default::default() };
+            let args = SceneArgs {
+                scene: a.path.clone(),
+                camera: a.camera,
+                scene_index: a.scene_index,
+                lights: a.lights,
+                ..Default::default()
+            };
             scene::scene_info(&args, a.json)
         }
         Command::View(args) => crate::viewer::run_view(&args),
+        Command::Generate(a) => {
+            use crate::scene;
+            let s = match a.which {
+                GeneratedScene::Cornell => scene::cornell_box(),
+                GeneratedScene::Checker => scene::checker_scene(),
+                GeneratedScene::Heavy => scene::heavy_scene(a.triangles),
+                GeneratedScene::Interior => scene::interior_scene(),
+            };
+            scene::write_gltf(&s, &a.out)?;
+            let info = scene::scene_info(&s, &[]);
+            eprintln!("wrote {} ({} triangles, {} textures)", a.out.display(), info.triangles, s.textures.len());
+            Ok(())
+        }
     }
 }

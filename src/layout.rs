@@ -21,21 +21,90 @@ pub struct FrameUniforms {
     pub punctual_count: u32,
 }
 
-/// A material on the GPU: the paper's five properties plus a base colour.
+/// A material's use of a texture (`TexRef` in GLSL).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct GpuTexRef {
+    /// xyz: u' = row0 · (u, v, 1).
+    pub row0: [f32; 4],
+    /// xyz: v' = row1 · (u, v, 1).
+    pub row1: [f32; 4],
+    /// Texture array (binding 14 element), -1 for none.
+    pub slot: i32,
+    pub layer: i32,
+    pub tex_coord: u32,
+    /// ½·log2 |det| of the uv transform.
+    pub lod_bias: f32,
+}
+
+impl GpuTexRef {
+    /// No texture.
+    pub const NONE: GpuTexRef = GpuTexRef {
+        row0: [1.0, 0.0, 0.0, 0.0],
+        row1: [0.0, 1.0, 0.0, 0.0],
+        slot: -1,
+        layer: 0,
+        tex_coord: 0,
+        lod_bias: 0.0,
+    };
+}
+
+impl Default for GpuTexRef {
+    fn default() -> Self {
+        GpuTexRef::NONE
+    }
+}
+
+pub const ALPHA_OPAQUE: u32 = 0;
+pub const ALPHA_MASK: u32 = 1;
+
+/// A material on the GPU: the paper's five properties plus a base colour, and the maps that
+/// feed them.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct GpuMaterial {
+    /// rgb albedo, a alpha.
     pub base_color: [f32; 4],
     pub emittance: [f32; 4],
     pub roughness: f32,
     pub reflectance: f32,
     pub transparency: f32,
     pub ior: f32,
-    /// Index into the texture array (binding 14), -1 for none.
-    pub base_color_texture: i32,
-    pub pad0: u32,
-    pub pad1: u32,
-    pub pad2: u32,
+    pub alpha_mode: u32,
+    pub alpha_cutoff: f32,
+    pub normal_scale: f32,
+    pub occlusion_strength: f32,
+    pub base_color_tex: GpuTexRef,
+    pub metal_rough_tex: GpuTexRef,
+    pub normal_tex: GpuTexRef,
+    pub occlusion_tex: GpuTexRef,
+    pub emissive_tex: GpuTexRef,
+}
+
+/// Per-triangle flags (TriShading n1[3]'s bits).
+pub const TRI_HAS_COLORS: u32 = 1;
+pub const TRI_HAS_TANGENTS: u32 = 2;
+pub const TRI_HAS_UV1: u32 = 4;
+pub const TRI_MASKED: u32 = 8;
+
+/// Three vec4 per world triangle: vertex colours or tangents (`TriVec4` in GLSL).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuTriVec4 {
+    pub v0: [f32; 4],
+    pub v1: [f32; 4],
+    pub v2: [f32; 4],
+}
+
+/// The sky (`SkyGpu` in GLSL).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct SkyGpu {
+    pub zenith: [f32; 4],
+    pub horizon: [f32; 4],
+    pub ground: [f32; 4],
+    /// xyz world up; w: 0 no sky, 1 a sky that lights, 2 one that is also the background.
+    pub up: [f32; 4],
 }
 
 /// Texture coordinates of a world triangle's vertices (`TriUv` in GLSL).
@@ -57,7 +126,8 @@ pub struct GpuTriangle {
     pub p2: [f32; 4],
 }
 
-/// Vertex normals of a world triangle; `n0[3]` holds the material index's bits.
+/// Vertex normals of a world triangle; `n0[3]` holds the material index's bits, `n1[3]` the
+/// `TRI_*` flags' bits.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct GpuTriShading {

@@ -106,12 +106,12 @@ fn triangle_scene() -> Scene {
     let mut scene = cornell_box();
     scene.name = "tri".into();
     scene.meshes = vec![Mesh {
-        uvs: Vec::new(),
         name: "tri".into(),
         positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
         normals: vec![Vec3::Z; 3],
         indices: vec![[0, 1, 2]],
         material: 0,
+        ..Default::default()
     }];
     scene.instances = vec![Instance { mesh: 0, transform: Mat4::IDENTITY }];
     scene.materials = vec![Material { emittance: Vec3::ONE, ..Material::diffuse("lamp", Vec3::splat(0.5)) }];

@@ -1060,7 +1060,6 @@ fn tone_mapping_a_strip_of_emitters_from_1e_minus_6_to_1e6() {
         .map(|k| {
             let x0 = k as f32 - n as f32 / 2.0;
             Mesh {
-                uvs: Vec::new(),
                 name: format!("e{k}"),
                 positions: vec![
                     Vec3::new(x0, -0.5, 0.0),
@@ -1071,6 +1070,7 @@ fn tone_mapping_a_strip_of_emitters_from_1e_minus_6_to_1e6() {
                 normals: vec![Vec3::Z; 4],
                 indices: vec![[0, 1, 2], [0, 2, 3]],
                 material: k as u32,
+                ..Default::default()
             }
         })
         .collect();
@@ -1133,7 +1133,6 @@ fn hall_of_mirrors(base: f32, wall: f32, wide: f32) -> Scene {
     mirror.roughness = 0.0;
     let long = 100.0;
     let floor = Mesh {
-        uvs: Vec::new(),
         name: "lower".into(),
         positions: vec![
             Vec3::new(-1.0, 0.0, -wide),
@@ -1144,6 +1143,7 @@ fn hall_of_mirrors(base: f32, wall: f32, wide: f32) -> Scene {
         normals: vec![Vec3::Y; 4],
         indices: vec![[0, 1, 2], [0, 2, 3]],
         material: 0,
+        ..Default::default()
     };
     let ceiling = Mesh {
         name: "upper".into(),
@@ -1152,7 +1152,6 @@ fn hall_of_mirrors(base: f32, wall: f32, wide: f32) -> Scene {
         ..floor.clone()
     };
     let end = Mesh {
-        uvs: Vec::new(),
         name: "end".into(),
         positions: vec![
             Vec3::new(wall, 0.0, -wide),
@@ -1163,6 +1162,7 @@ fn hall_of_mirrors(base: f32, wall: f32, wide: f32) -> Scene {
         normals: vec![Vec3::NEG_X; 4],
         indices: vec![[0, 1, 2], [0, 2, 3]],
         material: 1,
+        ..Default::default()
     };
     let camera =
         Camera { eye: Vec3::new(0.0, 0.5, 0.0), target: Vec3::new(1.0, 1.5, 0.0), up: Vec3::Z, fov_y_deg: 20.0 };
@@ -1311,21 +1311,21 @@ fn degenerate_sliver_and_duplicate_triangles_change_nothing() {
     let b = Vec3::new(0.45, 0.35, 0.35);
     let perp = Vec3::new(0.0, 0.0, 1.0);
     let degenerate = Mesh {
-        uvs: Vec::new(),
         name: "degenerate".into(),
         positions: vec![a, a, a, a, (a + b) * 0.5, b, b, b],
         normals: Vec::new(),
         indices: vec![[0, 1, 2], [3, 4, 5], [5, 6, 7], [0, 4, 7]],
         material: white,
+        ..Default::default()
     };
     let degenerate_light = Mesh { name: "degenerate_light".into(), material: glow, ..degenerate.clone() };
     let sliver = |name: &str, width: f32, material: u32| Mesh {
-        uvs: Vec::new(),
         name: name.into(),
         positions: vec![a, b, a + perp * width, b + Vec3::new(0.0, width, 0.0)],
         normals: Vec::new(),
         indices: vec![[0, 1, 2], [1, 0, 3]],
         material,
+        ..Default::default()
     };
     let wall = plain.meshes.iter().position(|m| m.name == "back_wall").unwrap() as u32;
     let block = plain.meshes.iter().position(|m| m.name == "tall_block").unwrap() as u32;
@@ -1432,16 +1432,15 @@ fn a_million_overlapping_triangles_build_and_render_in_bounded_time() {
     let mesh = |positions: Vec<Vec3>| {
         let count = positions.len() as u32 / 3;
         Mesh {
-            uvs: Vec::new(),
             name: "overlap".into(),
             positions,
             normals: Vec::new(),
             indices: (0..count).map(|k| [3 * k, 3 * k + 1, 3 * k + 2]).collect(),
             material: 0,
+            ..Default::default()
         }
     };
     let light = Mesh {
-        uvs: Vec::new(),
         name: "light".into(),
         positions: vec![
             Vec3::new(-2.0, -2.0, 3.0),
@@ -1452,6 +1451,7 @@ fn a_million_overlapping_triangles_build_and_render_in_bounded_time() {
         normals: vec![Vec3::NEG_Z; 4],
         indices: vec![[0, 1, 2], [0, 2, 3]],
         material: 1,
+        ..Default::default()
     };
     let camera = Camera {
         eye: Vec3::new(0.0, 0.0, 2.0),

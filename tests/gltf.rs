@@ -166,8 +166,8 @@ fn scene_info_reports_counts_features_and_ignored() {
     let ignored = loaded.ignored.join("\n");
     for want in [
         "EXT_made_up ignored",
-        "base colour texture on TEXCOORD_1 ignored (only TEXCOORD_0): materials[0]",
-        "normal texture ignored",
+        "images[0] (textures[0].source) unusable, drawn without it",
+        "cannot read uri 'wood.png'",
         "1 animations ignored",
     ] {
         assert!(ignored.contains(want), "ignored list lacks '{want}':\n{ignored}");
@@ -183,12 +183,12 @@ fn one_triangle_doc(dir: &Path) -> serde_json::Value {
         textures: Vec::new(),
         name: "tri".into(),
         meshes: vec![Mesh {
-            uvs: Vec::new(),
             name: "tri".into(),
             positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
             normals: Vec::new(),
             indices: vec![[0, 1, 2]],
             material: 0,
+            ..Default::default()
         }],
         instances: vec![Instance { mesh: 0, transform: Mat4::IDENTITY }],
         materials: vec![light],
@@ -200,6 +200,7 @@ fn one_triangle_doc(dir: &Path) -> serde_json::Value {
         },
         background: Vec3::ZERO,
         punctual_lights: Vec::new(),
+        sky: None,
     };
     let path = dir.join("tri.gltf");
     write_gltf_with(&scene, &path, BufferMode::External).unwrap();
@@ -252,12 +253,19 @@ fn default_camera_frames_the_bounding_box() {
     assert_eq!(c.fov_y_deg, 45.0);
     let centre = Vec3::new(0.5, 0.5, 0.0);
     assert!((c.target - centre).length() < 1e-6, "target {}", c.target);
-    assert!(c.eye.z > centre.z && (c.eye.x - centre.x).abs() < 1e-6 && (c.eye.y - centre.y).abs() < 1e-6);
-    // Every corner of the box lies inside the vertical field of view.
+    // From the front-right and above (glTF: Y up, models face +Z).
+    let to_eye = (c.eye - centre).normalize();
+    assert!(to_eye.x > 0.2 && to_eye.y > 0.2 && to_eye.z > 0.6, "an elevated front-right diagonal: {to_eye}");
+    // Every corner of the box lies inside the field of view, vertically and horizontally.
+    let (f, u) = (forward(c), true_up(c));
+    let r = f.cross(u);
     for p in [Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::new(1.0, 1.0, 0.0)] {
         let d = p - c.eye;
-        let angle = (d.y.abs() / -d.z).atan().to_degrees();
-        assert!(angle < 22.5, "corner {p} at {angle}° from the axis");
+        let depth = d.dot(f);
+        for axis in [u, r] {
+            let angle = (d.dot(axis).abs() / depth).atan().to_degrees();
+            assert!(angle < 22.5, "corner {p} at {angle}° from the axis");
+        }
     }
 }
 
@@ -287,16 +295,16 @@ fn cameras_are_chosen_by_index() {
     assert_eq!(first.scene.camera.eye, Vec3::new(0.3, 0.3, 3.0));
     assert_eq!(first.cameras.len(), 3);
     assert!(first.ignored.iter().any(|s| s.contains("orthographic cameras ignored")), "{:?}", first.ignored);
-    let side = load_scene_with(&path, &LoadOptions { camera: Some(1) }).unwrap();
+    let side = load_scene_with(&path, &LoadOptions { camera: Some(1), ..Default::default() }).unwrap();
     let c = &side.scene.camera;
     assert!((c.eye - Vec3::new(5.0, 0.0, 0.0)).length() < 1e-6);
     // Rotated 90° about +Y, the camera's −Z looks along −X.
     assert!((forward(c) - Vec3::NEG_X).length() < 1e-6, "forward {}", forward(c));
     assert!((c.fov_y_deg - 0.5f32.to_degrees()).abs() < 1e-4);
     assert_eq!(side.camera_source, "cameras[1] 'side' at nodes[2]");
-    let err = load_scene_with(&path, &LoadOptions { camera: Some(7) }).unwrap_err().to_string();
+    let err = load_scene_with(&path, &LoadOptions { camera: Some(7), ..Default::default() }).unwrap_err().to_string();
     assert!(err.contains("camera 7 out of range: the file has 3 cameras"), "{err}");
-    let err = load_scene_with(&path, &LoadOptions { camera: Some(2) }).unwrap_err().to_string();
+    let err = load_scene_with(&path, &LoadOptions { camera: Some(2), ..Default::default() }).unwrap_err().to_string();
     assert!(err.contains("cameras[2]: orthographic cameras are not supported"), "{err}");
 }
 
@@ -489,12 +497,12 @@ fn hierarchy_instancing_and_camera_place_objects() {
 ///   about Z, under a parent that is translated and scaled (which must not matter).
 fn write_lit_floor(dir: &Path, h: f32, i: f32, e: f32, theta: f32) -> (PathBuf, serde_json::Value) {
     let floor = Mesh {
-        uvs: Vec::new(),
         name: "floor".into(),
         positions: [(-3.0, -3.0), (3.0, -3.0), (3.0, 3.0), (-3.0, 3.0)].map(|(x, z)| Vec3::new(x, 0.0, z)).to_vec(),
         normals: vec![Vec3::Y; 4],
         indices: vec![[0, 1, 2], [0, 2, 3]],
         material: 0,
+        ..Default::default()
     };
     let scene = Scene {
         textures: Vec::new(),
@@ -505,6 +513,7 @@ fn write_lit_floor(dir: &Path, h: f32, i: f32, e: f32, theta: f32) -> (PathBuf, 
         camera: Camera { eye: Vec3::new(0.0, 0.5, 0.0), target: Vec3::ZERO, up: Vec3::Z, fov_y_deg: 1.0 },
         background: Vec3::ZERO,
         punctual_lights: Vec::new(),
+        sky: None,
     };
     let path = dir.join("lit.gltf");
     write_gltf_with(&scene, &path, BufferMode::Embedded).unwrap();
@@ -627,7 +636,7 @@ fn write_textured_floor(dir: &Path, colour: [u8; 3]) -> (PathBuf, serde_json::Va
         normals: vec![Vec3::Y; 4],
         indices: vec![[0, 1, 2], [0, 2, 3]],
         material: 0,
-        uvs: Vec::new(),
+        ..Default::default()
     };
     let scene = Scene {
         name: "textured".into(),
@@ -637,6 +646,7 @@ fn write_textured_floor(dir: &Path, colour: [u8; 3]) -> (PathBuf, serde_json::Va
         camera: Camera { eye: Vec3::new(0.0, 2.0, 0.0), target: Vec3::ZERO, up: Vec3::Z, fov_y_deg: 40.0 },
         background: Vec3::ZERO,
         punctual_lights: Vec::new(),
+        sky: None,
         textures: Vec::new(),
     };
     let path = dir.join("textured.gltf");
@@ -696,7 +706,7 @@ fn a_gltf_base_colour_texture_with_texcoord_0_loads_and_renders_the_checker() {
     let mut scene = loaded.scene;
     assert_eq!(scene.textures.len(), 1);
     assert_eq!((scene.textures[0].width, scene.textures[0].height), (16, 16));
-    assert_eq!(scene.materials[0].base_color_texture, Some(0));
+    assert_eq!(scene.materials[0].base_color_texture.map(|t| t.texture), Some(0));
     assert_eq!(scene.meshes[0].uvs, [Vec2::ZERO, Vec2::X, Vec2::ONE, Vec2::Y]);
     // Straight-down light of irradiance π: radiance = the linear texel colour.
     scene.punctual_lights.push(PunctualLight::directional(Vec3::NEG_Y, Vec3::ONE, std::f32::consts::PI));
@@ -742,12 +752,41 @@ fn texture_errors_in_gltf_name_the_element() {
     let e = fails(&bad, "count.gltf");
     assert!(e.contains("meshes[0].primitives[0].attributes.TEXCOORD_0: 3 uvs for 4 positions"), "{e}");
     let mut bad = doc.clone();
-    bad["accessors"][a]["componentType"] = json!(5121);
-    bad["accessors"][a]["normalized"] = json!(true);
-    let e = fails(&bad, "normalized.gltf");
-    assert!(e.contains("TEXCOORD_0") && e.contains(&format!("accessors[{a}]")) && e.contains("not supported"), "{e}");
+    bad["accessors"][a]["type"] = json!("VEC3");
+    let e = fails(&bad, "vec3_uvs.gltf");
+    assert!(
+        e.contains("TEXCOORD_0") && e.contains(&format!("accessors[{a}]")) && e.contains("type VEC3 where VEC2"),
+        "{e}"
+    );
+    // An image that does not decode is dropped with a note: the material is drawn without it.
     let mut bad = doc.clone();
     bad["images"] = json!([{ "uri": "data:image/png;base64,AAAAAAAA" }]);
-    let e = fails(&bad, "undecodable.gltf");
-    assert!(e.contains("images[0] (textures[0].source): cannot decode the image"), "{e}");
+    let p = dir.join("undecodable.gltf");
+    std::fs::write(&p, serde_json::to_string(&bad).unwrap()).unwrap();
+    let loaded = load_scene_with(&p, &LoadOptions::default()).unwrap();
+    assert!(loaded.scene.materials[0].base_color_texture.is_none());
+    let ignored = loaded.ignored.join("\n");
+    assert!(
+        ignored.contains("images[0] (textures[0].source) unusable, drawn without it: cannot decode the image"),
+        "{ignored}"
+    );
+}
+
+#[test]
+fn normalized_integer_texture_coordinates_are_read_as_gltf_defines_them() {
+    // KHR_mesh_quantization and core glTF: UNSIGNED_BYTE normalized uvs are c / 255.
+    let dir = tmp_dir("normalized_uvs");
+    let (_, mut doc) = write_textured_floor(&dir, [0, 0, 0]);
+    let a = doc["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"].as_u64().unwrap() as usize;
+    let view = doc["accessors"][a]["bufferView"].as_u64().unwrap() as usize;
+    // Reinterpret bytes 8..16 of the uv view (the float uv (1, 0)) as four (u, v) byte pairs.
+    let _ = view;
+    doc["accessors"][a]["componentType"] = json!(5121);
+    doc["accessors"][a]["normalized"] = json!(true);
+    doc["accessors"][a]["byteOffset"] = json!(8);
+    let p = dir.join("bytes.gltf");
+    std::fs::write(&p, serde_json::to_string(&doc).unwrap()).unwrap();
+    let scene = load_scene(&p).unwrap_or_else(|e| panic!("{e:#}"));
+    // 1.0f32 is 00 00 80 3F: the pairs (0, 0), (128, 63), (0, 0), (0, 0).
+    assert_eq!(scene.meshes[0].uvs, [Vec2::ZERO, Vec2::new(128.0 / 255.0, 63.0 / 255.0), Vec2::ZERO, Vec2::ZERO]);
 }

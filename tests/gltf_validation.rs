@@ -33,12 +33,12 @@ fn triangle_scene() -> Scene {
         textures: Vec::new(),
         name: "tri".into(),
         meshes: vec![Mesh {
-            uvs: Vec::new(),
             name: "tri".into(),
             positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
             normals: vec![Vec3::Z; 3],
             indices: vec![[0, 1, 2]],
             material: 0,
+            ..Default::default()
         }],
         instances: vec![Instance { mesh: 0, transform: Mat4::IDENTITY }],
         materials: vec![Material { emittance: Vec3::ONE, ..Material::diffuse("lamp", Vec3::splat(0.5)) }],
@@ -50,6 +50,7 @@ fn triangle_scene() -> Scene {
         },
         background: Vec3::ZERO,
         punctual_lights: Vec::new(),
+        sky: None,
     }
 }
 
@@ -250,29 +251,43 @@ fn unsupported_required_extension() {
     case.doc["extensionsRequired"] =
         json!(["KHR_materials_ior", "KHR_draco_mesh_compression", "EXT_meshopt_compression"]);
     case.fails_with(&[
-        "extensionsRequired: trisample cannot honour KHR_draco_mesh_compression, EXT_meshopt_compression",
-        "supported: KHR_materials_emissive_strength",
+        "extensionsRequired: trisample cannot honour KHR_draco_mesh_compression (supported: KHR_materials_emissive_strength",
+        "EXT_meshopt_compression",
+        "KHR_draco_mesh_compression: Draco-compressed meshes are not supported",
+        "npx @gltf-transform/cli copy in.glb out.glb",
     ]);
     // Required but supported, or merely used: loads.
     let mut case = Case::new("required_ok");
-    case.doc["extensionsRequired"] = json!(["KHR_materials_transmission"]);
-    case.doc["extensionsUsed"] = json!(["KHR_materials_transmission", "KHR_lights_punctual", "KHR_texture_transform"]);
+    case.doc["extensionsRequired"] = json!(["KHR_materials_transmission", "KHR_texture_transform"]);
+    case.doc["extensionsUsed"] =
+        json!(["KHR_materials_transmission", "KHR_lights_punctual", "KHR_texture_transform", "KHR_materials_sheen"]);
     let loaded = load_scene_with(&case.write(), &LoadOptions::default()).unwrap();
-    assert!(loaded.ignored.iter().any(|s| s.starts_with("KHR_texture_transform ignored")), "{:?}", loaded.ignored);
+    assert!(!loaded.ignored.iter().any(|s| s.contains("KHR_texture_transform")), "{:?}", loaded.ignored);
+    assert!(
+        loaded.ignored.iter().any(|s| s == "KHR_materials_sheen ignored (the paper's material model has no such lobe)"),
+        "{:?}",
+        loaded.ignored
+    );
     // KHR_lights_punctual is supported now: used, it is not listed as ignored.
     assert!(!loaded.ignored.iter().any(|s| s.contains("KHR_lights_punctual")), "{:?}", loaded.ignored);
 }
 
 #[test]
 fn primitive_modes_other_than_triangles() {
-    for (mode, name) in
-        [(0, "POINTS"), (1, "LINES"), (2, "LINE_LOOP"), (3, "LINE_STRIP"), (5, "TRIANGLE_STRIP"), (6, "TRIANGLE_FAN")]
-    {
+    // Points and lines are skipped: a file with nothing else has nothing to render.
+    for mode in [0, 1, 2, 3] {
         let mut case = Case::new(&format!("mode_{mode}"));
         case.doc["meshes"][0]["primitives"][0]["mode"] = json!(mode);
-        case.fails_with(&[&format!(
-            "meshes[0].primitives[0]: primitive mode {name} is not supported (only TRIANGLES)"
-        )]);
+        case.fails_with(&[
+            "scenes[0]: no node places a triangle mesh: nothing to render (its non-triangle primitives were skipped)",
+        ]);
+    }
+    // Strips and fans are triangles: three vertices make one.
+    for mode in [5, 6] {
+        let mut case = Case::new(&format!("mode_{mode}"));
+        case.doc["meshes"][0]["primitives"][0]["mode"] = json!(mode);
+        let scene = load_scene(&case.write()).unwrap_or_else(|e| panic!("{e:#}"));
+        assert_eq!(scene.meshes[0].indices.len(), 1, "mode {mode}");
     }
     let mut case = Case::new("mode_bogus");
     case.doc["meshes"][0]["primitives"][0]["mode"] = json!(42);
@@ -281,11 +296,11 @@ fn primitive_modes_other_than_triangles() {
 
 #[test]
 fn unsupported_component_types() {
+    // KHR_mesh_quantization: integer positions load (here 18 u16 of the float bytes: the count
+    // check still applies to the element size).
     let mut case = Case::new("short_positions");
     case.doc["accessors"][0]["componentType"] = json!(5123);
-    case.fails_with(&[
-        "attributes.POSITION (accessors[0]): componentType UNSIGNED_SHORT is not supported here (supported: FLOAT)",
-    ]);
+    assert!(load_scene(&case.write()).is_ok());
     let mut case = Case::new("float_indices");
     case.doc["accessors"][2]["componentType"] = json!(5126);
     case.fails_with(&["indices (accessors[2]): componentType FLOAT is not supported here"]);
@@ -301,7 +316,15 @@ fn unsupported_component_types() {
         "indices": { "bufferView": 2, "componentType": 5123 },
         "values": { "bufferView": 0 },
     });
-    case.fails_with(&["attributes.POSITION (accessors[0]): sparse accessors are not supported"]);
+    assert!(load_scene(&case.write()).is_ok(), "sparse accessors are read");
+    case.doc["accessors"][0]["sparse"]["count"] = json!(5);
+    case.fails_with(&["attributes.POSITION (accessors[0]): sparse.count 5 must be in [1, count 3]"]);
+    case.doc["accessors"][0]["sparse"]["count"] = json!(1);
+    case.doc["accessors"][0]["sparse"]["indices"]["componentType"] = json!(5126);
+    case.fails_with(&["sparse.indices.componentType must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT"]);
+    case.doc["accessors"][0]["sparse"]["indices"]["componentType"] = json!(5123);
+    case.doc["accessors"][0]["sparse"]["indices"]["byteOffset"] = json!(6);
+    case.fails_with(&["sparse.indices: 1 entries from byteOffset 6 need 8 bytes but bufferViews[2] has 6"]);
 }
 
 #[test]
@@ -317,7 +340,7 @@ fn empty_geometry() {
     case.fails_with(&["meshes[0].primitives[0]: no POSITION attribute"]);
     let mut case = Case::new("no_mesh_nodes");
     case.doc["scenes"][0]["nodes"] = json!([1]); // the camera only
-    case.fails_with(&["scenes[0]: no node with a mesh: nothing to render"]);
+    case.fails_with(&["scenes[0]: no node places a triangle mesh: nothing to render"]);
     let mut case = Case::new("not_triangles");
     case.doc["accessors"][2]["count"] = json!(2);
     case.fails_with(&["meshes[0].primitives[0]: 2 indices is not a multiple of 3"]);
@@ -429,7 +452,7 @@ fn bad_transforms_materials_and_cameras() {
     let path = case.write();
     assert_load_fails(
         &path,
-        &LoadOptions { camera: Some(1) },
+        &LoadOptions { camera: Some(1), ..Default::default() },
         &["camera 1 out of range: the file has 1 cameras: cameras[0]"],
     );
 }

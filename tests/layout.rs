@@ -111,8 +111,27 @@ fn host_structs_match_glsl() {
         r,
         "Material",
         GpuMaterial,
-        [base_color, emittance, roughness, reflectance, transparency, ior, base_color_texture, pad0, pad1, pad2]
+        [
+            base_color,
+            emittance,
+            roughness,
+            reflectance,
+            transparency,
+            ior,
+            alpha_mode,
+            alpha_cutoff,
+            normal_scale,
+            occlusion_strength,
+            base_color_tex,
+            metal_rough_tex,
+            normal_tex,
+            occlusion_tex,
+            emissive_tex
+        ]
     );
+    check_layout!(r, "TexRef", GpuTexRef, [row0, row1, slot, layer, tex_coord, lod_bias]);
+    check_layout!(r, "TriVec4", GpuTriVec4, [v0, v1, v2]);
+    check_layout!(r, "SkyGpu", SkyGpu, [zenith, horizon, ground, up]);
     check_layout!(r, "TriUv", GpuTriUv, [uv01, uv2_pad]);
     check_layout!(r, "Triangle", GpuTriangle, [p0, p1, p2]);
     check_layout!(r, "TriShading", GpuTriShading, [n0, n1, n2]);

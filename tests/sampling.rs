@@ -242,7 +242,6 @@ fn edge_scene() -> Scene {
     let mut lit = Material::diffuse("lit", Vec3::ZERO);
     lit.emittance = Vec3::splat(0.8);
     let quad = Mesh {
-        uvs: Vec::new(),
         name: "left_half".into(),
         positions: vec![
             Vec3::new(-2.0, -2.0, 0.0),
@@ -253,15 +252,16 @@ fn edge_scene() -> Scene {
         normals: vec![Vec3::Z; 4],
         indices: vec![[0, 1, 2], [0, 2, 3]],
         material: 0,
+        ..Default::default()
     };
     // Right half: a triangle whose hypotenuse runs diagonally from (0.2, -0.8) to (0.9, 0.8).
     let tri = Mesh {
-        uvs: Vec::new(),
         name: "diagonal".into(),
         positions: vec![Vec3::new(0.2, -0.8, 0.0), Vec3::new(0.9, -0.8, 0.0), Vec3::new(0.9, 0.8, 0.0)],
         normals: vec![Vec3::Z; 3],
         indices: vec![[0, 1, 2]],
         material: 0,
+        ..Default::default()
     };
     Scene {
         textures: Vec::new(),
@@ -275,6 +275,7 @@ fn edge_scene() -> Scene {
         camera: Camera { eye: Vec3::new(0.0, 0.0, 2.0), target: Vec3::ZERO, up: Vec3::Y, fov_y_deg: 53.13 },
         background: Vec3::ZERO,
         punctual_lights: Vec::new(),
+        sky: None,
     }
 }
 

@@ -11,6 +11,7 @@ use trisample::gpu::GpuDesc;
 use trisample::render::{BackendChoice, RenderSettings, Renderer};
 use trisample::scene::{
     cornell_box, Camera, Instance, Material, Mesh, PunctualKind, PunctualLight, Scene, ShadingFeatures, Texture,
+    TextureRef,
 };
 
 fn scene(meshes: Vec<Mesh>, materials: Vec<Material>, camera: Camera) -> Scene {
@@ -24,6 +25,7 @@ fn scene(meshes: Vec<Mesh>, materials: Vec<Material>, camera: Camera) -> Scene {
         camera,
         background: Vec3::ZERO,
         punctual_lights: Vec::new(),
+        sky: None,
     }
 }
 
@@ -326,7 +328,7 @@ fn textured_floor(tex: Texture, repeat: f32, fov: f32) -> Scene {
     let mut floor = square_y("floor", 1.0, 0.0, 0.0, Vec3::Y, 0);
     floor.uvs = floor.positions.iter().map(|p| Vec2::new(p.x + 1.0, p.z + 1.0) * 0.5 * repeat).collect();
     let mut m = Material::diffuse("floor", Vec3::ONE);
-    m.base_color_texture = Some(0);
+    m.base_color_texture = Some(TextureRef::new(0));
     let mut s = scene(vec![floor], vec![m], camera);
     s.textures.push(tex);
     s.punctual_lights.push(PunctualLight::directional(Vec3::NEG_Y, Vec3::ONE, std::f32::consts::PI));
@@ -394,10 +396,10 @@ fn a_minified_checker_uses_a_coarse_mip_and_matches_uniform_grey() {
 fn texture_errors_name_the_element() {
     let tex = texture("t", 2, |_, _| [255; 3]);
     let mut s = textured_floor(tex, 1.0, 40.0);
-    s.materials[0].base_color_texture = Some(3);
+    s.materials[0].base_color_texture = Some(TextureRef::new(3));
     let e = s.validate().unwrap_err().to_string();
     assert!(e.contains("materials[0] ('floor')") && e.contains("texture 3 out of range for 1 textures"), "{e}");
-    s.materials[0].base_color_texture = Some(0);
+    s.materials[0].base_color_texture = Some(TextureRef::new(0));
     s.meshes[0].uvs.pop();
     let e = s.validate().unwrap_err().to_string();
     assert!(e.contains("meshes[0] ('floor'): 3 uvs for 4 positions"), "{e}");

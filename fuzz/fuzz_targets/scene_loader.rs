@@ -32,7 +32,7 @@ fuzz_target!(|data: &[u8]| {
         exercise(&loaded);
         // The file's last camera, by index, as `--camera N` would pick it.
         if let Some(last) = loaded.cameras.len().checked_sub(1) {
-            let options = LoadOptions { camera: Some(last) };
+            let options = LoadOptions { camera: Some(last), ..Default::default() };
             if let Ok(loaded) = load_slice(data, expect_glb, base_dir, "fuzz", &options) {
                 exercise(&loaded);
             }

@@ -458,13 +458,22 @@ impl Bvh {
 
     /// The triangles in BVH order for the GPU, with the original index's bits in `p0[3]`.
     pub fn gpu_triangles(&self, tris: &[[Vec3; 3]]) -> Vec<GpuTriangle> {
+        self.gpu_triangles_flagged(tris, &[])
+    }
+
+    /// [`Bvh::gpu_triangles`] with each triangle's `TRI_MASKED` flag (from `flags`, by original
+    /// index; missing: 0) in p1.w's bits, for the shader's alpha test.
+    pub fn gpu_triangles_flagged(&self, tris: &[[Vec3; 3]], flags: &[u32]) -> Vec<GpuTriangle> {
         self.order
             .iter()
             .filter_map(|&i| tris.get(i as usize).map(|t| (i, t)))
-            .map(|(i, [p0, p1, p2])| GpuTriangle {
-                p0: [p0.x, p0.y, p0.z, f32::from_bits(i)],
-                p1: [p1.x, p1.y, p1.z, 0.0],
-                p2: [p2.x, p2.y, p2.z, 0.0],
+            .map(|(i, [p0, p1, p2])| {
+                let masked = flags.get(i as usize).copied().unwrap_or(0) & crate::layout::TRI_MASKED;
+                GpuTriangle {
+                    p0: [p0.x, p0.y, p0.z, f32::from_bits(i)],
+                    p1: [p1.x, p1.y, p1.z, f32::from_bits(masked)],
+                    p2: [p2.x, p2.y, p2.z, 0.0],
+                }
             })
             .collect()
     }

@@ -71,7 +71,7 @@ fn build_bvh(gpu: &Gpu, geo: &WorldGeometry) -> Result<SceneAccel> {
     let usage = vk::BufferUsageFlags::STORAGE_BUFFER;
     let nodes =
         gpu.create_buffer_with_data(&BufferDesc::new("bvh.nodes", 0, usage, MemoryLocation::GpuOnly), &tree.nodes)?;
-    let tris = tree.gpu_triangles(&geo.triangles);
+    let tris = tree.gpu_triangles_flagged(&geo.triangles, &geo.flags);
     let triangles =
         gpu.create_buffer_with_data(&BufferDesc::new("bvh.triangles", 0, usage, MemoryLocation::GpuOnly), &tris)?;
     Ok(SceneAccel::Bvh { nodes, triangles, depth: tree.depth(), node_count: tree.nodes.len() })
@@ -85,8 +85,14 @@ fn build_rayquery(gpu: &Gpu, scene: &Scene, geo: &WorldGeometry) -> Result<Scene
         scene.meshes.iter().map(|m| m.positions.iter().map(|p| p.to_array()).collect()).collect();
     let indices: Vec<Vec<u32>> = scene.meshes.iter().map(|m| m.indices.iter().flatten().copied().collect()).collect();
     let names: Vec<String> = scene.meshes.iter().enumerate().map(|(i, m)| format!("blas[{i}].{}", m.name)).collect();
+    // Alpha-masked meshes are non-opaque: their hits become candidates for the shader's test.
     let blas_descs: Vec<BlasDesc> = (0..scene.meshes.len())
-        .map(|i| BlasDesc { name: &names[i], positions: &positions[i], indices: &indices[i] })
+        .map(|i| BlasDesc {
+            name: &names[i],
+            positions: &positions[i],
+            indices: &indices[i],
+            opaque: !scene.materials.get(scene.meshes[i].material as usize).is_some_and(|m| m.is_masked()),
+        })
         .collect();
     let instances: Vec<TlasInstance> = scene
         .instances

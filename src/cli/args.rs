@@ -42,9 +42,10 @@ pub struct FrameArgs {
     /// Shadow rays per diffuse hit, on a fixed stratified pattern.
     #[arg(long, default_value_t = 8)]
     pub light_samples: u32,
-    /// Linear exposure before the ACES tone curve.
-    #[arg(long, default_value_t = 1.0)]
-    pub exposure: f32,
+    /// Linear exposure before the ACES tone curve. `render` without it meters the scene's
+    /// lights (auto exposure, README "Exposure"); the other commands use 1.
+    #[arg(long)]
+    pub exposure: Option<f32>,
 }
 
 impl FrameArgs {
@@ -54,7 +55,7 @@ impl FrameArgs {
             height: self.height,
             bounces: self.bounces,
             light_samples: self.light_samples,
-            exposure: self.exposure,
+            exposure: self.exposure.unwrap_or(1.0),
             sampling,
         }
     }

@@ -5,6 +5,7 @@ use super::scene::SceneArgs;
 use crate::bench::budget::{choose, Choice, Goal};
 use crate::gpu::Gpu;
 use crate::render::{Frame, RenderSettings, Renderer};
+use crate::scene::auto_exposure;
 use anyhow::{bail, Result};
 use clap::Args;
 use std::path::PathBuf;
@@ -70,7 +71,21 @@ pub fn info(args: &GpuArgs) -> Result<()> {
 pub fn render(args: &RenderArgs) -> Result<()> {
     let mut settings = args.settings();
     settings.validate()?;
-    let mut renderer = Renderer::new(&args.gpu.desc(), args.frame.backend, args.scene.load_scene()?)?;
+    let loaded = args.scene.load()?;
+    super::scene::report(&loaded);
+    let exposure = auto_exposure(&loaded.scene);
+    if args.frame.exposure.is_none() {
+        settings.exposure = exposure.exposure;
+        if exposure.illuminance <= 0.0 {
+            eprintln!("warning: nothing lights the scene: exposure 1");
+        } else if (exposure.exposure - 1.0).abs() > 1e-3 {
+            eprintln!(
+                "exposure: auto {:.4} (the scene's lights meter {:.4} lux, the default rig {:.3}; --exposure sets it)",
+                exposure.exposure, exposure.illuminance, exposure.reference
+            );
+        }
+    }
+    let mut renderer = Renderer::new(&args.gpu.desc(), args.frame.backend, loaded.scene.clone())?;
     let budget = choose_budget(&mut renderer, &mut settings, args)?;
     let frame = match &args.sample_map {
         Some(path) => {
@@ -84,6 +99,14 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     let validation = renderer.gpu().validation().count();
     if args.gpu.json {
         let mut v = frame_json(&renderer, &settings, &frame, validation);
+        v["ignored"] = serde_json::json!(loaded.ignored);
+        v["lighting"] = serde_json::to_value(&loaded.lighting)?;
+        v["exposure"] = serde_json::json!({
+            "value": settings.exposure,
+            "auto": args.frame.exposure.is_none(),
+            "metered_lux": exposure.illuminance,
+            "rig_lux": exposure.reference,
+        });
         if let Some(b) = &budget {
             v["budget"] = serde_json::to_value(b)?;
         }

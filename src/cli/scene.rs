@@ -1,7 +1,10 @@
 //! Scene choice on the command line: the built-in Cornell box, or a glTF file with a camera by
-//! index or given by eye, target and field of view.
+//! index or given by eye, target and field of view; which lights and background it gets.
 
-use crate::scene::{cornell_box, load_scene_with, LoadOptions, Loaded, Scene, ShadingFeatures};
+use crate::scene::{
+    apply_lighting, auto_exposure, cornell_box, describe_file, load_scene_with, BackgroundChoice, LightsChoice,
+    LoadOptions, Loaded, Scene, ShadingFeatures,
+};
 use anyhow::{bail, Result};
 use clap::Args;
 use glam::Vec3;
@@ -15,6 +18,9 @@ pub struct SceneArgs {
     /// Use the file's camera with this index (glTF `cameras[N]`).
     #[arg(long)]
     pub camera: Option<usize>,
+    /// Load the file's scene with this index (glTF `scenes[N]`); default: its `scene`, else 0.
+    #[arg(long)]
+    pub scene_index: Option<usize>,
     /// Camera position "x,y,z" (overrides the scene's camera).
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     pub look_from: Option<Vec3>,
@@ -24,6 +30,18 @@ pub struct SceneArgs {
     /// Vertical field of view in degrees.
     #[arg(long)]
     pub fov: Option<f32>,
+    /// Lights: the file's (scene), the default rig of key light and sky (default), both, or auto
+    /// (the file's when it has any, else the rig).
+    #[arg(long, value_enum, default_value = "auto")]
+    pub lights: LightsChoice,
+    /// What rays that leave the scene see: auto (the sky when the rig lights the scene, else the
+    /// file's background), scene, sky, black, white or a radiance r,g,b.
+    #[arg(long, default_value = "auto", value_parser = parse_background)]
+    pub background: BackgroundChoice,
+}
+
+fn parse_background(s: &str) -> std::result::Result<BackgroundChoice, String> {
+    s.parse()
 }
 
 fn parse_vec3(s: &str) -> std::result::Result<Vec3, String> {
@@ -38,13 +56,16 @@ fn parse_vec3(s: &str) -> std::result::Result<Vec3, String> {
 }
 
 impl SceneArgs {
-    /// Loads the scene and applies the camera overrides.
+    /// Loads the scene, applies the camera overrides, then the lights and background choice.
     pub fn load(&self) -> Result<Loaded> {
         let mut loaded = match &self.scene {
-            Some(path) => load_scene_with(path, &LoadOptions { camera: self.camera })?,
+            Some(path) => load_scene_with(path, &LoadOptions { camera: self.camera, scene: self.scene_index })?,
             None => {
                 if self.camera.is_some() {
                     bail!("--camera needs --scene: the built-in Cornell box has one camera");
+                }
+                if self.scene_index.is_some() {
+                    bail!("--scene-index needs --scene: the built-in Cornell box is one scene");
                 }
                 let scene = cornell_box();
                 Loaded {
@@ -52,6 +73,7 @@ impl SceneArgs {
                     ignored: Vec::new(),
                     cameras: vec!["built-in".into()],
                     camera_source: "built-in Cornell box camera".into(),
+                    lighting: Default::default(),
                 }
             }
         };
@@ -74,27 +96,83 @@ impl SceneArgs {
             loaded.camera_source = "--look-from/--look-at".into();
         }
         loaded.scene.validate()?;
+        // Last: the key light follows the final camera.
+        loaded.lighting = apply_lighting(&mut loaded.scene, self.lights, self.background);
+        loaded.scene.validate()?;
         Ok(loaded)
     }
 
+    /// [`SceneArgs::load`]'s scene; what the user should know (no lights of its own, features
+    /// ignored) goes to stderr.
     pub fn load_scene(&self) -> Result<Scene> {
-        Ok(self.load()?.scene)
+        let loaded = self.load()?;
+        report(&loaded);
+        Ok(loaded.scene)
     }
 }
 
-/// `trisample scene-info`: what a scene holds, which features it uses, what was ignored, and
-/// which shading features the pipelines are specialised to.
+/// Prints the lighting warnings and what the file used that was ignored or approximated, on
+/// stderr.
+pub fn report(loaded: &Loaded) {
+    for w in &loaded.lighting.warnings {
+        eprintln!("warning: {w}");
+    }
+    for line in &loaded.ignored {
+        eprintln!("ignored: {line}");
+    }
+}
+
+/// `trisample scene-info`: what a scene holds, which features it uses, what was ignored, which
+/// lights and exposure it gets and which shading features the pipelines are specialised to. A
+/// file that cannot be loaded is still described (from its JSON), with the reason.
 pub fn scene_info(args: &SceneArgs, json: bool) -> Result<()> {
-    let loaded = args.load()?;
+    let loaded = match args.load() {
+        Ok(l) => l,
+        Err(e) => {
+            let Some(path) = &args.scene else { return Err(e) };
+            let summary = describe_file(path);
+            if json {
+                let v = serde_json::json!({ "file": summary, "renderable": false, "error": format!("{e:#}") });
+                println!("{}", serde_json::to_string_pretty(&v)?);
+            } else {
+                println!("{summary}");
+                println!("cannot be rendered: {e:#}");
+            }
+            return Err(e.context("scene-info: the file cannot be rendered"));
+        }
+    };
     let info = loaded.info();
     let features = ShadingFeatures::of(&loaded.scene);
+    let exposure = auto_exposure(&loaded.scene);
     if json {
-        let v = serde_json::json!({ "info": info, "camera": loaded.camera_source, "cameras": loaded.cameras, "specialised_to": features });
+        let v = serde_json::json!({
+            "info": info,
+            "renderable": true,
+            "camera": loaded.camera_source,
+            "cameras": loaded.cameras,
+            "lighting": loaded.lighting,
+            "auto_exposure": exposure,
+            "specialised_to": features,
+        });
         println!("{}", serde_json::to_string_pretty(&v)?);
         return Ok(());
     }
     println!("{info}");
     println!("camera: {}", loaded.camera_source);
+    let l = &loaded.lighting;
+    println!(
+        "lighting: {} (background: {}{})",
+        l.lights,
+        l.background,
+        if l.rig_scale != 1.0 { format!(", rig × {:.4}", l.rig_scale) } else { String::new() }
+    );
+    for w in &l.warnings {
+        println!("  note: {w}");
+    }
+    println!(
+        "auto exposure: {:.4} (metered {:.4} lux; the default rig meters {:.3})",
+        exposure.exposure, exposure.illuminance, exposure.reference
+    );
     let names = features.names();
     println!(
         "pipelines specialised to: {}{}",

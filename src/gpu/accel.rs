@@ -14,6 +14,9 @@ pub struct BlasDesc<'a> {
     pub name: &'a str,
     pub positions: &'a [[f32; 3]],
     pub indices: &'a [u32],
+    /// Built with the OPAQUE geometry flag (no candidate hits reach the shader); false for
+    /// geometry the shader tests itself (alpha masks).
+    pub opaque: bool,
 }
 
 /// One instance of a BLAS in the TLAS.
@@ -143,7 +146,7 @@ impl Gpu {
         let geometry = vk::AccelerationStructureGeometryKHR::default()
             .geometry_type(vk::GeometryTypeKHR::TRIANGLES)
             .geometry(vk::AccelerationStructureGeometryDataKHR { triangles })
-            .flags(vk::GeometryFlagsKHR::OPAQUE);
+            .flags(if desc.opaque { vk::GeometryFlagsKHR::OPAQUE } else { vk::GeometryFlagsKHR::empty() });
         Ok((geometry, (desc.indices.len() / 3) as u32))
     }
 

@@ -21,7 +21,7 @@ pub use context::{DeviceInfo, DeviceSelector, Gpu, GpuDesc};
 pub use descriptors::{Binding, DescriptorSet, SAMPLED_ARRAY_LEN};
 pub use gpu_allocator::MemoryLocation;
 pub use pipeline::{ComputePipeline, ComputePipelineDesc};
-pub use resources::{full_mip_chain, Buffer, BufferDesc, Image, ImageDesc, Sampler};
+pub use resources::{full_mip_chain, Buffer, BufferDesc, Image, ImageDesc, Sampler, SamplerInfo};
 pub use swapchain::{surface_instance_extensions, swapchain_device_extensions, Presented, Swapchain, FRAMES_IN_FLIGHT};
 pub use validation::ValidationLog;
 

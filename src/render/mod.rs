@@ -102,14 +102,7 @@ impl Renderer {
     ) -> Result<Renderer> {
         scene.validate()?;
         let used = ShadingFeatures::of(&scene);
-        let features = ShadingFeatures {
-            textures: features.textures || used.textures,
-            reflection: features.reflection || used.reflection,
-            refraction: features.refraction || used.refraction,
-            glossy: features.glossy || used.glossy,
-            emission: features.emission || used.emission,
-            punctual: features.punctual || used.punctual,
-        };
+        let features = features.union(&used);
         let gpu = Gpu::new(&GpuDesc { want_ray_query: choice != BackendChoice::Bvh, ..gpu_desc.clone() })?;
         let backend = choice.resolve(&gpu)?;
         let geo = WorldGeometry::from_scene(&scene);

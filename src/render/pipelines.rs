@@ -1,5 +1,6 @@
 //! The compute pipelines of a frame, one per pass kind.
 
+use super::scene_gpu::SceneBuffers;
 use crate::accel::SceneAccel;
 use crate::gpu::{vk, ComputePipeline, ComputePipelineDesc, Gpu};
 use crate::layout::{DecidePush, RefinePush, ResolvePush, TonemapPush, TracePush};
@@ -39,20 +40,16 @@ impl Pipelines {
     pub fn new(gpu: &Gpu, backend: Backend, features: &ShadingFeatures) -> Result<Pipelines> {
         let mut trace_bindings = vec![
             (0, vk::DescriptorType::UNIFORM_BUFFER),
-            (1, STORAGE),
-            (2, STORAGE),
-            (3, STORAGE),
-            (4, STORAGE),
             (5, STORAGE),
             (6, IMAGE),
             (7, IMAGE),
             (10, STORAGE),
             (11, STORAGE),
             (12, STORAGE),
-            (13, STORAGE),
-            (14, vk::DescriptorType::COMBINED_IMAGE_SAMPLER),
-            (15, STORAGE),
         ];
+        // The scene's bindings (triangles, shading, materials, lights, textures, per-triangle
+        // inputs, sky): one group, matching SceneBuffers::bindings.
+        trace_bindings.extend(SceneBuffers::layout());
         trace_bindings.extend(SceneAccel::layout(backend));
         let size = std::mem::size_of::<TracePush>();
         Ok(Pipelines {
@@ -105,13 +102,19 @@ impl Pipelines {
     }
 }
 
-/// The specialisation constants of shade.glsl (constant_id 0 to 4).
-fn shading_constants(f: &ShadingFeatures) -> [(u32, u32); 5] {
+/// The specialisation constants of shade.glsl and trace_api.glsl (constant_id 0 to 10).
+fn shading_constants(f: &ShadingFeatures) -> [(u32, u32); 11] {
     [
         (0, f.reflection as u32),
         (1, f.refraction as u32),
         (2, f.glossy as u32),
         (3, f.punctual as u32),
         (4, f.textures as u32),
+        (5, f.material_maps as u32),
+        (6, f.normal_maps as u32),
+        (7, f.alpha_mask as u32),
+        (8, f.vertex_colors as u32),
+        (9, f.sky as u32),
+        (10, f.texture_arrays),
     ]
 }

@@ -1,14 +1,39 @@
-//! The scene's world triangles, shading data, materials, area lights and punctual lights in GPU
-//! buffers; its base-colour textures as mip-mapped sampled images (binding 14, a fixed array of
-//! SAMPLED_ARRAY_LEN with a 1×1 white image in the unused slots) and per-triangle uvs (binding 15).
+//! The scene on the GPU: world triangles, shading data (normals, material index, per-triangle
+//! flags), materials with their texture references, area lights, punctual lights, per-triangle
+//! uvs (two sets), tangents and vertex colours, the sky, and the textures as 2D-array images
+//! (one per size × colour space × sampler, `scene/textures.rs`) in binding 14's fixed array of
+//! SAMPLED_ARRAY_LEN (a 1×1 white array in unused slots). [`SceneBuffers::bindings`] lists every
+//! scene binding of the trace pass; `pipelines.rs` declares the matching layout.
 
-use crate::gpu::{vk, Buffer, BufferDesc, Gpu, Image, MemoryLocation, Sampler, SAMPLED_ARRAY_LEN};
-use crate::layout::{
-    GpuLight, GpuMaterial, GpuTriShading, GpuTriUv, GpuTriangle, PunctualLightGpu, PUNCTUAL_DIRECTIONAL, PUNCTUAL_POINT,
+use crate::gpu::{
+    vk, Binding, Buffer, BufferDesc, Gpu, Image, MemoryLocation, Sampler, SamplerInfo, SAMPLED_ARRAY_LEN,
 };
-use crate::scene::{PunctualKind, PunctualLight, Scene, WorldGeometry};
-use anyhow::Result;
-use glam::Vec3;
+use crate::layout::{
+    GpuLight, GpuMaterial, GpuTexRef, GpuTriShading, GpuTriUv, GpuTriVec4, GpuTriangle, PunctualLightGpu, SkyGpu,
+    ALPHA_MASK, ALPHA_OPAQUE, PUNCTUAL_DIRECTIONAL, PUNCTUAL_POINT,
+};
+use crate::scene::{
+    plan_textures, AlphaMode, Filter, PunctualKind, PunctualLight, SamplerDesc, Scene, TexturePlan, TextureRef,
+    TextureUse, WorldGeometry, Wrap, MAX_TEXTURE_GROUPS,
+};
+use anyhow::{Context, Result};
+use glam::{Vec2, Vec3, Vec4};
+
+// The scene's texture groups are the trace pass's sampled-image array.
+const _: () = assert!(MAX_TEXTURE_GROUPS == SAMPLED_ARRAY_LEN as usize);
+
+/// Binding numbers of the scene's resources in the trace pass (shaders/trace_api.glsl).
+pub(crate) const BINDING_TRIANGLES: u32 = 1;
+pub(crate) const BINDING_SHADING: u32 = 2;
+pub(crate) const BINDING_MATERIALS: u32 = 3;
+pub(crate) const BINDING_LIGHTS: u32 = 4;
+pub(crate) const BINDING_PUNCTUAL: u32 = 13;
+pub(crate) const BINDING_TEXTURES: u32 = 14;
+pub(crate) const BINDING_TRI_UVS: u32 = 15;
+pub(crate) const BINDING_TRI_UVS1: u32 = 20;
+pub(crate) const BINDING_TRI_TANGENTS: u32 = 21;
+pub(crate) const BINDING_TRI_COLORS: u32 = 22;
+pub(crate) const BINDING_SKY: u32 = 23;
 
 pub(crate) struct SceneBuffers {
     pub triangles: Buffer,
@@ -20,7 +45,12 @@ pub(crate) struct SceneBuffers {
     pub punctual_count: u32,
     pub triangle_count: u32,
     pub tri_uvs: Buffer,
-    pub textures: Vec<Image>,
+    pub tri_uvs1: Buffer,
+    pub tri_tangents: Buffer,
+    pub tri_colors: Buffer,
+    pub sky: Buffer,
+    /// One array image and sampler per texture group.
+    pub textures: Vec<(Image, Sampler)>,
     /// Bound in the texture array's unused slots.
     pub white: Image,
     pub sampler: Sampler,
@@ -30,7 +60,45 @@ pub(crate) struct SceneBuffers {
 impl SceneBuffers {
     /// The texture array's SAMPLED_ARRAY_LEN (image, sampler) pairs.
     pub fn texture_slots(&self) -> Vec<(&Image, &Sampler)> {
-        (0..SAMPLED_ARRAY_LEN as usize).map(|i| (self.textures.get(i).unwrap_or(&self.white), &self.sampler)).collect()
+        (0..SAMPLED_ARRAY_LEN as usize)
+            .map(|i| self.textures.get(i).map_or((&self.white, &self.sampler), |(img, s)| (img, s)))
+            .collect()
+    }
+
+    /// Every scene binding of the trace pass, (binding number, resource); `textures` is
+    /// [`SceneBuffers::texture_slots`] (the caller keeps it alive).
+    pub fn bindings<'a>(&'a self, textures: &'a [(&'a Image, &'a Sampler)]) -> Vec<(u32, Binding<'a>)> {
+        vec![
+            (BINDING_TRIANGLES, Binding::Storage(&self.triangles)),
+            (BINDING_SHADING, Binding::Storage(&self.shading)),
+            (BINDING_MATERIALS, Binding::Storage(&self.materials)),
+            (BINDING_LIGHTS, Binding::Storage(&self.lights)),
+            (BINDING_PUNCTUAL, Binding::Storage(&self.punctual)),
+            (BINDING_TEXTURES, Binding::SampledArray(textures)),
+            (BINDING_TRI_UVS, Binding::Storage(&self.tri_uvs)),
+            (BINDING_TRI_UVS1, Binding::Storage(&self.tri_uvs1)),
+            (BINDING_TRI_TANGENTS, Binding::Storage(&self.tri_tangents)),
+            (BINDING_TRI_COLORS, Binding::Storage(&self.tri_colors)),
+            (BINDING_SKY, Binding::Storage(&self.sky)),
+        ]
+    }
+
+    /// The descriptor types of [`SceneBuffers::bindings`], for the pipeline layout.
+    pub fn layout() -> Vec<(u32, vk::DescriptorType)> {
+        let storage = vk::DescriptorType::STORAGE_BUFFER;
+        vec![
+            (BINDING_TRIANGLES, storage),
+            (BINDING_SHADING, storage),
+            (BINDING_MATERIALS, storage),
+            (BINDING_LIGHTS, storage),
+            (BINDING_PUNCTUAL, storage),
+            (BINDING_TEXTURES, vk::DescriptorType::COMBINED_IMAGE_SAMPLER),
+            (BINDING_TRI_UVS, storage),
+            (BINDING_TRI_UVS1, storage),
+            (BINDING_TRI_TANGENTS, storage),
+            (BINDING_TRI_COLORS, storage),
+            (BINDING_SKY, storage),
+        ]
     }
 }
 
@@ -42,6 +110,64 @@ fn v4(v: Vec3, w: f32) -> [f32; 4] {
     [v.x, v.y, v.z, w]
 }
 
+/// A texture reference as the shader reads it (slot and layer from the plan).
+fn tex_ref(plan: &TexturePlan, r: &Option<TextureRef>, srgb: bool) -> GpuTexRef {
+    let Some(r) = r else { return GpuTexRef::NONE };
+    let Some((slot, layer)) = plan.slot(&TextureUse { texture: r.texture, srgb, sampler: r.sampler }) else {
+        return GpuTexRef::NONE;
+    };
+    let [a, b] = r.transform;
+    let det = (a[0] * b[1] - a[1] * b[0]).abs();
+    GpuTexRef {
+        row0: [a[0], a[1], a[2], 0.0],
+        row1: [b[0], b[1], b[2], 0.0],
+        slot: slot as i32,
+        layer: layer as i32,
+        tex_coord: r.tex_coord,
+        lod_bias: if det > 0.0 { 0.5 * det.log2() } else { 0.0 },
+    }
+}
+
+fn sampler_info(s: &SamplerDesc) -> SamplerInfo {
+    let wrap = |w: Wrap| match w {
+        Wrap::Repeat => vk::SamplerAddressMode::REPEAT,
+        Wrap::MirroredRepeat => vk::SamplerAddressMode::MIRRORED_REPEAT,
+        Wrap::ClampToEdge => vk::SamplerAddressMode::CLAMP_TO_EDGE,
+    };
+    let filter = |f: Filter| match f {
+        Filter::Nearest => vk::Filter::NEAREST,
+        Filter::Linear => vk::Filter::LINEAR,
+    };
+    SamplerInfo {
+        wrap_u: wrap(s.wrap_s),
+        wrap_v: wrap(s.wrap_t),
+        mag: filter(s.mag),
+        min: filter(s.min),
+        mipmap: s.mipmap.map(|m| match m {
+            Filter::Nearest => vk::SamplerMipmapMode::NEAREST,
+            Filter::Linear => vk::SamplerMipmapMode::LINEAR,
+        }),
+    }
+}
+
+/// A per-triangle buffer of `items`, or one default element when there are none (the shader
+/// reads it only for triangles whose flags say they have the data).
+fn per_triangle<T: bytemuck::Pod + Default>(gpu: &Gpu, name: &str, mut items: Vec<T>) -> Result<Buffer> {
+    if items.is_empty() {
+        items.push(T::default());
+    }
+    gpu.create_buffer_with_data(&storage(name), &items)
+}
+
+fn tri_vec4(t: &[Vec4; 3]) -> GpuTriVec4 {
+    GpuTriVec4 { v0: t[0].to_array(), v1: t[1].to_array(), v2: t[2].to_array() }
+}
+
+fn tri_uv(uv: &[Vec2; 3]) -> GpuTriUv {
+    let [a, b, c] = uv;
+    GpuTriUv { uv01: [a.x, a.y, b.x, b.y], uv2_pad: [c.x, c.y, 0.0, 0.0] }
+}
+
 pub(crate) fn upload_scene(gpu: &Gpu, scene: &Scene, geo: WorldGeometry) -> Result<SceneBuffers> {
     let triangles: Vec<GpuTriangle> =
         geo.triangles.iter().map(|t| GpuTriangle { p0: v4(t[0], 0.0), p1: v4(t[1], 0.0), p2: v4(t[2], 0.0) }).collect();
@@ -49,20 +175,39 @@ pub(crate) fn upload_scene(gpu: &Gpu, scene: &Scene, geo: WorldGeometry) -> Resu
         .normals
         .iter()
         .zip(&geo.material)
-        .map(|(n, &m)| GpuTriShading { n0: v4(n[0], f32::from_bits(m)), n1: v4(n[1], 0.0), n2: v4(n[2], 0.0) })
+        .zip(&geo.flags)
+        .map(|((n, &m), &flags)| GpuTriShading {
+            n0: v4(n[0], f32::from_bits(m)),
+            n1: v4(n[1], f32::from_bits(flags)),
+            n2: v4(n[2], 0.0),
+        })
         .collect();
+    let plan = plan_textures(scene)?;
     let materials: Vec<GpuMaterial> = scene
         .materials
         .iter()
-        .map(|m| GpuMaterial {
-            base_color: v4(m.base_color, 1.0),
-            emittance: v4(m.emittance, 0.0),
-            roughness: m.roughness,
-            reflectance: m.reflectance,
-            transparency: m.transparency,
-            ior: m.ior,
-            base_color_texture: m.base_color_texture.map_or(-1, |t| t as i32),
-            ..Default::default()
+        .map(|m| {
+            let (alpha_mode, alpha_cutoff) = match m.alpha_mode {
+                AlphaMode::Opaque => (ALPHA_OPAQUE, 0.0),
+                AlphaMode::Mask { cutoff } => (ALPHA_MASK, cutoff),
+            };
+            GpuMaterial {
+                base_color: v4(m.base_color, m.alpha),
+                emittance: v4(m.emittance, 0.0),
+                roughness: m.roughness,
+                reflectance: m.reflectance,
+                transparency: m.transparency,
+                ior: m.ior,
+                alpha_mode,
+                alpha_cutoff,
+                normal_scale: m.normal_scale,
+                occlusion_strength: m.occlusion_strength,
+                base_color_tex: tex_ref(&plan, &m.base_color_texture, true),
+                metal_rough_tex: tex_ref(&plan, &m.metallic_roughness_texture, false),
+                normal_tex: tex_ref(&plan, &m.normal_texture, false),
+                occlusion_tex: tex_ref(&plan, &m.occlusion_texture, false),
+                emissive_tex: tex_ref(&plan, &m.emissive_texture, true),
+            }
         })
         .collect();
     let mut lights: Vec<GpuLight> = geo
@@ -79,21 +224,35 @@ pub(crate) fn upload_scene(gpu: &Gpu, scene: &Scene, geo: WorldGeometry) -> Resu
     if punctual.is_empty() {
         punctual.push(PunctualLightGpu::default()); // never read: punctual_count = 0
     }
-    let tri_uvs: Vec<GpuTriUv> = geo
-        .uvs
-        .iter()
-        .map(|[a, b, c]| GpuTriUv { uv01: [a.x, a.y, b.x, b.y], uv2_pad: [c.x, c.y, 0.0, 0.0] })
-        .collect();
-    let textures = scene
-        .textures
-        .iter()
-        .enumerate()
-        .map(|(i, t)| gpu.create_texture(&format!("scene.texture{i}.{}", t.name), t.width, t.height, &t.rgba8))
-        .collect::<Result<Vec<_>>>()?;
+    let sky = match &scene.sky {
+        Some(s) => SkyGpu {
+            zenith: v4(s.zenith, 0.0),
+            horizon: v4(s.horizon, 0.0),
+            ground: v4(s.ground, 0.0),
+            up: v4(s.up.normalize(), if s.visible { 2.0 } else { 1.0 }),
+        },
+        None => SkyGpu { up: [0.0, 1.0, 0.0, 0.0], ..Default::default() },
+    };
+    let mut textures = Vec::with_capacity(plan.groups.len());
+    for (g, group) in plan.groups.iter().enumerate() {
+        let layers: Vec<&[u8]> = group.layers.iter().map(|&t| scene.textures[t as usize].rgba8.as_slice()).collect();
+        let names: Vec<&str> = group.layers.iter().map(|&t| scene.textures[t as usize].name.as_str()).collect();
+        let name =
+            format!("scene.textures{g}.{}x{}{}", group.width, group.height, if group.srgb { ".srgb" } else { "" });
+        let image = gpu
+            .create_texture_array(&name, group.width, group.height, &layers, group.srgb)
+            .with_context(|| format!("textures {}", names.join(", ")))?;
+        let sampler = gpu.create_sampler_with(&format!("{name}.sampler"), &sampler_info(&group.sampler))?;
+        textures.push((image, sampler));
+    }
     Ok(SceneBuffers {
-        tri_uvs: gpu.create_buffer_with_data(&storage("scene.tri_uvs"), &tri_uvs)?,
+        tri_uvs: per_triangle(gpu, "scene.tri_uvs", geo.uvs.iter().map(tri_uv).collect())?,
+        tri_uvs1: per_triangle(gpu, "scene.tri_uvs1", geo.uvs1.iter().map(tri_uv).collect())?,
+        tri_tangents: per_triangle(gpu, "scene.tri_tangents", geo.tangents.iter().map(tri_vec4).collect())?,
+        tri_colors: per_triangle(gpu, "scene.tri_colors", geo.colors.iter().map(tri_vec4).collect())?,
+        sky: gpu.create_buffer_with_data(&storage("scene.sky"), &[sky])?,
         textures,
-        white: gpu.create_texture("scene.texture_white", 1, 1, &[255; 4])?,
+        white: gpu.create_texture_array("scene.texture_white", 1, 1, &[&[255; 4]], false)?,
         sampler: gpu.create_sampler("scene.sampler")?,
         triangles: gpu.create_buffer_with_data(&storage("scene.triangles"), &triangles)?,
         shading: gpu.create_buffer_with_data(&storage("scene.shading"), &shading)?,

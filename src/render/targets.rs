@@ -173,20 +173,14 @@ fn trace_set(
     let textures = sb.texture_slots();
     let mut bindings = vec![
         (0, Binding::Uniform(sh.frame_ubo)),
-        (1, Binding::Storage(&sb.triangles)),
-        (2, Binding::Storage(&sb.shading)),
-        (3, Binding::Storage(&sb.materials)),
-        (4, Binding::Storage(&sb.lights)),
         (5, Binding::Storage(sh.counters)),
         (6, Binding::Image(color)),
         (7, Binding::Image(hit)),
         (10, Binding::Storage(list)),
         (11, Binding::Storage(args)),
         (12, Binding::Storage(state)),
-        (13, Binding::Storage(&sb.punctual)),
-        (14, Binding::SampledArray(&textures)),
-        (15, Binding::Storage(&sb.tri_uvs)),
     ];
+    bindings.extend(sb.bindings(&textures));
     bindings.extend(sh.accel.bindings());
     sh.gpu.create_descriptor_set(name, &sh.pipelines.trace, &bindings)
 }

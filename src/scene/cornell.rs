@@ -74,6 +74,7 @@ pub fn cornell_box() -> Scene {
         },
         background: Vec3::ZERO,
         punctual_lights: Vec::new(),
+        sky: None,
     }
 }
 
@@ -86,7 +87,7 @@ fn quads_mesh(name: &str, quads: &[Quad], material: u32) -> Mesh {
         indices.push([base, base + 1, base + 2]);
         indices.push([base, base + 2, base + 3]);
     }
-    Mesh { uvs: Vec::new(), name: name.to_string(), positions, normals: Vec::new(), indices, material }
+    Mesh { name: name.to_string(), positions, normals: Vec::new(), indices, material, ..Default::default() }
 }
 
 /// The light emits downwards only, so it carries explicit normals.

@@ -1,16 +1,19 @@
 //! Scene generators and a glTF writer: [`write_gltf`] writes any [`Scene`] so that
-//! [`crate::scene::load_scene`] gives it back exactly (geometry, normals, materials, instance
-//! transforms, camera and background); [`checker_scene`] is the paper's figure 2 scene and
-//! [`heavy_scene`] a scene of any size for scaling benchmarks.
+//! [`crate::scene::load_scene`] gives it back exactly (geometry, normals, uvs, colours, tangents,
+//! materials with their textures — as PNG — samplers and uv transforms, alpha modes, instance
+//! transforms, lights, camera and background; a uv transform with shear is written as its
+//! nearest offset/rotation/scale); [`checker_scene`] is the paper's figure 2 scene,
+//! [`heavy_scene`] a scene of any size for scaling benchmarks and [`crate::scene::interior_scene`]
+//! the textured benchmark interior.
 //!
 //! `scenes/cornell.gltf` is `write_gltf(&cornell_box(), ..)` and `scenes/checker.gltf` is
 //! `write_gltf(&checker_scene(), ..)`; `TRISAMPLE_WRITE_SCENES=1 cargo test --test gltf
 //! committed_scenes` rewrites them.
 
 use super::gltf::base64;
-use super::{Camera, Instance, Material, Mesh, PunctualKind, Scene};
+use super::{AlphaMode, Camera, Filter, Instance, Material, Mesh, PunctualKind, SamplerDesc, Scene, TextureRef, Wrap};
 use anyhow::{anyhow, Context, Result};
-use glam::{Mat4, Quat, Vec3};
+use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
 use serde_json::{json, Value};
 use std::path::Path;
 
@@ -83,6 +86,16 @@ fn document(scene: &Scene) -> Result<(Value, Vec<u8>)> {
         if !mesh.normals.is_empty() {
             attributes.insert("NORMAL".into(), json!(bin.vec3(&mesh.normals, false)));
         }
+        for (name, uvs) in [("TEXCOORD_0", &mesh.uvs), ("TEXCOORD_1", &mesh.uvs1)] {
+            if !uvs.is_empty() {
+                attributes.insert(name.into(), json!(bin.floats(bytemuck::cast_slice::<Vec2, f32>(uvs), 2, "VEC2")));
+            }
+        }
+        for (name, v) in [("COLOR_0", &mesh.colors), ("TANGENT", &mesh.tangents)] {
+            if !v.is_empty() {
+                attributes.insert(name.into(), json!(bin.floats(bytemuck::cast_slice::<Vec4, f32>(v), 4, "VEC4")));
+            }
+        }
         let indices = bin.indices(&mesh.indices, mesh.positions.len());
         meshes.push(json!({
             "name": mesh.name,
@@ -90,7 +103,16 @@ fn document(scene: &Scene) -> Result<(Value, Vec<u8>)> {
         }));
     }
     let mut used = Vec::new();
-    let materials: Vec<Value> = scene.materials.iter().map(|m| material(m, &mut used)).collect();
+    let mut textures = TextureWriter::default();
+    for t in &scene.textures {
+        let mut png = std::io::Cursor::new(Vec::new());
+        image::RgbaImage::from_raw(t.width, t.height, t.rgba8.clone())
+            .ok_or_else(|| anyhow!("texture '{}': {}x{} does not match its bytes", t.name, t.width, t.height))?
+            .write_to(&mut png, image::ImageFormat::Png)?;
+        let view = bin.view(&png.into_inner(), 0);
+        textures.images.push(json!({ "name": t.name, "bufferView": view, "mimeType": "image/png" }));
+    }
+    let materials: Vec<Value> = scene.materials.iter().map(|m| material(m, &mut used, &mut textures)).collect();
     let mut nodes: Vec<Value> = scene
         .instances
         .iter()
@@ -147,13 +169,93 @@ fn document(scene: &Scene) -> Result<(Value, Vec<u8>)> {
         "accessors": bin.accessors,
         "bufferViews": bin.views,
     });
+    if !textures.images.is_empty() {
+        doc["images"] = Value::Array(textures.images);
+        doc["textures"] = Value::Array(textures.textures);
+        doc["samplers"] = Value::Array(textures.samplers);
+    }
     if !lights.is_empty() {
         doc["extensions"] = json!({ "KHR_lights_punctual": { "lights": lights } });
     }
     Ok((doc, bin.data))
 }
 
-fn material(m: &Material, used: &mut Vec<&'static str>) -> Value {
+/// The glTF textures and samplers that materials' texture references become (one texture per
+/// image × sampler).
+#[derive(Default)]
+struct TextureWriter {
+    images: Vec<Value>,
+    textures: Vec<Value>,
+    samplers: Vec<Value>,
+    keys: Vec<(u32, SamplerDesc)>,
+    sampler_keys: Vec<SamplerDesc>,
+}
+
+fn sampler_json(s: &SamplerDesc) -> Value {
+    let wrap = |w: Wrap| match w {
+        Wrap::Repeat => 10497,
+        Wrap::MirroredRepeat => 33648,
+        Wrap::ClampToEdge => 33071,
+    };
+    let mag = match s.mag {
+        Filter::Nearest => 9728,
+        Filter::Linear => 9729,
+    };
+    let min = match (s.min, s.mipmap) {
+        (Filter::Nearest, None) => 9728,
+        (Filter::Linear, None) => 9729,
+        (Filter::Nearest, Some(Filter::Nearest)) => 9984,
+        (Filter::Linear, Some(Filter::Nearest)) => 9985,
+        (Filter::Nearest, Some(Filter::Linear)) => 9986,
+        (Filter::Linear, Some(Filter::Linear)) => 9987,
+    };
+    json!({ "wrapS": wrap(s.wrap_s), "wrapT": wrap(s.wrap_t), "magFilter": mag, "minFilter": min })
+}
+
+impl TextureWriter {
+    /// A textureInfo object for `r` (with `extra` fields such as a normal map's scale).
+    fn info(&mut self, r: &TextureRef, used: &mut Vec<&'static str>, extra: Value) -> Value {
+        let key = (r.texture, r.sampler);
+        let index = match self.keys.iter().position(|k| *k == key) {
+            Some(i) => i,
+            None => {
+                let s = match self.sampler_keys.iter().position(|k| *k == r.sampler) {
+                    Some(s) => s,
+                    None => {
+                        self.sampler_keys.push(r.sampler);
+                        self.samplers.push(sampler_json(&r.sampler));
+                        self.samplers.len() - 1
+                    }
+                };
+                self.keys.push(key);
+                self.textures.push(json!({ "source": r.texture, "sampler": s }));
+                self.textures.len() - 1
+            }
+        };
+        let mut info = json!({ "index": index });
+        if r.tex_coord != 0 {
+            info["texCoord"] = json!(r.tex_coord);
+        }
+        if r.transform != super::UV_IDENTITY {
+            // uv' = T·R·S·uv: column 0 of R·S is sx·(cos, −sin), column 1 sy·(sin, cos).
+            let [a, b] = r.transform;
+            let sx = (a[0] * a[0] + b[0] * b[0]).sqrt();
+            let sy = (a[1] * a[1] + b[1] * b[1]).sqrt();
+            let rotation = (-b[0]).atan2(a[0]);
+            if !used.contains(&"KHR_texture_transform") {
+                used.push("KHR_texture_transform");
+            }
+            info["extensions"] = json!({ "KHR_texture_transform": {
+                "offset": [num(a[2]), num(b[2])], "rotation": num(rotation), "scale": [num(sx), num(sy)] } });
+        }
+        if let (Value::Object(o), Value::Object(e)) = (&mut info, extra) {
+            o.extend(e);
+        }
+        info
+    }
+}
+
+fn material(m: &Material, used: &mut Vec<&'static str>, textures: &mut TextureWriter) -> Value {
     let mut use_ext = |name: &'static str| {
         if !used.contains(&name) {
             used.push(name);
@@ -164,7 +266,7 @@ fn material(m: &Material, used: &mut Vec<&'static str>) -> Value {
     let mut out = json!({
         "name": m.name,
         "pbrMetallicRoughness": {
-            "baseColorFactor": nums(&[c.x, c.y, c.z, 1.0]),
+            "baseColorFactor": nums(&[c.x, c.y, c.z, m.alpha]),
             "metallicFactor": num(m.reflectance),
             "roughnessFactor": num(m.roughness),
         },
@@ -188,6 +290,25 @@ fn material(m: &Material, used: &mut Vec<&'static str>) -> Value {
     }
     if !ext.is_empty() {
         out["extensions"] = Value::Object(ext);
+    }
+    if let AlphaMode::Mask { cutoff } = m.alpha_mode {
+        out["alphaMode"] = json!("MASK");
+        out["alphaCutoff"] = num(cutoff);
+    }
+    if let Some(t) = &m.base_color_texture {
+        out["pbrMetallicRoughness"]["baseColorTexture"] = textures.info(t, used, json!({}));
+    }
+    if let Some(t) = &m.metallic_roughness_texture {
+        out["pbrMetallicRoughness"]["metallicRoughnessTexture"] = textures.info(t, used, json!({}));
+    }
+    if let Some(t) = &m.normal_texture {
+        out["normalTexture"] = textures.info(t, used, json!({ "scale": num(m.normal_scale) }));
+    }
+    if let Some(t) = &m.occlusion_texture {
+        out["occlusionTexture"] = textures.info(t, used, json!({ "strength": num(m.occlusion_strength) }));
+    }
+    if let Some(t) = &m.emissive_texture {
+        out["emissiveTexture"] = textures.info(t, used, json!({}));
     }
     out
 }
@@ -223,15 +344,25 @@ const UNSIGNED_SHORT: u32 = 5123;
 const UNSIGNED_INT: u32 = 5125;
 
 impl BinWriter {
+    /// A view over `bytes`; `target` 0 for none (images).
     fn view(&mut self, bytes: &[u8], target: u32) -> usize {
         while !self.data.len().is_multiple_of(4) {
             self.data.push(0);
         }
-        self.views.push(json!({
-            "buffer": 0, "byteOffset": self.data.len(), "byteLength": bytes.len(), "target": target,
-        }));
+        let mut v = json!({ "buffer": 0, "byteOffset": self.data.len(), "byteLength": bytes.len() });
+        if target != 0 {
+            v["target"] = json!(target);
+        }
+        self.views.push(v);
         self.data.extend_from_slice(bytes);
         self.views.len() - 1
+    }
+
+    /// A FLOAT accessor of `n`-component elements.
+    fn floats(&mut self, v: &[f32], n: usize, ty: &str) -> usize {
+        let view = self.view(bytemuck::cast_slice(v), ARRAY_BUFFER);
+        self.accessors.push(json!({ "bufferView": view, "componentType": FLOAT, "count": v.len() / n, "type": ty }));
+        self.accessors.len() - 1
     }
 
     fn vec3(&mut self, v: &[Vec3], bounds: bool) -> usize {
@@ -312,7 +443,7 @@ pub fn uv_sphere(name: &str, stacks: u32, slices: u32, material: u32) -> Mesh {
             }
         }
     }
-    Mesh { uvs: Vec::new(), name: name.to_string(), normals: positions.clone(), positions, indices, material }
+    Mesh { name: name.to_string(), normals: positions.clone(), positions, indices, material, ..Default::default() }
 }
 
 /// An axis-aligned quad grid in y = `y`, cells of `size`, keeping the cells `keep(ix, iz)` says.
@@ -338,19 +469,19 @@ fn floor_cells(name: &str, material: u32, n: (i32, i32), z0: i32, size: f32, kee
             indices.push([base, base + 2, base + 3]);
         }
     }
-    Mesh { uvs: Vec::new(), name: name.to_string(), positions, normals: Vec::new(), indices, material }
+    Mesh { name: name.to_string(), positions, normals: Vec::new(), indices, material, ..Default::default() }
 }
 
 /// A rectangle facing down (−Y) at height `y`, with explicit downward normals, for lights.
 fn ceiling_quad(name: &str, material: u32, center: Vec3, half: f32) -> Mesh {
     let (x0, x1, z0, z1, y) = (center.x - half, center.x + half, center.z - half, center.z + half, center.y);
     Mesh {
-        uvs: Vec::new(),
         name: name.to_string(),
         positions: vec![Vec3::new(x1, y, z0), Vec3::new(x1, y, z1), Vec3::new(x0, y, z1), Vec3::new(x0, y, z0)],
         normals: vec![Vec3::NEG_Y; 4],
         indices: vec![[0, 1, 2], [0, 2, 3]],
         material,
+        ..Default::default()
     }
 }
 
@@ -371,7 +502,7 @@ fn cube(name: &str, material: u32) -> Mesh {
             indices.push([base, base + 2, base + 3]);
         }
     }
-    Mesh { uvs: Vec::new(), name: name.to_string(), positions, normals: Vec::new(), indices, material }
+    Mesh { name: name.to_string(), positions, normals: Vec::new(), indices, material, ..Default::default() }
 }
 
 /// The paper's figure 2: a checkerboard floor of 1 m cells to near the horizon, a mirror
@@ -433,6 +564,7 @@ pub fn checker_scene() -> Scene {
         },
         background: Vec3::new(0.45, 0.62, 0.95),
         punctual_lights: Vec::new(),
+        sky: None,
     }
 }
 
@@ -452,12 +584,12 @@ pub fn heavy_scene(triangles: usize) -> Scene {
         Material { emittance: Vec3::splat(15.0), ..Material::diffuse("light", Vec3::splat(0.78)) },
     ];
     let quad = |name: &str, material: u32, p: [Vec3; 4]| Mesh {
-        uvs: Vec::new(),
         name: name.to_string(),
         positions: p.to_vec(),
         normals: Vec::new(),
         indices: vec![[0, 1, 2], [0, 2, 3]],
         material,
+        ..Default::default()
     };
     let (s, top) = (5.0f32, 6.0f32);
     let v = Vec3::new;
@@ -481,6 +613,7 @@ pub fn heavy_scene(triangles: usize) -> Scene {
         camera: Camera { eye: v(0.0, 4.6, 12.5), target: v(0.0, 1.3, 0.0), up: Vec3::Y, fov_y_deg: 45.0 },
         background: Vec3::ZERO,
         punctual_lights: Vec::new(),
+        sky: None,
     }
 }
 
@@ -521,5 +654,5 @@ fn terrain(w: usize, h: usize, half: f32, material: u32) -> Mesh {
             indices.push([a, b + 1, a + 1]);
         }
     }
-    Mesh { uvs: Vec::new(), name: "terrain".to_string(), positions, normals, indices, material }
+    Mesh { name: "terrain".to_string(), positions, normals, indices, material, ..Default::default() }
 }

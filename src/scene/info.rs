@@ -28,8 +28,10 @@ pub struct SceneInfo {
     /// Of "emissive" (emittance > 0), "reflection" (reflectance > 0), "transparency"
     /// (transparency > 0), "roughness" (a reflective or transparent material with roughness > 0,
     /// i.e. glossy rather than perfectly specular), "vertex normals" (per-vertex normals) and
-    /// "instancing" (a mesh placed more than once) and "punctual lights" (point or directional
-    /// lights), in that order.
+    /// "instancing" (a mesh placed more than once), "punctual lights" (point or directional
+    /// lights), "base colour textures", "metallic-roughness textures", "normal maps",
+    /// "occlusion textures", "emissive textures", "TEXCOORD_1", "vertex colours", "alpha mask"
+    /// and "sky", in that order.
     pub features_used: Vec<String>,
     /// What the scene's file used that trisample ignores (see [`crate::scene::Loaded::ignored`]).
     pub ignored: Vec<String>,
@@ -75,6 +77,15 @@ pub fn scene_info(scene: &Scene, ignored: &[String]) -> SceneInfo {
     flag(placed.iter().any(|m| !m.normals.is_empty()), "vertex normals");
     flag(uses.iter().any(|&u| u > 1), "instancing");
     flag(!scene.punctual_lights.is_empty(), "punctual lights");
+    flag(any(&|m| m.base_color_texture.is_some()), "base colour textures");
+    flag(any(&|m| m.metallic_roughness_texture.is_some()), "metallic-roughness textures");
+    flag(any(&|m| m.normal_texture.is_some()), "normal maps");
+    flag(any(&|m| m.occlusion_texture.is_some()), "occlusion textures");
+    flag(any(&|m| m.emissive_texture.is_some()), "emissive textures");
+    flag(any(&|m| m.texture_refs().any(|(_, t, _)| t.tex_coord == 1)), "TEXCOORD_1");
+    flag(placed.iter().any(|m| !m.colors.is_empty()), "vertex colours");
+    flag(any(&|m| m.is_masked()), "alpha mask");
+    flag(scene.sky.is_some(), "sky");
     SceneInfo {
         name: scene.name.clone(),
         meshes: scene.meshes.len(),

@@ -1,29 +1,117 @@
 //! The scene model: meshes, instances with transforms, materials (the paper's five properties plus
-//! a base colour), a camera, area lights (emissive triangles) and punctual lights (point and
-//! directional, `lights.rs`). No Vulkan here.
+//! a base colour, and the textures and maps that feed them), a camera, area lights (emissive
+//! triangles), punctual lights (point and directional, `lights.rs`) and an optional sky
+//! (`rig.rs`, the default light rig). No Vulkan here.
 
 mod cornell;
+mod exposure;
 mod features;
 mod flatten;
 mod gen;
 mod gltf;
 mod info;
+mod interior;
 mod lights;
+mod rig;
+mod tangents;
+mod textures;
 
 pub use self::gltf::{
-    load_scene, load_scene_with, load_slice, LoadOptions, Loaded, MAX_COORDINATE, SUPPORTED_EXTENSIONS,
+    describe_file, load_scene, load_scene_with, load_slice, FileSummary, LoadOptions, Loaded, MAX_COORDINATE,
+    SUPPORTED_EXTENSIONS,
 };
 pub use cornell::cornell_box;
+pub use exposure::{auto_exposure, meter, Exposure};
 pub use features::ShadingFeatures;
 pub use flatten::{WorldGeometry, WorldLight};
 pub use gen::{checker_scene, heavy_scene, uv_sphere, write_gltf, write_gltf_with, BufferMode, EMBED_LIMIT};
 pub use info::{scene_info, SceneInfo};
+pub use interior::interior_scene;
 pub use lights::{PunctualKind, PunctualLight};
+pub use rig::{apply_lighting, default_rig, has_own_lights, BackgroundChoice, Lighting, LightsChoice, Sky};
+pub use tangents::generate_tangents;
+pub use textures::{plan_textures, TextureGroup, TexturePlan, TextureUse, MAX_GROUP_LAYERS, MAX_TEXTURE_GROUPS};
 
-use glam::{Mat4, Vec2, Vec3};
+use glam::{Mat4, Vec2, Vec3, Vec4};
 
-/// Textures a scene may have (the shader's fixed-size sampler array).
-pub const MAX_TEXTURES: usize = 16;
+/// How texture coordinates outside [0, 1] are wrapped (glTF sampler `wrapS` / `wrapT`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Wrap {
+    #[default]
+    Repeat,
+    MirroredRepeat,
+    ClampToEdge,
+}
+
+/// Texel filtering (glTF `magFilter` and the texel part of `minFilter`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Filter {
+    Nearest,
+    #[default]
+    Linear,
+}
+
+/// How a texture is sampled: glTF's sampler. The default (a texture without sampler, or with
+/// undefined filters) is REPEAT and trilinear.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct SamplerDesc {
+    pub wrap_s: Wrap,
+    pub wrap_t: Wrap,
+    pub mag: Filter,
+    pub min: Filter,
+    /// Between mip levels; `None`: only level 0 (glTF minFilter NEAREST or LINEAR).
+    pub mipmap: Option<Filter>,
+}
+
+impl Default for SamplerDesc {
+    fn default() -> Self {
+        SamplerDesc {
+            wrap_s: Wrap::Repeat,
+            wrap_t: Wrap::Repeat,
+            mag: Filter::Linear,
+            min: Filter::Linear,
+            mipmap: Some(Filter::Linear),
+        }
+    }
+}
+
+/// A material's use of a texture: which image, which uv set, the uv transform and the sampler.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TextureRef {
+    /// Index into [`Scene::textures`].
+    pub texture: u32,
+    /// The uv set: 0 = [`Mesh::uvs`] (TEXCOORD_0), 1 = [`Mesh::uvs1`] (TEXCOORD_1).
+    pub tex_coord: u32,
+    /// `KHR_texture_transform` as rows of a 2×3 matrix: uv' = (row0 · (u, v, 1), row1 · (u, v, 1)).
+    pub transform: [[f32; 3]; 2],
+    pub sampler: SamplerDesc,
+}
+
+impl TextureRef {
+    /// Texture `texture` on TEXCOORD_0, no transform, REPEAT and trilinear.
+    pub fn new(texture: u32) -> Self {
+        TextureRef { texture, tex_coord: 0, transform: UV_IDENTITY, sampler: SamplerDesc::default() }
+    }
+
+    /// The transformed uv.
+    pub fn apply(&self, uv: Vec2) -> Vec2 {
+        let [a, b] = self.transform;
+        Vec2::new(a[0] * uv.x + a[1] * uv.y + a[2], b[0] * uv.x + b[1] * uv.y + b[2])
+    }
+}
+
+/// The identity uv transform.
+pub const UV_IDENTITY: [[f32; 3]; 2] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+
+/// Whether a surface is cut out by its alpha (glTF `alphaMode`; BLEND is loaded as a MASK, see
+/// the glTF loader).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum AlphaMode {
+    #[default]
+    Opaque,
+    /// Rays pass where alpha (factor × texture × vertex colour) is below `cutoff`.
+    Mask { cutoff: f32 },
+}
 
 /// A material: exactly the paper's five properties plus a base colour.
 #[derive(Clone, Debug, PartialEq)]
@@ -41,12 +129,29 @@ pub struct Material {
     pub transparency: f32,
     /// Index of refraction of the dielectric (and of its Fresnel reflection).
     pub ior: f32,
-    /// A texture (index into `Scene::textures`) multiplying `base_color`, sampled at the mesh's
-    /// `uvs` (glTF `baseColorTexture`, REPEAT wrapping, trilinear mip-mapping).
-    pub base_color_texture: Option<u32>,
+    /// A texture multiplying `base_color` (RGB, sRGB-encoded) and `alpha` (A) (glTF
+    /// `baseColorTexture`).
+    pub base_color_texture: Option<TextureRef>,
+    /// Coverage for [`AlphaMode::Mask`] (glTF `baseColorFactor` alpha); unused when opaque.
+    pub alpha: f32,
+    pub alpha_mode: AlphaMode,
+    /// Linear texture: B multiplies `reflectance` (metallic), G `roughness` (glTF
+    /// `metallicRoughnessTexture`).
+    pub metallic_roughness_texture: Option<TextureRef>,
+    /// Tangent-space normal map (linear, RGB = XYZ · 0.5 + 0.5), with glTF `normalTexture.scale`
+    /// scaling its X and Y.
+    pub normal_texture: Option<TextureRef>,
+    pub normal_scale: f32,
+    /// Linear texture: R is the ambient occlusion of the sky and ground light (glTF
+    /// `occlusionTexture`), applied as 1 + strength · (R − 1).
+    pub occlusion_texture: Option<TextureRef>,
+    pub occlusion_strength: f32,
+    /// An sRGB texture multiplying `emittance` (glTF `emissiveTexture`).
+    pub emissive_texture: Option<TextureRef>,
 }
 
-/// An RGBA8 image in sRGB (alpha unused), rows top to bottom; uv (0, 0) is its top-left corner.
+/// An RGBA8 image, rows top to bottom; uv (0, 0) is its top-left corner. Whether its RGB is
+/// sRGB-encoded depends on what uses it (base colour and emission: sRGB; the other maps: linear).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Texture {
     pub name: String,
@@ -66,7 +171,32 @@ impl Material {
             transparency: 0.0,
             ior: 1.5,
             base_color_texture: None,
+            alpha: 1.0,
+            alpha_mode: AlphaMode::Opaque,
+            metallic_roughness_texture: None,
+            normal_texture: None,
+            normal_scale: 1.0,
+            occlusion_texture: None,
+            occlusion_strength: 1.0,
+            emissive_texture: None,
         }
+    }
+
+    /// Every texture the material uses, with its role and whether it is sRGB-encoded.
+    pub fn texture_refs(&self) -> impl Iterator<Item = (&'static str, &TextureRef, bool)> {
+        [
+            ("base colour", &self.base_color_texture, true),
+            ("metallic-roughness", &self.metallic_roughness_texture, false),
+            ("normal", &self.normal_texture, false),
+            ("occlusion", &self.occlusion_texture, false),
+            ("emissive", &self.emissive_texture, true),
+        ]
+        .into_iter()
+        .filter_map(|(role, t, srgb)| t.as_ref().map(|t| (role, t, srgb)))
+    }
+
+    pub fn is_masked(&self) -> bool {
+        matches!(self.alpha_mode, AlphaMode::Mask { .. })
     }
 
     pub fn is_emissive(&self) -> bool {
@@ -75,7 +205,7 @@ impl Material {
 }
 
 /// A triangle mesh in object space with one material.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct Mesh {
     pub name: String,
     pub positions: Vec<Vec3>,
@@ -85,6 +215,13 @@ pub struct Mesh {
     pub material: u32,
     /// Per-vertex texture coordinates (glTF TEXCOORD_0); empty means none (uv 0 everywhere).
     pub uvs: Vec<Vec2>,
+    /// A second uv set (glTF TEXCOORD_1), for textures that name it; empty means none.
+    pub uvs1: Vec<Vec2>,
+    /// Per-vertex linear RGBA multiplying the base colour and alpha (glTF COLOR_0); empty: white.
+    pub colors: Vec<Vec4>,
+    /// Per-vertex tangents (xyz) with the bitangent's sign (w = ±1) for normal maps (glTF
+    /// TANGENT, or generated with MikkTSpace); empty means none.
+    pub tangents: Vec<Vec4>,
 }
 
 /// One placement of a mesh in the world.
@@ -116,8 +253,11 @@ pub struct Scene {
     pub background: Vec3,
     /// Point and directional lights (glTF `KHR_lights_punctual`), besides the emissive triangles.
     pub punctual_lights: Vec<PunctualLight>,
-    /// Base-colour textures that materials refer to by index.
+    /// Images that materials refer to by index ([`TextureRef::texture`]).
     pub textures: Vec<Texture>,
+    /// A sky: the radiance of rays that leave the scene (replacing `background`) and a light
+    /// from every direction above the horizon (the default light rig, `rig.rs`).
+    pub sky: Option<Sky>,
 }
 
 impl Scene {
@@ -155,6 +295,18 @@ impl Scene {
             if let Some(i) = mesh.normals.iter().position(|p| !p.is_finite()) {
                 bail!("meshes[{m}] ('{}'): normal {i} is not finite", mesh.name);
             }
+            for (what, len, finite) in [
+                ("uvs1", mesh.uvs1.len(), mesh.uvs1.iter().all(|v| v.is_finite())),
+                ("colours", mesh.colors.len(), mesh.colors.iter().all(|v| v.is_finite())),
+                ("tangents", mesh.tangents.len(), mesh.tangents.iter().all(|v| v.is_finite())),
+            ] {
+                if len != 0 && len != n {
+                    bail!("meshes[{m}] ('{}'): {len} {what} for {n} positions", mesh.name);
+                }
+                if !finite {
+                    bail!("meshes[{m}] ('{}'): {what} are not all finite", mesh.name);
+                }
+            }
             for tri in &mesh.indices {
                 if let Some(&bad) = tri.iter().find(|&&i| i as usize >= n) {
                     bail!("meshes[{m}] ('{}'): index {bad} out of range for {n} vertices", mesh.name);
@@ -169,9 +321,6 @@ impl Scene {
                 bail!("instances[{i}]: transform is not finite");
             }
         }
-        if self.textures.len() > MAX_TEXTURES {
-            bail!("scene '{}': {} textures, at most {MAX_TEXTURES} are supported", self.name, self.textures.len());
-        }
         for (i, t) in self.textures.iter().enumerate() {
             if t.width == 0 || t.height == 0 || t.rgba8.len() != t.width as usize * t.height as usize * 4 {
                 bail!(
@@ -185,16 +334,27 @@ impl Scene {
         }
         for (i, mat) in self.materials.iter().enumerate() {
             validate_material(i, mat)?;
-            if let Some(t) = mat.base_color_texture {
-                if t as usize >= self.textures.len() {
+            for (role, t, _) in mat.texture_refs() {
+                if t.texture as usize >= self.textures.len() {
                     bail!(
-                        "materials[{i}] ('{}'): base colour texture {t} out of range for {} textures",
+                        "materials[{i}] ('{}'): {role} texture {} out of range for {} textures",
                         mat.name,
+                        t.texture,
                         self.textures.len()
                     );
                 }
+                if t.tex_coord > 1 {
+                    bail!("materials[{i}] ('{}'): {role} texture on TEXCOORD_{} (only 0 and 1)", mat.name, t.tex_coord);
+                }
+                if !t.transform.iter().flatten().all(|v| v.is_finite()) {
+                    bail!("materials[{i}] ('{}'): {role} texture transform is not finite", mat.name);
+                }
             }
         }
+        if let Some(sky) = &self.sky {
+            sky.validate()?;
+        }
+        plan_textures(self)?;
         for (i, light) in self.punctual_lights.iter().enumerate() {
             light.validate(i)?;
         }
@@ -211,10 +371,17 @@ fn validate_material(i: usize, m: &Material) -> anyhow::Result<()> {
         && unit(m.reflectance)
         && unit(m.transparency)
         && m.ior.is_finite()
-        && m.ior >= 1.0;
+        && m.ior >= 1.0
+        && unit(m.alpha)
+        && m.normal_scale.is_finite()
+        && unit(m.occlusion_strength)
+        && match m.alpha_mode {
+            AlphaMode::Opaque => true,
+            AlphaMode::Mask { cutoff } => cutoff.is_finite() && cutoff >= 0.0,
+        };
     if !ok {
         anyhow::bail!(
-            "materials[{i}] ('{}'): properties out of range (roughness, reflectance and transparency in [0, 1], IOR >= 1, finite non-negative emittance): {m:?}",
+            "materials[{i}] ('{}'): properties out of range (roughness, reflectance, transparency, alpha and occlusion strength in [0, 1], IOR >= 1, finite non-negative emittance, finite normal scale, alpha cutoff >= 0): {m:?}",
             m.name
         );
     }

@@ -154,12 +154,12 @@ pub fn square_y(
 ) -> trisample::scene::Mesh {
     let p = |x: f32, z: f32| glam::Vec3::new(cx + x, height, z);
     trisample::scene::Mesh {
-        uvs: Vec::new(),
         name: name.into(),
         positions: vec![p(-half, -half), p(half, -half), p(half, half), p(-half, half)],
         normals: vec![normal; 4],
         indices: vec![[0, 1, 2], [0, 2, 3]],
         material,
+        ..Default::default()
     }
 }
 

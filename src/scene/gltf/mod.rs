@@ -1,9 +1,10 @@
 //! glTF 2.0 loading: `.gltf` (external `.bin` files and base64 `data:` URIs) and `.glb`.
 //!
-//! The JSON is deserialised with the `gltf` crate's types, but nothing is handed to its
-//! validation or readers (both index arrays unchecked and can panic on malformed input): every
-//! reference, offset, length and count is checked here, and each failure is an error naming the
-//! glTF element, e.g. `meshes[2].primitives[0]: index 9041 out of range for 812 vertices`.
+//! The JSON is deserialised with the `gltf` crate's types (and read as plain JSON for the
+//! extensions that crate does not model), but nothing is handed to its validation or readers
+//! (both index arrays unchecked and can panic on malformed input): every reference, offset,
+//! length and count is checked here, and each failure is an error naming the glTF element, e.g.
+//! `meshes[2].primitives[0]: index 9041 out of range for 812 vertices`.
 //!
 //! # Material mapping
 //!
@@ -12,12 +13,18 @@
 //!
 //! | glTF                                                        | trisample      | default |
 //! |-------------------------------------------------------------|----------------|---------|
-//! | `pbrMetallicRoughness.baseColorFactor` (RGB; A ignored)     | `base_color`   | 1, 1, 1 |
-//! | `pbrMetallicRoughness.metallicFactor`                       | `reflectance`  | 1       |
-//! | `pbrMetallicRoughness.roughnessFactor`                      | `roughness`    | 1       |
-//! | `emissiveFactor` × `KHR_materials_emissive_strength.emissiveStrength` | `emittance` | 0 (strength 1) |
+//! | `pbrMetallicRoughness.baseColorFactor` (RGB; A: alpha)      | `base_color`, `alpha` | 1, 1, 1, 1 |
+//! | `pbrMetallicRoughness.baseColorTexture` (sRGB RGBA)         | × base colour and alpha | none |
+//! | `pbrMetallicRoughness.metallicFactor` × texture B           | `reflectance`  | 1       |
+//! | `pbrMetallicRoughness.roughnessFactor` × texture G          | `roughness`    | 1       |
+//! | `emissiveFactor` × `KHR_materials_emissive_strength` × `emissiveTexture` (sRGB) | `emittance` | 0 (strength 1) |
+//! | `normalTexture` (tangent space, `scale`)                    | shading normal | none |
+//! | `occlusionTexture` R (`strength`)                           | × sky and ground light | none |
 //! | `KHR_materials_transmission.transmissionFactor`             | `transparency` | 0       |
 //! | `KHR_materials_ior.ior`                                     | `ior`          | 1.5     |
+//! | `alphaMode` MASK / `alphaCutoff`                            | `alpha_mode`: cut out below the cutoff | OPAQUE, 0.5 |
+//! | `alphaMode` BLEND                                           | approximated: cut out below alpha 0.5 | |
+//! | `COLOR_0`                                                   | × base colour and alpha | white |
 //! | no `material` on a primitive                                | `default`: diffuse grey 0.8, roughness 1, reflectance 0, transparency 0, IOR 1.5 | |
 //!
 //! The defaults are glTF's (so a material without `pbrMetallicRoughness` is a rough white
@@ -25,12 +32,17 @@
 //! grey instead of glTF's white metal. Factors outside their glTF range ([0, 1]; IOR ≥ 1;
 //! non-negative emission) are errors naming the material.
 //!
-//! Not supported by the renderer yet, and so listed in [`Loaded::ignored`] (never an error):
-//! textures other than the base colour's (metallic-roughness, normal, occlusion, emissive, transmission),
-//! `alphaMode` MASK/BLEND, vertex colours, skins, morph targets, animations, orthographic
-//! cameras, scenes other than the default one, spot-light cones and every other optional
-//! extension. An extension in `extensionsRequired` other than [`SUPPORTED_EXTENSIONS`] is an
-//! error naming it.
+//! Textures: PNG, JPEG and WebP (`EXT_texture_webp`) images, from a bufferView, a data URI or a
+//! file; on TEXCOORD_0 or TEXCOORD_1; with `KHR_texture_transform` (offset, rotation, scale and
+//! its texCoord override) and the sampler's wrap modes and filters. An image that cannot be read
+//! or decoded (and KTX2 / `KHR_texture_basisu`) is dropped with a note: the material is drawn
+//! without that texture. A normal map without TANGENT gets MikkTSpace tangents.
+//!
+//! What trisample does not model is listed in [`Loaded::ignored`] (never an error): transmission
+//! textures, skins, morph targets, animations, orthographic cameras, spot-light cones, primitives
+//! that are not triangles (points and lines are skipped) and every other optional extension. An
+//! extension in `extensionsRequired` other than [`SUPPORTED_EXTENSIONS`] is an error naming it
+//! (Draco's says how to convert the file).
 //!
 //! # Punctual lights
 //!
@@ -45,18 +57,23 @@
 //!
 //! # Geometry, nodes, cameras
 //!
-//! Each TRIANGLES primitive (indexed or not) becomes one trisample [`Mesh`]; other modes are
-//! errors. A glTF mesh used by several nodes is converted once and instanced. Node transforms
-//! (matrix or TRS) are composed parent → child in f64. Missing normals mean flat shading (as
-//! glTF asks). Positions must be finite and within ±[`MAX_COORDINATE`], in object and in world
-//! space (the watertight ray/triangle test overflows f32 beyond that).
+//! Each TRIANGLES, TRIANGLE_STRIP or TRIANGLE_FAN primitive (indexed or not) becomes one
+//! trisample [`Mesh`]; POINTS and LINES primitives are skipped with a note. A glTF mesh used by
+//! several nodes is converted once and instanced; `EXT_mesh_gpu_instancing` places it once per
+//! instance. Attributes may be float or, with `KHR_mesh_quantization`, (normalized) integers;
+//! accessors may be sparse or zero-filled; buffer views may be `EXT_meshopt_compression`-ed.
+//! Node transforms (matrix or TRS) are composed parent → child in f64. Missing normals mean flat
+//! shading (as glTF asks). Positions must be finite and within ±[`MAX_COORDINATE`], in object
+//! and in world space (the watertight ray/triangle test overflows f32 beyond that).
 //!
 //! A perspective camera's node gives eye (its origin), view direction (−Z) and up (+Y); glTF
 //! has no target point, so `target` is placed along the view direction. [`LoadOptions::camera`]
 //! picks `cameras[i]` (at the first node that uses it); by default the first perspective camera
 //! met in the node hierarchy is used, and a file with none gets a framing camera: 45° vertical
-//! field of view, looking at the world bounding box's centre along −Z from the +Z side, far
-//! enough that the box's bounding sphere fits vertically.
+//! field of view, looking at the world bounding box's centre from the front-right and above
+//! (glTF is Y-up and models face +Z: from the direction (sin 30°·cos 20°, sin 20°, cos 30°·cos 20°)),
+//! just far enough that all eight corners of the box fit the view with a 5 % margin; a flat
+//! (ground-plane) scene is moved to the lower part of the image, leaving the top to the sky.
 //!
 //! The background radiance (glTF has none) comes from the scene's extras,
 //! `scenes[i].extras.trisample.background: [r, g, b]`, as [`crate::scene::write_gltf`] writes
@@ -64,22 +81,38 @@
 
 pub(crate) mod base64;
 mod data;
+mod describe;
+mod material;
+mod mesh;
+mod meshopt;
+
+pub use describe::{describe_file, FileSummary};
 
 use super::info::{scene_info, SceneInfo};
-use super::{Camera, Instance, Material, Mesh, PunctualKind, PunctualLight, Scene, Texture, MAX_TEXTURES};
-use anyhow::{anyhow, bail, Context as _, Result};
+use super::{Camera, Instance, Material, Mesh, PunctualKind, PunctualLight, Scene, Texture};
+use anyhow::{anyhow, bail, Result};
 use data::Buffers;
 use glam::{DMat4, DQuat, DVec3, Vec3};
+use gltf::json::accessor::Type;
 use gltf::json::camera::Type as CameraType;
-use gltf::json::material::AlphaMode;
-use gltf::json::mesh::{Mode, Semantic};
 use gltf::json::validation::Checked;
 use gltf::json::Root;
+use std::collections::HashMap;
 use std::path::Path;
 
 /// Extensions whose content the loader maps (a file may require these).
-pub const SUPPORTED_EXTENSIONS: &[&str] =
-    &["KHR_materials_emissive_strength", "KHR_materials_transmission", "KHR_materials_ior", "KHR_lights_punctual"];
+pub const SUPPORTED_EXTENSIONS: &[&str] = &[
+    "KHR_materials_emissive_strength",
+    "KHR_materials_transmission",
+    "KHR_materials_ior",
+    "KHR_lights_punctual",
+    "KHR_texture_transform",
+    "KHR_mesh_quantization",
+    "EXT_meshopt_compression",
+    "KHR_meshopt_compression",
+    "EXT_mesh_gpu_instancing",
+    "EXT_texture_webp",
+];
 
 /// Largest coordinate magnitude accepted, in object and world space.
 pub const MAX_COORDINATE: f64 = 1e18;
@@ -90,14 +123,16 @@ pub struct LoadOptions {
     /// Use glTF `cameras[i]` (at the first node that references it); `None`: the first
     /// perspective camera in the hierarchy, or a framing camera when there is none.
     pub camera: Option<usize>,
+    /// Load glTF `scenes[i]`; `None`: the file's `scene`, else `scenes[0]`.
+    pub scene: Option<usize>,
 }
 
 /// A loaded scene and what the loader learnt on the way.
 #[derive(Clone, Debug)]
 pub struct Loaded {
     pub scene: Scene,
-    /// What the file uses that trisample ignores, one line each (e.g.
-    /// "base colour texture ignored: materials[0] 'wood'").
+    /// What the file uses that trisample ignores or approximates, one line each (e.g.
+    /// "LINES primitives skipped (only triangles are drawn): meshes[0].primitives[1]").
     pub ignored: Vec<String>,
     /// The file's `cameras`, one description each, by index (what [`LoadOptions::camera`] picks
     /// from).
@@ -105,6 +140,9 @@ pub struct Loaded {
     /// Where the scene's camera came from ("cameras[0] 'main' at nodes[3]", or "default framing
     /// camera").
     pub camera_source: String,
+    /// Which lights and background the scene got ([`crate::scene::apply_lighting`]; the loader
+    /// leaves the default: the file's own).
+    pub lighting: super::Lighting,
 }
 
 impl Loaded {
@@ -134,6 +172,19 @@ pub fn load_scene_with(path: &Path, options: &LoadOptions) -> Result<Loaded> {
     run().map_err(|e| anyhow!("{}: {e:#}", path.display()))
 }
 
+/// Why a required extension cannot be honoured, with what to do about it.
+fn unsupported_reason(ext: &str) -> Option<&'static str> {
+    match ext {
+        "KHR_draco_mesh_compression" => Some(
+            "Draco-compressed meshes are not supported (no maintained Rust decoder); convert the file first, e.g. `npx @gltf-transform/cli copy in.glb out.glb` (decodes Draco) or `gltfpack -i in.glb -o out.glb` (re-encodes with meshopt, which trisample reads)",
+        ),
+        "KHR_texture_basisu" => Some(
+            "KTX2 / Basis Universal textures are not supported; convert them to PNG or JPEG, e.g. `npx @gltf-transform/cli png in.glb out.glb`",
+        ),
+        _ => None,
+    }
+}
+
 /// Loads glTF from memory: `base_dir` resolves external buffer URIs, `name` names the scene when
 /// the file does not.
 pub fn load_slice(
@@ -145,54 +196,60 @@ pub fn load_slice(
 ) -> Result<Loaded> {
     let container = data::split_container(bytes, expect_glb)?;
     let root: Root = serde_json::from_slice(container.json).map_err(|e| anyhow!("invalid glTF JSON: {e}"))?;
+    let raw: serde_json::Value =
+        serde_json::from_slice(container.json).map_err(|e| anyhow!("invalid glTF JSON: {e}"))?;
     if !root.asset.version.starts_with("2.") {
         bail!("asset.version is '{}': only glTF 2.x is supported", root.asset.version);
     }
     let unsupported: Vec<&str> =
         root.extensions_required.iter().map(String::as_str).filter(|e| !SUPPORTED_EXTENSIONS.contains(e)).collect();
     if !unsupported.is_empty() {
+        let reasons: Vec<String> =
+            unsupported.iter().filter_map(|e| unsupported_reason(e).map(|r| format!("{e}: {r}"))).collect();
         bail!(
-            "extensionsRequired: trisample cannot honour {} (supported: {})",
+            "extensionsRequired: trisample cannot honour {} (supported: {}){}{}",
             unsupported.join(", "),
-            SUPPORTED_EXTENSIONS.join(", ")
+            SUPPORTED_EXTENSIONS.join(", "),
+            if reasons.is_empty() { "" } else { ". " },
+            reasons.join(". ")
         );
     }
     let mut loader = Loader {
         root: &root,
-        buffers: Buffers::new(&root, base_dir, container.bin),
+        raw: &raw,
+        buffers: Buffers::new(&root, &raw, base_dir, container.bin),
         mesh_map: vec![None; root.meshes.len()],
         meshes: Vec::new(),
         materials: Vec::new(),
         default_material: None,
         ignored: Ignored::default(),
         textures: Vec::new(),
-        texture_images: Vec::new(),
+        image_textures: HashMap::new(),
         light_defs: Vec::new(),
     };
     loader.note_file_level();
     loader.light_defs = convert_light_defs(&root, &mut loader.ignored)?;
-    for (i, m) in root.materials.iter().enumerate() {
-        let mat = convert_material(i, m, &mut loader.ignored)?;
+    for i in 0..root.materials.len() {
+        let mat = loader.convert_material(i)?;
         loader.materials.push(mat);
-        if let Some(info) = &m.pbr_metallic_roughness.base_color_texture {
-            loader.materials[i].base_color_texture = loader.base_color_texture(i, info)?;
-        }
     }
     loader.build(name, options)
 }
 
 struct Loader<'a> {
     root: &'a Root,
+    raw: &'a serde_json::Value,
     buffers: Buffers<'a>,
-    /// glTF mesh → trisample meshes (one per primitive), converted on first use.
+    /// glTF mesh → trisample meshes (one per kept primitive), converted on first use.
     mesh_map: Vec<Option<Vec<u32>>>,
     meshes: Vec<Mesh>,
     materials: Vec<Material>,
     default_material: Option<u32>,
     ignored: Ignored,
-    /// Decoded textures, and which glTF image each came from.
+    /// Decoded images, and which scene texture each glTF image became (None: it could not be
+    /// decoded, noted once).
     textures: Vec<Texture>,
-    texture_images: Vec<usize>,
+    image_textures: HashMap<usize, Option<u32>>,
     /// `extensions.KHR_lights_punctual.lights`, checked; nodes place them.
     light_defs: Vec<LightDef>,
 }
@@ -221,7 +278,18 @@ impl Loader<'_> {
                 continue;
             }
             let why = match ext.as_str() {
-                "KHR_texture_transform" => "textures are not supported by the renderer yet",
+                "KHR_draco_mesh_compression" => {
+                    "Draco primitives are drawn from their uncompressed fallback, or skipped"
+                }
+                "KHR_texture_basisu" => "KTX2 textures are drawn from their PNG/JPEG fallback, or dropped",
+                "KHR_materials_unlit" => "unlit materials are lit like others",
+                "KHR_materials_volume"
+                | "KHR_materials_specular"
+                | "KHR_materials_clearcoat"
+                | "KHR_materials_sheen"
+                | "KHR_materials_iridescence"
+                | "KHR_materials_anisotropy"
+                | "KHR_materials_dispersion" => "the paper's material model has no such lobe",
                 _ => "extension not supported",
             };
             self.ignored.note(&format!("{ext} ignored ({why})"), None);
@@ -234,11 +302,14 @@ impl Loader<'_> {
     fn build(mut self, fallback_name: &str, options: &LoadOptions) -> Result<Loaded> {
         let root = self.root;
         let parents = check_hierarchy(root)?;
-        let (scene_index, roots) = scene_roots(root, &parents)?;
+        let (scene_index, roots) = scene_roots(root, &parents, options.scene)?;
         if root.scenes.len() > 1 {
             let s = scene_index.unwrap_or(0);
             self.ignored.note(
-                &format!("scenes other than scenes[{s}] ignored ({} scenes in the file)", root.scenes.len()),
+                &format!(
+                    "scenes other than scenes[{s}] ignored ({} scenes in the file; --scene-index picks one)",
+                    root.scenes.len()
+                ),
                 None,
             );
         }
@@ -262,8 +333,16 @@ impl Loader<'_> {
                 if node.skin.is_some() {
                     self.ignored.note("skins ignored (meshes drawn in their bind pose)", Some(format!("nodes[{n}]")));
                 }
-                for mesh in self.convert_mesh(m)? {
-                    placed.push(Placed { node: n, mesh, world });
+                let ids = self.convert_mesh(m)?;
+                let transforms = self.instancing(n)?;
+                for local in transforms.as_deref().unwrap_or(&[DMat4::IDENTITY]) {
+                    let w = world * *local;
+                    if !w.is_finite() {
+                        bail!("nodes[{n}].extensions.EXT_mesh_gpu_instancing: an instance transform is not finite");
+                    }
+                    for &mesh in &ids {
+                        placed.push(Placed { node: n, mesh, world: w });
+                    }
                 }
             }
             if let Some(cam) = node.camera {
@@ -282,7 +361,11 @@ impl Loader<'_> {
         }
         let scene_label = scene_index.map_or("the file".to_string(), |s| format!("scenes[{s}]"));
         if placed.is_empty() {
-            bail!("{scene_label}: no node with a mesh: nothing to render");
+            let skipped = self.ignored.entries.iter().any(|(w, _)| w.contains("skipped"));
+            bail!(
+                "{scene_label}: no node places a triangle mesh: nothing to render{}",
+                if skipped { " (its non-triangle primitives were skipped)" } else { "" }
+            );
         }
 
         // World-space bounds, and the coordinate limit after each node's transform.
@@ -313,6 +396,9 @@ impl Loader<'_> {
             .and_then(|s| root.scenes[s].name.clone())
             .filter(|n| !n.is_empty())
             .unwrap_or_else(|| fallback_name.to_string());
+        for note in super::textures::fit_texture_groups(&mut self.textures, &self.materials) {
+            self.ignored.note(&note, None);
+        }
         let instances = placed.iter().map(|p| Instance { mesh: p.mesh, transform: p.world.as_mat4() }).collect();
         let scene = Scene {
             textures: self.textures,
@@ -323,10 +409,68 @@ impl Loader<'_> {
             camera,
             background,
             punctual_lights,
+            sky: None,
         };
         scene.validate()?;
         let cameras = root.cameras.iter().enumerate().map(|(i, c)| describe_camera(i, c)).collect();
-        Ok(Loaded { scene, ignored: self.ignored.into_list(), cameras, camera_source })
+        Ok(Loaded { scene, ignored: self.ignored.into_list(), cameras, camera_source, lighting: Default::default() })
+    }
+
+    /// `nodes[n].extensions.EXT_mesh_gpu_instancing`: one local transform per instance
+    /// (translation × rotation × scale from its accessors), or None without the extension.
+    fn instancing(&mut self, n: usize) -> Result<Option<Vec<DMat4>>> {
+        let ext = &self.raw["nodes"][n]["extensions"]["EXT_mesh_gpu_instancing"];
+        if !ext.is_object() {
+            return Ok(None);
+        }
+        let here = format!("nodes[{n}].extensions.EXT_mesh_gpu_instancing");
+        let attrs = &ext["attributes"];
+        let accessor = |key: &str| -> Result<Option<usize>> {
+            match &attrs[key] {
+                serde_json::Value::Null => Ok(None),
+                v => v
+                    .as_u64()
+                    .map(|a| Some(a as usize))
+                    .ok_or_else(|| anyhow!("{here}.attributes.{key} is not an accessor index")),
+            }
+        };
+        let (t, r, s) = (accessor("TRANSLATION")?, accessor("ROTATION")?, accessor("SCALE")?);
+        let translation = match t {
+            Some(a) => {
+                Some(self.buffers.read_floats::<3>(a, &format!("{here}.attributes.TRANSLATION"), &[Type::Vec3])?)
+            }
+            None => None,
+        };
+        let rotation = match r {
+            Some(a) => Some(self.buffers.read_floats::<4>(a, &format!("{here}.attributes.ROTATION"), &[Type::Vec4])?),
+            None => None,
+        };
+        let scale = match s {
+            Some(a) => Some(self.buffers.read_floats::<3>(a, &format!("{here}.attributes.SCALE"), &[Type::Vec3])?),
+            None => None,
+        };
+        let counts: Vec<usize> =
+            [translation.as_ref().map(Vec::len), rotation.as_ref().map(Vec::len), scale.as_ref().map(Vec::len)]
+                .into_iter()
+                .flatten()
+                .collect();
+        let Some(&count) = counts.first() else {
+            bail!("{here}: no TRANSLATION, ROTATION or SCALE attribute");
+        };
+        if counts.iter().any(|&c| c != count) {
+            bail!("{here}: the attributes have different counts {counts:?}");
+        }
+        let mut out = Vec::with_capacity(count);
+        for i in 0..count {
+            let t = translation.as_ref().map_or(DVec3::ZERO, |v| DVec3::from_array(v[i].map(f64::from)));
+            let q = rotation.as_ref().map_or(DQuat::IDENTITY, |v| DQuat::from_array(v[i].map(f64::from)));
+            let s = scale.as_ref().map_or(DVec3::ONE, |v| DVec3::from_array(v[i].map(f64::from)));
+            if !(t.is_finite() && s.is_finite() && q.is_finite() && q.length() > 0.0) {
+                bail!("{here}: instance {i} has a non-finite translation or scale, or a zero rotation");
+            }
+            out.push(DMat4::from_scale_rotation_translation(s, q.normalize(), t));
+        }
+        Ok(Some(out))
     }
 
     fn choose_camera(
@@ -406,155 +550,6 @@ impl Loader<'_> {
             (self.materials.len() - 1) as u32
         })
     }
-
-    /// The scene texture of materials[`i`]'s baseColorTexture (decoded on first use), or None when
-    /// it uses a texCoord other than 0 (noted as ignored).
-    fn base_color_texture(&mut self, i: usize, info: &gltf::json::texture::Info) -> Result<Option<u32>> {
-        let root = self.root;
-        let here = format!("materials[{i}].pbrMetallicRoughness.baseColorTexture");
-        if info.tex_coord != 0 {
-            self.ignored.note(
-                &format!("base colour texture on TEXCOORD_{} ignored (only TEXCOORD_0)", info.tex_coord),
-                Some(format!("materials[{i}]")),
-            );
-            return Ok(None);
-        }
-        let t = info.index.value();
-        let Some(texture) = root.textures.get(t) else {
-            bail!("{here}: texture {t} out of range for {} textures", root.textures.len());
-        };
-        if let Some(s) = texture.sampler {
-            let Some(sampler) = root.samplers.get(s.value()) else {
-                bail!("textures[{t}].sampler: sampler {} out of range for {} samplers", s.value(), root.samplers.len());
-            };
-            let repeat = Checked::Valid(gltf::json::texture::WrappingMode::Repeat);
-            if sampler.wrap_s != repeat || sampler.wrap_t != repeat {
-                self.ignored
-                    .note("texture wrap modes other than REPEAT ignored", Some(format!("samplers[{}]", s.value())));
-            }
-        }
-        let image = texture.source.value();
-        if let Some(k) = self.texture_images.iter().position(|&im| im == image) {
-            return Ok(Some(k as u32));
-        }
-        if self.textures.len() >= MAX_TEXTURES {
-            bail!("{here}: the file uses more than {MAX_TEXTURES} base colour images");
-        }
-        let bytes = self.buffers.image_bytes(image).with_context(|| format!("textures[{t}].source"))?;
-        let decoded = image::load_from_memory(&bytes)
-            .map_err(|e| anyhow!("images[{image}] (textures[{t}].source): cannot decode the image: {e}"))?
-            .to_rgba8();
-        let name = root.images[image].name.clone().unwrap_or_else(|| format!("image{image}"));
-        self.textures.push(Texture {
-            name,
-            width: decoded.width(),
-            height: decoded.height(),
-            rgba8: decoded.into_raw(),
-        });
-        self.texture_images.push(image);
-        Ok(Some(self.textures.len() as u32 - 1))
-    }
-
-    /// The trisample meshes of glTF mesh `m` (one per primitive), converted on first use.
-    fn convert_mesh(&mut self, m: usize) -> Result<Vec<u32>> {
-        if let Some(ids) = &self.mesh_map[m] {
-            return Ok(ids.clone());
-        }
-        let root = self.root;
-        let mesh = &root.meshes[m];
-        let mesh_label = match &mesh.name {
-            Some(name) => format!("meshes[{m}] ('{name}')"),
-            None => format!("meshes[{m}]"),
-        };
-        if mesh.primitives.is_empty() {
-            bail!("{mesh_label}: no primitives (empty geometry)");
-        }
-        let mut ids = Vec::new();
-        for (p, prim) in mesh.primitives.iter().enumerate() {
-            let here = format!("meshes[{m}].primitives[{p}]");
-            match prim.mode {
-                Checked::Valid(Mode::Triangles) => {}
-                Checked::Valid(other) => {
-                    bail!("{here}: primitive mode {} is not supported (only TRIANGLES)", mode_name(other))
-                }
-                Checked::Invalid => bail!("{here}: mode is not a glTF primitive mode"),
-            }
-            let Some(pos) = prim.attributes.get(&Checked::Valid(Semantic::Positions)) else {
-                bail!("{here}: no POSITION attribute");
-            };
-            let positions = self.buffers.read_vec3(pos.value(), &format!("{here}.attributes.POSITION"))?;
-            for (i, v) in positions.iter().enumerate() {
-                if !v.is_finite() {
-                    bail!("{here}.attributes.POSITION: vertex {i} is not finite ({v})");
-                }
-                if f64::from(v.abs().max_element()) > MAX_COORDINATE {
-                    bail!("{here}.attributes.POSITION: vertex {i} ({v}) is beyond ±{MAX_COORDINATE:e}");
-                }
-            }
-            let n = positions.len();
-            let normals = match prim.attributes.get(&Checked::Valid(Semantic::Normals)) {
-                Some(a) => {
-                    let what = format!("{here}.attributes.NORMAL");
-                    let normals = self.buffers.read_vec3(a.value(), &what)?;
-                    if normals.len() != n {
-                        bail!("{what}: {} normals for {n} positions", normals.len());
-                    }
-                    if let Some(i) = normals.iter().position(|v| !v.is_finite()) {
-                        bail!("{what}: normal {i} is not finite ({})", normals[i]);
-                    }
-                    normals
-                }
-                None => Vec::new(),
-            };
-            let uvs = match prim.attributes.get(&Checked::Valid(Semantic::TexCoords(0))) {
-                Some(a) => {
-                    let what = format!("{here}.attributes.TEXCOORD_0");
-                    let uvs = self.buffers.read_vec2(a.value(), &what)?;
-                    if uvs.len() != n {
-                        bail!("{what}: {} uvs for {n} positions", uvs.len());
-                    }
-                    if let Some(i) = uvs.iter().position(|v| !v.is_finite()) {
-                        bail!("{what}: uv {i} is not finite ({})", uvs[i]);
-                    }
-                    uvs
-                }
-                None => Vec::new(),
-            };
-            let flat: Vec<u32> = match prim.indices {
-                Some(a) => self.buffers.read_indices(a.value(), &format!("{here}.indices"))?,
-                None => (0..n as u32).collect(),
-            };
-            if !flat.len().is_multiple_of(3) {
-                let what = if prim.indices.is_some() { "indices" } else { "vertices (non-indexed)" };
-                bail!("{here}: {} {what} is not a multiple of 3 for TRIANGLES", flat.len());
-            }
-            if let Some(&bad) = flat.iter().find(|&&i| i as usize >= n) {
-                bail!("{here}: index {bad} out of range for {n} vertices");
-            }
-            let indices: Vec<[u32; 3]> = flat.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
-            let material = match prim.material {
-                Some(i) if i.value() < root.materials.len() => i.value() as u32,
-                Some(i) => {
-                    bail!("{here}.material: material {} out of range for {} materials", i.value(), root.materials.len())
-                }
-                None => self.default_material(),
-            };
-            for key in prim.attributes.keys() {
-                if let Checked::Valid(Semantic::Colors(_)) = key {
-                    self.ignored.note("vertex colours ignored", Some(format!("meshes[{m}]")));
-                }
-            }
-            if prim.targets.as_ref().is_some_and(|t| !t.is_empty()) {
-                self.ignored.note("morph targets ignored", Some(format!("meshes[{m}]")));
-            }
-            let base = mesh.name.clone().unwrap_or_else(|| format!("mesh{m}"));
-            let name = if mesh.primitives.len() == 1 { base } else { format!("{base}.{p}") };
-            ids.push(self.meshes.len() as u32);
-            self.meshes.push(Mesh { uvs, name, positions, normals, indices, material });
-        }
-        self.mesh_map[m] = Some(ids.clone());
-        Ok(ids)
-    }
 }
 
 fn node_name(root: &Root, n: usize) -> String {
@@ -609,13 +604,16 @@ fn check_hierarchy(root: &Root) -> Result<Vec<Option<usize>>> {
     Ok(parent)
 }
 
-/// The scene to load and its root nodes: `scene`, else `scenes[0]`, else every parentless node.
-fn scene_roots(root: &Root, parents: &[Option<usize>]) -> Result<(Option<usize>, Vec<usize>)> {
-    let s = match root.scene {
-        Some(s) if s.value() < root.scenes.len() => Some(s.value()),
-        Some(s) => bail!("scene: scenes[{}] out of range for {} scenes", s.value(), root.scenes.len()),
-        None if !root.scenes.is_empty() => Some(0),
-        None => None,
+/// The scene to load and its root nodes: `choice` (`--scene-index`), else `scene`, else
+/// `scenes[0]`, else every parentless node.
+fn scene_roots(root: &Root, parents: &[Option<usize>], choice: Option<usize>) -> Result<(Option<usize>, Vec<usize>)> {
+    let s = match (choice, root.scene) {
+        (Some(s), _) if s < root.scenes.len() => Some(s),
+        (Some(s), _) => bail!("scene index {s} out of range: the file has {} scenes", root.scenes.len()),
+        (None, Some(s)) if s.value() < root.scenes.len() => Some(s.value()),
+        (None, Some(s)) => bail!("scene: scenes[{}] out of range for {} scenes", s.value(), root.scenes.len()),
+        (None, None) if !root.scenes.is_empty() => Some(0),
+        (None, None) => None,
     };
     let Some(s) = s else {
         return Ok((None, (0..root.nodes.len()).filter(|&n| parents[n].is_none()).collect()));
@@ -694,18 +692,64 @@ fn camera_from_node(root: &Root, c: usize, n: usize, world: DMat4) -> Result<Cam
     })
 }
 
-/// Looks at the box's centre along −Z, far enough for its bounding sphere to fit a 45° fov.
-fn framing_camera(lo: DVec3, hi: DVec3) -> Camera {
-    const FOV: f64 = 45.0;
+/// The framing camera's view: from the front-right (azimuth from +Z towards +X) and above.
+pub const FRAMING_AZIMUTH_DEG: f64 = 30.0;
+pub const FRAMING_ELEVATION_DEG: f64 = 20.0;
+pub const FRAMING_FOV_DEG: f64 = 45.0;
+/// A scene whose bounding box is at most this high for its width is a ground-plane scene.
+pub const FLAT_SCENE: f64 = 0.3;
+/// The share of a ground-plane scene's width (about its centre) that the framing fits.
+pub const FLAT_FIT: f64 = 0.6;
+
+/// Looks at the box's centre from the elevated front-right diagonal, just far enough that its
+/// eight corners fit a square view of [`FRAMING_FOV_DEG`] with a 5 % margin (wider images see
+/// more at the sides). For a ground-plane scene (box height at most [`FLAT_SCENE`] of its width)
+/// only the central [`FLAT_FIT`] of its width is fitted, and the view is then raised until that
+/// part's nearest corner touches the bottom margin, so the floor fills the lower part of the
+/// image (running out of it at the bottom and sides) and the sky shows above it.
+pub(crate) fn framing_camera(lo: DVec3, hi: DVec3) -> Camera {
     let center = (lo + hi) * 0.5;
-    let radius = (hi - lo).length() * 0.5;
-    let distance = if radius > 0.0 { radius / (FOV.to_radians() * 0.5).sin() } else { 1.0 };
-    Camera {
-        eye: (center + DVec3::Z * distance).as_vec3(),
-        target: center.as_vec3(),
-        up: Vec3::Y,
-        fov_y_deg: FOV as f32,
+    let (az, el) = (FRAMING_AZIMUTH_DEG.to_radians(), FRAMING_ELEVATION_DEG.to_radians());
+    let to_eye = DVec3::new(az.sin() * el.cos(), el.sin(), az.cos() * el.cos());
+    let forward = -to_eye;
+    let right = forward.cross(DVec3::Y).normalize();
+    let up = right.cross(forward);
+    let tan = (FRAMING_FOV_DEG.to_radians() * 0.5).tan() * 0.95;
+    let size = hi - lo;
+    let flat = size.y <= FLAT_SCENE * size.x.max(size.z);
+    // A ground plane extends past the view: only its central part is fitted.
+    let extent = if flat { DVec3::new(FLAT_FIT, 1.0, FLAT_FIT) } else { DVec3::ONE };
+    let corners: Vec<DVec3> = (0..8)
+        .map(|i| {
+            let c = DVec3::new(
+                if i & 1 == 0 { lo.x } else { hi.x },
+                if i & 2 == 0 { lo.y } else { hi.y },
+                if i & 4 == 0 { lo.z } else { hi.z },
+            );
+            (c - center) * extent
+        })
+        .collect();
+    // A corner r (relative to the centre) at depth D + r·forward from the eye fits when
+    // |r·right| and |r·up| are within tan·depth: D >= |r·x| / tan − r·forward.
+    let mut distance: f64 = 0.0;
+    for r in &corners {
+        distance = distance.max(r.dot(right).abs().max(r.dot(up).abs()) / tan - r.dot(forward));
     }
+    let radius = (hi - lo).length() * 0.5;
+    // A point-sized scene still gets a camera in front of it; never inside the box.
+    let distance = if radius > 0.0 { distance.max(radius * 1.05) } else { 1.0 };
+    let mut eye = center + to_eye * distance;
+    let mut target = center;
+    if radius > 0.0 && flat {
+        // Raise the camera (along its up) by the most that keeps every corner above the bottom
+        // margin: corner i stays when its height r·up − s is at least −tan × its depth.
+        let s = corners.iter().map(|r| r.dot(up) + tan * (distance + r.dot(forward))).fold(f64::INFINITY, f64::min);
+        if s.is_finite() && s > 0.0 {
+            eye += up * s;
+            target += up * s;
+        }
+    }
+    Camera { eye: eye.as_vec3(), target: target.as_vec3(), up: Vec3::Y, fov_y_deg: FRAMING_FOV_DEG as f32 }
 }
 
 fn describe_camera(i: usize, c: &gltf::json::Camera) -> String {
@@ -780,7 +824,8 @@ fn convert_light_defs(root: &Root, ignored: &mut Ignored) -> Result<Vec<LightDef
     Ok(defs)
 }
 
-fn mode_name(m: Mode) -> &'static str {
+fn mode_name(m: gltf::json::mesh::Mode) -> &'static str {
+    use gltf::json::mesh::Mode;
     match m {
         Mode::Points => "POINTS",
         Mode::Lines => "LINES",
@@ -790,81 +835,6 @@ fn mode_name(m: Mode) -> &'static str {
         Mode::TriangleStrip => "TRIANGLE_STRIP",
         Mode::TriangleFan => "TRIANGLE_FAN",
     }
-}
-
-fn convert_material(i: usize, m: &gltf::json::Material, ignored: &mut Ignored) -> Result<Material> {
-    let label = match &m.name {
-        Some(name) => format!("materials[{i}] ('{name}')"),
-        None => format!("materials[{i}]"),
-    };
-    let element = || match &m.name {
-        Some(name) => format!("materials[{i}] '{name}'"),
-        None => format!("materials[{i}]"),
-    };
-    let pbr = &m.pbr_metallic_roughness;
-    let ext = m.extensions.as_ref();
-    let [r, g, b, _alpha] = pbr.base_color_factor.0;
-    let emissive = m.emissive_factor.0;
-    let strength = ext.and_then(|e| e.emissive_strength.as_ref()).map_or(1.0, |s| s.emissive_strength.0);
-    let transmission = ext.and_then(|e| e.transmission.as_ref());
-    let transparency = transmission.map_or(0.0, |t| t.transmission_factor.0);
-    let ior = ext.and_then(|e| e.ior.as_ref()).map_or(1.5, |x| x.ior.0);
-
-    let unit = |v: f32| (0.0..=1.0).contains(&v);
-    let non_negative = |v: &[f32]| v.iter().all(|c| c.is_finite() && *c >= 0.0);
-    if !non_negative(&[r, g, b]) {
-        bail!("{label}: pbrMetallicRoughness.baseColorFactor {:?} must be finite and non-negative", [r, g, b]);
-    }
-    for (field, v) in [
-        ("pbrMetallicRoughness.metallicFactor", pbr.metallic_factor.0),
-        ("pbrMetallicRoughness.roughnessFactor", pbr.roughness_factor.0),
-        ("extensions.KHR_materials_transmission.transmissionFactor", transparency),
-    ] {
-        if !unit(v) {
-            bail!("{label}: {field} {v} is not in [0, 1]");
-        }
-    }
-    if !non_negative(&emissive) {
-        bail!("{label}: emissiveFactor {emissive:?} must be finite and non-negative");
-    }
-    if !non_negative(&[strength]) {
-        bail!("{label}: extensions.KHR_materials_emissive_strength.emissiveStrength {strength} must be finite and non-negative");
-    }
-    if !(ior.is_finite() && ior >= 1.0) {
-        bail!("{label}: extensions.KHR_materials_ior.ior {ior} must be at least 1");
-    }
-    let emittance = Vec3::from_array(emissive) * strength;
-    if !emittance.is_finite() {
-        bail!("{label}: emissiveFactor × emissiveStrength overflows");
-    }
-
-    let textures = [
-        ("metallic-roughness texture ignored", pbr.metallic_roughness_texture.is_some()),
-        ("normal texture ignored", m.normal_texture.is_some()),
-        ("occlusion texture ignored", m.occlusion_texture.is_some()),
-        ("emissive texture ignored", m.emissive_texture.is_some()),
-        ("transmission texture ignored", transmission.is_some_and(|t| t.transmission_texture.is_some())),
-    ];
-    for (what, present) in textures {
-        if present {
-            ignored.note(what, Some(element()));
-        }
-    }
-    match m.alpha_mode {
-        Checked::Valid(AlphaMode::Mask) => ignored.note("alphaMode MASK ignored (drawn opaque)", Some(element())),
-        Checked::Valid(AlphaMode::Blend) => ignored.note("alphaMode BLEND ignored (drawn opaque)", Some(element())),
-        _ => {}
-    }
-    Ok(Material {
-        base_color_texture: None,
-        name: m.name.clone().unwrap_or_else(|| format!("material{i}")),
-        base_color: Vec3::new(r, g, b),
-        emittance,
-        roughness: pbr.roughness_factor.0,
-        reflectance: pbr.metallic_factor.0,
-        transparency,
-        ior,
-    })
 }
 
 /// What the file uses that is ignored, grouped by kind, in the order first met.
