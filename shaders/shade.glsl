@@ -377,9 +377,10 @@ vec3 ground_light(vec3 n) {
 
 // What reaches a surface point directly, each light's shadow ray shared by both lobes.
 struct Direct {
-    vec3 diffuse;  // Σ E·V from emitters and punctual lights (the caller × albedo/π)
-    vec3 glossy;   // Σ E·f_GGX·V from the same lights, seen from wo
-    vec3 sky;      // Σ E·V from the sky's directions (the caller × occlusion × albedo/π)
+    vec3 diffuse;     // Σ E·V from emitters and punctual lights (the caller × albedo/π)
+    vec3 glossy;      // Σ E·f_GGX·V from the same lights, seen from wo
+    vec3 sky;         // Σ E·V from the sky's directions (the caller × occlusion × albedo/π)
+    vec3 sky_glossy;  // Σ E·f_GGX·V from the sky's directions (the caller × occlusion)
 };
 
 // Direct light at p (normal n, offset_ray's `scale`), through one loop of shadow rays (one
@@ -389,7 +390,8 @@ struct Direct {
 // - point lights I·cos θ / r² (times glTF's range window; r from the surface point itself, so the
 //   ray offset does not bias 1/r²), directional lights E⊥·cos θ, one shadow ray each, exact up
 //   to float rounding;
-// - the sky (diffuse only): frame.light_samples fixed directions, L·cos θ·2π/count.
+// - the sky: frame.light_samples fixed directions, L·cos θ·2π/count, for both lobes (a rough
+//   metal reflects the sky through its GGX lobe; the mirror share sees it along the reflected ray).
 // `want_diffuse` / `want_glossy` (GGX of `roughness` seen from wo) say which sums are needed; a
 // light that adds to neither costs no ray.
 Direct direct_light(vec3 p, vec3 n, float scale, vec3 wo, float roughness, bool want_diffuse, bool want_glossy) {
@@ -397,9 +399,10 @@ Direct direct_light(vec3 p, vec3 n, float scale, vec3 wo, float roughness, bool 
     d.diffuse = vec3(0.0);
     d.glossy = vec3(0.0);
     d.sky = vec3(0.0);
+    d.sky_glossy = vec3(0.0);
     uint n_emit = frame.light_count > 0u ? frame.light_samples : 0u;
     uint n_punct = FEATURE_PUNCTUAL ? frame.punctual_count : 0u;
-    uint n_sky = (FEATURE_SKY && want_diffuse && sky.up.w > 0.5) ? frame.light_samples : 0u;
+    uint n_sky = (FEATURE_SKY && sky.up.w > 0.5) ? frame.light_samples : 0u;
     vec3 origin = offset_ray(p, n, scale);
     float a = max(roughness * roughness, 1e-3);
     for (uint i = 0u; i < n_emit + n_punct + n_sky; i++) {
@@ -452,11 +455,12 @@ Direct direct_light(vec3 p, vec3 n, float scale, vec3 wo, float roughness, bool 
         }
         float cos_x = dot(n, wi);
         if (cos_x <= 0.0 || max(e.r, max(e.g, e.b)) <= 0.0) continue;
-        float f = (want_glossy && !sky_ray) ? ggx_brdf(n, wo, wi, a) : 0.0;
+        float f = want_glossy ? ggx_brdf(n, wo, wi, a) : 0.0;
         if (!want_diffuse && f <= 0.0) continue;
         if (occluded_counted(origin, shadow_dir, shadow_tmax)) continue;
         if (sky_ray) {
             d.sky += e * cos_x;
+            d.sky_glossy += e * (f * cos_x);
         } else {
             d.diffuse += e * cos_x;
             d.glossy += e * (f * cos_x);
@@ -577,7 +581,7 @@ vec3 radiance(vec3 origin, vec3 dir, float spread, out PrimaryInfo primary) {
                     vec3 ambient = in_.occlusion * (dl.sky + ground_light(s.ns));
                     L += cur.weight * kd * (in_.base / PI) * (dl.diffuse + ambient);
                 }
-                if (glossy) L += cur.weight * sp.spec * in_.roughness * dl.glossy;
+                if (glossy) L += cur.weight * sp.spec * in_.roughness * (dl.glossy + in_.occlusion * dl.sky_glossy);
             }
             if (FEATURE_REFLECTION || FEATURE_REFRACTION) {
                 go_on = continue_chain(s, sp, in_.roughness, cur, stack, top);

@@ -697,7 +697,7 @@ fn a_lines_primitive_beside_triangles_is_skipped_with_a_note() {
     let m = doc.mesh(json!([{ "attributes": { "POSITION": pa }, "mode": 1 }]));
     doc.node(json!({ "mesh": m }));
     let err = format!("{:#}", load_scene(&doc.write(&dir, "only_lines")).unwrap_err());
-    assert!(err.contains("nothing to render") && err.contains("non-triangle primitives were skipped"), "{err}");
+    assert!(err.contains("nothing to render (LINES primitives skipped (only triangles are drawn))"), "{err}");
 }
 
 fn trisample(args: &[&str]) -> std::process::Output {
@@ -944,4 +944,71 @@ fn a_bright_sun_is_exposed_down_to_the_rig_level() {
     assert!((sun - ours).abs() < 0.25 * ours, "sun-lit at auto exposure {sun:.1} vs rig-lit {ours:.1}");
     // The Cornell box is dimmer than the rig by less than the tolerance: it keeps exposure 1.
     assert_eq!(auto_exposure(&cornell_box()).exposure, 1.0);
+}
+
+#[test]
+fn the_benchmark_interior_is_sponza_class_and_round_trips_through_gltf() {
+    let scene = interior_scene();
+    scene.validate().unwrap();
+    let info = scene_info(&scene, &[]);
+    assert!(info.triangles >= 250_000, "{} triangles", info.triangles);
+    assert!(scene.textures.len() >= 5, "textured: {} textures", scene.textures.len());
+    assert!(scene.materials.iter().any(|m| m.is_masked() && m.base_color_texture.is_some()), "alpha-masked foliage");
+    assert!(scene.materials.iter().any(|m| m.normal_texture.is_some()), "a normal map");
+    assert!(
+        scene.punctual_lights.len() >= 3 && info.lights > 0,
+        "several lights: {} punctual, {} emissive triangles",
+        scene.punctual_lights.len(),
+        info.lights
+    );
+    let f = ShadingFeatures::of(&scene);
+    assert!(f.alpha_mask && f.normal_maps && f.textures && f.punctual && f.emission, "{f:?}");
+    // Written as glTF it loads back with everything that matters.
+    let dir = tmp_dir("interior");
+    let path = dir.join("interior.glb");
+    write_gltf(&scene, &path).unwrap();
+    let loaded = load(&path);
+    assert!(loaded.ignored.is_empty(), "{:?}", loaded.ignored);
+    let back = &loaded.scene;
+    assert_eq!(scene_info(back, &[]).triangles, info.triangles);
+    assert_eq!(back.textures.len(), scene.textures.len());
+    assert_eq!(back.textures[5].rgba8, scene.textures[5].rgba8, "PNG is lossless");
+    for (a, b) in scene.materials.iter().zip(&back.materials) {
+        assert_eq!(
+            (a.alpha_mode, a.base_color_texture.is_some(), a.normal_texture.is_some()),
+            (b.alpha_mode, b.base_color_texture.is_some(), b.normal_texture.is_some()),
+            "{}",
+            a.name
+        );
+    }
+    assert_eq!(back.punctual_lights.len(), scene.punctual_lights.len());
+    // It renders on both back-ends (a small frame: 262k triangles on lavapipe), lit, and the
+    // foliage's cut-outs let the floor show through.
+    let frames = render_both(back, &settings(48, 27), "interior", 0.95);
+    let mean: f64 = frames[0].image.pixels.iter().map(|&p| lum(p)).sum::<f64>() / frames[0].image.pixels.len() as f64;
+    assert!(mean > 25.0, "lit: mean luminance {mean}");
+}
+
+#[test]
+fn approximated_extensions_load_with_a_note_even_when_required() {
+    let dir = tmp_dir("approximated");
+    let (mut doc, _) = floor_doc(json!({ "extensions": { "KHR_materials_pbrSpecularGlossiness": {
+        "diffuseFactor": [0.2, 0.4, 0.6, 1.0], "glossinessFactor": 0.75 } } }));
+    for ext in ["KHR_materials_pbrSpecularGlossiness", "KHR_materials_unlit", "KHR_materials_variants"] {
+        doc.use_extension(ext, true);
+    }
+    doc.json["animations"] =
+        json!([{ "channels": [{ "sampler": 0, "target": { "path": "pointer" } }], "samplers": [] }]);
+    let loaded = load(&doc.write(&dir, "approximated"));
+    let m = &loaded.scene.materials[0];
+    assert_eq!((m.base_color, m.reflectance, m.roughness), (Vec3::new(0.2, 0.4, 0.6), 0.0, 0.25));
+    let ignored = loaded.ignored.join("\n");
+    for want in [
+        "KHR_materials_pbrSpecularGlossiness approximated",
+        "KHR_materials_unlit approximated",
+        "KHR_materials_variants approximated",
+        "1 animations ignored",
+    ] {
+        assert!(ignored.contains(want), "lacks '{want}':\n{ignored}");
+    }
 }

@@ -279,7 +279,8 @@ fn primitive_modes_other_than_triangles() {
         let mut case = Case::new(&format!("mode_{mode}"));
         case.doc["meshes"][0]["primitives"][0]["mode"] = json!(mode);
         case.fails_with(&[
-            "scenes[0]: no node places a triangle mesh: nothing to render (its non-triangle primitives were skipped)",
+            "scenes[0]: no node places a triangle mesh: nothing to render (",
+            "primitives skipped (only triangles are drawn))",
         ]);
     }
     // Strips and fans are triangles: three vertices make one.

@@ -183,6 +183,23 @@ impl Loader<'_> {
             &pbr_raw["metallicRoughnessTexture"],
             &format!("materials[{i}].pbrMetallicRoughness.metallicRoughnessTexture"),
         )?;
+        let sg = &raw["extensions"]["KHR_materials_pbrSpecularGlossiness"];
+        if sg.is_object() {
+            // The deprecated specular-glossiness model, approximated (noted at file level).
+            let here = format!("{label}.extensions.KHR_materials_pbrSpecularGlossiness");
+            let [dr, dg, db, da] = numbers(sg, "diffuseFactor", [1.0; 4], &here)?.map(|v| v as f32);
+            let gloss = number(sg, "glossinessFactor", 1.0, &here)? as f32;
+            if ![dr, dg, db].iter().all(|c| c.is_finite() && *c >= 0.0) || !unit(da) || !unit(gloss) {
+                bail!("{here}: diffuseFactor must be finite and non-negative (alpha and glossinessFactor in [0, 1])");
+            }
+            mat.base_color = Vec3::new(dr, dg, db);
+            mat.alpha = da;
+            mat.reflectance = 0.0;
+            mat.roughness = 1.0 - gloss;
+            mat.metallic_roughness_texture = None;
+            let at = format!("materials[{i}].extensions.KHR_materials_pbrSpecularGlossiness.diffuseTexture");
+            mat.base_color_texture = self.texture_ref(&sg["diffuseTexture"], &at)?;
+        }
         mat.normal_texture = self.texture_ref(&raw["normalTexture"], &format!("materials[{i}].normalTexture"))?;
         mat.occlusion_texture =
             self.texture_ref(&raw["occlusionTexture"], &format!("materials[{i}].occlusionTexture"))?;

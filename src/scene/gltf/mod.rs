@@ -114,6 +114,17 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "EXT_texture_webp",
 ];
 
+/// Extensions a file may require that are approximated rather than honoured (listed in
+/// [`Loaded::ignored`] with what was done).
+pub const APPROXIMATED_EXTENSIONS: &[(&str, &str)] = &[
+    ("KHR_materials_unlit", "approximated: unlit materials are lit like the others"),
+    ("KHR_materials_variants", "approximated: each primitive's default material is used"),
+    (
+        "KHR_materials_pbrSpecularGlossiness",
+        "approximated: diffuse → base colour, 1 − glossiness → roughness, no metal; specular ignored",
+    ),
+];
+
 /// Largest coordinate magnitude accepted, in object and world space.
 pub const MAX_COORDINATE: f64 = 1e18;
 
@@ -195,14 +206,30 @@ pub fn load_slice(
     options: &LoadOptions,
 ) -> Result<Loaded> {
     let container = data::split_container(bytes, expect_glb)?;
-    let root: Root = serde_json::from_slice(container.json).map_err(|e| anyhow!("invalid glTF JSON: {e}"))?;
     let raw: serde_json::Value =
         serde_json::from_slice(container.json).map_err(|e| anyhow!("invalid glTF JSON: {e}"))?;
+    // The `gltf` crate's types are stricter than the spec in places that do not matter here
+    // (KHR_animation_pointer channels without a node, scenes without `nodes`): animations are only
+    // counted, so they are left out of what it reads, and a scene's missing node list is empty.
+    let mut typed = raw.clone();
+    if let Some(o) = typed.as_object_mut() {
+        o.remove("animations");
+    }
+    for scene in typed.get_mut("scenes").and_then(|s| s.as_array_mut()).into_iter().flatten() {
+        if scene.is_object() && scene.get("nodes").is_none() {
+            scene["nodes"] = serde_json::json!([]);
+        }
+    }
+    let root: Root = serde_json::from_value(typed).map_err(|e| anyhow!("invalid glTF JSON: {e}"))?;
     if !root.asset.version.starts_with("2.") {
         bail!("asset.version is '{}': only glTF 2.x is supported", root.asset.version);
     }
-    let unsupported: Vec<&str> =
-        root.extensions_required.iter().map(String::as_str).filter(|e| !SUPPORTED_EXTENSIONS.contains(e)).collect();
+    let unsupported: Vec<&str> = root
+        .extensions_required
+        .iter()
+        .map(String::as_str)
+        .filter(|e| !SUPPORTED_EXTENSIONS.contains(e) && !APPROXIMATED_EXTENSIONS.iter().any(|(a, _)| a == e))
+        .collect();
     if !unsupported.is_empty() {
         let reasons: Vec<String> =
             unsupported.iter().filter_map(|e| unsupported_reason(e).map(|r| format!("{e}: {r}"))).collect();
@@ -277,12 +304,15 @@ impl Loader<'_> {
             if SUPPORTED_EXTENSIONS.contains(&ext.as_str()) {
                 continue;
             }
+            if let Some((_, what)) = APPROXIMATED_EXTENSIONS.iter().find(|(a, _)| a == ext) {
+                self.ignored.note(&format!("{ext} {what}"), None);
+                continue;
+            }
             let why = match ext.as_str() {
                 "KHR_draco_mesh_compression" => {
                     "Draco primitives are drawn from their uncompressed fallback, or skipped"
                 }
                 "KHR_texture_basisu" => "KTX2 textures are drawn from their PNG/JPEG fallback, or dropped",
-                "KHR_materials_unlit" => "unlit materials are lit like others",
                 "KHR_materials_volume"
                 | "KHR_materials_specular"
                 | "KHR_materials_clearcoat"
@@ -294,8 +324,9 @@ impl Loader<'_> {
             };
             self.ignored.note(&format!("{ext} ignored ({why})"), None);
         }
-        if !root.animations.is_empty() {
-            self.ignored.note(&format!("{} animations ignored", root.animations.len()), None);
+        let animations = self.raw["animations"].as_array().map_or(0, Vec::len);
+        if animations > 0 {
+            self.ignored.note(&format!("{animations} animations ignored"), None);
         }
     }
 
@@ -361,10 +392,11 @@ impl Loader<'_> {
         }
         let scene_label = scene_index.map_or("the file".to_string(), |s| format!("scenes[{s}]"));
         if placed.is_empty() {
-            let skipped = self.ignored.entries.iter().any(|(w, _)| w.contains("skipped"));
+            let skipped: Vec<&str> =
+                self.ignored.entries.iter().filter(|(w, _)| w.contains("skipped")).map(|(w, _)| w.as_str()).collect();
             bail!(
                 "{scene_label}: no node places a triangle mesh: nothing to render{}",
-                if skipped { " (its non-triangle primitives were skipped)" } else { "" }
+                if skipped.is_empty() { String::new() } else { format!(" ({})", skipped.join("; ")) }
             );
         }
 
