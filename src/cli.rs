@@ -55,8 +55,8 @@ pub enum GeneratedScene {
     Checker,
     /// A scaling scene of --triangles triangles.
     Heavy,
-    /// The Sponza-class benchmark interior: ~265k triangles, textures, a normal map,
-    /// alpha-masked foliage, a sun and eight lanterns.
+    /// The Sponza-class benchmark interior: ~262k triangles, textures, a normal map,
+    /// alpha-masked foliage, a sun and five lanterns.
     Interior,
 }
 

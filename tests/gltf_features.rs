@@ -1012,3 +1012,42 @@ fn approximated_extensions_load_with_a_note_even_when_required() {
         assert!(ignored.contains(want), "lacks '{want}':\n{ignored}");
     }
 }
+
+#[test]
+fn lights_and_background_choices() {
+    let dir = tmp_dir("choices");
+    let mut doc = Doc::new();
+    floor_and_cube(&mut doc);
+    doc.sun(Vec3::new(0.0, -1.0, -0.5), 30.0);
+    let base = load(&doc.write(&dir, "sun")).scene;
+    // auto: the file has a light, so no rig and the file's (black) background.
+    let mut s = base.clone();
+    let l = apply_lighting(&mut s, LightsChoice::Auto, BackgroundChoice::Auto);
+    assert_eq!((l.lights.as_str(), l.background.as_str(), s.punctual_lights.len()), ("scene", "scene", 1));
+    assert!(s.sky.is_none() && l.warnings.is_empty());
+    // default: the rig instead of the file's punctual light, exposure 1.
+    let mut s = base.clone();
+    let l = apply_lighting(&mut s, LightsChoice::Default, BackgroundChoice::Auto);
+    assert_eq!((l.lights.as_str(), l.background.as_str(), s.punctual_lights.len()), ("default rig", "sky", 1));
+    assert_eq!(s.punctual_lights[0].intensity, default_rig(&s).0.intensity);
+    assert_eq!(auto_exposure(&s).exposure, 1.0);
+    // both: the rig scaled to meter like the file's 30 lux sun.
+    let mut s = base.clone();
+    let l = apply_lighting(&mut s, LightsChoice::Both, BackgroundChoice::Color(Vec3::splat(0.1)));
+    assert_eq!(s.punctual_lights.len(), 2);
+    let rig = auto_exposure(&{
+        let mut r = base.clone();
+        apply_lighting(&mut r, LightsChoice::Default, BackgroundChoice::Auto);
+        r
+    });
+    assert!((f64::from(l.rig_scale) - 30.0 / rig.reference).abs() < 1e-3, "rig × {}", l.rig_scale);
+    assert_eq!(l.background, "0.1, 0.1, 0.1");
+    let sky = s.sky.unwrap();
+    assert!(!sky.visible, "the rig's sky lights the scene but the background is the colour");
+    assert_eq!(s.background, Vec3::splat(0.1));
+    // --background parsing.
+    assert_eq!("sky".parse::<BackgroundChoice>(), Ok(BackgroundChoice::Sky));
+    assert_eq!("0.5, 1, 2".parse::<BackgroundChoice>(), Ok(BackgroundChoice::Color(Vec3::new(0.5, 1.0, 2.0))));
+    assert!("1,2".parse::<BackgroundChoice>().unwrap_err().contains("three finite non-negative numbers"));
+    assert!("purple".parse::<BackgroundChoice>().is_err());
+}

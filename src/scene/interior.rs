@@ -1,8 +1,8 @@
 //! A Sponza-class benchmark interior, generated (nothing third-party is committed): a courtyard
-//! of 32 × 18 m with two storeys of arcades, open to the sky. About 265k triangles: finely
+//! of 32 × 18 m with two storeys of arcades, open to the sky. About 262k triangles: finely
 //! tessellated columns and arches, brick walls with a normal map, a tiled stone floor, striped
 //! banners, planters of alpha-masked foliage cards (cut-outs on both back-ends), and several
-//! lights: a low sun through the open roof, eight lanterns (point lights) with emissive shades.
+//! lights: a low sun through the open roof, five lanterns (point lights) with emissive shades.
 //! All six textures are drawn procedurally here; light levels are in the default rig's range, so
 //! exposure 1 suits it (as `bench` uses).
 //!
