@@ -113,10 +113,10 @@ fn resize(t: &mut Texture, width: u32, height: u32) {
     t.rgba8 = out.into_raw();
 }
 
-/// The power of two nearest `n` (in log scale), at most `cap`.
+/// The power of two nearest `n` (rounding up from 1.5 times the one below), at most `cap`.
 fn nearest_pow2(n: u32, cap: u32) -> u32 {
     let lo = 1u32 << (31 - n.max(1).leading_zeros());
-    let p = if n >= lo + lo / 2 && lo < (1 << 30) { lo * 2 } else { lo };
+    let p = if f64::from(n) >= 1.5 * f64::from(lo) && lo < (1 << 30) { lo * 2 } else { lo };
     p.min(cap)
 }
 
