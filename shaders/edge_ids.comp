@@ -3,7 +3,8 @@
 // The reference's edge pixels, for the missed-features figure (issue 12): a pixel is an edge
 // pixel when the primary rays of its factor × factor reference samples (the positions of the
 // SSAA reference, (a + ½)/factor across the pixel) do not all hit the same object with the same
-// material, or some hit and some miss. Primary rays only: no shading, no counters.
+// material, or some hit and some miss. Primary rays only: no shading, no counters (shade.glsl is
+// included for its bindings and for alpha_pass: an alpha-masked cut-out is not an object).
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 #include "trace_api.glsl"
@@ -12,15 +13,14 @@
 #else
 #include "trace_bvh.glsl"
 #endif
-
-layout(std140, set = 0, binding = BINDING_FRAME) uniform FrameBlock { FrameUniforms frame; };
+#include "shade.glsl"
 #include "camera.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(push_constant) uniform PushBlock { uvec2 screen; uint factor; uint pad0; } pc;
 // Per world triangle: the key of its (instance, material) pair (src/render/objects.rs).
-layout(std430, set = 0, binding = 1) readonly buffer ObjectKeys { uint object_keys[]; };
-layout(std430, set = 0, binding = 2) writeonly buffer Edges { uint edges[]; };
+layout(std430, set = 0, binding = 25) readonly buffer ObjectKeys { uint object_keys[]; };
+layout(std430, set = 0, binding = 26) writeonly buffer Edges { uint edges[]; };
 
 uint object_at(vec2 screen) {
     Hit h = trace(frame.cam_eye.xyz, camera_dir(screen), 1e30);

@@ -94,6 +94,7 @@ fn card_scene() -> Scene {
         normals: vec![Vec3::Z; 4],
         indices: vec![[0, 1, 2], [0, 2, 3]],
         material: 0,
+        ..Default::default()
     };
     Scene {
         textures: Vec::new(),
@@ -107,6 +108,7 @@ fn card_scene() -> Scene {
         camera: Camera { eye: Vec3::new(0.0, 0.0, 3.0), target: Vec3::ZERO, up: Vec3::Y, fov_y_deg: 50.0 },
         background: Vec3::ZERO,
         punctual_lights: Vec::new(),
+        sky: None,
     }
 }
 

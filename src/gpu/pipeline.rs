@@ -28,6 +28,14 @@ pub struct ComputePipeline {
     shared: Arc<Shared>,
 }
 
+impl ComputePipeline {
+    /// Whether set 0 has a binding of this name (a pass that offers a superset, such as every
+    /// scene binding, keeps those its shader reads).
+    pub fn declares(&self, name: &str) -> bool {
+        self.bindings.iter().any(|b| b.name == name)
+    }
+}
+
 impl Drop for ComputePipeline {
     fn drop(&mut self) {
         let dev = &self.shared.device;

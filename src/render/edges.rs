@@ -39,12 +39,17 @@ impl Renderer {
             BufferUsage::TRANSFER_DST,
             MemoryLocation::GpuToCpu,
         ))?;
-        let mut bindings = self.accel.bindings();
+        let textures = self.scene_buffers.texture_slots();
+        let mut bindings = self.scene_buffers.bindings(&textures);
+        bindings.extend(self.accel.bindings());
         bindings.extend([
             ("FrameBlock", Binding::Uniform(&self.frame_ubo)),
             ("ObjectKeys", Binding::Storage(&self.object_keys)),
             ("Edges", Binding::Storage(&out)),
         ]);
+        // Only primary rays: the scene bindings shade.glsl declares but the pass never reads are
+        // not in its layout.
+        bindings.retain(|(name, _)| pass.pipeline.declares(name));
         let set = gpu.create_descriptor_set("edges", &pass.pipeline, &bindings)?;
         let uniforms: FrameUniforms = self.frame_uniforms(settings);
         let push: [u32; 4] = [settings.width, settings.height, factor, 0];
@@ -71,7 +76,7 @@ impl Renderer {
             name: &format!("edge_ids.{}", self.backend),
             spirv: shaders::edge_ids(self.backend),
             push_constant_size: 16,
-            specialization: &[],
+            specialization: &super::pipelines::shading_constants(&self.features),
         })?;
         Ok(EdgePass { pipeline })
     }

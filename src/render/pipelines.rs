@@ -50,13 +50,19 @@ impl Pipelines {
     }
 }
 
-/// The specialisation constants of shade.glsl (constant_id 0 to 4).
-fn shading_constants(f: &ShadingFeatures) -> [(u32, u32); 5] {
+/// The specialisation constants of shade.glsl and trace_api.glsl (constant_id 0 to 10).
+pub(crate) fn shading_constants(f: &ShadingFeatures) -> [(u32, u32); 11] {
     [
         (0, f.reflection as u32),
         (1, f.refraction as u32),
         (2, f.glossy as u32),
         (3, f.punctual as u32),
         (4, f.textures as u32),
+        (5, f.material_maps as u32),
+        (6, f.normal_maps as u32),
+        (7, f.alpha_mask as u32),
+        (8, f.vertex_colors as u32),
+        (9, f.sky as u32),
+        (10, f.texture_arrays),
     ]
 }

@@ -21,7 +21,7 @@
 use super::gltf::base64;
 use super::{
     checker_scene, cornell_box, uv_sphere, write_gltf_with, BufferMode, Camera, Instance, Material, Mesh,
-    PunctualLight, Scene, Texture,
+    PunctualLight, Scene, Texture, TextureRef,
 };
 use anyhow::{Context, Result};
 use glam::{Mat4, Vec2, Vec3};
@@ -153,7 +153,7 @@ fn cuboid(name: &str, centre: Vec3, axes: [Vec3; 3], half: [f32; 3], material: u
             indices.push([base, base + 2, base + 3]);
         }
     }
-    Mesh { uvs: Vec::new(), name: name.to_string(), positions, normals: Vec::new(), indices, material }
+    Mesh { name: name.to_string(), positions, indices, material, ..Default::default() }
 }
 
 /// The Cornell box (camera, walls, light) without its two blocks, with the [`thin_features`]:
@@ -219,7 +219,15 @@ pub fn stripes_scene() -> Scene {
         } else {
             vec![[0, 2, 1], [0, 3, 2]]
         };
-        Mesh { name: name.to_string(), normals: vec![normal; 4], positions, indices, material: 0, uvs }
+        Mesh {
+            name: name.to_string(),
+            normals: vec![normal; 4],
+            positions,
+            indices,
+            material: 0,
+            uvs,
+            ..Default::default()
+        }
     };
     let sun = |name: &str| {
         let (c, h, y) = (Vec3::new(0.0, 2.5, -2.0), 1.0f32, 2.5f32);
@@ -235,6 +243,7 @@ pub fn stripes_scene() -> Scene {
             normals: vec![Vec3::NEG_Y; 4],
             indices: vec![[0, 1, 2], [0, 2, 3]],
             material: 1,
+            ..Default::default()
         }
     };
     let meshes = vec![
@@ -242,7 +251,7 @@ pub fn stripes_scene() -> Scene {
         half("stripes_horizontal", 0.0, half_width, true),
         sun("light"),
     ];
-    let plane = Material { base_color_texture: Some(0), ..Material::diffuse("striped", Vec3::ONE) };
+    let plane = Material { base_color_texture: Some(TextureRef::new(0)), ..Material::diffuse("striped", Vec3::ONE) };
     let light = Material { emittance: Vec3::splat(12.0), ..Material::diffuse("light", Vec3::splat(0.8)) };
     Scene {
         name: "stripes".to_string(),
@@ -253,6 +262,7 @@ pub fn stripes_scene() -> Scene {
         background: Vec3::new(0.35, 0.5, 0.8),
         punctual_lights: Vec::new(),
         textures: vec![stripe_texture()],
+        sky: None,
     }
 }
 
@@ -276,6 +286,7 @@ pub fn highlights_scene() -> Scene {
         normals: vec![Vec3::Y; 4],
         indices: vec![[0, 1, 2], [0, 2, 3]],
         material: 0,
+        ..Default::default()
     };
     let (lc, lh) = (Vec3::new(0.4, 2.2, 0.2), 0.06f32);
     let lamp_mesh = Mesh {
@@ -290,6 +301,7 @@ pub fn highlights_scene() -> Scene {
         normals: vec![Vec3::NEG_Y; 4],
         indices: vec![[0, 1, 2], [0, 2, 3]],
         material: 4,
+        ..Default::default()
     };
     let meshes = vec![
         floor_mesh,
@@ -326,6 +338,7 @@ pub fn highlights_scene() -> Scene {
             PunctualLight::point(Vec3::new(0.2, 1.2, 2.6), Vec3::ONE, 2.0),
         ],
         textures: Vec::new(),
+        sky: None,
     }
 }
 
@@ -379,7 +392,7 @@ fn add_textures(doc: &mut Value, scene: &Scene) -> Result<()> {
     }
     for (i, m) in scene.materials.iter().enumerate() {
         if let Some(t) = m.base_color_texture {
-            doc["materials"][i]["pbrMetallicRoughness"]["baseColorTexture"] = json!({ "index": t });
+            doc["materials"][i]["pbrMetallicRoughness"]["baseColorTexture"] = json!({ "index": t.texture });
         }
     }
     let push_all = |doc: &mut Value, key: &str, items: Vec<Value>| {
