@@ -49,9 +49,10 @@ fn error_and_rays_follow_the_threshold() {
             sampling: SamplingSettings { method, levels: 1, ss: 2, ..s.sampling.clone() },
             ..s.clone()
         };
-        let full_err = compare(&r.render(&full).unwrap().image, &reference).unwrap();
+        let full_frame = r.render(&full).unwrap();
         let mut last_rays = u64::MAX;
-        for (k, tau) in [0.0f32, 0.01, 0.05, 0.2, f32::INFINITY].into_iter().enumerate() {
+        let mut last_err = 0.0f64;
+        for (k, tau) in [0.0f32, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, f32::INFINITY].into_iter().enumerate() {
             let a = RenderSettings {
                 sampling: SamplingSettings { method, levels: 3, ss: 2, threshold: tau, ..s.sampling.clone() },
                 ..s.clone()
@@ -59,16 +60,23 @@ fn error_and_rays_follow_the_threshold() {
             let f = r.render(&a).unwrap();
             let err = compare(&f.image, &reference).unwrap();
             if k == 0 {
-                // τ = 0 traces the finest level in full (nested: every position once).
-                assert!(
-                    (err.flip_mean - full_err.flip_mean).abs() < 1e-3,
-                    "{method:?}: τ=0 {} vs full {}",
-                    err.flip_mean,
-                    full_err.flip_mean
-                );
+                // τ = 0 on the nested lattice traces every finest position once, at the very
+                // positions full sampling uses (dyadic, so bit-equal): the same image.
+                assert!(f.image == full_frame.image, "{method:?}: τ = 0 is not full sampling");
             }
             assert!(f.stats.rays <= last_rays, "{method:?}: rays rose at τ={tau}");
+            // Error must not fall as τ rises: fewer traced samples, more interpolated. It need not
+            // be strictly monotone — an interpolated sample can land nearer the reference's box
+            // average than the traced point it replaces — so 1 % of the error may be given back
+            // (the image is deterministic: this is not noise). Measured here it rises at every
+            // step, by 0.15 % at the smallest (quad, τ 0.005 → 0.01).
+            assert!(
+                err.flip_mean >= last_err * 0.99,
+                "{method:?}: FLIP fell from {last_err} to {} as τ rose to {tau}",
+                err.flip_mean
+            );
             last_rays = f.stats.rays;
+            last_err = err.flip_mean;
         }
     }
     let _ = std::fs::remove_dir_all(dir);
