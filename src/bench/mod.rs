@@ -121,6 +121,9 @@ pub struct BenchSettings {
     /// Decision metrics to sweep (quad and tri).
     pub metrics: Vec<Metric>,
     pub baselines: Baselines,
+    /// `--exposure` was given: it holds for every scene (else files added to a suite take
+    /// their metered exposure).
+    pub exposure_given: bool,
     pub out_dir: PathBuf,
     pub cache_dir: PathBuf,
 }

@@ -9,7 +9,9 @@ use super::{output, plot, run_bench, BenchReport, BenchSettings};
 use crate::gpu::GpuDesc;
 use crate::render::{BackendChoice, Renderer};
 use crate::scene::suite::{suite_scene, SUITE_SCENES};
-use crate::scene::{load_scene_with, scene_info, LoadOptions, Scene};
+use crate::scene::{
+    apply_lighting, auto_exposure, load_scene_with, scene_info, BackgroundChoice, LightsChoice, LoadOptions, Scene,
+};
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 
@@ -21,6 +23,10 @@ pub struct SuiteScene {
     /// `built-in`, or the path it was loaded from.
     pub source: String,
     pub scene: Scene,
+    /// The exposure of its frames and reference: the bench's for the built-in scenes (made for
+    /// 1), the file's metered one (auto exposure, as `render` does) for a glTF file unless the
+    /// bench sets one.
+    pub exposure: Option<f32>,
 }
 
 /// The suite's scenes: the built-in ones named in `only` (all of [`SUITE_SCENES`] when empty), in
@@ -37,11 +43,17 @@ pub fn suite_scenes(only: &[String], extra: &[PathBuf]) -> Result<Vec<SuiteScene
         if out.iter().any(|s| s.name == name) {
             bail!("--suite-only: {name} named twice");
         }
-        out.push(SuiteScene { name: name.to_string(), source: "built-in".into(), scene });
+        out.push(SuiteScene { name: name.to_string(), source: "built-in".into(), scene, exposure: None });
     }
     for path in extra {
-        let loaded = load_scene_with(path, &LoadOptions::default())
+        let mut loaded = load_scene_with(path, &LoadOptions::default())
             .with_context(|| format!("--suite-scenes {}", path.display()))?;
+        // As every command loads a file: the default rig where it has no lights of its own.
+        let lighting = apply_lighting(&mut loaded.scene, LightsChoice::Auto, BackgroundChoice::Auto);
+        for w in &lighting.warnings {
+            eprintln!("warning: {}: {w}", path.display());
+        }
+        let exposure = Some(auto_exposure(&loaded.scene).exposure);
         let stem = path.file_stem().map_or("scene".into(), |s| s.to_string_lossy().into_owned());
         let base: String =
             stem.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' }).collect();
@@ -51,7 +63,7 @@ pub fn suite_scenes(only: &[String], extra: &[PathBuf]) -> Result<Vec<SuiteScene
             name = format!("{base}-{k}");
             k += 1;
         }
-        out.push(SuiteScene { name, source: path.display().to_string(), scene: loaded.scene });
+        out.push(SuiteScene { name, source: path.display().to_string(), scene: loaded.scene, exposure });
     }
     if out.is_empty() {
         bail!("the suite has no scenes");
@@ -76,7 +88,10 @@ pub fn run_suite(
             eprintln!("scene {} ({})", s.name, s.source);
         }
         let triangles = scene_info(&s.scene, &[]).triangles;
-        let b = BenchSettings { out_dir: settings.out_dir.join(&s.name), ..settings.clone() };
+        let mut b = BenchSettings { out_dir: settings.out_dir.join(&s.name), ..settings.clone() };
+        if let (Some(e), false) = (s.exposure, settings.exposure_given) {
+            b.frame.exposure = e;
+        }
         let mut r = Renderer::new(gpu, backend, s.scene).with_context(|| format!("scene {}", s.name))?;
         let report = run_bench(&mut r, &b, progress).with_context(|| format!("scene {}", s.name))?;
         let title = format!("{} {}x{}", s.name, b.frame.width, b.frame.height);
@@ -128,12 +143,30 @@ mod tests {
     }
 
     #[test]
+    fn a_file_without_lights_gets_the_rig_and_a_metered_exposure() {
+        let mut dark = crate::scene::cornell_box();
+        for m in &mut dark.materials {
+            m.emittance = glam::Vec3::ZERO;
+        }
+        let path = std::env::temp_dir().join(format!("trisample-suite-dark-{}.glb", std::process::id()));
+        crate::scene::write_gltf(&dark, &path).unwrap();
+        let s = suite_scenes(&["cornell".into()], std::slice::from_ref(&path)).unwrap();
+        let _ = std::fs::remove_file(&path);
+        let lit = &s[1].scene;
+        assert!(lit.sky.is_some() || !lit.punctual_lights.is_empty(), "the default rig lights it");
+        let e = s[1].exposure.expect("a file gets its metered exposure");
+        assert!(e.is_finite() && e > 0.0, "{e}");
+    }
+
+    #[test]
     fn extra_scenes_are_loaded_and_named_uniquely() {
         let scenes = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
         let extra = [scenes.join("cornell.gltf"), scenes.join("cornell.gltf")];
         let s = suite_scenes(&["cornell".into()], &extra).unwrap();
         assert_eq!(s.iter().map(|s| s.name.as_str()).collect::<Vec<_>>(), ["cornell", "cornell-2", "cornell-3"]);
         assert!(s[1].source.ends_with("cornell.gltf"));
+        assert_eq!(s[1].exposure, Some(1.0), "the Cornell box meters within the rig's range: exposure 1");
+        assert_eq!(s[0].exposure, None, "built-in scenes keep the bench's exposure");
         let e = format!("{:#}", suite_scenes(&[], &[scenes.join("missing.glb")]).unwrap_err());
         assert!(e.contains("--suite-scenes") && e.contains("missing.glb"), "{e}");
     }

@@ -378,6 +378,7 @@ mod tests {
                 finests: vec![crate::sampling::Finest::Lattice],
                 metrics: vec![crate::sampling::Metric::Colour],
                 baselines: crate::bench::Baselines::NONE,
+                exposure_given: false,
                 out_dir: "out".into(),
                 cache_dir: "cache".into(),
             },

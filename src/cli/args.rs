@@ -54,8 +54,9 @@ pub struct FrameArgs {
     /// Shadow rays per diffuse hit, on a fixed stratified pattern.
     #[arg(long, default_value_t = 8)]
     pub light_samples: u32,
-    /// Linear exposure before the ACES tone curve. `render` without it meters the scene's
-    /// lights (auto exposure, README "Exposure"); the other commands use 1.
+    /// Linear exposure before the ACES tone curve. Without it `render`, `bench` and `view` meter
+    /// the scene's lights (auto exposure, README "Exposure"; the built-in suite scenes keep 1);
+    /// `perf` uses 1.
     #[arg(long)]
     pub exposure: Option<f32>,
 }

@@ -151,13 +151,17 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
         finests: a.finests.clone(),
         metrics: a.metrics.clone(),
         baselines,
+        exposure_given: a.frame.exposure.is_some(),
         out_dir: a.out_dir.clone(),
         cache_dir: a.cache_dir.clone().unwrap_or_else(crate::bench::reference::default_cache_dir),
     };
     if a.suite {
         return suite(a, &settings);
     }
-    let mut renderer = Renderer::new(&a.gpu.desc(), a.frame.backend, a.scene.load_scene()?)?;
+    let scene = a.scene.load_scene()?;
+    let mut settings = settings;
+    settings.frame.exposure = super::scene::choose_exposure(a.frame.exposure, &scene);
+    let mut renderer = Renderer::new(&a.gpu.desc(), a.frame.backend, scene)?;
     let report = run_bench(&mut renderer, &settings, !a.quiet && !a.gpu.json)?;
     let validation = renderer.gpu().validation().count();
     if a.gpu.json {

@@ -74,17 +74,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     let loaded = args.scene.load()?;
     super::scene::report(&loaded);
     let exposure = auto_exposure(&loaded.scene);
-    if args.frame.exposure.is_none() {
-        settings.exposure = exposure.exposure;
-        if exposure.illuminance <= 0.0 {
-            eprintln!("warning: nothing lights the scene: exposure 1");
-        } else if (exposure.exposure - 1.0).abs() > 1e-3 {
-            eprintln!(
-                "exposure: auto {:.4} (the scene's lights meter {:.4} lux, the default rig {:.3}; --exposure sets it)",
-                exposure.exposure, exposure.illuminance, exposure.reference
-            );
-        }
-    }
+    settings.exposure = super::scene::choose_exposure(args.frame.exposure, &loaded.scene);
     let mut renderer = Renderer::new(&args.gpu.desc(), args.frame.backend, loaded.scene.clone())?;
     let budget = choose_budget(&mut renderer, &mut settings, args)?;
     let frame = match &args.sample_map {

@@ -111,6 +111,24 @@ impl SceneArgs {
     }
 }
 
+/// The exposure of a command's frames: `given` (--exposure), else the scene's metered one (auto
+/// exposure, README "Exposure"), said on stderr when it is not 1.
+pub fn choose_exposure(given: Option<f32>, scene: &Scene) -> f32 {
+    if let Some(e) = given {
+        return e;
+    }
+    let exposure = auto_exposure(scene);
+    if exposure.illuminance <= 0.0 {
+        eprintln!("warning: nothing lights the scene: exposure 1");
+    } else if (exposure.exposure - 1.0).abs() > 1e-3 {
+        eprintln!(
+            "exposure: auto {:.4} (the scene's lights meter {:.4} lux, the default rig {:.3}; --exposure sets it)",
+            exposure.exposure, exposure.illuminance, exposure.reference
+        );
+    }
+    exposure.exposure
+}
+
 /// Prints the lighting warnings and what the file used that was ignored or approximated, on
 /// stderr.
 pub fn report(loaded: &Loaded) {

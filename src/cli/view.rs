@@ -38,12 +38,15 @@ pub struct ViewArgs {
 }
 
 pub fn view(args: &ViewArgs) -> Result<()> {
+    let scene = args.scene.load_scene()?;
+    let mut settings = args.frame.settings(args.sampling.settings());
+    settings.exposure = super::scene::choose_exposure(args.frame.exposure, &scene);
     let config = ViewConfig {
-        scene: args.scene.load_scene()?,
+        scene,
         device: args.device.clone(),
         validate: args.validate,
         backend: args.frame.backend,
-        settings: args.frame.settings(args.sampling.settings()),
+        settings,
         frames: args.frames,
         screenshot: args.screenshot.clone(),
         resize_test: args.resize_test,
