@@ -163,6 +163,7 @@ struct TracePush {
 #define TRACE_FLAGS   2u
 #define TRACE_CHECKER 3u   // the pixels with x + y even (checkerboard)
 #define TRACE_SAMPLES 4u   // sample_count supersamples of each pixel the mask listed (selective)
+#define TRACE_PIXEL_HITS 5u // temporal: one primary ray at each pixel centre, its first hit only
 
 #define OUTPUT_LEVEL  0u
 #define OUTPUT_SCREEN 1u
@@ -235,6 +236,22 @@ struct RefinePush {
 
 #define RULE_PARENT  0u
 #define RULE_SUPPORT 1u
+
+// Push constants of the temporal pass (reuse across frames): the previous frame's camera in the
+// current frame's coordinates (FrameUniforms' conventions), and how history is kept.
+struct TemporalPush {
+    vec4 prev_eye;
+    vec4 prev_right;
+    vec4 prev_up;
+    vec4 prev_forward;
+    uvec2 screen;
+    uint history_valid;  // 0: the first frame (or the first after a reset): no history
+    uint max_frames;     // history's weight is at most 1 - 1/max_frames
+    float exposure;
+    uint bgra;           // display bytes in BGRA order
+    uint pad0;
+    uint pad1;
+};
 
 // Push constants of the resolve pass: finest rows -> screen rows [row0, row0 + rows), tone mapped.
 struct ResolvePush {

@@ -41,6 +41,21 @@ layout(std430, set = 0, binding = 17) writeonly buffer Hits { vec4 hits[]; };
 // levels a finer one is decided from; the object key of every world triangle.
 layout(set = 0, binding = 24, rg32ui) uniform writeonly uimage2D level_geo;
 layout(std430, set = 0, binding = 25) readonly buffer ObjectKeys { uint object_keys[]; };
+// Temporal reuse (TRACE_PIXEL_HITS): each pixel centre's first hit — object key (GEO_MISS on a
+// miss), distance along the normalised ray (-1 on a miss), snorm16 octahedral shading normal.
+layout(set = 0, binding = 27, rgba32ui) uniform writeonly uimage2D pixel_hits;
+
+// One primary ray at pixel ij's centre, unjittered (reprojection moves pixel centres).
+void trace_pixel_hit(uvec2 ij) {
+    vec3 dir = camera_dir(vec2(ij) + 0.5);
+    Hit h = trace_counted(frame.cam_eye.xyz, dir, 1e30);
+    uvec4 rec = uvec4(GEO_MISS, floatBitsToUint(-1.0), 0u, 0u);
+    if (h.triangle != NO_HIT) {
+        Surface s = surface_at(h, dir);
+        rec = uvec4(object_keys[h.triangle], floatBitsToUint(h.t * length(dir)), packSnorm2x16(encode_normal(s.ns)), 0u);
+    }
+    imageStore(pixel_hits, ivec2(ij), rec);
+}
 
 // Which sample this invocation traces, if any (TRACE_SAMPLES: `slot` is its place in the list of
 // supersamples).
@@ -61,6 +76,13 @@ bool select_sample(out uvec2 ij, out uint slot) {
 void main() {
     uvec2 ij;
     uint slot;
+    if (pc.mode == TRACE_PIXEL_HITS) {
+        ij = gl_GlobalInvocationID.xy;
+        bool inside = ij.x < pc.dims.x && ij.y < pc.dims.y;
+        if (inside) trace_pixel_hit(ij);
+        add_counters(pc.counter, inside ? g_rays : 0u, inside ? 1u : 0u);
+        return;
+    }
     bool has_sample = select_sample(ij, slot);
     if (has_sample) {
         vec2 screen = pc.mode == TRACE_SAMPLES

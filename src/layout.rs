@@ -215,6 +215,7 @@ pub const TRACE_LIST: u32 = 1;
 pub const TRACE_FLAGS: u32 = 2;
 pub const TRACE_CHECKER: u32 = 3;
 pub const TRACE_SAMPLES: u32 = 4;
+pub const TRACE_PIXEL_HITS: u32 = 5;
 pub const OUTPUT_LEVEL: u32 = 0;
 pub const OUTPUT_SCREEN: u32 = 1;
 pub const STATE_INTERPOLATED: u32 = 0;
@@ -303,6 +304,23 @@ impl GpuSupportClass {
             pad: [0; 2],
         }
     }
+}
+
+/// Push constants of the temporal pass (`TemporalPush` in common.glsl).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct TemporalPush {
+    pub prev_eye: [f32; 4],
+    pub prev_right: [f32; 4],
+    pub prev_up: [f32; 4],
+    pub prev_forward: [f32; 4],
+    pub screen: [u32; 2],
+    pub history_valid: u32,
+    pub max_frames: u32,
+    pub exposure: f32,
+    pub bgra: u32,
+    pub pad0: u32,
+    pub pad1: u32,
 }
 
 /// Push constants of the resolve pass (finest rows to screen rows, tone mapped).

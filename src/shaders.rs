@@ -55,3 +55,4 @@ pub const RECONSTRUCT: &[u8] = spirv!("reconstruct");
 pub const MASK: &[u8] = spirv!("mask");
 pub const COMBINE: &[u8] = spirv!("combine");
 pub const REFINE: &[u8] = spirv!("refine");
+pub const TEMPORAL: &[u8] = spirv!("temporal");

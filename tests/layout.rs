@@ -201,6 +201,12 @@ fn host_structs_match_glsl() {
     );
     check_layout!(
         r,
+        "TemporalPush",
+        TemporalPush,
+        [prev_eye, prev_right, prev_up, prev_forward, screen, history_valid, max_frames, exposure, bgra, pad0, pad1]
+    );
+    check_layout!(
+        r,
         "ResolvePush",
         ResolvePush,
         [screen, fine, ss, tri, row0, rows, store_row0, exposure, bgra, write_radiance]

@@ -126,6 +126,11 @@ pub struct SamplingArgs {
     /// depth), or both.
     #[arg(long, value_parser = named(&Metric::ALL, Metric::name), default_value = "colour")]
     pub metric: Metric,
+    /// Reuse across frames: jittered lattices, the previous frames reprojected by each pixel's
+    /// first-hit depth and blended in where they saw the same surface (classic, ssaa, rgss, quad,
+    /// tri).
+    #[arg(long)]
+    pub temporal: bool,
 }
 
 impl SamplingArgs {
@@ -147,6 +152,7 @@ impl SamplingArgs {
             mask_threshold: self.mask_threshold,
             finest: self.finest,
             metric: self.metric,
+            temporal: self.temporal,
         }
     }
 }

@@ -423,6 +423,30 @@ impl Recorder<'_> {
         self.transition(image, (src, vk::ImageLayout::GENERAL));
     }
 
+    /// Copies one GENERAL-layout image into another of the same size and format (mip 0), through
+    /// the transfer layouts and back.
+    pub fn copy_image(&mut self, src: &Image, dst: &Image) {
+        let layers = vk::ImageSubresourceLayers {
+            aspect_mask: vk::ImageAspectFlags::COLOR,
+            mip_level: 0,
+            base_array_layer: 0,
+            layer_count: 1,
+        };
+        let region = vk::ImageCopy {
+            src_subresource: layers,
+            src_offset: vk::Offset3D::default(),
+            dst_subresource: layers,
+            dst_offset: vk::Offset3D::default(),
+            extent: vk::Extent3D { width: src.width, height: src.height, depth: 1 },
+        };
+        let (s, d) = (vk::ImageLayout::TRANSFER_SRC_OPTIMAL, vk::ImageLayout::TRANSFER_DST_OPTIMAL);
+        self.transition(src, (vk::ImageLayout::GENERAL, s));
+        self.transition(dst, (vk::ImageLayout::GENERAL, d));
+        unsafe { self.dev().cmd_copy_image(self.cmd(), src.raw, s, dst.raw, d, &[region]) };
+        self.transition(src, (s, vk::ImageLayout::GENERAL));
+        self.transition(dst, (d, vk::ImageLayout::GENERAL));
+    }
+
     /// Copies a buffer (tightly packed rows) into a GENERAL-layout image, through
     /// TRANSFER_DST_OPTIMAL and back.
     pub fn copy_buffer_to_image(&mut self, buffer: &Buffer, image: &Image) {

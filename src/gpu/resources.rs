@@ -63,6 +63,8 @@ pub enum Format {
     R32Uint,
     /// Two 32-bit unsigned integers (packed first hits of geometry-aware decisions).
     Rg32Uint,
+    /// Four 32-bit unsigned integers (temporal reuse's pixel hits).
+    Rgba32Uint,
     /// 8-bit sRGB-encoded RGBA (sampled colour textures).
     Rgba8Srgb,
     /// 8-bit linear RGBA (sampled data textures: normals, metallic-roughness, occlusion).
@@ -75,6 +77,7 @@ impl Format {
             Format::Rgba32Float => vk::Format::R32G32B32A32_SFLOAT,
             Format::R32Uint => vk::Format::R32_UINT,
             Format::Rg32Uint => vk::Format::R32G32_UINT,
+            Format::Rgba32Uint => vk::Format::R32G32B32A32_UINT,
             Format::Rgba8Srgb => vk::Format::R8G8B8A8_SRGB,
             Format::Rgba8Unorm => vk::Format::R8G8B8A8_UNORM,
         }
@@ -83,7 +86,7 @@ impl Format {
     /// Bytes a texel.
     pub fn texel_bytes(self) -> u64 {
         match self {
-            Format::Rgba32Float => 16,
+            Format::Rgba32Float | Format::Rgba32Uint => 16,
             Format::Rg32Uint => 8,
             Format::R32Uint | Format::Rgba8Srgb | Format::Rgba8Unorm => 4,
         }

@@ -16,6 +16,7 @@ mod post_targets;
 mod scene_gpu;
 mod settings;
 mod targets;
+mod temporal;
 
 pub use capture::{Capture, DecideInput, LevelCapture};
 pub use settings::{BackendChoice, RenderSettings};
@@ -144,6 +145,8 @@ struct Job {
     bgra: bool,
     level_bytes: u64,
     start: Instant,
+    /// The radiance read back is temporal history: alpha holds its frame count.
+    temporal: bool,
 }
 
 /// Renders frames of one scene on one GPU and back-end.
@@ -161,6 +164,8 @@ pub struct Renderer {
     edges: Option<edges::EdgePass>,
     /// The object key of every world triangle (`objects.rs`).
     object_keys: Buffer,
+    /// What temporal reuse keeps between frames.
+    history: temporal::History,
     accel: SceneAccel,
     pub accel_stats: AccelStats,
     scene_buffers: SceneBuffers,
@@ -236,6 +241,7 @@ impl Renderer {
             done: VecDeque::new(),
             edges: None,
             object_keys,
+            history: temporal::History::default(),
             accel,
             accel_stats,
             scene_buffers,
@@ -329,6 +335,7 @@ impl Renderer {
             bgra,
             level_bytes: 0,
             start: Instant::now(),
+            temporal: false,
         };
         slot.job = Some(job);
         self.in_flight.push_back(index);
@@ -354,19 +361,30 @@ impl Renderer {
             bail!("{} frames already in flight: finish one first", self.in_flight());
         }
         let start = Instant::now();
-        self.prepare_targets(settings, capture)?;
+        let jittered = self.jittered(settings);
+        let settings = jittered.as_ref().unwrap_or(settings);
+        if self.prepare_targets(settings, capture)? {
+            // New images: no history in them.
+            self.history = temporal::History::default();
+        }
         let index = self.idle_slot()?;
         self.prepare_readback(index, settings, readback)?;
         let (_, _, targets) = self.targets.as_ref().context("render targets")?;
         let uniforms = self.frame_uniforms(settings);
+        let bgra = present.is_some_and(|p| p.bgra());
+        let temporal = targets
+            .plan
+            .temporal
+            .then(|| temporal::push(&self.history, settings.width, settings.height, settings.exposure, bgra));
         let slot = &mut self.slots[index];
         let mut rec = self.gpu.begin_frame(&mut slot.slot, targets.plan.passes())?;
         let frame = FrameContext {
             pipelines: &self.pipelines,
             targets,
             settings,
-            bgra: present.is_some_and(|p| p.bgra()),
-            radiance: readback.radiance,
+            bgra,
+            radiance: readback.radiance || targets.plan.temporal,
+            temporal,
         };
         record_frame(&mut rec, &frame, &uniforms, &self.frame_ubo, &self.counters)?;
         rec.copy_buffer(&self.counters, &slot.counters, slot.counters.size);
@@ -374,7 +392,10 @@ impl Renderer {
             rec.copy_image_to_buffer(&targets.display, b);
         }
         if let Some(b) = &slot.radiance {
-            rec.copy_image_to_buffer(&targets.radiance, b);
+            // Temporal: the blended result (its alpha, the frames history holds, is set to 1 on
+            // read-back).
+            let source = targets.temporal.as_ref().map_or(&targets.radiance, |t| &t.history_before);
+            rec.copy_image_to_buffer(source, b);
         }
         if let Some(target) = present {
             rec.copy_to_present(&targets.display, target)?;
@@ -389,9 +410,30 @@ impl Renderer {
             bgra: present.is_some_and(|p| p.bgra()),
             level_bytes: targets.level_bytes,
             start,
+            temporal: targets.plan.temporal,
         });
         self.in_flight.push_back(index);
+        if targets.plan.temporal {
+            self.history = temporal::History { frame: self.history.frame + 1, previous: Some(uniforms) };
+        }
         Ok(())
+    }
+
+    /// Temporal frames: the settings with this frame's lattice jitter added (None otherwise).
+    fn jittered(&self, s: &RenderSettings) -> Option<RenderSettings> {
+        if !s.sampling.temporal {
+            return None;
+        }
+        let spacing = 1.0 / s.sampling.effective_ss() as f32;
+        let [dx, dy] = temporal::jitter(self.history.frame, spacing);
+        let mut j = s.clone();
+        j.sampling.offset = [s.sampling.offset[0] + dx, s.sampling.offset[1] + dy];
+        Some(j)
+    }
+
+    /// Forgets temporal history: the next temporal frame starts afresh (a cut, a new path).
+    pub fn reset_history(&mut self) {
+        self.history = temporal::History::default();
     }
 
     /// (Re)creates the slot's read-back buffers for this frame's size and wishes.
@@ -435,7 +477,13 @@ impl Renderer {
             _ => None,
         };
         let hdr = match (&slot.radiance, job.readback.radiance) {
-            (Some(b), true) => Some(b.read::<[f32; 4]>()?),
+            (Some(b), true) => {
+                let mut hdr = b.read::<[f32; 4]>()?;
+                if job.temporal {
+                    hdr.iter_mut().for_each(|p| p[3] = 1.0);
+                }
+                Some(hdr)
+            }
             _ => None,
         };
         let frame_ms = job.start.elapsed().as_secs_f64() * 1e3;
@@ -481,7 +529,8 @@ impl Renderer {
         }
     }
 
-    fn prepare_targets(&mut self, settings: &RenderSettings, capture: bool) -> Result<()> {
+    /// Makes the targets of this frame's shape; true when they are new.
+    fn prepare_targets(&mut self, settings: &RenderSettings, capture: bool) -> Result<bool> {
         let plan = plan_frame(settings.width, settings.height, &settings.sampling)?;
         let shape_matches = |old: &RenderSettings, old_capture: bool| {
             old.width == settings.width
@@ -493,7 +542,7 @@ impl Renderer {
             // Same images; the plan still carries this frame's lattice offset.
             *old = settings.clone();
             targets.plan = plan;
-            return Ok(());
+            return Ok(false);
         }
         // Frames in flight use the old images: let them finish before those go.
         self.drain()?;
@@ -512,7 +561,7 @@ impl Renderer {
         };
         let targets = Targets::new(&shared, settings.width, settings.height, plan, capture)?;
         self.targets = Some((settings.clone(), capture, targets));
-        Ok(())
+        Ok(true)
     }
 }
 
@@ -523,8 +572,11 @@ struct FrameContext<'a> {
     settings: &'a RenderSettings,
     /// The display image is copied to a BGRA swapchain.
     bgra: bool,
-    /// The linear radiance is read back: the passes that make the screen write it.
+    /// The linear radiance is read back (or blended with history): the passes that make the
+    /// screen write it.
     radiance: bool,
+    /// Temporal frames: the temporal pass's push constants.
+    temporal: Option<TemporalPush>,
 }
 
 /// The frame's commands: uniforms and counters reset, the plan's steps with a barrier after each.
@@ -653,6 +705,21 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
         | Step::Mask
         | Step::TraceSamples
         | Step::Combine => return post::record(rec, f, step),
+        Step::PixelHits => {
+            let mut push = trace_push(0, TRACE_PIXEL_HITS, Rows::all(s.height));
+            push.dims = [s.width, s.height];
+            push.counter = plan.levels.len() as u32;
+            push.record_hits = 0;
+            push.write_geo = 0;
+            rec.begin_pass("temporal.hits")?;
+            rec.dispatch(&p.trace, &t.levels[0].trace_set, bytemuck::bytes_of(&push), groups(s.width, s.height));
+        }
+        Step::Temporal => {
+            let tt = t.temporal.as_ref().context("a temporal frame without its images")?;
+            let push = f.temporal.as_ref().context("a temporal frame without its history")?;
+            rec.begin_pass("temporal")?;
+            tt.record(rec, p, push)?;
+        }
         Step::Resolve { rows } => {
             let fine = plan.finest();
             let push = ResolvePush {

@@ -2,7 +2,7 @@
 //! SPIR-V (the GLSL declares each binding once); descriptor sets bind resources by name.
 
 use crate::gpu::{ComputePipeline, ComputePipelineDesc, Gpu};
-use crate::layout::{DecidePush, PostPush, RefinePush, ResolvePush, TracePush};
+use crate::layout::{DecidePush, PostPush, RefinePush, ResolvePush, TemporalPush, TracePush};
 use crate::scene::ShadingFeatures;
 use crate::shaders::{self, Backend};
 use anyhow::Result;
@@ -19,6 +19,8 @@ pub(crate) struct Pipelines {
     pub reconstruct: ComputePipeline,
     pub mask: ComputePipeline,
     pub combine: ComputePipeline,
+    /// Reuse across frames (issue 14).
+    pub temporal: ComputePipeline,
 }
 
 const POST: usize = std::mem::size_of::<PostPush>();
@@ -46,6 +48,7 @@ impl Pipelines {
             reconstruct: create(gpu, "reconstruct", shaders::RECONSTRUCT, POST, &[])?,
             mask: create(gpu, "mask", shaders::MASK, POST, &[])?,
             combine: create(gpu, "combine", shaders::COMBINE, POST, &[])?,
+            temporal: create(gpu, "temporal", shaders::TEMPORAL, std::mem::size_of::<TemporalPush>(), &[])?,
         })
     }
 }

@@ -6,6 +6,7 @@
 
 use super::pipelines::Pipelines;
 use super::post_targets::{PostTargets, Screen};
+use super::temporal::TemporalTargets;
 use super::scene_gpu::SceneBuffers;
 use crate::accel::SceneAccel;
 use crate::gpu::{
@@ -50,6 +51,8 @@ pub(crate) struct Targets {
     pub support: Option<Buffer>,
     /// The baselines' own images, buffers and sets (issue 12).
     pub post: PostTargets,
+    /// Temporal reuse's images and set (issue 14).
+    pub temporal: Option<TemporalTargets>,
     pub resolve_set: Option<DescriptorSet>,
     /// Bytes of every sample store (`sampling::memory::level_bytes`).
     pub level_bytes: u64,
@@ -57,6 +60,7 @@ pub(crate) struct Targets {
     _dummy_buffer: Buffer,
     _dummy_image: Image,
     _dummy_geo: Image,
+    _dummy_hits: Image,
 }
 
 /// What one level's trace pass writes besides the screen.
@@ -147,6 +151,7 @@ impl Targets {
         let dummy_buffer = storage_buffer(gpu, "frame.unused", 16)?;
         let dummy_image = storage_image(gpu, "frame.unused_image", 1, 1, Format::R32Uint)?;
         let dummy_geo = storage_image(gpu, "frame.unused_geo", 1, 1, Format::Rg32Uint)?;
+        let dummy_hits = storage_image(gpu, "frame.unused_hits", 1, 1, Format::Rgba32Uint)?;
         let radiance = storage_image(gpu, "screen.radiance", width, height, Format::Rgba32Float)?;
         let display = storage_image(gpu, "screen.display", width, height, Format::R32Uint)?;
         let entries = memory::list_entries(&plan);
@@ -159,6 +164,7 @@ impl Targets {
         let image = |name: &str, w: u32, h: u32, f: Format| storage_image(gpu, name, w, h, f);
         let buffer = |name: &str, bytes: u64| storage_buffer(gpu, name, bytes);
         let post = PostTargets::new(&plan, width, height, &image, &buffer)?;
+        let temporal = plan.temporal.then(|| TemporalTargets::new(width, height, &image)).transpose()?;
         let mut t = Targets {
             levels: Vec::new(),
             radiance,
@@ -167,12 +173,14 @@ impl Targets {
             args,
             support,
             post,
+            temporal,
             resolve_set: None,
             level_bytes: memory::level_bytes(&plan, width, height),
             plan,
             _dummy_buffer: dummy_buffer,
             _dummy_image: dummy_image,
             _dummy_geo: dummy_geo,
+            _dummy_hits: dummy_hits,
         };
         let n = t.plan.levels.len();
         for (l, level) in t.plan.levels.clone().iter().enumerate() {
@@ -192,6 +200,9 @@ impl Targets {
         let mut post = std::mem::replace(&mut t.post, PostTargets::empty());
         post.make_sets(gpu, sh.pipelines, &t.plan, &screen)?;
         t.post = post;
+        if let Some(temporal) = t.temporal.as_mut() {
+            temporal.make_set(gpu, sh.pipelines, sh.frame_ubo, &t.radiance, &t.display)?;
+        }
         if !t.plan.direct {
             let strip = t.levels[n - 1].color.as_ref().expect("the finest level has a strip");
             t.resolve_set = Some(gpu.create_descriptor_set(
@@ -216,6 +227,7 @@ impl Targets {
             bytes += lt.color.as_ref().map_or(0, image) + lt.geo.as_ref().map_or(0, image);
             bytes += lt.traced.as_ref().map_or(0, |b| b.size) + lt.flags.as_ref().map_or(0, |b| b.size);
         }
+        bytes += self.temporal.as_ref().map_or(0, TemporalTargets::bytes);
         bytes + self.list.as_ref().map_or(0, |b| b.size) + self.args.as_ref().map_or(0, |b| b.size) + self.post.bytes()
     }
 
@@ -265,6 +277,7 @@ impl Targets {
             ("level_color", Binding::Image(out.color.unwrap_or(&self._dummy_image))),
             ("level_geo", Binding::Image(out.geo.unwrap_or(&self._dummy_geo))),
             ("ObjectKeys", Binding::Storage(sh.object_keys)),
+            ("pixel_hits", Binding::Image(self.temporal.as_ref().map_or(&self._dummy_hits, |t| &t.hits_now))),
             ("screen_radiance", Binding::Image(out_radiance)),
             ("screen_display", Binding::Image(out_display)),
             ("Samples", Binding::Storage(self.post.samples.as_ref().unwrap_or(dummy))),

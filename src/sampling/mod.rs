@@ -166,6 +166,11 @@ impl Method {
         matches!(self, Method::Quad | Method::Tri)
     }
 
+    /// Its frame ends in the screen's radiance, which temporal reuse blends with history.
+    pub fn supports_temporal(self) -> bool {
+        matches!(self, Method::Classic | Method::Ssaa | Method::Rgss | Method::Quad | Method::Tri)
+    }
+
     /// Its runs form a curve over a threshold: τ for quad and tri, the mask threshold for
     /// selective.
     pub fn sweeps_threshold(self) -> bool {
@@ -247,6 +252,10 @@ pub struct SamplingSettings {
     pub finest: Finest,
     /// quad and tri: what the decision reads.
     pub metric: Metric,
+    /// Reuse across frames (issue 14): each frame's lattice is jittered, the previous frames'
+    /// result is reprojected with each pixel's first-hit depth and blended in where it still sees
+    /// the same surface (`temporal.comp`). Classic, ssaa, rgss, quad and tri.
+    pub temporal: bool,
 }
 
 impl Default for SamplingSettings {
@@ -268,6 +277,7 @@ impl Default for SamplingSettings {
             mask_threshold: 0.05,
             finest: Finest::Lattice,
             metric: Metric::Colour,
+            temporal: false,
         }
     }
 }
@@ -296,6 +306,7 @@ impl SamplingSettings {
             selective_samples: if self.method == Method::Selective { self.selective_samples } else { 0 },
             finest: if self.method == Method::Quad { self.finest } else { Finest::Lattice },
             metric: if self.method.is_adaptive() { self.metric } else { Metric::Colour },
+            temporal: self.temporal,
         }
     }
 
@@ -326,6 +337,12 @@ impl SamplingSettings {
                 self.ss
             );
         }
+        if self.temporal && !self.method.supports_temporal() {
+            bail!(
+                "--temporal with --method {}: reuse across frames is for classic, ssaa, rgss, quad and tri",
+                self.method.name()
+            );
+        }
         if self.mask_threshold.is_nan() || self.mask_threshold < 0.0 {
             bail!("--mask-threshold {}: must be a number >= 0 (0 flags every pixel, inf none)", self.mask_threshold);
         }
@@ -346,4 +363,5 @@ pub struct Shape {
     pub selective_samples: u32,
     pub finest: Finest,
     pub metric: Metric,
+    pub temporal: bool,
 }

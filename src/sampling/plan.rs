@@ -55,6 +55,11 @@ pub enum Step {
     TraceSamples,
     /// selective: each listed pixel becomes the mean of its supersamples.
     Combine,
+    /// temporal: one primary ray at each pixel centre, its first hit (object, depth, normal) for
+    /// reprojection and the history test.
+    PixelHits,
+    /// temporal: the previous frames' result reprojected, tested and blended with this frame's.
+    Temporal,
 }
 
 /// What a baseline method does after its one level (`Post::None` for the paper's methods).
@@ -87,6 +92,10 @@ pub struct FramePlan {
     pub post: Post,
     /// Geometry-aware decisions: the levels a finer one is decided from keep their first hits.
     pub geometry: bool,
+    /// Reuse across frames: the frame ends with `PixelHits` and `Temporal`.
+    pub temporal: bool,
+    /// The screen, in pixels.
+    pub screen: [u32; 2],
 }
 
 /// What one GPU counter slot of a frame counts: a level, or selective's supersamples.
@@ -120,7 +129,16 @@ impl FramePlan {
             }),
             _ => {}
         }
+        if self.temporal {
+            // The pixel-hit rays, counted apart from the levels'.
+            let index = out.len() as u32;
+            out.push(CountedLevel { index, width: self.screen[0], height: self.screen[1], samples: self.screen_pixels() });
+        }
         out
+    }
+
+    fn screen_pixels(&self) -> u64 {
+        u64::from(self.screen[0]) * u64::from(self.screen[1])
     }
 
     pub fn finest(&self) -> &Level {
@@ -174,7 +192,17 @@ fn baseline_plan(width: u32, height: u32, s: &SamplingSettings) -> Result<FrameP
             (Post::Selective { samples: s.selective_samples }, vec![all, Step::Mask, Step::TraceSamples, Step::Combine])
         }
     };
-    Ok(FramePlan { levels: vec![level], steps, ss: 1, direct: true, strip_rows: 0, post, geometry: false })
+    Ok(FramePlan {
+        levels: vec![level],
+        steps,
+        ss: 1,
+        direct: true,
+        strip_rows: 0,
+        post,
+        geometry: false,
+        temporal: false,
+        screen: [width, height],
+    })
 }
 
 pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<FramePlan> {
@@ -205,7 +233,18 @@ pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<Frame
     let direct = levels.len() == 1 && ss == 1 && finest.pattern == Pattern::Quad;
     if direct {
         let steps = vec![Step::TraceAll { level: 0, rows: Rows::all(finest.height) }];
-        return Ok(FramePlan { levels, steps, ss, direct, strip_rows: 0, post: Post::None, geometry: false });
+        let plan = FramePlan {
+            levels,
+            steps,
+            ss,
+            direct,
+            strip_rows: 0,
+            post: Post::None,
+            geometry: false,
+            temporal: false,
+            screen: [width, height],
+        };
+        return Ok(with_temporal(plan, s.temporal));
     }
     let n = levels.len();
     let mut steps = Vec::new();
@@ -236,7 +275,28 @@ pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<Frame
         first += rows.count;
     }
     let geometry = n > 1 && s.metric.uses_geometry();
-    Ok(FramePlan { levels, steps, ss, direct, strip_rows: strip, post: Post::None, geometry })
+    let plan = FramePlan {
+        levels,
+        steps,
+        ss,
+        direct,
+        strip_rows: strip,
+        post: Post::None,
+        geometry,
+        temporal: false,
+        screen: [width, height],
+    };
+    Ok(with_temporal(plan, s.temporal))
+}
+
+/// Temporal reuse: the pixel hits first, the blend with history last.
+fn with_temporal(mut plan: FramePlan, temporal: bool) -> FramePlan {
+    if temporal {
+        plan.temporal = true;
+        plan.steps.insert(0, Step::PixelHits);
+        plan.steps.push(Step::Temporal);
+    }
+    plan
 }
 
 #[cfg(test)]

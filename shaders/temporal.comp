@@ -1,0 +1,110 @@
+#version 460
+// Reuse across frames (issue 14): each pixel's centre is carried back to where it was on the
+// previous frame's screen — through its first hit at its depth (static geometry, a moving
+// camera), or as a direction on a miss — and the previous result there is blended in where it
+// still shows the same surface: the same object (or both misses), normals within 25°, and the
+// previous hit within 1 % of the depth of this hit's tangent plane (the host twin's test,
+// src/scene/reproject.rs `HistoryTest`). History is fetched bilinearly from the taps that pass,
+// clamped to this frame's 3×3 neighbourhood (a moving edge cannot leave a ghost wider than its
+// neighbourhood), and weighted 1 − 1/n after n frames of it (a running mean that converges over
+// the jittered lattices, at most max_frames deep). Where the test fails, or on the first frame,
+// the pixel is this frame's alone.
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+#include "tonemap.glsl"
+#include "pack.glsl"
+
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(push_constant) uniform PushBlock { TemporalPush pc; };
+layout(std140, set = 0, binding = 0) uniform FrameBlock { FrameUniforms frame; };
+layout(set = 0, binding = 1, rgba32f) uniform readonly image2D screen_radiance;
+layout(set = 0, binding = 2, r32ui) uniform writeonly uimage2D screen_display;
+layout(set = 0, binding = 3, rgba32ui) uniform readonly uimage2D hits_now;
+layout(set = 0, binding = 4, rgba32ui) uniform readonly uimage2D hits_before;
+layout(set = 0, binding = 5, rgba32f) uniform readonly image2D history_before;
+layout(set = 0, binding = 6, rgba32f) uniform writeonly image2D history_now;
+
+const uint MISS = 0xffffffffu;
+const float NORMAL_COS = 0.90630779;  // cos 25°
+const float PLANE_SHARE = 0.01;
+
+struct Pinhole { vec3 eye; vec3 right; vec3 up; vec3 forward; };
+
+vec3 ray_dir(Pinhole c, vec2 s) {
+    vec2 ndc = vec2(2.0 * s.x / float(pc.screen.x) - 1.0, 1.0 - 2.0 * s.y / float(pc.screen.y));
+    return c.forward + ndc.x * c.right + ndc.y * c.up;
+}
+
+// Screen position of direction d from the camera's eye; false behind it.
+bool project(Pinhole c, vec3 d, out vec2 s) {
+    float z = dot(d, c.forward);
+    if (!(z > 0.0)) return false;
+    vec2 ndc = vec2(dot(d, c.right) / (z * dot(c.right, c.right)), dot(d, c.up) / (z * dot(c.up, c.up)));
+    s = vec2((ndc.x + 1.0) * 0.5 * float(pc.screen.x), (1.0 - ndc.y) * 0.5 * float(pc.screen.y));
+    return true;
+}
+
+vec3 hit_normal(uvec4 h) {
+    vec2 p = unpackSnorm2x16(h.z);
+    vec3 n = vec3(p, 1.0 - abs(p.x) - abs(p.y));
+    if (n.z < 0.0) n.xy = (1.0 - abs(n.yx)) * vec2(n.x >= 0.0 ? 1.0 : -1.0, n.y >= 0.0 ? 1.0 : -1.0);
+    return normalize(n);
+}
+
+// Whether the previous frame's pixel t saw the surface this pixel's hit h (at point p) is on.
+bool same_surface(Pinhole before, uvec4 h, vec3 p, ivec2 t) {
+    uvec4 b = imageLoad(hits_before, t);
+    if (b.x != h.x) return false;
+    if (h.x == MISS) return true;
+    vec3 n = hit_normal(h);
+    if (dot(n, hit_normal(b)) < NORMAL_COS) return false;
+    vec3 q = before.eye + normalize(ray_dir(before, vec2(t) + 0.5)) * uintBitsToFloat(b.y);
+    return abs(dot(q - p, n)) <= PLANE_SHARE * uintBitsToFloat(h.y);
+}
+
+void main() {
+    ivec2 px = ivec2(gl_GlobalInvocationID.xy);
+    if (any(greaterThanEqual(uvec2(px), pc.screen))) return;
+    vec3 c = imageLoad(screen_radiance, px).rgb;
+    Pinhole now = Pinhole(frame.cam_eye.xyz, frame.cam_right.xyz, frame.cam_up.xyz, frame.cam_forward.xyz);
+    Pinhole before = Pinhole(pc.prev_eye.xyz, pc.prev_right.xyz, pc.prev_up.xyz, pc.prev_forward.xyz);
+    uvec4 h = imageLoad(hits_now, px);
+    vec3 d = normalize(ray_dir(now, vec2(px) + 0.5));
+    vec3 p = now.eye + d * uintBitsToFloat(h.y);
+    vec2 q;
+    bool on_screen = pc.history_valid != 0u
+        && project(before, h.x == MISS ? d : p - before.eye, q)
+        && all(greaterThanEqual(q, vec2(0.0))) && all(lessThan(q, vec2(pc.screen)));
+    float frames = 1.0;
+    vec3 out_c = c;
+    if (on_screen && same_surface(before, h, p, ivec2(floor(q)))) {
+        // Bilinear over the taps that pass.
+        vec2 f = q - 0.5;
+        ivec2 t0 = ivec2(floor(f));
+        vec2 w = f - vec2(t0);
+        vec3 sum = vec3(0.0);
+        float wsum = 0.0;
+        for (int k = 0; k < 4; k++) {
+            ivec2 t = t0 + ivec2(k & 1, k >> 1);
+            float wt = ((k & 1) == 1 ? w.x : 1.0 - w.x) * ((k >> 1) == 1 ? w.y : 1.0 - w.y);
+            t = clamp(t, ivec2(0), ivec2(pc.screen) - 1);
+            if (wt > 0.0 && same_surface(before, h, p, t)) {
+                sum += wt * imageLoad(history_before, t).rgb;
+                wsum += wt;
+            }
+        }
+        vec3 hist = wsum > 0.0 ? sum / wsum : imageLoad(history_before, ivec2(floor(q))).rgb;
+        vec3 lo = c, hi = c;
+        for (int k = 0; k < 9; k++) {
+            ivec2 n = clamp(px + ivec2(k % 3 - 1, k / 3 - 1), ivec2(0), ivec2(pc.screen) - 1);
+            vec3 v = imageLoad(screen_radiance, n).rgb;
+            lo = min(lo, v);
+            hi = max(hi, v);
+        }
+        hist = clamp(hist, lo, hi);
+        frames = min(imageLoad(history_before, ivec2(floor(q))).a + 1.0, float(pc.max_frames));
+        out_c = mix(hist, c, 1.0 / frames);
+    }
+    imageStore(history_now, px, vec4(out_c, frames));
+    imageStore(screen_display, px, uvec4(pack_display(display_rgb(out_c, pc.exposure), pc.bgra != 0u)));
+}

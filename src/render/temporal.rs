@@ -1,0 +1,126 @@
+//! Reuse across frames (issue 14, `--temporal`): what the renderer keeps between frames (the
+//! previous camera, how many frames history holds), the per-frame lattice jitter, and the images
+//! of the temporal pass (shaders/temporal.comp): this frame's and the previous frame's pixel
+//! hits, and history before and after this frame's blend. The previous frame's images are copies
+//! made at the end of each frame, so every frame binds the same sets.
+
+use super::pipelines::Pipelines;
+use crate::gpu::{Binding, Buffer, DescriptorSet, Format, Gpu, Image, Recorder};
+use crate::layout::{FrameUniforms, TemporalPush};
+use anyhow::Result;
+
+/// History is a running mean over at most this many frames: the 4×4 jitter cycle's length, so a
+/// still camera averages every jittered lattice once.
+pub const MAX_FRAMES: u32 = 16;
+
+/// What a renderer remembers between temporal frames.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct History {
+    /// Temporal frames since the last reset (the jitter's index).
+    pub frame: u64,
+    /// The previous frame's camera, None before the first frame after a reset.
+    pub previous: Option<FrameUniforms>,
+}
+
+/// Frame k's lattice shift, in screen pixels: a 4×4 grid across one finest spacing h, visited
+/// so that each frame fills the largest gap the ones before it left (bit-reversed, x and y
+/// interleaved). Dyadic, so a nested lattice stays exact; with S = 2 the 16 frames' finest
+/// samples are together the 8×8 grid the reference averages.
+pub fn jitter(k: u64, spacing: f32) -> [f32; 2] {
+    let k = k % 16;
+    let a = ((k & 1) << 1) | ((k >> 2) & 1);
+    let b = (((k >> 1) & 1) << 1) | ((k >> 3) & 1);
+    [a, b].map(|v| ((v as f32 + 0.5) / 4.0 - 0.5) * spacing)
+}
+
+/// The temporal pass's push constants for this frame.
+pub fn push(history: &History, width: u32, height: u32, exposure: f32, bgra: bool) -> TemporalPush {
+    let prev = history.previous.unwrap_or_default();
+    TemporalPush {
+        prev_eye: prev.cam_eye,
+        prev_right: prev.cam_right,
+        prev_up: prev.cam_up,
+        prev_forward: prev.cam_forward,
+        screen: [width, height],
+        history_valid: history.previous.is_some() as u32,
+        max_frames: MAX_FRAMES,
+        exposure,
+        bgra: bgra as u32,
+        ..Default::default()
+    }
+}
+
+/// The temporal pass's images and set.
+pub(crate) struct TemporalTargets {
+    pub hits_now: Image,
+    hits_before: Image,
+    history_now: Image,
+    /// After the frame: its result (what a radiance read-back copies, count in alpha).
+    pub history_before: Image,
+    set: Option<DescriptorSet>,
+}
+
+impl TemporalTargets {
+    pub fn new(width: u32, height: u32, image: impl Fn(&str, u32, u32, Format) -> Result<Image>) -> Result<Self> {
+        Ok(TemporalTargets {
+            hits_now: image("temporal.hits_now", width, height, Format::Rgba32Uint)?,
+            hits_before: image("temporal.hits_before", width, height, Format::Rgba32Uint)?,
+            history_now: image("temporal.history_now", width, height, Format::Rgba32Float)?,
+            history_before: image("temporal.history_before", width, height, Format::Rgba32Float)?,
+            set: None,
+        })
+    }
+
+    pub fn make_set(&mut self, gpu: &Gpu, p: &Pipelines, frame_ubo: &Buffer, radiance: &Image, display: &Image) -> Result<()> {
+        self.set = Some(gpu.create_descriptor_set(
+            "temporal",
+            &p.temporal,
+            &[
+                ("FrameBlock", Binding::Uniform(frame_ubo)),
+                ("screen_radiance", Binding::Image(radiance)),
+                ("screen_display", Binding::Image(display)),
+                ("hits_now", Binding::Image(&self.hits_now)),
+                ("hits_before", Binding::Image(&self.hits_before)),
+                ("history_before", Binding::Image(&self.history_before)),
+                ("history_now", Binding::Image(&self.history_now)),
+            ],
+        )?);
+        Ok(())
+    }
+
+    /// Bytes of the four images (`sampling::memory`: W·H·64).
+    pub fn bytes(&self) -> u64 {
+        [&self.hits_now, &self.hits_before, &self.history_now, &self.history_before]
+            .iter()
+            .map(|i| u64::from(i.width) * u64::from(i.height) * i.format.texel_bytes())
+            .sum()
+    }
+
+    /// The blend, then this frame's hits and result become the next frame's "before".
+    pub fn record(&self, rec: &mut Recorder, p: &Pipelines, push: &TemporalPush) -> Result<()> {
+        let set = self.set.as_ref().ok_or_else(|| anyhow::anyhow!("temporal set not made"))?;
+        rec.dispatch(&p.temporal, set, bytemuck::bytes_of(push), super::groups(push.screen[0], push.screen[1]));
+        rec.barrier();
+        rec.copy_image(&self.hits_now, &self.hits_before);
+        rec.copy_image(&self.history_now, &self.history_before);
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sixteen_jitters_fill_the_4x4_grid_and_each_half_early() {
+        let mut seen: Vec<[i32; 2]> = (0..16).map(|k| jitter(k, 4.0).map(|v| (v + 1.5) as i32)).collect();
+        // The first four already cover each quadrant of the cell.
+        let quadrants: std::collections::BTreeSet<_> = seen[..4].iter().map(|p| [p[0] / 2, p[1] / 2]).collect();
+        assert_eq!(quadrants.len(), 4, "{seen:?}");
+        seen.sort();
+        seen.dedup();
+        assert_eq!(seen.len(), 16);
+        assert_eq!(jitter(16, 1.0), jitter(0, 1.0));
+        assert_eq!(jitter(0, 0.5), [-0.1875, -0.1875]);
+    }
+}
