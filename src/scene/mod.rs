@@ -9,6 +9,8 @@ mod gen;
 mod gltf;
 mod info;
 mod lights;
+pub mod path;
+pub mod reproject;
 pub mod suite;
 
 pub use self::gltf::{
