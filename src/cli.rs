@@ -7,7 +7,7 @@ mod render;
 mod scene;
 mod view;
 
-pub use args::{FrameArgs, GpuArgs, SamplingArgs, TimingArgs};
+pub use args::{FrameArgs, GpuArgs, PathArgs, SamplingArgs, TimingArgs, DEFAULT_PATH_FRAMES};
 pub use bench::{BenchArgs, PerfArgs, PerfWhat};
 pub use render::{frame_json, threshold_json, RenderArgs};
 pub use scene::SceneArgs;
@@ -41,7 +41,7 @@ pub enum Command {
     Perf(PerfArgs),
     /// What a scene holds: meshes, triangles, materials, lights, features used and ignored.
     SceneInfo(SceneInfoArgs),
-    /// Real-time viewer (keys: 1-4 method, +/- τ, [ ] levels, M sample map, B back-end,
+    /// Real-time viewer (keys: 1-4 method, +/- τ, [ ] levels, M sample map, B back-end, P path,
     /// F12 screenshot, Esc quit; drag orbits, wheel zooms).
     View(ViewArgs),
 }

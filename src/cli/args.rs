@@ -138,3 +138,40 @@ impl TimingArgs {
         Ok(())
     }
 }
+
+/// Frames of a camera path when `--path-frames` is not given (`render`, `bench`; `view` plays
+/// orbit and dolly for one period and a path file over 120 frames).
+pub const DEFAULT_PATH_FRAMES: usize = 16;
+
+/// A camera path over a sequence of frames (`render`, `bench`, `view`).
+#[derive(Args, Debug, Clone, Default)]
+pub struct PathArgs {
+    /// Camera path: still, orbit (0.5° a frame about the up axis, back and forth within ±15°),
+    /// dolly (1 % of the distance a frame towards the target, up to 30 % and back), or a file of
+    /// keyed poses ("time eye_x eye_y eye_z target_x target_y target_z [up_x up_y up_z] [fov]" a
+    /// line, interpolated linearly).
+    #[arg(long)]
+    pub path: Option<String>,
+    /// Frames of the camera path (default 16; view: one period of orbit/dolly, 120 for a file).
+    /// Not `--frames`, which already means timed frames (bench) or quit-after (view).
+    #[arg(long, requires = "path")]
+    pub path_frames: Option<usize>,
+}
+
+impl PathArgs {
+    /// The path from the scene's camera, and its frame count (`default` when not given).
+    pub fn camera_path(
+        &self,
+        camera: &crate::scene::Camera,
+        default: impl FnOnce(&crate::scene::path::CameraPath) -> usize,
+    ) -> anyhow::Result<Option<(crate::scene::path::CameraPath, usize)>> {
+        let Some(spec) = &self.path else { return Ok(None) };
+        let path = crate::scene::path::CameraPath::parse(spec, camera)?;
+        let frames = match self.path_frames {
+            Some(0) => anyhow::bail!("--path-frames 0: a path needs at least one frame"),
+            Some(n) => n,
+            None => default(&path),
+        };
+        Ok(Some((path, frames)))
+    }
+}

@@ -1,6 +1,6 @@
 //! `trisample view`: the command line of the real-time viewer (`viewer/`).
 
-use super::args::{FrameArgs, SamplingArgs};
+use super::args::{FrameArgs, PathArgs, SamplingArgs};
 use super::scene::SceneArgs;
 use crate::gpu::DeviceSelector;
 use crate::viewer::ViewConfig;
@@ -35,11 +35,22 @@ pub struct ViewArgs {
     /// Test hook: resize the window a few times during the run.
     #[arg(long, hide = true)]
     pub resize_test: bool,
+    /// Play a camera path, looping (P pauses and resumes; dragging or the wheel pauses).
+    #[command(flatten)]
+    pub path: PathArgs,
 }
 
+/// Frames `view` plays a path file over when `--path-frames` is not given.
+pub const VIEW_PATH_FILE_FRAMES: usize = 120;
+
 pub fn view(args: &ViewArgs) -> Result<()> {
+    let scene = args.scene.load_scene()?;
+    let path = match args.path.camera_path(&scene.camera, |p| p.period().unwrap_or(VIEW_PATH_FILE_FRAMES))? {
+        Some((path, frames)) => Some(path.poses(frames)?),
+        None => None,
+    };
     let config = ViewConfig {
-        scene: args.scene.load_scene()?,
+        scene,
         device: args.device.clone(),
         validate: args.validate,
         backend: args.frame.backend,
@@ -47,6 +58,7 @@ pub fn view(args: &ViewArgs) -> Result<()> {
         frames: args.frames,
         screenshot: args.screenshot.clone(),
         resize_test: args.resize_test,
+        path,
     };
     crate::viewer::run_view(config)
 }

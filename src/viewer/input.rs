@@ -33,6 +33,8 @@ pub enum ViewKey {
     LevelsDown,
     ToggleOverlay,
     SwitchBackend,
+    /// P: pause or resume the camera path (`view --path`).
+    TogglePath,
     Screenshot,
     Quit,
 }
@@ -45,7 +47,7 @@ impl ViewKey {
 }
 
 /// The viewer's key bindings: 1–4 methods, +/− τ, [ ] levels, M sample map, B back-end,
-/// F12 screenshot, Esc quit.
+/// P camera path on/off, F12 screenshot, Esc quit.
 pub fn map_key(key: &Key) -> Option<ViewKey> {
     match key {
         Key::Named(NamedKey::Escape) => Some(ViewKey::Quit),
@@ -62,6 +64,7 @@ pub fn map_key(key: &Key) -> Option<ViewKey> {
             "]" => Some(ViewKey::LevelsUp),
             "m" | "M" => Some(ViewKey::ToggleOverlay),
             "b" | "B" => Some(ViewKey::SwitchBackend),
+            "p" | "P" => Some(ViewKey::TogglePath),
             _ => None,
         },
         _ => None,
@@ -96,6 +99,23 @@ pub struct ViewState {
     base_distance: f32,
     dragging: bool,
     cursor: Option<[f64; 2]>,
+    path: Option<PathPlayback>,
+}
+
+/// A camera path being played: pose k mod N on the k-th frame it plays, looping.
+#[derive(Clone, Debug)]
+pub struct PathPlayback {
+    poses: Vec<Camera>,
+    /// The pose the next frame shows.
+    next: usize,
+    pub playing: bool,
+}
+
+impl PathPlayback {
+    /// The path frame shown last (0-based) and the path's length.
+    pub fn position(&self) -> (usize, usize) {
+        ((self.next + self.poses.len() - 1) % self.poses.len(), self.poses.len())
+    }
 }
 
 impl ViewState {
@@ -114,6 +134,35 @@ impl ViewState {
             base_distance,
             dragging: false,
             cursor: None,
+            path: None,
+        }
+    }
+
+    /// Plays `poses` (a camera path's frames, at least one) from the next frame on, looping;
+    /// P pauses and resumes, dragging or the wheel pauses (the user takes the camera).
+    pub fn with_path(mut self, poses: Vec<Camera>) -> ViewState {
+        assert!(!poses.is_empty(), "a path of no poses");
+        self.path = Some(PathPlayback { poses, next: 0, playing: true });
+        self
+    }
+
+    pub fn path(&self) -> Option<&PathPlayback> {
+        self.path.as_ref()
+    }
+
+    /// Advances a playing path by one frame: its pose becomes the camera (reported by
+    /// `take_camera_change`). Call once per presented frame, before taking the camera.
+    pub fn advance_path(&mut self) {
+        if let Some(p) = self.path.as_mut().filter(|p| p.playing) {
+            self.camera = p.poses[p.next % p.poses.len()].clone();
+            p.next = (p.next + 1) % p.poses.len();
+            self.camera_changed = true;
+        }
+    }
+
+    fn pause_path(&mut self) {
+        if let Some(p) = &mut self.path {
+            p.playing = false;
         }
     }
 
@@ -165,6 +214,10 @@ impl ViewState {
             }
             ViewKey::ToggleOverlay => self.overlay = !self.overlay,
             ViewKey::SwitchBackend => return Action::SwitchBackend,
+            ViewKey::TogglePath => match &mut self.path {
+                Some(p) => p.playing = !p.playing,
+                None => return Action::None,
+            },
             ViewKey::Screenshot => return Action::Screenshot,
             ViewKey::Quit => return Action::Quit,
         }
@@ -181,6 +234,7 @@ impl ViewState {
         let last = self.cursor.replace([x, y]);
         match (self.dragging, last) {
             (true, Some([lx, ly])) if (x, y) != (lx, ly) => {
+                self.pause_path();
                 self.orbit((x - lx) as f32, (y - ly) as f32);
                 Action::Changed
             }
@@ -214,6 +268,7 @@ impl ViewState {
         if lines == 0.0 || !lines.is_finite() {
             return Action::None;
         }
+        self.pause_path();
         let c = &mut self.camera;
         let offset = c.eye - c.target;
         let distance =
@@ -268,6 +323,7 @@ mod tests {
         assert_eq!(map_key(&Key::Character("]".into())), Some(ViewKey::LevelsUp));
         assert_eq!(map_key(&Key::Character("M".into())), Some(ViewKey::ToggleOverlay));
         assert_eq!(map_key(&Key::Character("b".into())), Some(ViewKey::SwitchBackend));
+        assert_eq!(map_key(&Key::Character("p".into())), Some(ViewKey::TogglePath));
         assert_eq!(map_key(&Key::Named(NamedKey::F12)), Some(ViewKey::Screenshot));
         assert_eq!(map_key(&Key::Named(NamedKey::Escape)), Some(ViewKey::Quit));
         assert_eq!(map_key(&Key::Character("x".into())), None);
@@ -372,5 +428,38 @@ mod tests {
         }
         let z = v.take_camera_change().unwrap();
         assert!((z.eye - z.target).length() >= 0.05 * dist * 0.999, "zoom is bounded");
+    }
+
+    #[test]
+    fn a_path_plays_loops_and_pauses() {
+        use crate::scene::path::CameraPath;
+        let base = cornell_box().camera;
+        let path = CameraPath::parse("orbit", &base).unwrap();
+        let poses = path.poses(3).unwrap();
+        let mut v = state(Method::Tri, 64);
+        assert_eq!(v.key(ViewKey::TogglePath), Action::None, "no path: P does nothing");
+        let mut v = v.with_path(poses.clone());
+        let mut shown = Vec::new();
+        for _ in 0..5 {
+            v.advance_path();
+            shown.push(v.take_camera_change().expect("a path frame moves the camera"));
+        }
+        assert_eq!(shown, [&poses[..], &poses[..2]].concat(), "poses in order, looping");
+        assert_eq!(v.path().unwrap().position(), (1, 3));
+        // P pauses: the camera stays.
+        assert_eq!(v.key(ViewKey::TogglePath), Action::Changed);
+        v.advance_path();
+        assert!(v.take_camera_change().is_none());
+        // P resumes where it was.
+        v.key(ViewKey::TogglePath);
+        v.advance_path();
+        assert_eq!(v.take_camera_change().unwrap(), poses[2]);
+        // The wheel takes the camera over: the path pauses.
+        v.wheel(1.0);
+        assert!(!v.path().unwrap().playing);
+        let zoomed = v.take_camera_change().unwrap();
+        v.advance_path();
+        assert!(v.take_camera_change().is_none());
+        assert_eq!(v.camera(), &zoomed);
     }
 }

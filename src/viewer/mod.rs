@@ -2,8 +2,11 @@
 //! pipeline (no caching), presented through a Vulkan swapchain.
 //!
 //! Keys: 1–4 classic / ssaa / quad / tri, +/− τ (×1.25 / ÷1.25, 0 below a floor), [ ] levels,
-//! M sample-map overlay, B back-end (ray query ↔ BVH), F12 screenshot, Esc quit. Dragging with
-//! the left button orbits the camera around its target; the wheel zooms.
+//! M sample-map overlay, B back-end (ray query ↔ BVH), P camera path on/off, F12 screenshot, Esc
+//! quit. Dragging with the left button orbits the camera around its target; the wheel zooms.
+//!
+//! With a camera path (`view --path`), presented frame k shows pose k mod N: the path loops
+//! until Esc or `--frames`; P pauses and resumes it, dragging or the wheel pauses it.
 //!
 //! Each frame is rendered at the swapchain's size and tone-mapped into a device-local display
 //! image that the frame's own command buffer copies into the acquired swapchain image: no pixel
@@ -54,6 +57,8 @@ pub struct ViewConfig {
     pub screenshot: Option<PathBuf>,
     /// Test hook: resize the window a few times during the run.
     pub resize_test: bool,
+    /// A camera path's poses to play, looping (`--path`).
+    pub path: Option<Vec<crate::scene::Camera>>,
 }
 
 /// Window sizes the hidden `--resize-test` asks for, in turn.
@@ -165,9 +170,13 @@ struct App<'a> {
 impl<'a> App<'a> {
     fn new(config: &'a ViewConfig) -> App<'a> {
         let scene = config.scene.clone();
+        let mut state = ViewState::new(&config.settings, scene.camera.clone());
+        if let Some(poses) = config.path.clone().filter(|p| !p.is_empty()) {
+            state = state.with_path(poses);
+        }
         App {
             config,
-            state: ViewState::new(&config.settings, scene.camera.clone()),
+            state,
             scene,
             live: None,
             window: None,
@@ -346,6 +355,7 @@ impl<'a> App<'a> {
         let Some(target) = live.swapchain.acquire(live.renderer.gpu())? else { return Ok(()) };
         let [w, h] = target.extent();
         self.state.resize(w, h);
+        self.state.advance_path();
         if let Some(camera) = self.state.take_camera_change() {
             live.renderer.set_camera(camera);
         }
@@ -381,7 +391,12 @@ impl<'a> App<'a> {
         if self.title_due {
             if let (Some(window), Some(live)) = (&self.window, &self.live) {
                 let backend = live.renderer.backend.name();
-                window.set_title(&title_text(&settings, backend, self.state.overlay, self.stats.as_ref()));
+                let mut title = title_text(&settings, backend, self.state.overlay, self.stats.as_ref());
+                if let Some(p) = self.state.path() {
+                    let (k, n) = p.position();
+                    title.push_str(&format!(" | path {}/{n}{}", k + 1, if p.playing { "" } else { " (paused)" }));
+                }
+                window.set_title(&title);
             }
             self.title_due = false;
         }
