@@ -12,6 +12,7 @@ pub mod quality;
 pub mod reference;
 pub mod suite;
 pub mod summary;
+pub mod temporal;
 pub mod timing;
 
 use crate::metrics::{compare_with_map, missed_features, ErrorMetrics};

@@ -1,7 +1,7 @@
 //! `trisample bench` (the speed/accuracy sweep) and `trisample perf` (side-by-side
 //! measurements of implementation choices).
 
-use super::args::{named, FrameArgs, GpuArgs, TimingArgs};
+use super::args::{named, FrameArgs, GpuArgs, PathArgs, TimingArgs, DEFAULT_PATH_FRAMES};
 use super::scene::SceneArgs;
 use crate::render::Renderer;
 use crate::sampling::{Lattice, Rule, SamplingSettings, TraceMode};
@@ -57,6 +57,14 @@ pub struct BenchArgs {
     /// With --suite: glTF files (.gltf/.glb) to add to the suite, comma-separated.
     #[arg(long, value_delimiter = ',', requires = "suite")]
     pub suite_scenes: Vec<PathBuf>,
+    /// Temporal mode: render every configuration along this camera path and measure each frame
+    /// against its pose's reference, plus tPSNR (flicker); writes temporal.json, temporal.csv and
+    /// temporal_frames.csv instead of the still bench's files (--frames and --warmup unused).
+    #[command(flatten)]
+    pub path: PathArgs,
+    /// With --path: animated GIFs of every sequence and of its FLIP maps into <out-dir>/gif/.
+    #[arg(long, requires = "path")]
+    pub gif: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -128,6 +136,9 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
         out_dir: a.out_dir.clone(),
         cache_dir: a.cache_dir.clone().unwrap_or_else(crate::bench::reference::default_cache_dir),
     };
+    if a.path.path.is_some() {
+        return temporal(a, &settings);
+    }
     if a.suite {
         return suite(a, &settings);
     }
@@ -154,6 +165,77 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
     }
     if a.gpu.validate && validation > 0 {
         anyhow::bail!("the validation layer reported {validation} message(s); see the log");
+    }
+    Ok(())
+}
+
+/// `bench --path`: the temporal bench, on the scene or (with --suite) on every suite scene into
+/// <out-dir>/<scene>/.
+fn temporal(a: &BenchArgs, settings: &crate::bench::BenchSettings) -> Result<()> {
+    use crate::bench::temporal::{run_temporal, table, TemporalSettings};
+    let scenes = if a.suite {
+        crate::bench::suite::suite_scenes(&a.suite_only, &a.suite_scenes)?
+            .into_iter()
+            .map(|s| (Some(s.name), s.scene))
+            .collect()
+    } else {
+        vec![(None, a.scene.load_scene()?)]
+    };
+    // Every path (a file too) is read and checked before anything renders.
+    let mut jobs = Vec::new();
+    for (name, scene) in scenes {
+        let (path, frames) = a.path.camera_path(&scene.camera, |_| DEFAULT_PATH_FRAMES)?.expect("--path given");
+        path.poses(frames)?;
+        jobs.push((name, scene, path, frames));
+    }
+    let mut messages = 0;
+    let mut reports = Vec::new();
+    for (name, scene, path, frames) in jobs {
+        let out_dir = match &name {
+            Some(n) => settings.out_dir.join(n),
+            None => settings.out_dir.clone(),
+        };
+        let t = TemporalSettings {
+            bench: crate::bench::BenchSettings { out_dir: out_dir.clone(), ..settings.clone() },
+            path: path.name(),
+            path_frames: frames,
+            gif: a.gif,
+        };
+        let mut renderer = Renderer::new(&a.gpu.desc(), a.frame.backend, scene)?;
+        let progress = !a.quiet && !a.gpu.json;
+        if progress {
+            if let Some(n) = &name {
+                eprintln!("scene {n}");
+            }
+        }
+        let report = run_temporal(&mut renderer, &t, &path, progress)?;
+        messages += renderer.gpu().validation().count();
+        if !a.gpu.json {
+            println!(
+                "{} ({}), back-end {}, {}x{}, scene {}, path {} over {frames} frames",
+                report.device,
+                report.driver,
+                report.backend,
+                a.frame.width,
+                a.frame.height,
+                report.scene,
+                report.settings.path
+            );
+            print!("{}", table(&report.runs));
+            println!(
+                "wrote {}/temporal.json, temporal.csv, temporal_frames.csv{}",
+                out_dir.display(),
+                if a.gif { ", gif/" } else { "" }
+            );
+        }
+        reports.push(report);
+    }
+    if a.gpu.json {
+        let v = if a.suite { serde_json::to_value(&reports)? } else { serde_json::to_value(&reports[0])? };
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    }
+    if a.gpu.validate && messages > 0 {
+        anyhow::bail!("the validation layer reported {messages} message(s); see the log");
     }
     Ok(())
 }

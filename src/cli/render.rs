@@ -1,11 +1,11 @@
 //! `trisample render` and `trisample info`.
 
-use super::args::{FrameArgs, GpuArgs, SamplingArgs};
+use super::args::{FrameArgs, GpuArgs, PathArgs, SamplingArgs, DEFAULT_PATH_FRAMES};
 use super::scene::SceneArgs;
 use crate::bench::budget::{choose, Choice, Goal};
 use crate::gpu::Gpu;
 use crate::render::{Frame, RenderSettings, Renderer};
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -31,9 +31,13 @@ pub struct RenderArgs {
     /// Timed frames per calibration point of budget mode.
     #[arg(long, default_value_t = 3)]
     pub calibration_frames: usize,
-    /// Output PNG.
+    /// Output PNG (or .exr: linear HDR). With --path, frame k goes to <stem>-<kkkk>.<ext>
+    /// (seq.png: seq-0000.png, seq-0001.png, …), and so does --sample-map.
     #[arg(long, default_value = "trisample.png")]
     pub out: PathBuf,
+    /// Render an image sequence along a camera path.
+    #[command(flatten)]
+    pub path: PathArgs,
 }
 
 impl RenderArgs {
@@ -72,6 +76,10 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     settings.validate()?;
     let mut renderer = Renderer::new(&args.gpu.desc(), args.frame.backend, args.scene.load_scene()?)?;
     let budget = choose_budget(&mut renderer, &mut settings, args)?;
+    let camera = renderer.scene().camera.clone();
+    if let Some((path, frames)) = args.path.camera_path(&camera, |_| DEFAULT_PATH_FRAMES)? {
+        return render_path(&mut renderer, &settings, args, &path, frames, budget);
+    }
     let frame = match &args.sample_map {
         Some(path) => {
             let (frame, capture) = renderer.render_captured(&settings)?;
@@ -160,6 +168,115 @@ pub fn frame_json(r: &Renderer, s: &RenderSettings, f: &Frame, validation_messag
         "validation_messages": validation_messages,
         "version": env!("CARGO_PKG_VERSION"),
     })
+}
+
+/// `render --path`: every frame of the path into numbered files, frames in flight (captured one
+/// at a time with --sample-map); per-frame statistics printed, or a `frames` list in the JSON.
+fn render_path(
+    r: &mut Renderer,
+    settings: &RenderSettings,
+    args: &RenderArgs,
+    path: &crate::scene::path::CameraPath,
+    frames: usize,
+    budget: Option<Choice>,
+) -> Result<()> {
+    use crate::gpu::FRAMES_IN_FLIGHT;
+    use crate::render::Readback;
+    use crate::scene::path::numbered;
+    let poses = path.poses(frames)?;
+    let mut records = Vec::with_capacity(frames);
+    let mut last: Option<Frame> = None;
+    let mut done = 0usize;
+    let mut keep = |k: usize, frame: Frame, records: &mut Vec<serde_json::Value>| -> Result<()> {
+        let out = numbered(&args.out, k);
+        crate::image_io::save_frame(&frame.image, &frame.hdr, &out)?;
+        let st = &frame.stats;
+        let pixels = f64::from(st.width) * f64::from(st.height);
+        if !args.gpu.json {
+            println!(
+                "frame {k:4}: {} rays ({:.2} per pixel), GPU {:.2} ms, frame {:.2} ms -> {}",
+                st.rays,
+                st.rays as f64 / pixels,
+                st.gpu_ms(),
+                st.frame_ms,
+                out.display()
+            );
+        }
+        let pose = crate::bench::temporal::Pose::of(k, &poses[k]);
+        records.push(serde_json::json!({
+            "frame": k,
+            "out": out,
+            "camera": { "eye": pose.eye, "target": pose.target, "up": pose.up, "fov_y_deg": pose.fov_y_deg },
+            "rays": st.rays,
+            "samples_traced": st.samples_traced,
+            "frame_ms": st.frame_ms,
+            "gpu_ms": st.gpu_ms(),
+            "passes": st.passes,
+            "levels": st.levels,
+        }));
+        last = Some(frame);
+        Ok(())
+    };
+    if !args.gpu.json {
+        if let Some(b) = &budget {
+            eprintln!("budget mode ({:?}): chose L={} τ={} for every frame", b.goal, b.levels, b.threshold);
+        }
+        eprintln!("device: {} ({}), back-end {}", r.gpu().info.name, r.gpu().info.driver, r.backend);
+        println!(
+            "path {}: {frames} frames of {}x{} {}",
+            path.name(),
+            settings.width,
+            settings.height,
+            settings.sampling.method.name()
+        );
+    }
+    if let Some(map_path) = &args.sample_map {
+        for (k, pose) in poses.iter().enumerate() {
+            r.set_camera(pose.clone());
+            let (frame, capture) = r.render_captured(settings)?;
+            crate::sampling::sample_map::render_map(&frame.image, &capture.level_states())
+                .save_png(&numbered(map_path, k))?;
+            keep(k, frame, &mut records)?;
+        }
+    } else {
+        let finish = |r: &mut Renderer| -> Result<Frame> {
+            let f = r.finish()?;
+            Ok(Frame {
+                image: f.image.context("a path frame's image")?,
+                hdr: f.hdr.context("a path frame's radiance")?,
+                stats: f.stats,
+            })
+        };
+        for pose in &poses {
+            if r.in_flight() >= FRAMES_IN_FLIGHT {
+                let f = finish(r)?;
+                keep(done, f, &mut records)?;
+                done += 1;
+            }
+            r.set_camera(pose.clone());
+            r.submit(settings, Readback::ALL)?;
+        }
+        while r.in_flight() > 0 {
+            let f = finish(r)?;
+            keep(done, f, &mut records)?;
+            done += 1;
+        }
+    }
+    let validation = r.gpu().validation().count();
+    let last = last.context("a path of no frames")?;
+    if args.gpu.json {
+        let mut v = frame_json(r, settings, &last, validation);
+        v["path"] = serde_json::json!({ "name": path.name(), "frames": frames });
+        v["frames"] = serde_json::Value::Array(records);
+        if let Some(b) = &budget {
+            v["budget"] = serde_json::to_value(b)?;
+        }
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    }
+    if args.gpu.validate && validation > 0 {
+        bail!("the validation layer reported {validation} message(s); see the log");
+    }
+    Ok(())
 }
 
 /// τ as JSON: a number, or the string "inf" (JSON has no infinity).

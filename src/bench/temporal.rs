@@ -1,0 +1,597 @@
+//! `trisample bench --path P --path-frames N`: the bench in motion. For each configuration of the
+//! sweep (classic, ssaa S, rgss, quad/tri over rules × L × τ) render the N frames of the camera
+//! path (two in flight, every frame's image read back), compare each frame with that pose's SSAA
+//! reference (cached per pose like a still bench's), and report per-frame FLIP and PSNR (mean and
+//! worst frame), tPSNR (flicker: `metrics::temporal`) and rays per frame; write temporal.json,
+//! temporal.csv (one row per configuration) and temporal_frames.csv (one row per configuration
+//! and frame), and with `gif` animated GIFs of every sequence and of its FLIP maps.
+//!
+//! No warm-up frames are rendered (frame 0 of the first configuration includes shader
+//! compilation): times are medians over the path and secondary here; rays are the figure.
+
+use super::output::{self, finite_or_string, num, opt_num};
+use super::{BenchSettings, RunSpec};
+use crate::gpu::FRAMES_IN_FLIGHT;
+use crate::image_io::Rgba8Image;
+use crate::metrics::{compare_with_map, flip_image, psnr_from_mse, temporal_mse};
+use crate::render::{Readback, RenderSettings, Renderer};
+use crate::sampling::Method;
+use crate::scene::path::CameraPath;
+use crate::scene::Camera;
+use anyhow::{bail, Context, Result};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// What the temporal bench runs.
+#[derive(Clone, Debug)]
+pub struct TemporalSettings {
+    /// The sweep (frame settings, thresholds, levels, rules, lattice, reference, folders);
+    /// `frames` and `warmup` (timed frames of a still bench) are not used.
+    pub bench: BenchSettings,
+    /// `still`, `orbit`, `dolly` or the path file.
+    pub path: String,
+    pub path_frames: usize,
+    pub gif: bool,
+}
+
+/// `settings` of temporal.json.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct TemporalSettingsJson {
+    pub frame: RenderSettings,
+    pub path: String,
+    pub path_frames: usize,
+    pub reference_ss: u32,
+    #[serde(serialize_with = "output::f32s_finite_or_string")]
+    pub thresholds: Vec<f32>,
+    pub levels: Vec<u32>,
+    pub rules: Vec<crate::sampling::Rule>,
+    pub lattice: crate::sampling::Lattice,
+    pub out_dir: PathBuf,
+    pub cache_dir: PathBuf,
+    pub gif: bool,
+}
+
+impl TemporalSettings {
+    pub fn json(&self) -> TemporalSettingsJson {
+        let b = &self.bench;
+        TemporalSettingsJson {
+            frame: b.frame.clone(),
+            path: self.path.clone(),
+            path_frames: self.path_frames,
+            reference_ss: b.reference_ss,
+            thresholds: b.thresholds.clone(),
+            levels: b.levels.clone(),
+            rules: b.rules.clone(),
+            lattice: b.lattice,
+            out_dir: b.out_dir.clone(),
+            cache_dir: b.cache_dir.clone(),
+            gif: self.gif,
+        }
+    }
+}
+
+/// One frame of one configuration.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct TemporalFrame {
+    pub frame: usize,
+    pub rays: u64,
+    pub rays_per_pixel: f64,
+    pub samples_per_pixel: f64,
+    pub flip_mean: f64,
+    #[serde(serialize_with = "finite_or_string")]
+    pub psnr: f64,
+    pub flip_over_0_1: f64,
+    /// Temporal MSE and tPSNR of frames (k − 1, k); null on frame 0.
+    pub tmse: Option<f64>,
+    #[serde(serialize_with = "opt_finite_or_string")]
+    pub tpsnr: Option<f64>,
+    pub gpu_ms: f64,
+}
+
+/// One configuration over the whole path.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct TemporalRun {
+    #[serde(flatten)]
+    pub spec: RunSpec,
+    pub label: String,
+    pub frames: usize,
+    /// Rays per frame: mean and largest; per pixel: mean.
+    pub rays_per_frame: f64,
+    pub rays_per_frame_max: u64,
+    pub rays_per_pixel: f64,
+    pub samples_per_pixel: f64,
+    /// Mean over the frames of each frame's FLIP mean; the worst frame's and its index.
+    pub flip_mean: f64,
+    pub flip_worst: f64,
+    pub flip_worst_frame: usize,
+    /// PSNR of the mean MSE over the frames (pooled); the worst frame's and its index; the
+    /// arithmetic mean of the frames' dB ("inf" if a frame equals its reference).
+    #[serde(serialize_with = "finite_or_string")]
+    pub psnr: f64,
+    #[serde(serialize_with = "finite_or_string")]
+    pub psnr_worst: f64,
+    pub psnr_worst_frame: usize,
+    #[serde(serialize_with = "finite_or_string")]
+    pub psnr_mean_db: f64,
+    /// Pooled temporal MSE and tPSNR over the consecutive pairs (null below 2 frames), and the
+    /// worst pair's tPSNR with its later frame.
+    pub tmse: Option<f64>,
+    #[serde(serialize_with = "opt_finite_or_string")]
+    pub tpsnr: Option<f64>,
+    #[serde(serialize_with = "opt_finite_or_string")]
+    pub tpsnr_worst: Option<f64>,
+    pub tpsnr_worst_frame: Option<usize>,
+    /// Against ssaa at the bench's S and rgss of the same path: rays per frame over theirs, FLIP
+    /// mean over theirs, tPSNR minus theirs (dB; null where either is missing or infinite).
+    pub ray_ratio_ssaa: Option<f64>,
+    pub flip_ratio_ssaa: Option<f64>,
+    pub tpsnr_minus_ssaa: Option<f64>,
+    pub ray_ratio_rgss: Option<f64>,
+    pub flip_ratio_rgss: Option<f64>,
+    pub tpsnr_minus_rgss: Option<f64>,
+    /// Median GPU time of a frame (sum of pass timestamps) and median host interval between
+    /// finished frames (two in flight).
+    pub gpu_ms: f64,
+    pub frame_ms: f64,
+    pub per_frame: Vec<TemporalFrame>,
+}
+
+/// A pose of the path, as written into temporal.json.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Pose {
+    pub frame: usize,
+    pub eye: [f32; 3],
+    pub target: [f32; 3],
+    pub up: [f32; 3],
+    pub fov_y_deg: f32,
+}
+
+impl Pose {
+    pub fn of(frame: usize, c: &Camera) -> Pose {
+        Pose { frame, eye: c.eye.to_array(), target: c.target.to_array(), up: c.up.to_array(), fov_y_deg: c.fov_y_deg }
+    }
+}
+
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct TemporalReference {
+    pub method: String,
+    pub ss: u32,
+    /// Frames whose reference came from the cache, and that were rendered now.
+    pub cached_frames: usize,
+    pub rendered_frames: usize,
+    pub render_ms: f64,
+}
+
+/// Everything a temporal bench produced (temporal.json; field names are a contract).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct TemporalReport {
+    pub device: String,
+    pub driver: String,
+    pub vulkan_version: String,
+    pub backend: String,
+    pub version: String,
+    pub git_revision: String,
+    pub scene: String,
+    pub settings: TemporalSettingsJson,
+    pub poses: Vec<Pose>,
+    pub reference: TemporalReference,
+    pub runs: Vec<TemporalRun>,
+    /// Files written besides temporal.json (relative to the out dir).
+    pub files: Vec<String>,
+}
+
+fn opt_finite_or_string<S: serde::Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+    match v {
+        Some(v) => finite_or_string(v, s),
+        None => s.serialize_none(),
+    }
+}
+
+/// A sequence rendered for one configuration: images and statistics per frame.
+pub struct Sequence {
+    pub images: Vec<Rgba8Image>,
+    pub stats: Vec<crate::render::FrameStats>,
+    /// Host interval before each finished frame (ms).
+    pub intervals: Vec<f64>,
+}
+
+/// Renders `poses` with `settings`, two frames in flight, reading every frame's display image.
+/// The camera is left at the last pose.
+pub fn render_sequence(r: &mut Renderer, settings: &RenderSettings, poses: &[Camera]) -> Result<Sequence> {
+    if r.in_flight() > 0 {
+        bail!("render_sequence: {} frame(s) still in flight", r.in_flight());
+    }
+    let mut seq = Sequence { images: Vec::new(), stats: Vec::new(), intervals: Vec::new() };
+    let mut last = Instant::now();
+    let mut take = |r: &mut Renderer, seq: &mut Sequence| -> Result<()> {
+        let f = r.finish()?;
+        let now = Instant::now();
+        seq.intervals.push((now - last).as_secs_f64() * 1e3);
+        last = now;
+        seq.images.push(f.image.context("a path frame's image")?);
+        seq.stats.push(f.stats);
+        Ok(())
+    };
+    for pose in poses {
+        if r.in_flight() >= FRAMES_IN_FLIGHT {
+            take(r, &mut seq)?;
+        }
+        r.set_camera(pose.clone());
+        r.submit(settings, Readback::DISPLAY)?;
+    }
+    while r.in_flight() > 0 {
+        take(r, &mut seq)?;
+    }
+    Ok(seq)
+}
+
+/// The references of every pose (cached per pose), in order; the camera is left at the last.
+pub fn references(r: &mut Renderer, b: &BenchSettings, poses: &[Camera]) -> Result<(Vec<Rgba8Image>, usize)> {
+    let mut images = Vec::with_capacity(poses.len());
+    let mut cached = 0;
+    for (k, pose) in poses.iter().enumerate() {
+        r.set_camera(pose.clone());
+        let (img, c) = super::reference::reference_image(r, &b.frame, b.reference_ss, &b.cache_dir)
+            .with_context(|| format!("the reference of path frame {k}"))?;
+        cached += usize::from(c);
+        images.push(img);
+    }
+    Ok((images, cached))
+}
+
+/// Runs the temporal bench and writes its files into `t.bench.out_dir`.
+pub fn run_temporal(
+    r: &mut Renderer,
+    t: &TemporalSettings,
+    path: &CameraPath,
+    progress: bool,
+) -> Result<TemporalReport> {
+    let b = &t.bench;
+    let start_camera = r.scene().camera.clone();
+    let poses = path.poses(t.path_frames)?;
+    let start = Instant::now();
+    if progress {
+        eprintln!("references: {} frames of ssaa {}x{}", poses.len(), b.reference_ss, b.reference_ss);
+    }
+    let (refs, cached) = references(r, b, &poses)?;
+    let render_ms = start.elapsed().as_secs_f64() * 1e3;
+    let specs = b.specs();
+    let gif_dir = b.out_dir.join("gif");
+    let mut files = Vec::new();
+    if t.gif {
+        std::fs::create_dir_all(&gif_dir).with_context(|| format!("creating {}", gif_dir.display()))?;
+        write_gif(&gif_dir.join("reference.gif"), &refs)?;
+        files.push("gif/reference.gif".to_string());
+    }
+    let mut runs = Vec::with_capacity(specs.len());
+    for (i, spec) in specs.iter().enumerate() {
+        if progress {
+            eprintln!("[{}/{}] {} τ={}", i + 1, specs.len(), spec.label(), spec.threshold);
+        }
+        let s = RenderSettings { sampling: spec.sampling(&b.frame.sampling), ..b.frame.clone() };
+        let seq = render_sequence(r, &s, &poses)?;
+        let (run, maps) = measure_sequence(spec, &seq, &refs, t.gif)?;
+        if t.gif {
+            let slug = slug(spec);
+            write_gif(&gif_dir.join(format!("{slug}.gif")), &seq.images)?;
+            write_gif(&gif_dir.join(format!("{slug}-flip.gif")), &maps)?;
+            files.push(format!("gif/{slug}.gif"));
+            files.push(format!("gif/{slug}-flip.gif"));
+        }
+        runs.push(run);
+    }
+    r.set_camera(start_camera);
+    compare_with_baselines(&mut runs);
+    let info = &r.gpu().info;
+    files.splice(0..0, ["temporal.csv".to_string(), "temporal_frames.csv".to_string()]);
+    let report = TemporalReport {
+        device: info.name.clone(),
+        driver: info.driver.clone(),
+        vulkan_version: info.api_version.clone(),
+        backend: r.backend.name().to_string(),
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        git_revision: env!("TRISAMPLE_GIT_REV").to_string(),
+        scene: r.scene().name.clone(),
+        settings: t.json(),
+        poses: poses.iter().enumerate().map(|(k, c)| Pose::of(k, c)).collect(),
+        reference: TemporalReference {
+            method: "ssaa".into(),
+            ss: b.reference_ss,
+            cached_frames: cached,
+            rendered_frames: poses.len() - cached,
+            render_ms,
+        },
+        runs,
+        files,
+    };
+    write_outputs(&b.out_dir, &report)?;
+    Ok(report)
+}
+
+/// Per-frame and whole-path figures of one rendered sequence; with `maps`, the FLIP maps drawn.
+pub fn measure_sequence(
+    spec: &RunSpec,
+    seq: &Sequence,
+    refs: &[Rgba8Image],
+    maps: bool,
+) -> Result<(TemporalRun, Vec<Rgba8Image>)> {
+    let n = seq.images.len();
+    anyhow::ensure!(n == refs.len() && n > 0, "{n} frames for {} references", refs.len());
+    let mut per_frame = Vec::with_capacity(n);
+    let mut images = Vec::new();
+    let mut mse_sum = 0.0;
+    for k in 0..n {
+        let (img, st) = (&seq.images[k], &seq.stats[k]);
+        let (m, map) = compare_with_map(img, &refs[k])?;
+        if maps {
+            images.push(flip_image(&map, img.width, img.height));
+        }
+        mse_sum += m.mse;
+        let tmse = if k > 0 { Some(temporal_mse(&seq.images[k - 1], img, &refs[k - 1], &refs[k])?) } else { None };
+        let pixels = f64::from(img.width) * f64::from(img.height);
+        per_frame.push(TemporalFrame {
+            frame: k,
+            rays: st.rays,
+            rays_per_pixel: st.rays as f64 / pixels,
+            samples_per_pixel: st.samples_traced as f64 / pixels,
+            flip_mean: m.flip_mean,
+            psnr: m.psnr,
+            flip_over_0_1: m.flip_over_0_1,
+            tmse,
+            tpsnr: tmse.map(psnr_from_mse),
+            gpu_ms: st.gpu_ms(),
+        });
+    }
+    let nf = n as f64;
+    let mean = |f: &dyn Fn(&TemporalFrame) -> f64| per_frame.iter().map(f).sum::<f64>() / nf;
+    let worst = |key: &dyn Fn(&TemporalFrame) -> f64| {
+        per_frame.iter().max_by(|a, b| key(a).total_cmp(&key(b))).map(|f| f.frame).unwrap_or(0)
+    };
+    let flip_worst_frame = worst(&|f| f.flip_mean);
+    let psnr_worst_frame = worst(&|f| -f.psnr);
+    let pairs: Vec<&TemporalFrame> = per_frame.iter().filter(|f| f.tmse.is_some()).collect();
+    let tmse = (!pairs.is_empty()).then(|| pairs.iter().filter_map(|f| f.tmse).sum::<f64>() / pairs.len() as f64);
+    let tworst = pairs.iter().max_by(|a, b| a.tmse.unwrap_or(0.0).total_cmp(&b.tmse.unwrap_or(0.0)));
+    let run = TemporalRun {
+        spec: spec.clone(),
+        label: spec.label(),
+        frames: n,
+        rays_per_frame: mean(&|f| f.rays as f64),
+        rays_per_frame_max: per_frame.iter().map(|f| f.rays).max().unwrap_or(0),
+        rays_per_pixel: mean(&|f| f.rays_per_pixel),
+        samples_per_pixel: mean(&|f| f.samples_per_pixel),
+        flip_mean: mean(&|f| f.flip_mean),
+        flip_worst: per_frame[flip_worst_frame].flip_mean,
+        flip_worst_frame,
+        psnr: psnr_from_mse(mse_sum / nf),
+        psnr_worst: per_frame[psnr_worst_frame].psnr,
+        psnr_worst_frame,
+        psnr_mean_db: mean(&|f| f.psnr),
+        tmse,
+        tpsnr: tmse.map(psnr_from_mse),
+        tpsnr_worst: tworst.and_then(|f| f.tpsnr),
+        tpsnr_worst_frame: tworst.map(|f| f.frame),
+        ray_ratio_ssaa: None,
+        flip_ratio_ssaa: None,
+        tpsnr_minus_ssaa: None,
+        ray_ratio_rgss: None,
+        flip_ratio_rgss: None,
+        tpsnr_minus_rgss: None,
+        gpu_ms: super::timing::Spread::of(&per_frame.iter().map(|f| f.gpu_ms).collect::<Vec<_>>()).median,
+        frame_ms: super::timing::Spread::of(&seq.intervals).median,
+        per_frame,
+    };
+    Ok((run, images))
+}
+
+/// Fills the ratios against ssaa (the first ssaa run) and rgss.
+fn compare_with_baselines(runs: &mut [TemporalRun]) {
+    let find = |m: Method| runs.iter().find(|r| r.spec.method == m).map(|r| (r.rays_per_frame, r.flip_mean, r.tpsnr));
+    let (ssaa, rgss) = (find(Method::Ssaa), find(Method::Rgss));
+    let delta = |a: Option<f64>, b: Option<f64>| match (a, b) {
+        (Some(a), Some(b)) if a.is_finite() && b.is_finite() => Some(a - b),
+        _ => None,
+    };
+    for r in runs.iter_mut() {
+        if let Some((rays, flip, tpsnr)) = ssaa {
+            r.ray_ratio_ssaa = Some(r.rays_per_frame / rays);
+            r.flip_ratio_ssaa = Some(r.flip_mean / flip);
+            r.tpsnr_minus_ssaa = delta(r.tpsnr, tpsnr);
+        }
+        if let Some((rays, flip, tpsnr)) = rgss {
+            r.ray_ratio_rgss = Some(r.rays_per_frame / rays);
+            r.flip_ratio_rgss = Some(r.flip_mean / flip);
+            r.tpsnr_minus_rgss = delta(r.tpsnr, tpsnr);
+        }
+    }
+}
+
+/// A file-name form of a configuration: `classic`, `ssaa-s2`, `rgss`, `tri-support-l3-t0.05`.
+pub fn slug(spec: &RunSpec) -> String {
+    let tau = if spec.threshold.is_finite() { format!("{}", spec.threshold) } else { "inf".into() };
+    match spec.method {
+        Method::Quad | Method::Tri => {
+            format!("{}-{}-l{}-t{tau}", spec.method.name(), spec.rule.name(), spec.levels)
+        }
+        Method::Ssaa => format!("ssaa-s{}", spec.ss),
+        m => m.name().to_string(),
+    }
+}
+
+/// An animated GIF of `frames` (25 frames a second, looping).
+pub fn write_gif(path: &Path, frames: &[Rgba8Image]) -> Result<()> {
+    use image::codecs::gif::{GifEncoder, Repeat};
+    let file = std::fs::File::create(path).with_context(|| format!("writing {}", path.display()))?;
+    let mut enc = GifEncoder::new_with_speed(std::io::BufWriter::new(file), 10);
+    enc.set_repeat(Repeat::Infinite).with_context(|| format!("writing {}", path.display()))?;
+    for f in frames {
+        let raw: Vec<u8> = f.pixels.iter().flatten().copied().collect();
+        let rgba = image::RgbaImage::from_raw(f.width, f.height, raw).context("GIF frame size")?;
+        let frame = image::Frame::from_parts(rgba, 0, 0, image::Delay::from_numer_denom_ms(40, 1));
+        enc.encode_frame(frame).with_context(|| format!("writing {}", path.display()))?;
+    }
+    Ok(())
+}
+
+/// The columns of temporal.csv, one row per configuration.
+pub const CSV_COLUMNS: [&str; 25] = [
+    "method",
+    "rule",
+    "lattice",
+    "levels",
+    "ss",
+    "threshold",
+    "frames",
+    "rays_per_frame",
+    "rays_per_pixel",
+    "samples_per_pixel",
+    "flip_mean",
+    "flip_worst",
+    "flip_worst_frame",
+    "psnr",
+    "psnr_worst",
+    "psnr_worst_frame",
+    "tpsnr",
+    "tpsnr_worst",
+    "ray_ratio_ssaa",
+    "flip_ratio_ssaa",
+    "tpsnr_minus_ssaa",
+    "ray_ratio_rgss",
+    "flip_ratio_rgss",
+    "tpsnr_minus_rgss",
+    "gpu_ms",
+];
+
+/// The columns of temporal_frames.csv, one row per configuration and frame.
+pub const FRAME_CSV_COLUMNS: [&str; 15] = [
+    "method",
+    "rule",
+    "lattice",
+    "levels",
+    "ss",
+    "threshold",
+    "frame",
+    "rays",
+    "rays_per_pixel",
+    "samples_per_pixel",
+    "flip_mean",
+    "psnr",
+    "flip_over_0_1",
+    "tpsnr",
+    "gpu_ms",
+];
+
+fn spec_cells(s: &RunSpec) -> String {
+    format!(
+        "{},{},{},{},{},{}",
+        s.method.name(),
+        s.rule.name(),
+        s.lattice.name(),
+        s.levels,
+        s.ss,
+        num(f64::from(s.threshold))
+    )
+}
+
+pub fn csv(runs: &[TemporalRun]) -> String {
+    let mut out = CSV_COLUMNS.join(",");
+    out.push('\n');
+    for r in runs {
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            spec_cells(&r.spec),
+            r.frames,
+            num(r.rays_per_frame),
+            num(r.rays_per_pixel),
+            num(r.samples_per_pixel),
+            num(r.flip_mean),
+            num(r.flip_worst),
+            r.flip_worst_frame,
+            num(r.psnr),
+            num(r.psnr_worst),
+            r.psnr_worst_frame,
+            r.tpsnr.map(num).unwrap_or_default(),
+            r.tpsnr_worst.map(num).unwrap_or_default(),
+            opt_num(r.ray_ratio_ssaa),
+            opt_num(r.flip_ratio_ssaa),
+            opt_num(r.tpsnr_minus_ssaa),
+            opt_num(r.ray_ratio_rgss),
+            opt_num(r.flip_ratio_rgss),
+            opt_num(r.tpsnr_minus_rgss),
+            num(r.gpu_ms)
+        );
+    }
+    out
+}
+
+pub fn frames_csv(runs: &[TemporalRun]) -> String {
+    let mut out = FRAME_CSV_COLUMNS.join(",");
+    out.push('\n');
+    for r in runs {
+        let cells = spec_cells(&r.spec);
+        for f in &r.per_frame {
+            let _ = writeln!(
+                out,
+                "{cells},{},{},{},{},{},{},{},{},{}",
+                f.frame,
+                f.rays,
+                num(f.rays_per_pixel),
+                num(f.samples_per_pixel),
+                num(f.flip_mean),
+                num(f.psnr),
+                num(f.flip_over_0_1),
+                f.tpsnr.map(num).unwrap_or_default(),
+                num(f.gpu_ms)
+            );
+        }
+    }
+    out
+}
+
+/// The printed table: one line per configuration.
+pub fn table(runs: &[TemporalRun]) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{:<22} {:>7} {:>8} {:>8} {:>8} {:>7} {:>7} {:>7} {:>9} {:>9}",
+        "method", "τ", "rays/px", "FLIP", "worst", "PSNR", "worst", "tPSNR", "rays/ssaa", "FLIP/ssaa"
+    );
+    let db = |v: f64| if v.is_finite() { format!("{v:.2}") } else { "inf".into() };
+    for r in runs {
+        let tau = if r.spec.method.is_adaptive() { num_short(r.spec.threshold) } else { "-".into() };
+        let _ = writeln!(
+            out,
+            "{:<22} {:>7} {:>8.3} {:>8.4} {:>8.4} {:>7} {:>7} {:>7} {:>9} {:>9}",
+            r.label,
+            tau,
+            r.rays_per_pixel,
+            r.flip_mean,
+            r.flip_worst,
+            db(r.psnr),
+            db(r.psnr_worst),
+            r.tpsnr.map(db).unwrap_or_else(|| "-".into()),
+            r.ray_ratio_ssaa.map_or("-".into(), |v| format!("{:.0}%", 100.0 * v)),
+            r.flip_ratio_ssaa.map_or("-".into(), |v| format!("{v:.2}"))
+        );
+    }
+    out
+}
+
+fn num_short(v: f32) -> String {
+    if v.is_finite() {
+        format!("{v}")
+    } else {
+        "inf".into()
+    }
+}
+
+fn write_outputs(dir: &PathBuf, report: &TemporalReport) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let mut json = serde_json::to_string_pretty(report)?;
+    json.push('\n');
+    output::write(&dir.join("temporal.json"), &json)?;
+    output::write(&dir.join("temporal.csv"), &csv(&report.runs))?;
+    output::write(&dir.join("temporal_frames.csv"), &frames_csv(&report.runs))
+}
