@@ -182,3 +182,29 @@ fn view_survives_resizes_and_renders_at_the_new_size() {
     let reference = render_reference(&display, &d.join("render.png"), 80, "auto", &sampling);
     assert_eq!(differing(&viewed, &reference), 0, "the frame after the resizes differs from render's");
 }
+
+/// `view --path orbit --path-frames 4` for 6 frames shows poses 0, 1, 2, 3, 0, 1 (it loops): the
+/// last frame equals `render --path orbit --path-frames 4`'s frame 1 at the same size (zero
+/// differing pixels, as above), with validation silent.
+#[test]
+fn view_plays_a_camera_path_looping() {
+    let display = Display::open();
+    let d = dir("path");
+    let shot = d.join("view.png");
+    let sampling = ["--method", "tri", "--threshold", "0.05"];
+    let mut args =
+        vec!["view", "--validate", "--width", "64", "--height", "64", "--path", "orbit", "--path-frames", "4"];
+    args.extend_from_slice(&sampling);
+    args.extend_from_slice(&["--frames", "6", "--screenshot", shot.to_str().unwrap()]);
+    let stdout = check(&trisample(&display, &args), "view --path");
+    assert!(stdout.contains("view: 6 frames shown"), "{stdout}");
+    let seq = d.join("seq.png");
+    let mut args =
+        vec!["render", "--validate", "--width", "64", "--height", "64", "--path", "orbit", "--path-frames", "4"];
+    args.extend_from_slice(&sampling);
+    args.extend_from_slice(&["--out", seq.to_str().unwrap()]);
+    check(&trisample(&display, &args), "render --path");
+    let viewed = load(&shot);
+    assert_eq!(differing(&viewed, &load(&d.join("seq-0001.png"))), 0, "the 6th frame is pose 1");
+    assert_ne!(differing(&viewed, &load(&d.join("seq-0000.png"))), 0, "the path moved the camera");
+}
