@@ -123,6 +123,7 @@ fn path_files_and_flags_through_the_cli() {
     fails(&["render", "--path", "orbit", "--path-frames", "0", "--out", out], &["--path-frames 0"]);
     fails(&["render", "--path-frames", "3", "--out", out], &["--path"]);
     fails(&["bench", "--gif", "--out-dir", d.to_str().unwrap()], &["--path"]);
+    fails(&["bench", "--decision-churn", "--out-dir", d.to_str().unwrap()], &["--path"]);
     fails(&["view", "--path-frames", "3"], &["--path"]);
     let _ = std::fs::remove_dir_all(d);
 }
@@ -224,6 +225,7 @@ fn bench_path_writes_every_file_and_field() {
         "--path-frames",
         "3",
         "--gif",
+        "--decision-churn",
         "--out-dir",
         d.to_str().unwrap(),
         "--cache-dir",
@@ -260,6 +262,7 @@ fn bench_path_writes_every_file_and_field() {
         "out_dir",
         "cache_dir",
         "gif",
+        "decision_churn",
     ] {
         assert!(!v["settings"][key].is_null(), "settings.{key} missing");
     }
@@ -320,6 +323,19 @@ fn bench_path_writes_every_file_and_field() {
             }
             assert_eq!(f["tpsnr"].is_null(), k == 0, "tpsnr is null on frame 0 only");
             assert_eq!(f["tmse"].is_null(), k == 0);
+        }
+        // The decision's churn, on adaptive runs only: its two parts add up to the tMSE.
+        let adaptive = ["quad", "tri"].contains(&r["method"].as_str().unwrap());
+        let churn = &r["decision_churn"];
+        assert_eq!(churn.is_null(), !adaptive, "runs[{i}].decision_churn");
+        if adaptive {
+            let parts = churn["tmse_changed"].as_f64().unwrap() + churn["tmse_steady"].as_f64().unwrap();
+            assert!((parts - r["tmse"].as_f64().unwrap()).abs() < 1e-9 * parts.max(1.0), "runs[{i}]: {churn}");
+            let share = churn["changed_share"].as_f64().unwrap();
+            assert!((0.0..=1.0).contains(&share));
+            for key in ["tmse_per_changed_pixel", "tmse_per_steady_pixel"] {
+                assert!(churn[key].as_f64().is_some(), "runs[{i}].decision_churn.{key}");
+            }
         }
         let flip = r["flip_mean"].as_f64().unwrap();
         assert!(flip > 0.0 && flip <= r["flip_worst"].as_f64().unwrap());

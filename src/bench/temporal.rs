@@ -33,6 +33,9 @@ pub struct TemporalSettings {
     pub path: String,
     pub path_frames: usize,
     pub gif: bool,
+    /// Also capture every frame of the adaptive runs and measure how their decision changes
+    /// from frame to frame ([`DecisionChurn`]).
+    pub decision_churn: bool,
 }
 
 /// `settings` of temporal.json.
@@ -50,6 +53,7 @@ pub struct TemporalSettingsJson {
     pub out_dir: PathBuf,
     pub cache_dir: PathBuf,
     pub gif: bool,
+    pub decision_churn: bool,
 }
 
 impl TemporalSettings {
@@ -67,6 +71,7 @@ impl TemporalSettings {
             out_dir: b.out_dir.clone(),
             cache_dir: b.cache_dir.clone(),
             gif: self.gif,
+            decision_churn: self.decision_churn,
         }
     }
 }
@@ -134,7 +139,25 @@ pub struct TemporalRun {
     /// finished frames (two in flight).
     pub gpu_ms: f64,
     pub frame_ms: f64,
+    /// With `--decision-churn`, on adaptive runs: how the refinement changes between frames.
+    pub decision_churn: Option<DecisionChurn>,
     pub per_frame: Vec<TemporalFrame>,
+}
+
+/// How an adaptive run's decision changes from frame to frame, and how much of its temporal
+/// error sits where it changed (host analysis of captured frames: a pixel's refinement is the
+/// finest level that shot rays there, `sampling::sample_map::finest_levels`).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct DecisionChurn {
+    /// Mean over consecutive pairs of the share of pixels whose finest traced level changed.
+    pub changed_share: f64,
+    /// The pooled tMSE split between the pixels whose refinement changed in the pair and the
+    /// others, each summed over its pixels and divided by all pixels: the two add up to `tmse`.
+    pub tmse_changed: f64,
+    pub tmse_steady: f64,
+    /// The same per pixel of each kind: how much more a changed pixel flickers than a steady one.
+    pub tmse_per_changed_pixel: f64,
+    pub tmse_per_steady_pixel: f64,
 }
 
 /// A pose of the path, as written into temporal.json.
@@ -271,7 +294,10 @@ pub fn run_temporal(
         }
         let s = RenderSettings { sampling: spec.sampling(&b.frame.sampling), ..b.frame.clone() };
         let seq = render_sequence(r, &s, &poses)?;
-        let (run, maps) = measure_sequence(spec, &seq, &refs, t.gif)?;
+        let (mut run, maps) = measure_sequence(spec, &seq, &refs, t.gif)?;
+        if t.decision_churn && spec.method.is_adaptive() {
+            run.decision_churn = Some(decision_churn(r, &s, &poses, &seq, &refs)?);
+        }
         if t.gif {
             let slug = slug(spec);
             write_gif(&gif_dir.join(format!("{slug}.gif")), &seq.images)?;
@@ -380,9 +406,54 @@ pub fn measure_sequence(
         tpsnr_minus_rgss: None,
         gpu_ms: super::timing::Spread::of(&per_frame.iter().map(|f| f.gpu_ms).collect::<Vec<_>>()).median,
         frame_ms: super::timing::Spread::of(&seq.intervals).median,
+        decision_churn: None,
         per_frame,
     };
     Ok((run, images))
+}
+
+/// Renders the path again frame by frame with captures and measures the decision's churn. The
+/// captured frames must be the sequence's frames (else the analysis would be of other images).
+pub fn decision_churn(
+    r: &mut Renderer,
+    settings: &RenderSettings,
+    poses: &[Camera],
+    seq: &Sequence,
+    refs: &[Rgba8Image],
+) -> Result<DecisionChurn> {
+    use crate::sampling::sample_map::finest_levels;
+    let mut finest = Vec::with_capacity(poses.len());
+    for (k, pose) in poses.iter().enumerate() {
+        r.set_camera(pose.clone());
+        let (frame, capture) = r.render_captured(settings)?;
+        if frame.image != seq.images[k] {
+            bail!("--decision-churn: the captured frame {k} differs from the frame rendered in flight");
+        }
+        finest.push(finest_levels(&capture.level_states(), frame.image.width, frame.image.height));
+    }
+    let n = seq.images.len();
+    let pixels = finest.first().map_or(0, Vec::len);
+    let (mut changed_px, mut changed_err, mut steady_err) = (0usize, 0.0, 0.0);
+    for k in 1..n {
+        let map = crate::metrics::temporal_error_map(&seq.images[k - 1], &seq.images[k], &refs[k - 1], &refs[k])?;
+        for (i, e) in map.iter().enumerate() {
+            if finest[k][i] != finest[k - 1][i] {
+                changed_px += 1;
+                changed_err += e;
+            } else {
+                steady_err += e;
+            }
+        }
+    }
+    let all = ((n.max(2) - 1) * pixels) as f64;
+    let per = |sum: f64, count: usize| if count > 0 { sum / count as f64 } else { 0.0 };
+    Ok(DecisionChurn {
+        changed_share: changed_px as f64 / all,
+        tmse_changed: changed_err / all,
+        tmse_steady: steady_err / all,
+        tmse_per_changed_pixel: per(changed_err, changed_px),
+        tmse_per_steady_pixel: per(steady_err, (all as usize).saturating_sub(changed_px)),
+    })
 }
 
 /// Fills the ratios against ssaa (the first ssaa run) and rgss.

@@ -65,6 +65,11 @@ pub struct BenchArgs {
     /// With --path: animated GIFs of every sequence and of its FLIP maps into <out-dir>/gif/.
     #[arg(long, requires = "path")]
     pub gif: bool,
+    /// With --path: capture every frame of the adaptive runs again and report how their
+    /// decision changes between frames and how much of the temporal error sits there
+    /// (`decision_churn` in temporal.json; slower).
+    #[arg(long, requires = "path")]
+    pub decision_churn: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -200,6 +205,7 @@ fn temporal(a: &BenchArgs, settings: &crate::bench::BenchSettings) -> Result<()>
             path: path.name(),
             path_frames: frames,
             gif: a.gif,
+            decision_churn: a.decision_churn,
         };
         let mut renderer = Renderer::new(&a.gpu.desc(), a.frame.backend, scene)?;
         let progress = !a.quiet && !a.gpu.json;

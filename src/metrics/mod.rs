@@ -11,7 +11,7 @@ mod temporal;
 
 pub use flip::{flip_map, FLIP_PIXELS_PER_DEGREE};
 pub use psnr::{mse, psnr, psnr_from_mse};
-pub use temporal::{flip_image, sequence_tpsnr, temporal_mse, temporal_psnr};
+pub use temporal::{flip_image, sequence_tpsnr, temporal_error_map, temporal_mse, temporal_psnr};
 
 use crate::image_io::Rgba8Image;
 use anyhow::{bail, Result};

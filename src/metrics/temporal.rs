@@ -30,6 +30,35 @@ pub fn temporal_mse(prev: &Rgba8Image, cur: &Rgba8Image, ref_prev: &Rgba8Image, 
     Ok(sum as f64 / (3 * cur.pixels.len()) as f64)
 }
 
+/// Per pixel, the mean over RGB of (Δf − Δr)² for one pair (their mean is [`temporal_mse`]).
+pub fn temporal_error_map(
+    prev: &Rgba8Image,
+    cur: &Rgba8Image,
+    ref_prev: &Rgba8Image,
+    ref_cur: &Rgba8Image,
+) -> Result<Vec<f64>> {
+    check_pair(cur, prev)?;
+    check_pair(cur, ref_cur)?;
+    check_pair(cur, ref_prev)?;
+    let map = prev
+        .pixels
+        .iter()
+        .zip(&cur.pixels)
+        .zip(&ref_prev.pixels)
+        .zip(&ref_cur.pixels)
+        .map(|(((p, c), rp), rc)| {
+            (0..3)
+                .map(|k| {
+                    let d = (i64::from(c[k]) - i64::from(p[k])) - (i64::from(rc[k]) - i64::from(rp[k]));
+                    (d * d) as f64
+                })
+                .sum::<f64>()
+                / 3.0
+        })
+        .collect();
+    Ok(map)
+}
+
 /// tPSNR of a pair (dB; +∞ when the frame-to-frame differences agree).
 pub fn temporal_psnr(prev: &Rgba8Image, cur: &Rgba8Image, ref_prev: &Rgba8Image, ref_cur: &Rgba8Image) -> Result<f64> {
     Ok(psnr_from_mse(temporal_mse(prev, cur, ref_prev, ref_cur)?))
@@ -83,6 +112,7 @@ mod tests {
         let r = [img(&[10, 20]), img(&[10, 20])];
         let f = [img(&[10, 20]), img(&[16, 20])];
         assert_eq!(temporal_mse(&f[0], &f[1], &r[0], &r[1]).unwrap(), 18.0);
+        assert_eq!(temporal_error_map(&f[0], &f[1], &r[0], &r[1]).unwrap(), [36.0, 0.0]);
         // Signed: a frame that moves opposite to the reference counts both.
         let r = [img(&[10]), img(&[20])];
         let f = [img(&[20]), img(&[10])];
