@@ -175,26 +175,20 @@ fn render_path_writes_a_numbered_sequence() {
         assert_ne!(frames[0]["camera"]["eye"], frames[2]["camera"]["eye"]);
     }
     let last = d.join("keys-last.png");
-    // The path file's last key: fov 35 at frame N - 1.
+    let map = d.join("map.png");
+    // The path file's last key: fov 35 at frame N - 1; a sample map per frame.
+    #[rustfmt::skip]
     let o = trisample(&[
-        "render",
-        "--backend",
-        "bvh",
-        "--width",
-        "8",
-        "--height",
-        "8",
-        "--path",
-        keys.to_str().unwrap(),
-        "--path-frames",
-        "2",
-        "--json",
-        "--out",
-        last.to_str().unwrap(),
+        "render", "--backend", "bvh", "--width", "8", "--height", "8", "--method", "quad",
+        "--path", keys.to_str().unwrap(), "--path-frames", "2", "--json",
+        "--sample-map", map.to_str().unwrap(), "--out", last.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["frames"][1]["camera"]["fov_y_deg"], 35.0);
+    for k in 0..2 {
+        assert!(d.join(format!("map-{k:04}.png")).exists() && d.join(format!("keys-last-{k:04}.png")).exists());
+    }
     let _ = std::fs::remove_dir_all(d);
 }
 
