@@ -327,6 +327,9 @@ fn bench_path_writes_every_file_and_field() {
             assert!((parts - r["tmse"].as_f64().unwrap()).abs() < 1e-9 * parts.max(1.0), "runs[{i}]: {churn}");
             let share = churn["changed_share"].as_f64().unwrap();
             assert!((0.0..=1.0).contains(&share));
+            // ssaa's split adds up to ssaa's tMSE.
+            let ssaa = churn["ssaa_tmse_changed"].as_f64().unwrap() + churn["ssaa_tmse_steady"].as_f64().unwrap();
+            assert!((ssaa - runs[1]["tmse"].as_f64().unwrap()).abs() < 1e-9 * ssaa.max(1.0), "runs[{i}]: {churn}");
             for key in ["tmse_per_changed_pixel", "tmse_per_steady_pixel"] {
                 assert!(churn[key].as_f64().is_some(), "runs[{i}].decision_churn.{key}");
             }

@@ -158,6 +158,11 @@ pub struct DecisionChurn {
     /// The same per pixel of each kind: how much more a changed pixel flickers than a steady one.
     pub tmse_per_changed_pixel: f64,
     pub tmse_per_steady_pixel: f64,
+    /// ssaa's (at the bench's S, same path) temporal error split over the same pixels: what full
+    /// supersampling flickers where this run's refinement changed, and elsewhere (null when the
+    /// sweep has no ssaa run before this one). The excess over these is the decision's.
+    pub ssaa_tmse_changed: Option<f64>,
+    pub ssaa_tmse_steady: Option<f64>,
 }
 
 /// A pose of the path, as written into temporal.json.
@@ -288,6 +293,7 @@ pub fn run_temporal(
         files.push("gif/reference.gif".to_string());
     }
     let mut runs = Vec::with_capacity(specs.len());
+    let mut ssaa_images: Option<Vec<Rgba8Image>> = None;
     for (i, spec) in specs.iter().enumerate() {
         if progress {
             eprintln!("[{}/{}] {} τ={}", i + 1, specs.len(), spec.label(), spec.threshold);
@@ -296,7 +302,7 @@ pub fn run_temporal(
         let seq = render_sequence(r, &s, &poses)?;
         let (mut run, maps) = measure_sequence(spec, &seq, &refs, t.gif)?;
         if t.decision_churn && spec.method.is_adaptive() {
-            run.decision_churn = Some(decision_churn(r, &s, &poses, &seq, &refs)?);
+            run.decision_churn = Some(decision_churn(r, &s, &poses, &seq, &refs, ssaa_images.as_deref())?);
         }
         if t.gif {
             let slug = slug(spec);
@@ -304,6 +310,9 @@ pub fn run_temporal(
             write_gif(&gif_dir.join(format!("{slug}-flip.gif")), &maps)?;
             files.push(format!("gif/{slug}.gif"));
             files.push(format!("gif/{slug}-flip.gif"));
+        }
+        if t.decision_churn && spec.method == Method::Ssaa && ssaa_images.is_none() {
+            ssaa_images = Some(seq.images);
         }
         runs.push(run);
     }
@@ -412,14 +421,16 @@ pub fn measure_sequence(
     Ok((run, images))
 }
 
-/// Renders the path again frame by frame with captures and measures the decision's churn. The
-/// captured frames must be the sequence's frames (else the analysis would be of other images).
+/// Renders the path again frame by frame with captures and measures the decision's churn (and,
+/// given ssaa's sequence, ssaa's temporal error over the same pixels). The captured frames must
+/// be the sequence's frames (else the analysis would be of other images).
 pub fn decision_churn(
     r: &mut Renderer,
     settings: &RenderSettings,
     poses: &[Camera],
     seq: &Sequence,
     refs: &[Rgba8Image],
+    ssaa: Option<&[Rgba8Image]>,
 ) -> Result<DecisionChurn> {
     use crate::sampling::sample_map::finest_levels;
     let mut finest = Vec::with_capacity(poses.len());
@@ -434,14 +445,22 @@ pub fn decision_churn(
     let n = seq.images.len();
     let pixels = finest.first().map_or(0, Vec::len);
     let (mut changed_px, mut changed_err, mut steady_err) = (0usize, 0.0, 0.0);
+    let (mut ssaa_changed, mut ssaa_steady) = (0.0, 0.0);
     for k in 1..n {
         let map = crate::metrics::temporal_error_map(&seq.images[k - 1], &seq.images[k], &refs[k - 1], &refs[k])?;
+        let base = match ssaa {
+            Some(b) => Some(crate::metrics::temporal_error_map(&b[k - 1], &b[k], &refs[k - 1], &refs[k])?),
+            None => None,
+        };
         for (i, e) in map.iter().enumerate() {
+            let b = base.as_ref().map_or(0.0, |m| m[i]);
             if finest[k][i] != finest[k - 1][i] {
                 changed_px += 1;
                 changed_err += e;
+                ssaa_changed += b;
             } else {
                 steady_err += e;
+                ssaa_steady += b;
             }
         }
     }
@@ -453,6 +472,8 @@ pub fn decision_churn(
         tmse_steady: steady_err / all,
         tmse_per_changed_pixel: per(changed_err, changed_px),
         tmse_per_steady_pixel: per(steady_err, (all as usize).saturating_sub(changed_px)),
+        ssaa_tmse_changed: ssaa.map(|_| ssaa_changed / all),
+        ssaa_tmse_steady: ssaa.map(|_| ssaa_steady / all),
     })
 }
 
