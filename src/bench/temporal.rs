@@ -679,7 +679,7 @@ fn num_short(v: f32) -> String {
     }
 }
 
-fn write_outputs(dir: &PathBuf, report: &TemporalReport) -> Result<()> {
+fn write_outputs(dir: &Path, report: &TemporalReport) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let mut json = serde_json::to_string_pretty(report)?;
     json.push('\n');
