@@ -763,3 +763,44 @@ fn reference_images_are_cached_per_pose() {
     assert_eq!(std::fs::read_dir(d.join("cache")).unwrap().count(), 3, "one cached reference per pose");
     let _ = std::fs::remove_dir_all(d);
 }
+
+/// Screen motion of every pixel of frame 1 of a path at 512² (host only: first hits from the CPU
+/// BVH twin, reprojected by the twin): (median, largest) over the pixels that hit.
+fn path_motion(scene: &Scene, spec: &str) -> (f64, f64) {
+    let (w, h) = (512u32, 512u32);
+    let geo = trisample::scene::WorldGeometry::from_scene(scene);
+    let bvh = trisample::accel::bvh::build(&geo.triangles);
+    let poses = CameraPath::parse(spec, &scene.camera).unwrap().poses(2).unwrap();
+    let cur = Pinhole::new(&poses[1], w, h);
+    let eye = geo.to_local(poses[1].eye);
+    let depth: Vec<f32> = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| {
+            let d = cur.direction(pixel_centre(x, y)).as_vec3();
+            bvh.intersect(&geo.triangles, eye, d, f32::INFINITY).map_or(-1.0, |hit| hit.t * d.length())
+        })
+        .collect();
+    let r = reproject(&poses[1], &poses[0], w, h, &depth);
+    let mut motion: Vec<f64> = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .filter(|&(x, y)| depth[(y * w + x) as usize] >= 0.0)
+        .map(|(x, y)| (r[(y * w + x) as usize].unwrap().screen - pixel_centre(x, y)).length())
+        .collect();
+    motion.sort_by(f64::total_cmp);
+    let (median, max) = (motion[motion.len() / 2], motion[motion.len() - 1]);
+    eprintln!("{spec}: median {median:.2} px, max {max:.2} px a frame at 512²");
+    (median, max)
+}
+
+/// The documented extents: at 512² orbit and dolly move the Cornell box a few pixels a frame
+/// (orbit: its back wall ~2.6 px; dolly: up to ~2.5 px at the front edges), never tens.
+#[test]
+fn orbit_and_dolly_move_edges_a_few_pixels_a_frame() {
+    let scene = cornell_box();
+    let (median, max) = path_motion(&scene, "orbit");
+    assert!((1.0..4.0).contains(&median) && max < 4.0, "orbit: median {median:.2} px, max {max:.2} px");
+    let (median, max) = path_motion(&scene, "dolly");
+    assert!((0.5..3.0).contains(&median) && max < 4.0, "dolly: median {median:.2} px, max {max:.2} px");
+    let (median, max) = path_motion(&scene, "still");
+    assert!(median < 1e-6 && max < 1e-6, "still: {median} {max}");
+}

@@ -8,13 +8,15 @@
 //!   pixels a frame: a point at depth z behind (or in front of) the target by δ moves about
 //!   θ · |δ| / z · f pixels with f = (H/2) / tan(fov/2); the Cornell box's back wall
 //!   (δ = 0.56 m, z = 1.36 m, fov 39.3°, f ≈ 717 px) about 2.6 px a frame, the sky of a scene
-//!   seen to the horizon about f · θ ≈ 6 px; edges at the target's depth do not move.
+//!   seen to the horizon about f · θ ≈ 6 px; edges at the target's depth do not move. Measured
+//!   on the Cornell box (tests/motion.rs): median 1.6 px, largest 2.9 px a frame.
 //! - `dolly`: the eye moves along the view direction towards the target by
 //!   [`DOLLY_FRACTION_PER_FRAME`] of its initial distance a frame, up to
 //!   [`DOLLY_MAX_FRACTION`] of it, then back: a triangle wave 0 → 30 % → 0, a period of 60
 //!   frames (target, up and field of view stay). A point at depth z seen r pixels from the centre
 //!   moves about r · Δz / z pixels: with Δz = 1 % of the distance, 2.5 px at the Cornell box's
-//!   front edges (z ≈ the distance, r ≈ 250 px at 512²), 1.5 px on its back wall.
+//!   front edges (z ≈ the distance, r ≈ 250 px at 512²). Measured on the Cornell box: median
+//!   1.5 px, largest 3.5 px a frame.
 //! - a file of keyed poses, one key a line ([`parse_keys`] gives the format), interpolated
 //!   linearly (eye, target, up — normalised —, field of view) between consecutive keys; the N
 //!   frames of a sequence sample the keys' time span evenly, first key at frame 0, last key at
