@@ -2,7 +2,8 @@
 //! frames rendered one at a time, validation clean), a still path without reuse giving the same
 //! frame every frame, path files and flags through the CLI, the reprojection host twin (exact for
 //! a camera translation over a plane; disocclusion behind a moving edge; its conventions against
-//! the GPU's recorded hits), and `render --path` / `bench --path` writing every file and field.
+//! the GPU's recorded hits; orbit and dolly moving edges a few pixels a frame), and
+//! `render --path` / `bench --path` writing every file and field.
 
 mod common;
 
