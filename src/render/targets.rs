@@ -6,8 +6,8 @@
 
 use super::pipelines::Pipelines;
 use super::post_targets::{PostTargets, Screen};
-use super::temporal::TemporalTargets;
 use super::scene_gpu::SceneBuffers;
+use super::temporal::TemporalTargets;
 use crate::accel::SceneAccel;
 use crate::gpu::{
     Binding, Buffer, BufferDesc, BufferUsage, DescriptorSet, DeviceLimits, Format, Gpu, Image, ImageDesc, ImageUsage,

@@ -71,7 +71,14 @@ impl TemporalTargets {
         })
     }
 
-    pub fn make_set(&mut self, gpu: &Gpu, p: &Pipelines, frame_ubo: &Buffer, radiance: &Image, display: &Image) -> Result<()> {
+    pub fn make_set(
+        &mut self,
+        gpu: &Gpu,
+        p: &Pipelines,
+        frame_ubo: &Buffer,
+        radiance: &Image,
+        display: &Image,
+    ) -> Result<()> {
         self.set = Some(gpu.create_descriptor_set(
             "temporal",
             &p.temporal,

@@ -132,7 +132,12 @@ impl FramePlan {
         if self.temporal {
             // The pixel-hit rays, counted apart from the levels'.
             let index = out.len() as u32;
-            out.push(CountedLevel { index, width: self.screen[0], height: self.screen[1], samples: self.screen_pixels() });
+            out.push(CountedLevel {
+                index,
+                width: self.screen[0],
+                height: self.screen[1],
+                samples: self.screen_pixels(),
+            });
         }
         out
     }

@@ -12,6 +12,8 @@ mod gltf;
 mod info;
 mod interior;
 mod lights;
+pub mod path;
+pub mod reproject;
 mod rig;
 pub mod suite;
 mod tangents;
