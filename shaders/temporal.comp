@@ -5,7 +5,7 @@
 // still shows the same surface: the same object (or both misses), normals within 25°, and the
 // previous hit within 1 % of the depth of this hit's tangent plane (the host twin's test,
 // src/scene/reproject.rs `HistoryTest`). History is fetched bilinearly from the taps that pass,
-// clamped to this frame's 3×3 neighbourhood (a moving edge cannot leave a ghost wider than its
+// clamped, where the view moved, to this frame's 3×3 neighbourhood (a moving edge cannot leave a ghost wider than its
 // neighbourhood), and weighted 1 − 1/n after n frames of it (a running mean that converges over
 // the jittered lattices, at most max_frames deep). Where the test fails, or on the first frame,
 // the pixel is this frame's alone.
@@ -27,6 +27,8 @@ layout(set = 0, binding = 6, rgba32f) uniform writeonly image2D history_now;
 const uint MISS = 0xffffffffu;
 const float NORMAL_COS = 0.90630779;  // cos 25°
 const float PLANE_SHARE = 0.01;
+// A reprojection shorter than this (in pixels) is a still view: float rounding, not motion.
+const float STILL_PIXELS = 0.01;
 
 struct Pinhole { vec3 eye; vec3 right; vec3 up; vec3 forward; };
 
@@ -94,8 +96,13 @@ void main() {
             }
         }
         vec3 hist = wsum > 0.0 ? sum / wsum : imageLoad(history_before, ivec2(floor(q))).rgb;
-        vec3 lo = c, hi = c;
-        for (int k = 0; k < 9; k++) {
+        // Clamp only where the view moved: a still pixel's history is exactly its own surface
+        // (the test passed at its own centre), and clamping it to one frame's neighbourhood
+        // would pull the mean toward that frame (an interpolated region's neighbourhood is
+        // nearly flat), so the jittered frames would never average out.
+        bool moved = distance(q, vec2(px) + 0.5) > STILL_PIXELS;
+        vec3 lo = moved ? c : vec3(-1e30), hi = moved ? c : vec3(1e30);
+        for (int k = 0; moved && k < 9; k++) {
             ivec2 n = clamp(px + ivec2(k % 3 - 1, k / 3 - 1), ivec2(0), ivec2(pc.screen) - 1);
             vec3 v = imageLoad(screen_radiance, n).rgb;
             lo = min(lo, v);

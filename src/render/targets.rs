@@ -164,7 +164,7 @@ impl Targets {
         let image = |name: &str, w: u32, h: u32, f: Format| storage_image(gpu, name, w, h, f);
         let buffer = |name: &str, bytes: u64| storage_buffer(gpu, name, bytes);
         let post = PostTargets::new(&plan, width, height, &image, &buffer)?;
-        let temporal = plan.temporal.then(|| TemporalTargets::new(width, height, &image)).transpose()?;
+        let temporal = plan.temporal.then(|| TemporalTargets::new(width, height, image)).transpose()?;
         let mut t = Targets {
             levels: Vec::new(),
             radiance,
