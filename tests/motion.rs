@@ -8,7 +8,7 @@
 mod common;
 
 use common::*;
-use glam::{DVec2, DVec3, Mat4, Vec3};
+use glam::{DVec2, DVec3, Vec3};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use trisample::bench::temporal::render_sequence;
@@ -18,7 +18,7 @@ use trisample::scene::path::CameraPath;
 use trisample::scene::reproject::{
     pixel_centre, reproject, reproject_sample, History, HistoryTest, Pinhole, Rejection, Surfaces,
 };
-use trisample::scene::{cornell_box, Camera, Instance, Material, Mesh, Scene};
+use trisample::scene::{cornell_box, Camera, Scene};
 
 fn tri(s: &RenderSettings) -> RenderSettings {
     RenderSettings {
@@ -610,34 +610,6 @@ fn disocclusion_rejects_history_behind_a_moving_edge() {
         assert!(disoccluded >= 40, "{name}: only {disoccluded} disoccluded pixels tested");
         assert_eq!(disoccluded, rejected_behind_edge);
         assert!(occluder > 400, "{name}: {occluder} occluder pixels tested");
-    }
-}
-
-/// A big floor (material 0) with an occluding block (material 1) above it, seen obliquely.
-fn floor_and_block() -> Scene {
-    let floor = square_y("floor", 20.0, 0.0, 0.0, Vec3::Y, 0);
-    let top = square_y("block_top", 0.3, 0.0, 0.0, Vec3::Y, 1);
-    let materials = vec![Material::diffuse("floor", Vec3::splat(0.5)), Material::diffuse("block", Vec3::splat(0.8))];
-    let meshes: Vec<Mesh> = vec![floor, top];
-    let instances = vec![
-        Instance { mesh: 0, transform: Mat4::IDENTITY },
-        Instance { mesh: 1, transform: Mat4::from_translation(Vec3::new(0.0, 0.6, 0.0)) },
-    ];
-    Scene {
-        textures: Vec::new(),
-        name: "floor_and_block".into(),
-        meshes,
-        instances,
-        materials,
-        camera: Camera {
-            eye: Vec3::new(0.4, 2.0, 3.0),
-            target: Vec3::new(0.0, 0.0, 0.0),
-            up: Vec3::Y,
-            fov_y_deg: 50.0,
-        },
-        background: Vec3::splat(0.2),
-        punctual_lights: Vec::new(),
-        sky: None,
     }
 }
 

@@ -42,6 +42,8 @@ pub struct RunSpec {
     pub finest: Finest,
     /// quad and tri: what the decision reads ("colour" for every other method).
     pub metric: Metric,
+    /// Reuse across frames (`--temporal`, the temporal bench only): history blended in.
+    pub temporal: bool,
 }
 
 /// The methods users pick instead that a sweep includes (`--baselines`), and their parameters.
@@ -146,6 +148,7 @@ impl BenchSettings {
             selective_samples: None,
             finest: Finest::Lattice,
             metric: Metric::Colour,
+            temporal: false,
         };
         let mut specs = vec![base(Method::Classic, 1), base(Method::Ssaa, ss), base(Method::Rgss, 2)];
         let b = &self.baselines;
@@ -186,8 +189,23 @@ impl BenchSettings {
                 }
             }
         }
+        if self.frame.sampling.temporal {
+            specs = with_temporal_twins(specs);
+        }
         specs
     }
+}
+
+/// Each configuration that can reuse history followed by its temporal twin (`bench --path
+/// --temporal`): the same rays with and without history, side by side.
+fn with_temporal_twins(specs: Vec<RunSpec>) -> Vec<RunSpec> {
+    let mut out = Vec::with_capacity(specs.len() * 2);
+    for spec in specs {
+        let twin = spec.method.supports_temporal().then(|| RunSpec { temporal: true, ..spec.clone() });
+        out.push(spec);
+        out.extend(twin);
+    }
+    out
 }
 
 impl RunSpec {
@@ -205,11 +223,21 @@ impl RunSpec {
             mask_threshold: if self.method == Method::Selective { self.threshold } else { base.mask_threshold },
             finest: self.finest,
             metric: self.metric,
+            temporal: self.temporal,
             ..base.clone()
         }
     }
 
     pub fn label(&self) -> String {
+        let label = self.label_still();
+        if self.temporal {
+            format!("{label} temporal")
+        } else {
+            label
+        }
+    }
+
+    fn label_still(&self) -> String {
         match self.method {
             Method::Quad | Method::Tri => {
                 let finest = if self.finest == Finest::Rgss { " rgss" } else { "" };

@@ -230,6 +230,8 @@ pub fn render_sequence(r: &mut Renderer, settings: &RenderSettings, poses: &[Cam
     if r.in_flight() > 0 {
         bail!("render_sequence: {} frame(s) still in flight", r.in_flight());
     }
+    // A path is a cut: no history from whatever the renderer drew before it.
+    r.reset_history();
     let mut seq = Sequence { images: Vec::new(), stats: Vec::new(), intervals: Vec::new() };
     let mut last = Instant::now();
     let mut take = |r: &mut Renderer, seq: &mut Sequence| -> Result<()> {
@@ -301,7 +303,7 @@ pub fn run_temporal(
         let s = RenderSettings { sampling: spec.sampling(&b.frame.sampling), ..b.frame.clone() };
         let seq = render_sequence(r, &s, &poses)?;
         let (mut run, maps) = measure_sequence(spec, &seq, &refs, t.gif)?;
-        if t.decision_churn && spec.method.is_adaptive() {
+        if t.decision_churn && spec.method.is_adaptive() && !spec.temporal {
             run.decision_churn = Some(decision_churn(r, &s, &poses, &seq, &refs, ssaa_images.as_deref())?);
         }
         if t.gif {
@@ -501,6 +503,15 @@ fn compare_with_baselines(runs: &mut [TemporalRun]) {
 
 /// A file-name form of a configuration: `classic`, `ssaa-s2`, `rgss`, `tri-support-l3-t0.05`.
 pub fn slug(spec: &RunSpec) -> String {
+    let still = slug_still(spec);
+    if spec.temporal {
+        format!("{still}-temporal")
+    } else {
+        still
+    }
+}
+
+fn slug_still(spec: &RunSpec) -> String {
     let tau = if spec.threshold.is_finite() { format!("{}", spec.threshold) } else { "inf".into() };
     match spec.method {
         Method::Quad | Method::Tri => {
@@ -527,7 +538,7 @@ pub fn write_gif(path: &Path, frames: &[Rgba8Image]) -> Result<()> {
 }
 
 /// The columns of temporal.csv, one row per configuration.
-pub const CSV_COLUMNS: [&str; 25] = [
+pub const CSV_COLUMNS: [&str; 26] = [
     "method",
     "rule",
     "lattice",
@@ -553,10 +564,11 @@ pub const CSV_COLUMNS: [&str; 25] = [
     "flip_ratio_rgss",
     "tpsnr_minus_rgss",
     "gpu_ms",
+    "temporal",
 ];
 
 /// The columns of temporal_frames.csv, one row per configuration and frame.
-pub const FRAME_CSV_COLUMNS: [&str; 15] = [
+pub const FRAME_CSV_COLUMNS: [&str; 16] = [
     "method",
     "rule",
     "lattice",
@@ -572,6 +584,7 @@ pub const FRAME_CSV_COLUMNS: [&str; 15] = [
     "flip_over_0_1",
     "tpsnr",
     "gpu_ms",
+    "temporal",
 ];
 
 fn spec_cells(s: &RunSpec) -> String {
@@ -592,7 +605,7 @@ pub fn csv(runs: &[TemporalRun]) -> String {
     for r in runs {
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             spec_cells(&r.spec),
             r.frames,
             num(r.rays_per_frame),
@@ -612,7 +625,8 @@ pub fn csv(runs: &[TemporalRun]) -> String {
             opt_num(r.ray_ratio_rgss),
             opt_num(r.flip_ratio_rgss),
             opt_num(r.tpsnr_minus_rgss),
-            num(r.gpu_ms)
+            num(r.gpu_ms),
+            r.spec.temporal
         );
     }
     out
@@ -626,7 +640,7 @@ pub fn frames_csv(runs: &[TemporalRun]) -> String {
         for f in &r.per_frame {
             let _ = writeln!(
                 out,
-                "{cells},{},{},{},{},{},{},{},{},{}",
+                "{cells},{},{},{},{},{},{},{},{},{},{}",
                 f.frame,
                 f.rays,
                 num(f.rays_per_pixel),
@@ -635,7 +649,8 @@ pub fn frames_csv(runs: &[TemporalRun]) -> String {
                 num(f.psnr),
                 num(f.flip_over_0_1),
                 f.tpsnr.map(num).unwrap_or_default(),
-                num(f.gpu_ms)
+                num(f.gpu_ms),
+                r.spec.temporal
             );
         }
     }

@@ -89,6 +89,11 @@ pub struct BenchArgs {
     /// (`decision_churn` in temporal.json; slower).
     #[arg(long, requires = "path")]
     pub decision_churn: bool,
+    /// With --path: follow every configuration that can reuse history (classic, ssaa, rgss,
+    /// quad, tri) with its `--temporal` twin (label "… temporal", `temporal: true`), history reset
+    /// at the path's start.
+    #[arg(long, requires = "path")]
+    pub temporal: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -149,6 +154,7 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
         ss: a.ss,
         lattice: a.lattice,
         trace_mode: a.trace_mode,
+        temporal: a.temporal,
         ..SamplingSettings::default()
     });
     frame.validate()?;

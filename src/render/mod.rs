@@ -16,7 +16,7 @@ mod post_targets;
 mod scene_gpu;
 mod settings;
 mod targets;
-mod temporal;
+pub mod temporal;
 
 pub use capture::{Capture, DecideInput, LevelCapture};
 pub use settings::{BackendChoice, RenderSettings};

@@ -15,7 +15,7 @@ pub const MAX_FRAMES: u32 = 16;
 
 /// What a renderer remembers between temporal frames.
 #[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct History {
+pub struct History {
     /// Temporal frames since the last reset (the jitter's index).
     pub frame: u64,
     /// The previous frame's camera, None before the first frame after a reset.

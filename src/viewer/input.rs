@@ -35,6 +35,8 @@ pub enum ViewKey {
     SwitchBackend,
     /// P: pause or resume the camera path (`view --path`).
     TogglePath,
+    /// T: reuse across frames on or off (`--temporal`).
+    ToggleTemporal,
     Screenshot,
     Quit,
 }
@@ -47,7 +49,7 @@ impl ViewKey {
 }
 
 /// The viewer's key bindings: 1–4 methods, +/− τ, [ ] levels, M sample map, B back-end,
-/// P camera path on/off, F12 screenshot, Esc quit.
+/// P camera path on/off, T temporal reuse on/off, F12 screenshot, Esc quit.
 pub fn map_key(key: &Key) -> Option<ViewKey> {
     match key {
         Key::Named(NamedKey::Escape) => Some(ViewKey::Quit),
@@ -65,6 +67,7 @@ pub fn map_key(key: &Key) -> Option<ViewKey> {
             "m" | "M" => Some(ViewKey::ToggleOverlay),
             "b" | "B" => Some(ViewKey::SwitchBackend),
             "p" | "P" => Some(ViewKey::TogglePath),
+            "t" | "T" => Some(ViewKey::ToggleTemporal),
             _ => None,
         },
         _ => None,
@@ -223,6 +226,8 @@ impl ViewState {
                 Some(p) => p.playing = !p.playing,
                 None => return Action::None,
             },
+            // Every method the number keys pick can reuse history.
+            ViewKey::ToggleTemporal => self.sampling.temporal = !self.sampling.temporal,
             ViewKey::Screenshot => return Action::Screenshot,
             ViewKey::Quit => return Action::Quit,
         }
@@ -329,6 +334,7 @@ mod tests {
         assert_eq!(map_key(&Key::Character("M".into())), Some(ViewKey::ToggleOverlay));
         assert_eq!(map_key(&Key::Character("b".into())), Some(ViewKey::SwitchBackend));
         assert_eq!(map_key(&Key::Character("p".into())), Some(ViewKey::TogglePath));
+        assert_eq!(map_key(&Key::Character("T".into())), Some(ViewKey::ToggleTemporal));
         assert_eq!(map_key(&Key::Named(NamedKey::F12)), Some(ViewKey::Screenshot));
         assert_eq!(map_key(&Key::Named(NamedKey::Escape)), Some(ViewKey::Quit));
         assert_eq!(map_key(&Key::Character("x".into())), None);

@@ -73,6 +73,9 @@ pub fn title_text(s: &RenderSettings, backend: &str, overlay: bool, stats: Optio
     if let Some(st) = stats {
         t.push_str(&format!(" · {:.1} fps · GPU {:.2} ms · {:.2} rays/px", st.fps, st.gpu_ms, st.rays_per_pixel));
     }
+    if sampling.temporal {
+        t.push_str(" · temporal");
+    }
     if overlay {
         t.push_str(" · sample map");
     }
@@ -104,7 +107,9 @@ mod tests {
         for part in ["tri", "τ=0.0500", "L=3", "S=2", "rayquery", "96x64", "12.3 fps", "GPU 5.68 ms", "2.50 rays/px"] {
             assert!(t.contains(part), "{part} missing from '{t}'");
         }
-        assert!(t.contains("sample map"));
+        assert!(t.contains("sample map") && !t.contains("temporal"));
+        s.sampling.temporal = true;
+        assert!(title_text(&s, "bvh", false, None).contains(" · temporal"));
         s.sampling.method = Method::Classic;
         let t = title_text(&s, "bvh", false, None);
         assert!(t.contains("classic S=1") && t.contains("L=1"), "{t}");

@@ -169,3 +169,34 @@ pub fn emitter(radiance: f32) -> trisample::scene::Material {
     m.emittance = glam::Vec3::splat(radiance);
     m
 }
+
+/// A big floor (material 0) with an occluding block (material 1) above it, seen obliquely.
+pub fn floor_and_block() -> Scene {
+    let floor = square_y("floor", 20.0, 0.0, 0.0, glam::Vec3::Y, 0);
+    let top = square_y("block_top", 0.3, 0.0, 0.0, glam::Vec3::Y, 1);
+    let materials = vec![
+        trisample::scene::Material::diffuse("floor", glam::Vec3::splat(0.5)),
+        trisample::scene::Material::diffuse("block", glam::Vec3::splat(0.8)),
+    ];
+    let meshes: Vec<trisample::scene::Mesh> = vec![floor, top];
+    let instances = vec![
+        trisample::scene::Instance { mesh: 0, transform: glam::Mat4::IDENTITY },
+        trisample::scene::Instance { mesh: 1, transform: glam::Mat4::from_translation(glam::Vec3::new(0.0, 0.6, 0.0)) },
+    ];
+    Scene {
+        textures: Vec::new(),
+        name: "floor_and_block".into(),
+        meshes,
+        instances,
+        materials,
+        camera: trisample::scene::Camera {
+            eye: glam::Vec3::new(0.4, 2.0, 3.0),
+            target: glam::Vec3::new(0.0, 0.0, 0.0),
+            up: glam::Vec3::Y,
+            fov_y_deg: 50.0,
+        },
+        background: glam::Vec3::splat(0.2),
+        punctual_lights: Vec::new(),
+        sky: None,
+    }
+}

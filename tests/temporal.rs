@@ -1,0 +1,213 @@
+//! Reuse across frames (issue 14, `--temporal`): a still camera converges toward the SSAA 8×8
+//! reference over the jittered lattices; the first frame after a reset is the frame alone (at its
+//! jitter); behind a moving edge the output is this frame's alone wherever the reprojection twin
+//! rejects history; a temporal path is deterministic and validation-clean on both back-ends; the
+//! temporal bench runs every configuration with and without reuse.
+
+mod common;
+
+use common::*;
+use glam::Vec3;
+use std::process::Command;
+use trisample::bench::reference::reference_image;
+use trisample::bench::temporal::render_sequence;
+use trisample::image_io::Rgba8Image;
+use trisample::metrics::compare;
+use trisample::render::temporal::jitter;
+use trisample::render::{BackendChoice, RenderSettings, Renderer};
+use trisample::sampling::{Lattice, Method, SamplingSettings};
+use trisample::scene::path::CameraPath;
+use trisample::scene::reproject::{History, HistoryTest, Surfaces};
+
+use trisample::scene::{cornell_box, Camera, PunctualLight};
+
+fn settings(method: Method, threshold: f32, temporal: bool) -> RenderSettings {
+    RenderSettings {
+        width: 48,
+        height: 40,
+        sampling: SamplingSettings {
+            method,
+            ss: if method == Method::Classic { 1 } else { 2 },
+            levels: if method.is_adaptive() { 3 } else { 1 },
+            threshold,
+            lattice: Lattice::Nested,
+            temporal,
+            ..SamplingSettings::default()
+        },
+        ..RenderSettings::default()
+    }
+}
+
+fn flip(r: &mut Renderer, s: &RenderSettings, reference: &Rgba8Image) -> (f64, u64) {
+    let f = r.render(s).unwrap();
+    (compare(&f.image, reference).unwrap().flip_mean, f.stats.rays)
+}
+
+/// Frame k (k = 1…16) of a still camera against the SSAA 8×8 reference. The 16 jitters are a
+/// 4×4 grid across one finest spacing, so with S = 2 quad at τ = 0 accumulates exactly the
+/// reference's 8×8 samples. Convergence is monotone at the powers of two (frames 1, 2, 4, 8, 16
+/// hold balanced subsets of the grid); in between a partial cycle leans toward some offsets, so
+/// a frame may be up to 20 % worse than the best before it (measured: at most 14 %). After 16
+/// frames both adaptive methods are at or below rgss's still FLIP, the issue's target.
+#[test]
+fn a_still_camera_converges_toward_the_reference() {
+    let dir = std::env::temp_dir().join(format!("trisample-temporal-{}", std::process::id()));
+    let mut r = renderer(BackendChoice::Bvh, cornell_box());
+    let (reference, _) = reference_image(&mut r, &settings(Method::Classic, 0.0, false), 8, &dir).unwrap();
+    let (rgss, _) = flip(&mut r, &settings(Method::Rgss, 0.0, false), &reference);
+    for (method, tau) in [(Method::Quad, 0.0), (Method::Tri, 0.05), (Method::Classic, 0.0)] {
+        r.reset_history();
+        let f: Vec<f64> = (0..16).map(|_| flip(&mut r, &settings(method, tau, true), &reference).0).collect();
+        eprintln!("{method:?} τ={tau}: rgss {rgss:.5}, temporal {f:.5?}");
+        for p in [1, 3, 7, 15] {
+            assert!(
+                f[p] < f[(p - 1) / 2],
+                "{method:?}: frame {} FLIP {} not below frame {}'s {}",
+                p + 1,
+                f[p],
+                p.div_ceil(2),
+                f[(p - 1) / 2]
+            );
+        }
+        for k in 1..16 {
+            let best = f[..k].iter().cloned().fold(f64::INFINITY, f64::min);
+            assert!(f[k] <= 1.2 * best, "{method:?}: frame {} FLIP {} vs best before {best}", k + 1, f[k]);
+        }
+        if method.is_adaptive() {
+            assert!(f[15] <= rgss, "{method:?}: 16 frames FLIP {} above rgss's {rgss}", f[15]);
+        }
+        if method == Method::Quad {
+            // Only the 8-bit rounding of two float means of the same 64 samples can differ.
+            assert!(f[15] < 2e-3, "quad τ=0 after 16 frames: FLIP {} against the 8×8 reference", f[15]);
+        }
+    }
+    let _ = std::fs::remove_dir_all(dir);
+    assert_no_validation_messages(&r);
+}
+
+/// With reuse on, the first frame after a reset has no history: it is the non-temporal frame with
+/// the lattice shifted by jitter(0) — bit-identical image, the same rays plus one pixel-hit ray
+/// per pixel.
+#[test]
+fn the_first_temporal_frame_is_the_frame_alone() {
+    let mut r = renderer(BackendChoice::Bvh, cornell_box());
+    for (method, tau) in [(Method::Tri, 0.05), (Method::Classic, 0.0)] {
+        let mut alone = settings(method, tau, false);
+        alone.sampling.offset = jitter(0, 1.0 / alone.sampling.ss as f32);
+        let want = r.render(&alone).unwrap();
+        r.reset_history();
+        let got = r.render(&settings(method, tau, true)).unwrap();
+        assert!(got.image == want.image, "{method:?}: first temporal frame differs from the frame alone");
+        assert_eq!(got.stats.rays, want.stats.rays + 48 * 40, "{method:?}: rays");
+    }
+    assert_no_validation_messages(&r);
+}
+
+/// Each pixel centre's first hit, from a classic frame (its one sample a pixel is the centre).
+fn surfaces(r: &mut Renderer, cam: &Camera, w: u32, h: u32) -> Surfaces {
+    r.set_camera(cam.clone());
+    let s = RenderSettings { width: w, height: h, ..settings(Method::Classic, 0.0, false) };
+    let (_, capture) = r.render_captured(&s).unwrap();
+    Surfaces::from_hits(w, h, &capture.levels[0].hit)
+}
+
+/// A camera sliding past a block over a floor: wherever the host twin rejects history (the floor
+/// the block uncovered, the block's outline) the temporal frame's radiance is exactly this frame's
+/// alone; where history is kept, pixels blend two jitters. The GPU tests object keys, the twin materials:
+/// in this scene each object has its own material. At most 3 % of the twin's rejections may differ
+/// (the twin rounds in f64, the GPU in f32: a reprojection within ~1e-3 px of a pixel boundary
+/// can fall on either side); measured: none.
+#[test]
+fn history_is_rejected_where_the_twin_rejects_it() {
+    let (w, h) = (48u32, 32u32);
+    for backend in BACKENDS {
+        // A point light, so the floor's radiance varies and a blend of two jitters shows.
+        let mut scene = floor_and_block();
+        scene.punctual_lights.push(PunctualLight::point(Vec3::new(1.0, 3.0, 1.0), Vec3::ONE, 20.0));
+        let mut r = renderer(backend, scene);
+        let prev = r.scene().camera.clone();
+        let cur = Camera { eye: prev.eye + Vec3::X * 0.15, target: prev.target + Vec3::X * 0.15, ..prev.clone() };
+        let verdict =
+            HistoryTest::default().history(&cur, &surfaces(&mut r, &cur, w, h), &prev, &surfaces(&mut r, &prev, w, h));
+        let s = RenderSettings { width: w, height: h, ..settings(Method::Classic, 0.0, true) };
+        r.reset_history();
+        r.set_camera(prev.clone());
+        r.render(&s).unwrap();
+        r.set_camera(cur.clone());
+        let blended = r.render(&s).unwrap().hdr;
+        let mut alone_s = RenderSettings { width: w, height: h, ..settings(Method::Classic, 0.0, false) };
+        alone_s.sampling.offset = jitter(1, 1.0);
+        let alone = r.render(&alone_s).unwrap().hdr;
+        let (mut rejected, mut mismatched, mut blended_pixels) = (0, 0, 0);
+        for (i, v) in verdict.iter().enumerate() {
+            let same = blended[i] == alone[i];
+            if matches!(v, History::Rejected(_)) {
+                rejected += 1;
+                mismatched += usize::from(!same);
+            } else {
+                blended_pixels += usize::from(!same);
+            }
+        }
+        eprintln!(
+            "{backend:?}: {rejected} rejected, {mismatched} of them blended; {blended_pixels} kept pixels blended"
+        );
+        assert!(rejected >= 20, "{backend:?}: only {rejected} pixels lose history: the block uncovers too little");
+        assert!(
+            mismatched * 100 <= rejected * 3,
+            "{backend:?}: {mismatched} of {rejected} rejected pixels kept history"
+        );
+        assert!(blended_pixels > 0, "{backend:?}: no pixel kept history");
+        assert_no_validation_messages(&r);
+    }
+}
+
+/// The same temporal path twice on a fresh renderer: identical images, frame by frame, on both
+/// back-ends, with no validation message; reuse really changes the pictures.
+#[test]
+fn a_temporal_path_is_deterministic_on_both_backends() {
+    let poses = CameraPath::parse("orbit", &cornell_box().camera).unwrap().poses(4).unwrap();
+    let s = RenderSettings { width: 32, height: 24, ..settings(Method::Tri, 0.05, true) };
+    let still = RenderSettings { sampling: SamplingSettings { temporal: false, ..s.sampling.clone() }, ..s.clone() };
+    for backend in BACKENDS {
+        let run = |s: &RenderSettings| {
+            let mut r = renderer(backend, cornell_box());
+            let seq = render_sequence(&mut r, s, &poses).unwrap();
+            assert_no_validation_messages(&r);
+            seq.images
+        };
+        let (a, b) = (run(&s), run(&s));
+        assert!(a == b, "{backend:?}: a temporal path is not deterministic");
+        assert!(run(&still)[1..] != a[1..], "{backend:?}: reuse changes nothing along the path");
+    }
+}
+
+/// `bench --path … --temporal` follows each configuration that can reuse history with its
+/// temporal twin: labelled, flagged in temporal.json and in both CSVs.
+#[test]
+fn the_temporal_bench_runs_each_configuration_with_and_without_reuse() {
+    let out = std::env::temp_dir().join(format!("trisample-temporal-bench-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let o = Command::new(env!("CARGO_BIN_EXE_trisample"))
+        .args(["bench", "--path", "still", "--path-frames", "2", "--temporal", "--width", "24", "--height", "16"])
+        .args(["--reference-ss", "2", "--thresholds", "0.05", "--levels", "2", "--rules", "support"])
+        .args(["--baselines", "none", "--backend", "bvh", "--out-dir"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("temporal.json")).unwrap()).unwrap();
+    let runs = json["runs"].as_array().unwrap();
+    let flags: Vec<(String, bool)> =
+        runs.iter().map(|r| (r["method"].as_str().unwrap().to_string(), r["temporal"].as_bool().unwrap())).collect();
+    for m in ["classic", "ssaa", "rgss", "quad", "tri"] {
+        for t in [false, true] {
+            assert!(flags.contains(&(m.to_string(), t)), "{m} temporal={t} missing from {flags:?}");
+        }
+    }
+    let csv = std::fs::read_to_string(out.join("temporal.csv")).unwrap();
+    assert!(csv.lines().next().unwrap().ends_with(",temporal"), "{csv}");
+    assert_eq!(csv.lines().filter(|l| l.ends_with(",true")).count(), runs.len() / 2, "{csv}");
+    let frames = std::fs::read_to_string(out.join("temporal_frames.csv")).unwrap();
+    assert!(frames.lines().next().unwrap().ends_with(",temporal"), "{frames}");
+    let _ = std::fs::remove_dir_all(out);
+}
