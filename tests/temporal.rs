@@ -211,3 +211,18 @@ fn the_temporal_bench_runs_each_configuration_with_and_without_reuse() {
     assert!(frames.lines().next().unwrap().ends_with(",temporal"), "{frames}");
     let _ = std::fs::remove_dir_all(out);
 }
+
+/// The bench's reference is SSAA sub-frames, each alone: a frame setting with `--temporal` (the
+/// temporal bench's) must not jitter or blend them.
+#[test]
+fn the_reference_ignores_temporal_reuse() {
+    let base = std::env::temp_dir().join(format!("trisample-temporal-ref-{}", std::process::id()));
+    let mut r = renderer(BackendChoice::Bvh, cornell_box());
+    let s = RenderSettings { width: 24, height: 16, ..settings(Method::Tri, 0.05, false) };
+    let t = RenderSettings { sampling: SamplingSettings { temporal: true, ..s.sampling.clone() }, ..s.clone() };
+    let (plain, _) = reference_image(&mut r, &s, 4, &base.join("a")).unwrap();
+    let (with_reuse, cached) = reference_image(&mut r, &t, 4, &base.join("b")).unwrap();
+    assert!(!cached);
+    assert!(plain == with_reuse, "the reference changed with --temporal");
+    let _ = std::fs::remove_dir_all(base);
+}

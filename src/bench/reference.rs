@@ -103,6 +103,8 @@ fn render_reference(r: &mut Renderer, s: &RenderSettings, factor: u32) -> Result
                     method: Method::Ssaa,
                     ss: 2,
                     offset: [off(a), off(b)],
+                    // Each sub-frame alone: jitter and history would move and blend its samples.
+                    temporal: false,
                     ..s.sampling.clone()
                 },
                 ..s.clone()
