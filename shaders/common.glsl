@@ -189,8 +189,9 @@ struct DecidePush {
     float threshold;     // τ: flag when d >= τ
     uint record_decisions; // 1: write (contrast, flag) of every sample (captures)
     uint metric;         // METRIC_COLOUR, METRIC_GEOMETRY or METRIC_BOTH
-    uint pad1;
-    uint pad2;
+    float spacing;       // h of the coarse level and its lattice origin (screen pixels): where
+    uint history;        // 1: refine every sample whose pixel lost its history (temporal.comp's check)
+    vec2 origin;         //    a sample's pixel is, for the history test
 };
 
 #define METRIC_COLOUR   0u
@@ -249,9 +250,12 @@ struct TemporalPush {
     uint max_frames;     // history's weight is at most 1 - 1/max_frames
     float exposure;
     uint bgra;           // display bytes in BGRA order
-    uint pad0;
+    uint mode;           // TEMPORAL_BLEND, or TEMPORAL_CHECK (which pixels keep history)
     uint pad1;
 };
+
+#define TEMPORAL_BLEND 0u
+#define TEMPORAL_CHECK 1u
 
 // Push constants of the resolve pass: finest rows -> screen rows [row0, row0 + rows), tone mapped.
 struct ResolvePush {

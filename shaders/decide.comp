@@ -23,6 +23,16 @@ layout(std430, set = 0, binding = 1) buffer Flags { uint flag_bits[]; };
 layout(std430, set = 0, binding = 2) writeonly buffer Decisions { uvec2 decisions[]; };
 // METRIC_GEOMETRY / METRIC_BOTH: the level's packed first hits (geometry.glsl).
 layout(set = 0, binding = 3, rg32ui) uniform readonly uimage2D coarse_geo;
+// Temporal reuse (pc.history): frames of history at each screen pixel, 0 where it was rejected
+// (temporal.comp, TEMPORAL_CHECK). A sample whose pixel lost its history is refined whatever its
+// contrast: the rays go where reuse fails (disocclusion), as in adaptive temporal AA.
+layout(set = 0, binding = 4, r32ui) uniform readonly uimage2D history_frames;
+
+bool history_lost(ivec2 c) {
+    vec2 s = sample_position(uvec2(c), pc.spacing, pc.tri != 0u ? PATTERN_TRI : PATTERN_QUAD, pc.origin);
+    ivec2 px = clamp(ivec2(floor(s)), ivec2(0), imageSize(history_frames) - 1);
+    return imageLoad(history_frames, px).r == 0u;
+}
 
 const int TILE = 10;
 shared vec3 s_feature[TILE * TILE];
@@ -64,7 +74,7 @@ void main() {
     // nothing), else 0; both: the larger of it and the colour contrast.
     float colour = pc.metric == METRIC_GEOMETRY || pairs == 0u ? 0.0 : sum / float(pairs);
     float contrast = edge ? max(colour, 1.0) : colour;
-    bool flag = contrast >= pc.threshold;
+    bool flag = contrast >= pc.threshold || (pc.history != 0u && history_lost(c));
     if (flag) atomicOr(flag_bits[traced_word(c, pc.dims.x)], traced_bit(c));
     if (pc.record_decisions != 0u) {
         decisions[uint(c.y) * pc.dims.x + uint(c.x)] = uvec2(floatBitsToUint(contrast), flag ? 1u : 0u);

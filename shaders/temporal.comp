@@ -8,7 +8,8 @@
 // clamped, where the view moved, to this frame's 3×3 neighbourhood (a moving edge cannot leave a ghost wider than its
 // neighbourhood), and weighted 1 − 1/n after n frames of it (a running mean that converges over
 // the jittered lattices, at most max_frames deep). Where the test fails, or on the first frame,
-// the pixel is this frame's alone.
+// the pixel is this frame's alone. In TEMPORAL_CHECK mode (before the decisions) it only
+// records, per pixel, how many frames of history the same test keeps.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 #include "tonemap.glsl"
@@ -23,6 +24,9 @@ layout(set = 0, binding = 3, rgba32ui) uniform readonly uimage2D hits_now;
 layout(set = 0, binding = 4, rgba32ui) uniform readonly uimage2D hits_before;
 layout(set = 0, binding = 5, rgba32f) uniform readonly image2D history_before;
 layout(set = 0, binding = 6, rgba32f) uniform writeonly image2D history_now;
+// TEMPORAL_CHECK (before the decisions): the frames of history each pixel keeps, 0 where the
+// test fails — decide.comp refines there (rays where reuse fails).
+layout(set = 0, binding = 7, r32ui) uniform writeonly uimage2D history_frames;
 
 const uint MISS = 0xffffffffu;
 const float NORMAL_COS = 0.90630779;  // cos 25°
@@ -67,7 +71,6 @@ bool same_surface(Pinhole before, uvec4 h, vec3 p, ivec2 t) {
 void main() {
     ivec2 px = ivec2(gl_GlobalInvocationID.xy);
     if (any(greaterThanEqual(uvec2(px), pc.screen))) return;
-    vec3 c = imageLoad(screen_radiance, px).rgb;
     Pinhole now = Pinhole(frame.cam_eye.xyz, frame.cam_right.xyz, frame.cam_up.xyz, frame.cam_forward.xyz);
     Pinhole before = Pinhole(pc.prev_eye.xyz, pc.prev_right.xyz, pc.prev_up.xyz, pc.prev_forward.xyz);
     uvec4 h = imageLoad(hits_now, px);
@@ -77,9 +80,16 @@ void main() {
     bool on_screen = pc.history_valid != 0u
         && project(before, h.x == MISS ? d : p - before.eye, q)
         && all(greaterThanEqual(q, vec2(0.0))) && all(lessThan(q, vec2(pc.screen)));
+    bool kept = on_screen && same_surface(before, h, p, ivec2(floor(q)));
+    if (pc.mode == TEMPORAL_CHECK) {
+        uint n = kept ? uint(imageLoad(history_before, ivec2(floor(q))).a) : 0u;
+        imageStore(history_frames, px, uvec4(n));
+        return;
+    }
+    vec3 c = imageLoad(screen_radiance, px).rgb;
     float frames = 1.0;
     vec3 out_c = c;
-    if (on_screen && same_surface(before, h, p, ivec2(floor(q)))) {
+    if (kept) {
         // Bilinear over the taps that pass.
         vec2 f = q - 0.5;
         ivec2 t0 = ivec2(floor(f));

@@ -243,8 +243,9 @@ pub struct DecidePush {
     pub threshold: f32,
     pub record_decisions: u32,
     pub metric: u32,
-    pub pad1: u32,
-    pub pad2: u32,
+    pub spacing: f32,
+    pub history: u32,
+    pub origin: [f32; 2],
 }
 
 pub const METRIC_COLOUR: u32 = 0;
@@ -319,9 +320,12 @@ pub struct TemporalPush {
     pub max_frames: u32,
     pub exposure: f32,
     pub bgra: u32,
-    pub pad0: u32,
+    pub mode: u32,
     pub pad1: u32,
 }
+
+pub const TEMPORAL_BLEND: u32 = 0;
+pub const TEMPORAL_CHECK: u32 = 1;
 
 /// Push constants of the resolve pass (finest rows to screen rows, tone mapped).
 #[repr(C)]

@@ -175,7 +175,7 @@ fn host_structs_match_glsl() {
         GpuSupportClass,
         [taps01, taps23, weights, parent, has_coincident, coincident, row_taps, row_weights, pad]
     );
-    check_layout!(r, "DecidePush", DecidePush, [dims, tri, threshold, record_decisions, metric, pad1, pad2]);
+    check_layout!(r, "DecidePush", DecidePush, [dims, tri, threshold, record_decisions, metric, spacing, history, origin]);
     check_layout!(
         r,
         "RefinePush",
@@ -203,7 +203,7 @@ fn host_structs_match_glsl() {
         r,
         "TemporalPush",
         TemporalPush,
-        [prev_eye, prev_right, prev_up, prev_forward, screen, history_valid, max_frames, exposure, bgra, pad0, pad1]
+        [prev_eye, prev_right, prev_up, prev_forward, screen, history_valid, max_frames, exposure, bgra, mode, pad1]
     );
     check_layout!(
         r,

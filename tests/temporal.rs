@@ -226,3 +226,43 @@ fn the_reference_ignores_temporal_reuse() {
     assert!(plain == with_reuse, "the reference changed with --temporal");
     let _ = std::fs::remove_dir_all(base);
 }
+
+/// Rays where reuse fails: at τ = ∞ nothing is refined by contrast, so every refined sample of a
+/// temporal frame is one whose pixel lost its history. A still camera loses none (the frame
+/// traces what it traces alone, plus the pixel hits); sliding past the block, the uncovered
+/// floor and the outline are refined — some samples, and no more than the rejected pixels'
+/// neighbourhoods hold (each rejected pixel's coarse samples refine at most the 4×4 finest
+/// samples around them at S = 2, L = 3, plus the level between: 20 a pixel).
+#[test]
+fn the_decision_refines_where_history_was_lost() {
+    let (w, h) = (48u32, 32u32);
+    let mut scene = floor_and_block();
+    scene.punctual_lights.push(PunctualLight::point(Vec3::new(1.0, 3.0, 1.0), Vec3::ONE, 20.0));
+    let mut r = renderer(BackendChoice::Bvh, scene);
+    let prev = r.scene().camera.clone();
+    let cur = Camera { eye: prev.eye + Vec3::X * 0.15, target: prev.target + Vec3::X * 0.15, ..prev.clone() };
+    let verdict = HistoryTest::default().history(&cur, &surfaces(&mut r, &cur, w, h), &prev, &surfaces(&mut r, &prev, w, h));
+    let rejected = verdict.iter().filter(|v| matches!(v, History::Rejected(_))).count() as u64;
+    let s = RenderSettings { width: w, height: h, ..settings(Method::Tri, f32::INFINITY, true) };
+    let mut alone = RenderSettings { width: w, height: h, ..settings(Method::Tri, f32::INFINITY, false) };
+    alone.sampling.offset = jitter(1, 0.5);
+    let alone_samples = r.render(&alone).unwrap().stats.samples_traced;
+    for (cam, moved) in [(&prev, false), (&cur, true)] {
+        r.reset_history();
+        r.set_camera(prev.clone());
+        r.render(&s).unwrap();
+        r.set_camera(cam.clone());
+        let second = r.render(&s).unwrap().stats.samples_traced - u64::from(w * h);
+        r.set_camera(cam.clone());
+        let base = if moved { r.render(&alone).unwrap().stats.samples_traced } else { alone_samples };
+        let extra = second - base;
+        eprintln!("moved {moved}: {extra} samples refined for {rejected} rejected pixels");
+        if moved {
+            assert!(extra > 0, "no sample refined where history was lost");
+            assert!(extra <= 20 * rejected, "{extra} samples refined for {rejected} rejected pixels");
+        } else {
+            assert_eq!(extra, 0, "a still camera refined samples at τ = ∞");
+        }
+    }
+    assert_no_validation_messages(&r);
+}

@@ -644,7 +644,9 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
                 threshold: s.sampling.threshold,
                 record_decisions: t.levels[level].decisions.is_some() as u32,
                 metric: metric_code(s.sampling.metric),
-                ..Default::default()
+                spacing: lv.spacing,
+                history: f.temporal.as_ref().is_some_and(|t| t.history_valid != 0) as u32,
+                origin: lv.origin,
             };
             let set = t.levels[level].decide_set.as_ref().context("decide set")?;
             // Named after the level it decides for, so a level's time includes its decision.
@@ -713,6 +715,12 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
             push.write_geo = 0;
             rec.begin_pass("temporal.hits")?;
             rec.dispatch(&p.trace, &t.levels[0].trace_set, bytemuck::bytes_of(&push), groups(s.width, s.height));
+        }
+        Step::HistoryCheck => {
+            let tt = t.temporal.as_ref().context("a temporal frame without its images")?;
+            let push = f.temporal.as_ref().context("a temporal frame without its history")?;
+            rec.begin_pass("temporal.check")?;
+            tt.record_check(rec, p, push)?;
         }
         Step::Temporal => {
             let tt = t.temporal.as_ref().context("a temporal frame without its images")?;

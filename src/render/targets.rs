@@ -299,6 +299,7 @@ impl Targets {
                 ("Flags", Binding::Storage(lt.flags.as_ref().expect("a decided level has flags"))),
                 ("Decisions", Binding::Storage(lt.decisions.as_ref().unwrap_or(&self._dummy_buffer))),
                 ("coarse_geo", Binding::Image(lt.geo.as_ref().unwrap_or(&self._dummy_geo))),
+                ("history_frames", Binding::Image(self.temporal.as_ref().map_or(&self._dummy_image, |t| &t.frames))),
             ],
         )
     }

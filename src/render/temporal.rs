@@ -6,7 +6,7 @@
 
 use super::pipelines::Pipelines;
 use crate::gpu::{Binding, Buffer, DescriptorSet, Format, Gpu, Image, Recorder};
-use crate::layout::{FrameUniforms, TemporalPush};
+use crate::layout::{FrameUniforms, TemporalPush, TEMPORAL_BLEND, TEMPORAL_CHECK};
 use anyhow::Result;
 
 /// History is a running mean over at most this many frames: the 4×4 jitter cycle's length, so a
@@ -57,6 +57,8 @@ pub(crate) struct TemporalTargets {
     history_now: Image,
     /// After the frame: its result (what a radiance read-back copies, count in alpha).
     pub history_before: Image,
+    /// Frames of history each pixel keeps this frame, 0 where rejected (the decisions read it).
+    pub frames: Image,
     set: Option<DescriptorSet>,
 }
 
@@ -67,6 +69,7 @@ impl TemporalTargets {
             hits_before: image("temporal.hits_before", width, height, Format::Rgba32Uint)?,
             history_now: image("temporal.history_now", width, height, Format::Rgba32Float)?,
             history_before: image("temporal.history_before", width, height, Format::Rgba32Float)?,
+            frames: image("temporal.history_frames", width, height, Format::R32Uint)?,
             set: None,
         })
     }
@@ -90,26 +93,37 @@ impl TemporalTargets {
                 ("hits_before", Binding::Image(&self.hits_before)),
                 ("history_before", Binding::Image(&self.history_before)),
                 ("history_now", Binding::Image(&self.history_now)),
+                ("history_frames", Binding::Image(&self.frames)),
             ],
         )?);
         Ok(())
     }
 
-    /// Bytes of the four images (`sampling::memory`: W·H·64).
+    /// Bytes of the five images (`sampling::memory`: W·H·68).
     pub fn bytes(&self) -> u64 {
-        [&self.hits_now, &self.hits_before, &self.history_now, &self.history_before]
+        [&self.hits_now, &self.hits_before, &self.history_now, &self.history_before, &self.frames]
             .iter()
             .map(|i| u64::from(i.width) * u64::from(i.height) * i.format.texel_bytes())
             .sum()
     }
 
+    /// Which pixels keep history, for the decisions (after the pixel hits).
+    pub fn record_check(&self, rec: &mut Recorder, p: &Pipelines, push: &TemporalPush) -> Result<()> {
+        self.dispatch(rec, p, &TemporalPush { mode: TEMPORAL_CHECK, ..*push })
+    }
+
     /// The blend, then this frame's hits and result become the next frame's "before".
     pub fn record(&self, rec: &mut Recorder, p: &Pipelines, push: &TemporalPush) -> Result<()> {
+        self.dispatch(rec, p, &TemporalPush { mode: TEMPORAL_BLEND, ..*push })?;
+        rec.copy_image(&self.hits_now, &self.hits_before);
+        rec.copy_image(&self.history_now, &self.history_before);
+        Ok(())
+    }
+
+    fn dispatch(&self, rec: &mut Recorder, p: &Pipelines, push: &TemporalPush) -> Result<()> {
         let set = self.set.as_ref().ok_or_else(|| anyhow::anyhow!("temporal set not made"))?;
         rec.dispatch(&p.temporal, set, bytemuck::bytes_of(push), super::groups(push.screen[0], push.screen[1]));
         rec.barrier();
-        rec.copy_image(&self.hits_now, &self.hits_before);
-        rec.copy_image(&self.history_now, &self.history_before);
         Ok(())
     }
 }

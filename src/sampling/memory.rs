@@ -11,8 +11,9 @@
 //!   16-byte dispatch arguments;
 //! - geometry-aware decisions (`--metric geometry|both`): each level a finer one is decided from
 //!   (l < L − 1) keeps its first hits, w_l·h_l·8 (object key, packed normal and inverse depth);
-//! - temporal reuse (`--temporal`): W·H·64 — this frame's and the previous frame's pixel hits
-//!   (16 bytes each) and history before and after the blend (RGBA32F each);
+//! - temporal reuse (`--temporal`): W·H·68 — this frame's and the previous frame's pixel hits
+//!   (16 bytes each), history before and after the blend (RGBA32F each) and the frames of
+//!   history each pixel keeps (4 bytes, read by the decisions);
 //! - every buffer is at least 16 bytes (a one-block level's traced bits take 16, not 8);
 //! - the baselines (issue 12): fxaa and upscale keep the traced frame before their pass (its
 //!   pixels × 20), the edge upscaler EASU's output (W·H·4) for the sharpening; selective a list
@@ -59,7 +60,7 @@ pub fn level_bytes(plan: &FramePlan, width: u32, height: u32) -> u64 {
         Post::Upscale { edge: true } => traced * 20 + px * 4,
     };
     if plan.temporal {
-        bytes += px * 64;
+        bytes += px * 68;
     }
     bytes + supersample_bytes(plan)
 }

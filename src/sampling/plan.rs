@@ -58,6 +58,9 @@ pub enum Step {
     /// temporal: one primary ray at each pixel centre, its first hit (object, depth, normal) for
     /// reprojection and the history test.
     PixelHits,
+    /// temporal, quad and tri: which pixels keep history (the blend's test at each pixel), read by
+    /// the decisions, which refine wherever it was lost.
+    HistoryCheck,
     /// temporal: the previous frames' result reprojected, tested and blended with this frame's.
     Temporal,
 }
@@ -294,10 +297,14 @@ pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<Frame
     Ok(with_temporal(plan, s.temporal))
 }
 
-/// Temporal reuse: the pixel hits first, the blend with history last.
+/// Temporal reuse: the pixel hits first (then, where decisions follow, the history check), the
+/// blend with history last.
 fn with_temporal(mut plan: FramePlan, temporal: bool) -> FramePlan {
     if temporal {
         plan.temporal = true;
+        if plan.steps.iter().any(|s| matches!(s, Step::Decide { .. })) {
+            plan.steps.insert(0, Step::HistoryCheck);
+        }
         plan.steps.insert(0, Step::PixelHits);
         plan.steps.push(Step::Temporal);
     }
