@@ -68,6 +68,42 @@ bool same_surface(Pinhole before, uvec4 h, vec3 p, ivec2 t) {
     return abs(dot(q - p, n)) <= PLANE_SHARE * uintBitsToFloat(h.y);
 }
 
+// Catmull-Rom weights of the four taps around fractional position f (one axis).
+vec4 catmull_rom(float f) {
+    float f2 = f * f, f3 = f2 * f;
+    return vec4(-0.5 * f3 + f2 - 0.5 * f, 1.5 * f3 - 2.5 * f2 + 1.0, -1.5 * f3 + 2.0 * f2 + 0.5 * f, 0.5 * f3 - 0.5 * f2);
+}
+
+// History at previous-screen position q: Catmull-Rom over the 4×4 taps around it where all of
+// them saw this surface (bilinear would blur a little more on every frame of motion, and the
+// blur compounds through the running mean), else bilinear over the taps that pass.
+vec3 fetch_history(Pinhole before, uvec4 h, vec3 p, vec2 q) {
+    vec2 f = q - 0.5;
+    ivec2 t0 = ivec2(floor(f));
+    vec2 w = f - vec2(t0);
+    ivec2 last = ivec2(pc.screen) - 1;
+    vec4 wx = catmull_rom(w.x), wy = catmull_rom(w.y);
+    vec3 sum = vec3(0.0);
+    bool all_pass = true;
+    for (int k = 0; k < 16 && all_pass; k++) {
+        ivec2 t = clamp(t0 + ivec2(k % 4 - 1, k / 4 - 1), ivec2(0), last);
+        all_pass = same_surface(before, h, p, t);
+        sum += wx[k % 4] * wy[k / 4] * imageLoad(history_before, t).rgb;
+    }
+    if (all_pass) return max(sum, vec3(0.0));
+    sum = vec3(0.0);
+    float wsum = 0.0;
+    for (int k = 0; k < 4; k++) {
+        ivec2 t = clamp(t0 + ivec2(k & 1, k >> 1), ivec2(0), last);
+        float wt = ((k & 1) == 1 ? w.x : 1.0 - w.x) * ((k >> 1) == 1 ? w.y : 1.0 - w.y);
+        if (wt > 0.0 && same_surface(before, h, p, t)) {
+            sum += wt * imageLoad(history_before, t).rgb;
+            wsum += wt;
+        }
+    }
+    return wsum > 0.0 ? sum / wsum : imageLoad(history_before, ivec2(floor(q))).rgb;
+}
+
 void main() {
     ivec2 px = ivec2(gl_GlobalInvocationID.xy);
     if (any(greaterThanEqual(uvec2(px), pc.screen))) return;
@@ -90,22 +126,7 @@ void main() {
     float frames = 1.0;
     vec3 out_c = c;
     if (kept) {
-        // Bilinear over the taps that pass.
-        vec2 f = q - 0.5;
-        ivec2 t0 = ivec2(floor(f));
-        vec2 w = f - vec2(t0);
-        vec3 sum = vec3(0.0);
-        float wsum = 0.0;
-        for (int k = 0; k < 4; k++) {
-            ivec2 t = t0 + ivec2(k & 1, k >> 1);
-            float wt = ((k & 1) == 1 ? w.x : 1.0 - w.x) * ((k >> 1) == 1 ? w.y : 1.0 - w.y);
-            t = clamp(t, ivec2(0), ivec2(pc.screen) - 1);
-            if (wt > 0.0 && same_surface(before, h, p, t)) {
-                sum += wt * imageLoad(history_before, t).rgb;
-                wsum += wt;
-            }
-        }
-        vec3 hist = wsum > 0.0 ? sum / wsum : imageLoad(history_before, ivec2(floor(q))).rgb;
+        vec3 hist = fetch_history(before, h, p, q);
         // Clamp only where the view moved: a still pixel's history is exactly its own surface
         // (the test passed at its own centre), and clamping it to one frame's neighbourhood
         // would pull the mean toward that frame (an interpolated region's neighbourhood is

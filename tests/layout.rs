@@ -175,7 +175,12 @@ fn host_structs_match_glsl() {
         GpuSupportClass,
         [taps01, taps23, weights, parent, has_coincident, coincident, row_taps, row_weights, pad]
     );
-    check_layout!(r, "DecidePush", DecidePush, [dims, tri, threshold, record_decisions, metric, spacing, history, origin]);
+    check_layout!(
+        r,
+        "DecidePush",
+        DecidePush,
+        [dims, tri, threshold, record_decisions, metric, spacing, history, origin]
+    );
     check_layout!(
         r,
         "RefinePush",

@@ -44,11 +44,13 @@ fn flip(r: &mut Renderer, s: &RenderSettings, reference: &Rgba8Image) -> (f64, u
 }
 
 /// Frame k (k = 1…16) of a still camera against the SSAA 8×8 reference. The 16 jitters are a
-/// 4×4 grid across one finest spacing, so with S = 2 quad at τ = 0 accumulates exactly the
-/// reference's 8×8 samples. Convergence is monotone at the powers of two (frames 1, 2, 4, 8, 16
-/// hold balanced subsets of the grid); in between a partial cycle leans toward some offsets, so
-/// a frame may be up to 20 % worse than the best before it (measured: at most 14 %). After 16
-/// frames both adaptive methods are at or below rgss's still FLIP, the target.
+/// 4×4 grid across one finest spacing, in pairs mirrored through the centre, so with S = 2 quad
+/// at τ = 0 accumulates exactly the reference's 8×8 samples after 16 frames. After each pair the
+/// mean is centred: every even frame is at least as good as the first pair (frame 2), and the
+/// balanced subsets at frames 4, 8 and 16 (the centre 2×2, plus the corners, plus the rest)
+/// improve on each other. An odd frame holds one unpaired jitter and may be worse than the frame
+/// before it (measured: up to 3.5×), so it is not asserted on. After 16 frames both adaptive methods are at or
+/// below rgss's still FLIP, the target.
 #[test]
 fn a_still_camera_converges_toward_the_reference() {
     let dir = std::env::temp_dir().join(format!("trisample-temporal-{}", std::process::id()));
@@ -59,19 +61,11 @@ fn a_still_camera_converges_toward_the_reference() {
         r.reset_history();
         let f: Vec<f64> = (0..16).map(|_| flip(&mut r, &settings(method, tau, true), &reference).0).collect();
         eprintln!("{method:?} τ={tau}: rgss {rgss:.5}, temporal {f:.5?}");
-        for p in [1, 3, 7, 15] {
-            assert!(
-                f[p] < f[(p - 1) / 2],
-                "{method:?}: frame {} FLIP {} not below frame {}'s {}",
-                p + 1,
-                f[p],
-                p.div_ceil(2),
-                f[(p - 1) / 2]
-            );
+        for k in (1..16).step_by(2) {
+            assert!(f[k] <= f[1], "{method:?}: frame {} FLIP {} above frame 2's {}", k + 1, f[k], f[1]);
         }
-        for k in 1..16 {
-            let best = f[..k].iter().cloned().fold(f64::INFINITY, f64::min);
-            assert!(f[k] <= 1.2 * best, "{method:?}: frame {} FLIP {} vs best before {best}", k + 1, f[k]);
+        for (a, b) in [(3, 7), (7, 15)] {
+            assert!(f[b] < f[a], "{method:?}: frame {} FLIP {} not below frame {}'s {}", b + 1, f[b], a + 1, f[a]);
         }
         if method.is_adaptive() {
             assert!(f[15] <= rgss, "{method:?}: 16 frames FLIP {} above rgss's {rgss}", f[15]);
@@ -241,7 +235,8 @@ fn the_decision_refines_where_history_was_lost() {
     let mut r = renderer(BackendChoice::Bvh, scene);
     let prev = r.scene().camera.clone();
     let cur = Camera { eye: prev.eye + Vec3::X * 0.15, target: prev.target + Vec3::X * 0.15, ..prev.clone() };
-    let verdict = HistoryTest::default().history(&cur, &surfaces(&mut r, &cur, w, h), &prev, &surfaces(&mut r, &prev, w, h));
+    let verdict =
+        HistoryTest::default().history(&cur, &surfaces(&mut r, &cur, w, h), &prev, &surfaces(&mut r, &prev, w, h));
     let rejected = verdict.iter().filter(|v| matches!(v, History::Rejected(_))).count() as u64;
     let s = RenderSettings { width: w, height: h, ..settings(Method::Tri, f32::INFINITY, true) };
     let mut alone = RenderSettings { width: w, height: h, ..settings(Method::Tri, f32::INFINITY, false) };

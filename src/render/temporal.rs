@@ -22,15 +22,20 @@ pub struct History {
     pub previous: Option<FrameUniforms>,
 }
 
-/// Frame k's lattice shift, in screen pixels: a 4×4 grid across one finest spacing h, visited
-/// so that each frame fills the largest gap the ones before it left (bit-reversed, x and y
-/// interleaved). Dyadic, so a nested lattice stays exact; with S = 2 the 16 frames' finest
-/// samples are together the 8×8 grid the reference averages.
+/// The 4×4 grid points (a, b) of the jitter cycle in order: point pairs mirrored through the
+/// centre, (a, b) then (3 − a, 3 − b), so every two consecutive frames average to the unshifted
+/// lattice (a moving camera's short effective history stays centred); the four points nearest the
+/// centre first, then the corners, then the rest.
+const JITTER_ORDER: [[u8; 2]; 8] = [[1, 1], [2, 1], [0, 0], [3, 0], [2, 0], [3, 1], [1, 0], [0, 1]];
+
+/// Frame k's lattice shift, in screen pixels: a point of the 4×4 grid across one finest spacing
+/// h (offsets ±h/8, ±3h/8 a side) in `JITTER_ORDER`. Dyadic, so a nested lattice stays exact;
+/// with S = 2 the 16 frames' finest samples are together the 8×8 grid the reference averages.
 pub fn jitter(k: u64, spacing: f32) -> [f32; 2] {
     let k = k % 16;
-    let a = ((k & 1) << 1) | ((k >> 2) & 1);
-    let b = (((k >> 1) & 1) << 1) | ((k >> 3) & 1);
-    [a, b].map(|v| ((v as f32 + 0.5) / 4.0 - 0.5) * spacing)
+    let [a, b] = JITTER_ORDER[(k / 2) as usize];
+    let (a, b) = if k % 2 == 1 { (3 - a, 3 - b) } else { (a, b) };
+    [a, b].map(|v| ((f32::from(v) + 0.5) / 4.0 - 0.5) * spacing)
 }
 
 /// The temporal pass's push constants for this frame.
@@ -133,15 +138,19 @@ mod tests {
     use super::*;
 
     #[test]
-    fn sixteen_jitters_fill_the_4x4_grid_and_each_half_early() {
-        let mut seen: Vec<[i32; 2]> = (0..16).map(|k| jitter(k, 4.0).map(|v| (v + 1.5) as i32)).collect();
-        // The first four already cover each quadrant of the cell.
-        let quadrants: std::collections::BTreeSet<_> = seen[..4].iter().map(|p| [p[0] / 2, p[1] / 2]).collect();
-        assert_eq!(quadrants.len(), 4, "{seen:?}");
+    fn sixteen_jitters_fill_the_4x4_grid_in_mirrored_pairs() {
+        let grid = |k: u64| jitter(k, 4.0).map(|v| (v + 1.5) as i32);
+        let mut seen: Vec<[i32; 2]> = (0..16).map(grid).collect();
+        for k in (0..16).step_by(2) {
+            let (a, b) = (jitter(k, 1.0), jitter(k + 1, 1.0));
+            assert_eq!([a[0] + b[0], a[1] + b[1]], [0.0, 0.0], "frames {k} and {} are not mirrored", k + 1);
+        }
+        // The first four are the points nearest the centre (±h/8 each way).
+        assert!((0..4).all(|k| jitter(k, 8.0).iter().all(|v| v.abs() == 1.0)), "{seen:?}");
         seen.sort();
         seen.dedup();
         assert_eq!(seen.len(), 16);
         assert_eq!(jitter(16, 1.0), jitter(0, 1.0));
-        assert_eq!(jitter(0, 0.5), [-0.1875, -0.1875]);
+        assert_eq!(jitter(0, 0.5), [-0.0625, -0.0625]);
     }
 }
