@@ -193,6 +193,16 @@ struct DecidePush {
     uint pad2;
 };
 
+// Push constants of the coverage pass over a decided level (`--coverage thin`, cover.comp).
+struct CoverPush {
+    uvec2 dims;          // samples of the level
+    vec2 origin;         // its lattice origin: sample (i, j) at origin + (i + ½ [+ ½ odd tri rows], j + ½)·h
+    float spacing;       // h: the sliver width and the flagging radius, in screen pixels
+    uint tri;            // 1: offset-row lattice
+    uint pad0;
+    uint pad1;
+};
+
 #define METRIC_COLOUR   0u
 #define METRIC_GEOMETRY 1u
 #define METRIC_BOTH     2u

@@ -26,6 +26,7 @@ layout(std430, set = 0, binding = 17) buffer TexRefProbe { TexRef tex_ref_probe[
 layout(std430, set = 0, binding = 18) buffer TriVec4Probe { TriVec4 tri_vec4_probe[]; };
 layout(std430, set = 0, binding = 19) buffer SkyProbe { SkyGpu sky_probe[]; };
 layout(std430, set = 0, binding = 20) buffer TemporalProbe { TemporalPush temporal_probe[]; };
+layout(std430, set = 0, binding = 21) buffer CoverProbe { CoverPush cover_probe[]; };
 
 void main() {
     // Touch every block so none is optimised away.
@@ -33,5 +34,6 @@ void main() {
         + light_probe[0].cdf_end + node_probe[0].bmax.z + float(counter_probe[0].paths)
         + float(trace_push_probe[0].mode) + float(args_probe[0].count) + float(refine_probe[0].table_base) + float(support_probe[0].coincident.y) + float(post_probe[0].bgra) + float(decide_probe[0].pad2) + float(resolve_push_probe[0].write_radiance)
         + punctual_probe[0].range + tri_uv_probe[0].uv2_pad.w + material_probe[1].emissive_tex.lod_bias
-        + tex_ref_probe[0].lod_bias + tri_vec4_probe[0].v2.w + sky_probe[0].up.w + float(temporal_probe[0].pad1);
+        + tex_ref_probe[0].lod_bias + tri_vec4_probe[0].v2.w + sky_probe[0].up.w + float(temporal_probe[0].pad1)
+        + float(cover_probe[0].pad1);
 }

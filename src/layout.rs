@@ -247,6 +247,18 @@ pub struct DecidePush {
     pub pad2: u32,
 }
 
+/// Push constants of the coverage pass (`CoverPush` in common.glsl).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct CoverPush {
+    pub dims: [u32; 2],
+    pub origin: [f32; 2],
+    pub spacing: f32,
+    pub tri: u32,
+    pub pad0: u32,
+    pub pad1: u32,
+}
+
 pub const METRIC_COLOUR: u32 = 0;
 pub const METRIC_GEOMETRY: u32 = 1;
 pub const METRIC_BOTH: u32 = 2;

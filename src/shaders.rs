@@ -48,6 +48,7 @@ pub fn edge_ids(backend: Backend) -> &'static [u8] {
 pub const RESOLVE: &[u8] = spirv!("resolve");
 pub const LAYOUT_PROBE: &[u8] = spirv!("layout_probe");
 pub const DECIDE: &[u8] = spirv!("decide");
+pub const COVER: &[u8] = spirv!("cover");
 pub const FXAA: &[u8] = spirv!("fxaa");
 pub const UPSCALE: &[u8] = spirv!("upscale");
 pub const SHARPEN: &[u8] = spirv!("sharpen");

@@ -176,6 +176,7 @@ fn host_structs_match_glsl() {
         [taps01, taps23, weights, parent, has_coincident, coincident, row_taps, row_weights, pad]
     );
     check_layout!(r, "DecidePush", DecidePush, [dims, tri, threshold, record_decisions, metric, pad1, pad2]);
+    check_layout!(r, "CoverPush", CoverPush, [dims, origin, spacing, tri, pad0, pad1]);
     check_layout!(
         r,
         "RefinePush",

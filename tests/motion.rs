@@ -757,6 +757,7 @@ fn reference_images_are_cached_per_pose() {
         lattice: trisample::sampling::Lattice::Nested,
         finests: vec![trisample::sampling::Finest::Lattice],
         metrics: vec![trisample::sampling::Metric::Colour],
+        coverages: vec![trisample::sampling::Coverage::Off],
         baselines: trisample::bench::Baselines::NONE,
         exposure_given: false,
         out_dir: d.clone(),

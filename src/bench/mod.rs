@@ -17,7 +17,7 @@ pub mod timing;
 
 use crate::metrics::{compare_with_map, missed_features, ErrorMetrics};
 use crate::render::{RenderSettings, Renderer};
-use crate::sampling::{Finest, Lattice, Method, Metric, Rule, SamplingSettings, Upscaler};
+use crate::sampling::{Coverage, Finest, Lattice, Method, Metric, Rule, SamplingSettings, Upscaler};
 use anyhow::Result;
 use std::path::PathBuf;
 use timing::{time_frames, Timing};
@@ -42,6 +42,8 @@ pub struct RunSpec {
     pub finest: Finest,
     /// quad and tri: what the decision reads ("colour" for every other method).
     pub metric: Metric,
+    /// quad and tri: coverage for thin features ("off" for every other method).
+    pub coverage: Coverage,
 }
 
 /// The methods users pick instead that a sweep includes (`--baselines`), and their parameters.
@@ -121,6 +123,8 @@ pub struct BenchSettings {
     pub finests: Vec<Finest>,
     /// Decision metrics to sweep (quad and tri).
     pub metrics: Vec<Metric>,
+    /// Coverage modes to sweep (quad and tri).
+    pub coverages: Vec<Coverage>,
     pub baselines: Baselines,
     /// `--exposure` was given: it holds for every scene (else files added to a suite take
     /// their metered exposure).
@@ -146,6 +150,7 @@ impl BenchSettings {
             selective_samples: None,
             finest: Finest::Lattice,
             metric: Metric::Colour,
+            coverage: Coverage::Off,
         };
         let mut specs = vec![base(Method::Classic, 1), base(Method::Ssaa, ss), base(Method::Rgss, 2)];
         let b = &self.baselines;
@@ -174,13 +179,24 @@ impl BenchSettings {
             if !wanted {
                 continue;
             }
-            for &metric in &self.metrics {
-                for &rule in &self.rules {
-                    for &levels in &self.levels {
-                        for &threshold in &self.thresholds {
-                            let spec =
-                                RunSpec { method, rule, levels, ss, threshold, finest, metric, ..base(method, ss) };
-                            specs.push(spec);
+            for &coverage in &self.coverages {
+                for &metric in &self.metrics {
+                    for &rule in &self.rules {
+                        for &levels in &self.levels {
+                            for &threshold in &self.thresholds {
+                                let spec = RunSpec {
+                                    method,
+                                    rule,
+                                    levels,
+                                    ss,
+                                    threshold,
+                                    finest,
+                                    metric,
+                                    coverage,
+                                    ..base(method, ss)
+                                };
+                                specs.push(spec);
+                            }
                         }
                     }
                 }
@@ -205,6 +221,7 @@ impl RunSpec {
             mask_threshold: if self.method == Method::Selective { self.threshold } else { base.mask_threshold },
             finest: self.finest,
             metric: self.metric,
+            coverage: self.coverage,
             ..base.clone()
         }
     }
@@ -218,7 +235,8 @@ impl RunSpec {
                     Metric::Geometry => " geometry",
                     Metric::Both => " both",
                 };
-                format!("{}{finest}{metric} {} L={}", self.method.name(), self.rule_name(), self.levels)
+                let coverage = if self.coverage == Coverage::Thin { " cover" } else { "" };
+                format!("{}{finest}{metric}{coverage} {} L={}", self.method.name(), self.rule_name(), self.levels)
             }
             Method::Ssaa => format!("ssaa S={}", self.ss),
             Method::Upscale => format!(

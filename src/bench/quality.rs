@@ -363,6 +363,7 @@ pub(crate) mod tests {
                 selective_samples: None,
                 finest: crate::sampling::Finest::Lattice,
                 metric: crate::sampling::Metric::Colour,
+                coverage: crate::sampling::Coverage::Off,
             },
             fps,
             frame_ms: ms,

@@ -377,6 +377,7 @@ mod tests {
                 lattice: Lattice::Nested,
                 finests: vec![crate::sampling::Finest::Lattice],
                 metrics: vec![crate::sampling::Metric::Colour],
+                coverages: vec![crate::sampling::Coverage::Off],
                 baselines: crate::bench::Baselines::NONE,
                 exposure_given: false,
                 out_dir: "out".into(),

@@ -3,7 +3,7 @@
 
 use crate::gpu::{DeviceSelector, GpuDesc};
 use crate::render::{BackendChoice, RenderSettings};
-use crate::sampling::{Finest, Lattice, Method, Metric, Rule, SamplingSettings, TraceMode, Upscaler};
+use crate::sampling::{Coverage, Finest, Lattice, Method, Metric, Rule, SamplingSettings, TraceMode, Upscaler};
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::Args;
 
@@ -126,6 +126,10 @@ pub struct SamplingArgs {
     /// depth), or both.
     #[arg(long, value_parser = named(&Metric::ALL, Metric::name), default_value = "colour")]
     pub metric: Metric,
+    /// quad, tri: coverage for thin features — off, or thin (after each decision, every projected
+    /// triangle narrower than the level's spacing flags the samples within one spacing of it).
+    #[arg(long, value_parser = named(&Coverage::ALL, Coverage::name), default_value = "off")]
+    pub coverage: Coverage,
     /// Reuse across frames: jittered lattices, the previous frames reprojected by each pixel's
     /// first-hit depth and blended in where they saw the same surface (classic, ssaa, rgss, quad,
     /// tri).
@@ -152,6 +156,7 @@ impl SamplingArgs {
             mask_threshold: self.mask_threshold,
             finest: self.finest,
             metric: self.metric,
+            coverage: self.coverage,
             temporal: self.temporal,
         }
     }

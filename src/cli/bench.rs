@@ -4,7 +4,7 @@
 use super::args::{named, FrameArgs, GpuArgs, PathArgs, TimingArgs, DEFAULT_PATH_FRAMES};
 use super::scene::SceneArgs;
 use crate::render::Renderer;
-use crate::sampling::{Finest, Lattice, Metric, Rule, SamplingSettings, TraceMode};
+use crate::sampling::{Coverage, Finest, Lattice, Metric, Rule, SamplingSettings, TraceMode};
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
@@ -44,6 +44,9 @@ pub struct BenchArgs {
     /// Decision metrics to sweep, comma-separated: colour, geometry, both.
     #[arg(long, value_parser = named(&Metric::ALL, Metric::name), value_delimiter = ',', default_value = "colour")]
     pub metrics: Vec<Metric>,
+    /// Coverage modes to sweep (quad and tri), comma-separated: off, thin.
+    #[arg(long, value_parser = named(&Coverage::ALL, Coverage::name), value_delimiter = ',', default_value = "off")]
+    pub coverages: Vec<Coverage>,
     /// The methods users pick instead to include, comma-separated (fxaa, upscale, checkerboard,
     /// selective; "none" for none).
     #[arg(long, value_delimiter = ',', default_value = "fxaa,upscale,checkerboard,selective")]
@@ -163,6 +166,7 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
         lattice: a.lattice,
         finests: a.finests.clone(),
         metrics: a.metrics.clone(),
+        coverages: a.coverages.clone(),
         baselines,
         exposure_given: a.frame.exposure.is_some(),
         out_dir: a.out_dir.clone(),

@@ -172,6 +172,7 @@ pub fn frame_json(r: &Renderer, s: &RenderSettings, f: &Frame, validation_messag
         "lattice": s.sampling.lattice,
         "finest": s.sampling.finest,
         "metric": s.sampling.metric,
+        "coverage": s.sampling.coverage,
         "trace_mode": s.sampling.trace_mode,
         "ss": s.sampling.effective_ss(),
         "level_bytes": f.stats.level_bytes,

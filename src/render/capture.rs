@@ -27,6 +27,9 @@ pub struct LevelCapture {
     pub state: Vec<u32>,
     /// Per sample (contrast, flag) when a finer level was decided from this one.
     pub decision: Option<Vec<(f32, bool)>>,
+    /// Per sample, the flag bit the refinement read (the decision's, ORed with coverage's), for
+    /// the levels a finer one is decided from.
+    pub flags: Option<Vec<bool>>,
     /// Geometry-aware decisions: every sample's packed first hit (`sampling::geometry`), for the
     /// levels a finer one is decided from.
     pub geo: Option<Vec<PackedGeo>>,
@@ -60,6 +63,7 @@ struct LevelReadback {
     color: Option<Buffer>,
     traced: Option<Buffer>,
     decisions: Option<Buffer>,
+    flags: Option<Buffer>,
     hits: Option<Buffer>,
     geo: Option<Buffer>,
 }
@@ -124,8 +128,9 @@ impl Renderer {
                     };
                 let traced = copy(lt.traced.as_ref(), "traced", rec)?;
                 let decisions = copy(lt.decisions.as_ref(), "decisions", rec)?;
+                let flags = copy(lt.flags.as_ref(), "flags", rec)?;
                 let hits = copy(lt.hits.as_ref(), "hits", rec)?;
-                copies.push(LevelReadback { color, traced, decisions, hits, geo });
+                copies.push(LevelReadback { color, traced, decisions, flags, hits, geo });
             }
             rec.barrier_to_host();
             Ok(())
@@ -150,11 +155,15 @@ impl Renderer {
                 Some(b) => Some(decisions_of(&b.read::<[u32; 2]>()?[..n])),
                 None => None,
             };
+            let flags = match &rb.flags {
+                Some(b) => Some(flag_states(level, &b.read::<u32>()?)),
+                None => None,
+            };
             let geo = match &rb.geo {
                 Some(b) => Some(b.read::<PackedGeo>()?[..n].to_vec()),
                 None => None,
             };
-            levels.push(LevelCapture { level: *level, color, hit, state, decision, geo });
+            levels.push(LevelCapture { level: *level, color, hit, state, decision, flags, geo });
         }
         Ok(Capture { levels })
     }
@@ -252,6 +261,11 @@ pub struct DecideInput<'a> {
     pub colors: &'a [[f32; 4]],
     pub geo: Option<&'a [PackedGeo]>,
     pub metric: Metric,
+}
+
+/// Every sample's bit of a level's flag words, row-major.
+fn flag_states(level: &Level, words: &[u32]) -> Vec<bool> {
+    (0..level.height).flat_map(|j| (0..level.width).map(move |i| bits::traced(words, i, j, level.width))).collect()
 }
 
 fn unpack_rgba(v: u32) -> [f32; 4] {

@@ -28,6 +28,7 @@ use crate::gpu::{
 };
 use crate::image_io::Rgba8Image;
 use crate::layout::*;
+use crate::sampling::coverage::ScreenCamera;
 use crate::sampling::lattice::{support_table, SUPPORT_CLASSES};
 use crate::sampling::{
     plan_frame, CountedLevel, FramePlan, Lattice, Level, Metric, Pattern, Rows, Rule, Step, TraceMode,
@@ -385,6 +386,7 @@ impl Renderer {
             bgra,
             radiance: readback.radiance || targets.plan.temporal,
             temporal,
+            triangle_count: self.scene_buffers.triangle_count,
         };
         record_frame(&mut rec, &frame, &uniforms, &self.frame_ubo, &self.counters)?;
         rec.copy_buffer(&self.counters, &slot.counters, slot.counters.size);
@@ -502,6 +504,25 @@ impl Renderer {
         Ok(())
     }
 
+    /// The camera the coverage pass projects with at `s`'s screen (the frame's uniforms), for
+    /// its host twin `sampling::coverage::flag_slivers`.
+    pub fn screen_camera(&self, s: &RenderSettings) -> ScreenCamera {
+        let u = self.frame_uniforms(s);
+        let v3 = |v: [f32; 4]| Vec3::new(v[0], v[1], v[2]);
+        ScreenCamera {
+            eye: v3(u.cam_eye),
+            forward: v3(u.cam_forward),
+            right: v3(u.cam_right),
+            up: v3(u.cam_up),
+            screen: u.screen,
+        }
+    }
+
+    /// The world triangles as uploaded: camera-relative positions, instances flattened.
+    pub fn world_triangles(&self) -> &[[Vec3; 3]] {
+        &self.scene_buffers.geo.triangles
+    }
+
     fn frame_uniforms(&self, s: &RenderSettings) -> FrameUniforms {
         let cam = &self.scene.camera;
         let geo = &self.scene_buffers.geo;
@@ -577,6 +598,8 @@ struct FrameContext<'a> {
     radiance: bool,
     /// Temporal frames: the temporal pass's push constants.
     temporal: Option<TemporalPush>,
+    /// World triangles (the coverage pass's invocations).
+    triangle_count: u32,
 }
 
 /// The frame's commands: uniforms and counters reset, the plan's steps with a barrier after each.
@@ -650,6 +673,21 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
             // Named after the level it decides for, so a level's time includes its decision.
             rec.begin_pass(&format!("decide.level{}", level + 1))?;
             rec.dispatch(&p.decide, set, bytemuck::bytes_of(&push), groups(lv.width, lv.height));
+        }
+        Step::Cover { level } => {
+            let lv = &plan.levels[level];
+            let push = CoverPush {
+                dims: [lv.width, lv.height],
+                origin: lv.origin,
+                spacing: lv.spacing,
+                tri: lv.is_tri() as u32,
+                ..Default::default()
+            };
+            let set = t.levels[level].cover_set.as_ref().context("cover set")?;
+            // Named like its decision, so the level's time includes it.
+            rec.begin_pass(&format!("cover.level{}", level + 1))?;
+            let groups = triangle_groups(f.triangle_count, max_groups_x(rec));
+            rec.dispatch(&p.cover, set, bytemuck::bytes_of(&push), groups);
         }
         Step::Refine { level, rows } => {
             let args = t.args.as_ref().context("a refined frame without dispatch arguments")?;
@@ -760,6 +798,14 @@ fn support_tables(plan: &FramePlan) -> Vec<GpuSupportClass> {
     out
 }
 
+/// Workgroups of 64 for one invocation a triangle: along x up to the device's limit, then rows of
+/// them (cover.comp numbers them row-major), so millions of triangles stay one dispatch.
+fn triangle_groups(triangles: u32, max_x: u32) -> [u32; 3] {
+    let groups = triangles.div_ceil(64).max(1);
+    let x = groups.min(max_x);
+    [x, groups.div_ceil(x), 1]
+}
+
 /// The device's limit on workgroups along x (the trace list's indirect dispatch stays within it).
 fn max_groups_x(rec: &Recorder) -> u32 {
     rec.gpu().limits.max_compute_work_group_count[0].clamp(1, 65535)
@@ -838,5 +884,21 @@ fn frame_stats(
         gpu_timing,
         levels: level_stats,
         level_bytes,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::triangle_groups;
+
+    #[test]
+    fn triangle_groups_cover_every_triangle_within_the_device_limit() {
+        assert_eq!(triangle_groups(0, 65535), [1, 1, 1]);
+        assert_eq!(triangle_groups(64, 65535), [1, 1, 1]);
+        assert_eq!(triangle_groups(65, 65535), [2, 1, 1]);
+        // 10M triangles: 156 250 groups, in rows of the limit.
+        let [x, y, _] = triangle_groups(10_000_000, 65535);
+        assert!(x <= 65535 && u64::from(x) * u64::from(y) * 64 >= 10_000_000);
+        assert!(u64::from(x) * u64::from(y - 1) * 64 < 10_000_000);
     }
 }

@@ -2,7 +2,7 @@
 //! SPIR-V (the GLSL declares each binding once); descriptor sets bind resources by name.
 
 use crate::gpu::{ComputePipeline, ComputePipelineDesc, Gpu};
-use crate::layout::{DecidePush, PostPush, RefinePush, ResolvePush, TemporalPush, TracePush};
+use crate::layout::{CoverPush, DecidePush, PostPush, RefinePush, ResolvePush, TemporalPush, TracePush};
 use crate::scene::ShadingFeatures;
 use crate::shaders::{self, Backend};
 use anyhow::Result;
@@ -10,6 +10,8 @@ use anyhow::Result;
 pub(crate) struct Pipelines {
     pub trace: ComputePipeline,
     pub decide: ComputePipeline,
+    /// Coverage for thin features: slivers flag a decided level's samples (issue 13).
+    pub cover: ComputePipeline,
     pub refine: ComputePipeline,
     pub resolve: ComputePipeline,
     /// The passes of the methods users pick instead (issue 12).
@@ -40,6 +42,7 @@ impl Pipelines {
                 &shading_constants(features),
             )?,
             decide: create(gpu, "decide", shaders::DECIDE, std::mem::size_of::<DecidePush>(), &[])?,
+            cover: create(gpu, "cover", shaders::COVER, std::mem::size_of::<CoverPush>(), &[])?,
             refine: create(gpu, "refine", shaders::REFINE, std::mem::size_of::<RefinePush>(), &[])?,
             resolve: create(gpu, "resolve", shaders::RESOLVE, std::mem::size_of::<ResolvePush>(), &[])?,
             fxaa: create(gpu, "fxaa", shaders::FXAA, POST, &[])?,

@@ -29,6 +29,8 @@ pub(crate) struct LevelTargets {
     pub flags: Option<Buffer>,
     pub trace_set: DescriptorSet,
     pub decide_set: Option<DescriptorSet>,
+    /// Coverage for thin features: the scene's triangles and this level's flags.
+    pub cover_set: Option<DescriptorSet>,
     pub refine_set: Option<DescriptorSet>,
     /// Captures: (contrast bits, flag) of every sample, for levels a finer one is decided from.
     pub decisions: Option<Buffer>,
@@ -190,6 +192,8 @@ impl Targets {
         for l in 0..n - 1 {
             let set = t.decide_set(sh, l)?;
             t.levels[l].decide_set = Some(set);
+            let set = t.cover_set(sh, l)?;
+            t.levels[l].cover_set = Some(set);
         }
         for l in 1..n {
             let set = t.refine_set(sh, l)?;
@@ -261,7 +265,18 @@ impl Targets {
         let outputs =
             TraceOutputs { color: color.as_ref(), traced: traced.as_ref(), hits: hits.as_ref(), geo: geo.as_ref() };
         let trace_set = self.trace_set(sh, l, &outputs)?;
-        Ok(LevelTargets { color, traced, flags, trace_set, decide_set: None, refine_set: None, decisions, hits, geo })
+        Ok(LevelTargets {
+            color,
+            traced,
+            flags,
+            trace_set,
+            decide_set: None,
+            cover_set: None,
+            refine_set: None,
+            decisions,
+            hits,
+            geo,
+        })
     }
 
     fn trace_set(&self, sh: &Shared, l: u32, out: &TraceOutputs) -> Result<DescriptorSet> {
@@ -299,6 +314,21 @@ impl Targets {
                 ("Flags", Binding::Storage(lt.flags.as_ref().expect("a decided level has flags"))),
                 ("Decisions", Binding::Storage(lt.decisions.as_ref().unwrap_or(&self._dummy_buffer))),
                 ("coarse_geo", Binding::Image(lt.geo.as_ref().unwrap_or(&self._dummy_geo))),
+            ],
+        )
+    }
+
+    /// Made for every decided level (a descriptor set, no memory), so `--coverage` needs no
+    /// targets of its own and does not change a frame's shape.
+    fn cover_set(&self, sh: &Shared, l: usize) -> Result<DescriptorSet> {
+        let flags = self.levels[l].flags.as_ref().expect("a decided level has flags");
+        sh.gpu.create_descriptor_set(
+            &format!("level{l}.cover"),
+            &sh.pipelines.cover,
+            &[
+                ("FrameBlock", Binding::Uniform(sh.frame_ubo)),
+                ("Triangles", Binding::Storage(&sh.scene.triangles)),
+                ("Flags", Binding::Storage(flags)),
             ],
         )
     }

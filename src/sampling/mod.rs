@@ -3,6 +3,7 @@
 //! The GPU passes live in shaders/; this module says what they compute, free of Vulkan.
 
 pub mod bits;
+pub mod coverage;
 pub mod geometry;
 pub mod host;
 pub mod lattice;
@@ -135,6 +136,29 @@ impl Metric {
     }
 }
 
+/// Coverage for thin features (issue 13, part 3): a feature thinner than a level's spacing can
+/// fall between its samples, so no decision ever sees it. `Thin` adds, after each decision, a
+/// pass over the scene's triangles that flags the samples within one spacing of every projected
+/// sliver (a triangle narrower than the spacing: `coverage.rs`), so their finer samples are
+/// traced.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Coverage {
+    Off,
+    Thin,
+}
+
+impl Coverage {
+    pub const ALL: [Coverage; 2] = [Coverage::Off, Coverage::Thin];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Coverage::Off => "off",
+            Coverage::Thin => "thin",
+        }
+    }
+}
+
 impl Method {
     pub const ALL: [Method; 9] = [
         Method::Classic,
@@ -252,6 +276,8 @@ pub struct SamplingSettings {
     pub finest: Finest,
     /// quad and tri: what the decision reads.
     pub metric: Metric,
+    /// quad and tri: whether projected slivers flag the samples around them too.
+    pub coverage: Coverage,
     /// Reuse across frames (issue 14): each frame's lattice is jittered, the previous frames'
     /// result is reprojected with each pixel's first-hit depth and blended in where it still sees
     /// the same surface (`temporal.comp`). Classic, ssaa, rgss, quad and tri.
@@ -277,6 +303,7 @@ impl Default for SamplingSettings {
             mask_threshold: 0.05,
             finest: Finest::Lattice,
             metric: Metric::Colour,
+            coverage: Coverage::Off,
             temporal: false,
         }
     }
@@ -335,6 +362,13 @@ impl SamplingSettings {
                  grid (--method quad --ss 2)",
                 self.method.name(),
                 self.ss
+            );
+        }
+        if self.coverage == Coverage::Thin && !self.method.is_adaptive() {
+            bail!(
+                "--coverage thin with --method {}: coverage flags the samples of the adaptive methods' levels \
+                 (--method quad or tri)",
+                self.method.name()
             );
         }
         if self.temporal && !self.method.supports_temporal() {

@@ -9,7 +9,7 @@
 //! quarter of its size and are kept whole, and are decided on once for all the strips.
 
 use super::levels::{plan_levels, with_rgss_finest, Level, Pattern};
-use super::{Finest, Lattice, Method, SamplingSettings, Upscaler};
+use super::{Coverage, Finest, Lattice, Method, SamplingSettings, Upscaler};
 use anyhow::Result;
 
 /// Rows [first, first + count) of a level, or of the screen.
@@ -32,6 +32,9 @@ pub enum Step {
     TraceAll { level: usize, rows: Rows },
     /// Contrast of every sample of a level, flagged where d ≥ τ.
     Decide { level: usize },
+    /// `--coverage thin`: flag the samples of a decided level within one spacing of a projected
+    /// sliver of the scene (one invocation per world triangle, `shaders/cover.comp`).
+    Cover { level: usize },
     /// Refine `rows` of `level`: each sample is reused, marked for tracing, or interpolated from
     /// `level − 1`, by the flags of `level − 1`.
     Refine { level: usize, rows: Rows },
@@ -256,14 +259,15 @@ pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<Frame
     if n > 1 {
         steps.push(Step::TraceAll { level: 0, rows: Rows::all(levels[0].height) });
     }
+    let cover = s.coverage == Coverage::Thin;
     for (level, l) in levels.iter().enumerate().take(n - 1).skip(1) {
-        steps.push(Step::Decide { level: level - 1 });
+        push_decide(&mut steps, level - 1, cover);
         steps.push(Step::Refine { level, rows: Rows::all(l.height) });
         steps.push(Step::TraceMarked { level, rows: Rows::all(l.height) });
     }
     if n > 1 {
         // The finest level's strips all refine from one decision on the level above it.
-        steps.push(Step::Decide { level: n - 2 });
+        push_decide(&mut steps, n - 2, cover);
     }
     let budget = if s.strip_samples == 0 { u64::from(width) * u64::from(height) } else { s.strip_samples };
     let strip = strip_rows(&finest, ss, budget);
@@ -292,6 +296,15 @@ pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<Frame
         screen: [width, height],
     };
     Ok(with_temporal(plan, s.temporal))
+}
+
+/// The decision on `level`, and with coverage the slivers' flags on the same level after it (both
+/// only OR flag bits in, so the order is free; after keeps decide's captured flags its own).
+fn push_decide(steps: &mut Vec<Step>, level: usize, cover: bool) {
+    steps.push(Step::Decide { level });
+    if cover {
+        steps.push(Step::Cover { level });
+    }
 }
 
 /// Temporal reuse: the pixel hits first, the blend with history last.
@@ -375,6 +388,39 @@ mod tests {
                 assert_eq!(p.strip_rows, h * ss, "{w}x{h}: an unbounded budget is one strip");
             }
         }
+    }
+
+    #[test]
+    fn coverage_follows_every_decision_on_the_same_level() {
+        let mut s = settings(Method::Quad, 3, 2);
+        let off = plan_frame(64, 48, &s).unwrap();
+        s.coverage = Coverage::Thin;
+        let thin = plan_frame(64, 48, &s).unwrap();
+        let decided: Vec<usize> = thin
+            .steps
+            .iter()
+            .filter_map(|s| if let Step::Decide { level } = s { Some(*level) } else { None })
+            .collect();
+        assert_eq!(decided, vec![0, 1]);
+        for (k, step) in thin.steps.iter().enumerate() {
+            if let Step::Decide { level } = step {
+                assert_eq!(thin.steps[k + 1], Step::Cover { level: *level });
+            }
+        }
+        // Without coverage the plan is what it was; with it, only the cover steps are new.
+        let without: Vec<Step> = thin.steps.iter().copied().filter(|s| !matches!(s, Step::Cover { .. })).collect();
+        assert_eq!(without, off.steps);
+        assert!(off.steps.iter().all(|s| !matches!(s, Step::Cover { .. })));
+    }
+
+    #[test]
+    fn coverage_is_for_the_adaptive_methods() {
+        for method in [Method::Classic, Method::Ssaa, Method::Rgss, Method::Fxaa] {
+            let s = SamplingSettings { coverage: Coverage::Thin, ..settings(method, 3, 2) };
+            assert!(plan_frame(64, 48, &s).is_err(), "{method:?}");
+        }
+        let one = SamplingSettings { coverage: Coverage::Thin, ..settings(Method::Tri, 1, 2) };
+        assert!(plan_frame(64, 48, &one).unwrap().steps.iter().all(|s| !matches!(s, Step::Cover { .. })));
     }
 
     #[test]
