@@ -35,7 +35,8 @@ pub enum Command {
     /// Render one frame to a PNG.
     Render(RenderArgs),
     /// Measure the speed/accuracy trade: all methods, a τ sweep, error against a reference.
-    Bench(BenchArgs),
+    /// Boxed: its sweep lists make it much the largest variant.
+    Bench(Box<BenchArgs>),
     /// Side-by-side measurements of implementation choices (back-ends, scaling, specialisation,
     /// list vs flag tracing), each ratio from one run.
     Perf(PerfArgs),
