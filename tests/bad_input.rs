@@ -371,6 +371,9 @@ fn impossible_frame_values() {
     let rotated = ["--finest rgss", "--method quad --ss 2"];
     assert_fails(&render(&["--method", "tri", "--finest", "rgss"]), 1, &rotated);
     assert_fails(&render(&["--method", "quad", "--ss", "4", "--finest", "rgss"]), 1, &rotated);
+    let coverage = ["--coverage thin with --method ssaa", "(--method quad or tri)"];
+    assert_fails(&render(&["--method", "ssaa", "--coverage", "thin"]), 1, &coverage);
+    assert_fails(&render(&["--method", "tri", "--coverage", "wide"]), 2, &["'wide'", "[possible values: off, thin]"]);
     assert_fails(&render(&["--light-samples", "5000"]), 1, &["--light-samples 5000: at most 1024"]);
     assert_fails(&render(&["--light-samples", "-1"]), 2, &["unexpected argument '-1'"]);
     assert_fails(&render(&["--ss", "0"]), 1, &["--ss 0", "power of two from 1 to 16"]);
