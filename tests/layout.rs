@@ -181,6 +181,7 @@ fn host_structs_match_glsl() {
         DecidePush,
         [dims, tri, threshold, record_decisions, metric, spacing, history, origin]
     );
+    check_layout!(r, "CoverPush", CoverPush, [dims, origin, spacing, tri, pad0, pad1]);
     check_layout!(
         r,
         "RefinePush",

@@ -364,6 +364,7 @@ pub(crate) mod tests {
                 finest: crate::sampling::Finest::Lattice,
                 metric: crate::sampling::Metric::Colour,
                 temporal: false,
+                coverage: crate::sampling::Coverage::Off,
             },
             fps,
             frame_ms: ms,

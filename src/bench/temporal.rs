@@ -515,7 +515,15 @@ fn slug_still(spec: &RunSpec) -> String {
     let tau = if spec.threshold.is_finite() { format!("{}", spec.threshold) } else { "inf".into() };
     match spec.method {
         Method::Quad | Method::Tri => {
-            format!("{}-{}-l{}-t{tau}", spec.method.name(), spec.rule.name(), spec.levels)
+            // Every swept choice that tells two adaptive runs apart, so their GIFs do not collide.
+            let finest = if spec.finest == crate::sampling::Finest::Rgss { "-rgss" } else { "" };
+            let metric = if spec.metric == crate::sampling::Metric::Colour {
+                String::new()
+            } else {
+                format!("-{}", spec.metric.name())
+            };
+            let cover = if spec.coverage == crate::sampling::Coverage::Thin { "-cover" } else { "" };
+            format!("{}{finest}{metric}{cover}-{}-l{}-t{tau}", spec.method.name(), spec.rule.name(), spec.levels)
         }
         Method::Ssaa => format!("ssaa-s{}", spec.ss),
         m => m.name().to_string(),
