@@ -287,6 +287,9 @@ fn bench_suite_writes_every_file_and_field() {
         "4",
         "--rules",
         "support",
+        // One quad curve (the default at S = 2 adds the rotated grid's): the counts below.
+        "--finests",
+        "lattice",
         "--thresholds",
         "0,0.05,inf",
         "--baselines",

@@ -120,8 +120,9 @@ pub struct SamplingArgs {
     #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
     pub mask_threshold: f32,
     /// quad: the finest level's pattern, the square lattice or the rotated grid (rgss; --ss 2).
-    #[arg(long, value_parser = named(&Finest::ALL, Finest::name), default_value = "lattice")]
-    pub finest: Finest,
+    /// Default: rgss for quad at --ss 2 (measured best), lattice otherwise.
+    #[arg(long, value_parser = named(&Finest::ALL, Finest::name))]
+    pub finest: Option<Finest>,
     /// quad, tri: what decides refinement — colour contrast, geometric edges (object, normal,
     /// depth), or both.
     #[arg(long, value_parser = named(&Metric::ALL, Metric::name), default_value = "colour")]
@@ -154,7 +155,7 @@ impl SamplingArgs {
             sharpness: self.sharpness,
             selective_samples: self.selective_samples,
             mask_threshold: self.mask_threshold,
-            finest: self.finest,
+            finest: self.finest.unwrap_or_else(|| Finest::default_for(self.method, self.ss)),
             metric: self.metric,
             coverage: self.coverage,
             temporal: self.temporal,

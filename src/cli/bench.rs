@@ -39,7 +39,8 @@ pub struct BenchArgs {
     #[arg(long, value_parser = named(&TraceMode::ALL, TraceMode::name), default_value = "list")]
     pub trace_mode: TraceMode,
     /// quad's finest patterns to sweep, comma-separated: lattice, rgss (the rotated grid; --ss 2).
-    #[arg(long, value_parser = named(&Finest::ALL, Finest::name), value_delimiter = ',', default_value = "lattice")]
+    /// Default: both at --ss 2, lattice otherwise.
+    #[arg(long, value_parser = named(&Finest::ALL, Finest::name), value_delimiter = ',')]
     pub finests: Vec<Finest>,
     /// Decision metrics to sweep, comma-separated: colour, geometry, both.
     #[arg(long, value_parser = named(&Metric::ALL, Metric::name), value_delimiter = ',', default_value = "colour")]
@@ -170,7 +171,7 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
         levels: a.levels.clone(),
         rules: a.rules.clone(),
         lattice: a.lattice,
-        finests: a.finests.clone(),
+        finests: finests(a),
         metrics: a.metrics.clone(),
         coverages: a.coverages.clone(),
         baselines,
@@ -377,4 +378,13 @@ fn baselines(a: &BenchArgs) -> Result<crate::bench::Baselines> {
         mask_thresholds: if has("selective") { a.mask_thresholds.clone() } else { Vec::new() },
         selective_samples: a.selective_samples,
     })
+}
+
+/// `--finests`, or its default: the paper's lattice, and the rotated grid where S = 2 allows it.
+fn finests(a: &BenchArgs) -> Vec<Finest> {
+    match (a.finests.is_empty(), a.ss) {
+        (false, _) => a.finests.clone(),
+        (true, 2) => vec![Finest::Lattice, Finest::Rgss],
+        (true, _) => vec![Finest::Lattice],
+    }
 }

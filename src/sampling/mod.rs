@@ -100,6 +100,17 @@ pub enum Finest {
 impl Finest {
     pub const ALL: [Finest; 2] = [Finest::Lattice, Finest::Rgss];
 
+    /// The CLI's default: the rotated grid for quad at S = 2 — the best adaptive configuration on
+    /// every suite scene (docs/PERFORMANCE.md, issue 13) — and the lattice otherwise (the only
+    /// pattern tri and other S have).
+    pub fn default_for(method: Method, ss: u32) -> Finest {
+        if method == Method::Quad && ss == 2 {
+            Finest::Rgss
+        } else {
+            Finest::Lattice
+        }
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Finest::Lattice => "lattice",
