@@ -271,8 +271,8 @@ fn bench_path_writes_every_file_and_field() {
         3
     );
     let runs = v["runs"].as_array().unwrap();
-    // classic, ssaa, rgss, quad × 2 τ, tri × 2 τ.
-    assert_eq!(runs.len(), 7);
+    // classic, ssaa, rgss, quad × 2 τ, quad rgss (the default --finests at S = 2) × 2 τ, tri × 2 τ.
+    assert_eq!(runs.len(), 9);
     for (i, r) in runs.iter().enumerate() {
         for key in [
             "method",
@@ -346,15 +346,20 @@ fn bench_path_writes_every_file_and_field() {
     let csv = std::fs::read_to_string(d.join("temporal.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines[0], trisample::bench::temporal::CSV_COLUMNS.join(","));
-    assert_eq!(lines.len(), 1 + 7);
+    assert_eq!(lines.len(), 1 + 9);
     assert!(lines[1..].iter().all(|l| l.split(',').count() == trisample::bench::temporal::CSV_COLUMNS.len()));
     let fcsv = std::fs::read_to_string(d.join("temporal_frames.csv")).unwrap();
     let lines: Vec<&str> = fcsv.lines().collect();
     assert_eq!(lines[0], trisample::bench::temporal::FRAME_CSV_COLUMNS.join(","));
-    assert_eq!(lines.len(), 1 + 7 * 3);
+    assert_eq!(lines.len(), 1 + 9 * 3);
     assert!(lines[1..].iter().all(|l| l.split(',').count() == trisample::bench::temporal::FRAME_CSV_COLUMNS.len()));
     let files: Vec<&str> = v["files"].as_array().unwrap().iter().map(|f| f.as_str().unwrap()).collect();
-    assert!(files.contains(&"gif/reference.gif") && files.contains(&"gif/tri-support-l3-t0.05-flip.gif"), "{files:?}");
+    assert!(
+        files.contains(&"gif/reference.gif")
+            && files.contains(&"gif/tri-support-l3-t0.05-flip.gif")
+            && files.contains(&"gif/quad-rgss-support-l3-t0.05.gif"),
+        "{files:?}"
+    );
     for f in files {
         assert!(d.join(f).exists(), "{f} listed but not written");
     }

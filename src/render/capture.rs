@@ -214,6 +214,8 @@ impl Renderer {
                 ("Flags", Binding::Storage(&flags)),
                 ("Decisions", Binding::Storage(&decisions)),
                 ("coarse_geo", Binding::Image(&coarse_geo)),
+                // Read only with temporal reuse (push.history = 0 here): any R32UI image will do.
+                ("history_frames", Binding::Image(&coarse)),
             ],
         )?;
         let push = DecidePush {
