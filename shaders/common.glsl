@@ -192,6 +192,8 @@ struct DecidePush {
     float spacing;       // h of the coarse level and its lattice origin (screen pixels): where
     uint history;        // 1: refine every sample whose pixel lost its history (temporal.comp's check)
     vec2 origin;         //    a sample's pixel is, for the history test
+    float hysteresis;    // > 0: flagged down to hysteresis·τ where the frame before flagged nearby
+    uint pad0;
 };
 
 // Push constants of the coverage pass over a decided level (`--coverage thin`, cover.comp).

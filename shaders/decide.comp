@@ -28,6 +28,19 @@ layout(set = 0, binding = 3, rg32ui) uniform readonly uimage2D coarse_geo;
 // contrast: the rays go where reuse fails (disocclusion), as in adaptive temporal AA.
 layout(set = 0, binding = 4, r32ui) uniform readonly uimage2D history_frames;
 
+// Hysteresis (pc.hysteresis > 0): this level's flags on the frame before. A sample whose 3×3
+// neighbourhood was flagged then stays flagged while its contrast is at least hysteresis·τ, so an
+// edge moving across the lattice does not switch refinement on and off from frame to frame.
+layout(std430, set = 0, binding = 5) readonly buffer FlagsBefore { uint flag_bits_before[]; };
+
+bool flagged_nearby_before(ivec2 c) {
+    for (int k = 0; k < 9; k++) {
+        ivec2 n = c + ivec2(k % 3 - 1, k / 3 - 1);
+        if (inside_level(n, pc.dims) && (flag_bits_before[traced_word(n, pc.dims.x)] & traced_bit(n)) != 0u) return true;
+    }
+    return false;
+}
+
 bool history_lost(ivec2 c) {
     vec2 s = sample_position(uvec2(c), pc.spacing, pc.tri != 0u ? PATTERN_TRI : PATTERN_QUAD, pc.origin);
     ivec2 px = clamp(ivec2(floor(s)), ivec2(0), imageSize(history_frames) - 1);
@@ -74,7 +87,8 @@ void main() {
     // nothing), else 0; both: the larger of it and the colour contrast.
     float colour = pc.metric == METRIC_GEOMETRY || pairs == 0u ? 0.0 : sum / float(pairs);
     float contrast = edge ? max(colour, 1.0) : colour;
-    bool flag = contrast >= pc.threshold || (pc.history != 0u && history_lost(c));
+    bool flag = contrast >= pc.threshold || (pc.history != 0u && history_lost(c))
+        || (pc.hysteresis > 0.0 && contrast >= pc.hysteresis * pc.threshold && flagged_nearby_before(c));
     if (flag) atomicOr(flag_bits[traced_word(c, pc.dims.x)], traced_bit(c));
     if (pc.record_decisions != 0u) {
         decisions[uint(c.y) * pc.dims.x + uint(c.x)] = uvec2(floatBitsToUint(contrast), flag ? 1u : 0u);

@@ -246,6 +246,8 @@ pub struct DecidePush {
     pub spacing: f32,
     pub history: u32,
     pub origin: [f32; 2],
+    pub hysteresis: f32,
+    pub pad0: u32,
 }
 
 /// Push constants of the coverage pass (`CoverPush` in common.glsl).

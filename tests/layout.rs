@@ -179,7 +179,7 @@ fn host_structs_match_glsl() {
         r,
         "DecidePush",
         DecidePush,
-        [dims, tri, threshold, record_decisions, metric, spacing, history, origin]
+        [dims, tri, threshold, record_decisions, metric, spacing, history, origin, hysteresis, pad0]
     );
     check_layout!(r, "CoverPush", CoverPush, [dims, origin, spacing, tri, pad0, pad1]);
     check_layout!(

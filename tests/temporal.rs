@@ -261,3 +261,43 @@ fn the_decision_refines_where_history_was_lost() {
     }
     assert_no_validation_messages(&r);
 }
+
+/// Hysteresis keeps a decision: the first frame after a reset decides afresh (bit-identical to
+/// the frame without it); on the next frame of a still camera it only adds flags (samples whose
+/// neighbourhood was refined, with contrast in [hysteresis·τ, τ)), so at least as many samples are
+/// traced; along an orbit over the checkerboard fewer pixels change their refinement from frame
+/// to frame (the decision churn the temporal bench measures).
+#[test]
+fn hysteresis_keeps_the_decision_from_frame_to_frame() {
+    let mut r = renderer(BackendChoice::Bvh, cornell_box());
+    let plain = settings(Method::Tri, 0.05, false);
+    let kept =
+        RenderSettings { sampling: SamplingSettings { hysteresis: 0.25, ..plain.sampling.clone() }, ..plain.clone() };
+    let want = r.render(&plain).unwrap();
+    r.reset_history();
+    let first = r.render(&kept).unwrap();
+    assert!(first.image == want.image && first.stats.samples_traced == want.stats.samples_traced);
+    let second = r.render(&kept).unwrap();
+    assert!(second.stats.samples_traced > want.stats.samples_traced, "hysteresis added no sample");
+    assert_no_validation_messages(&r);
+    let churn = |h: &str| {
+        let out = std::env::temp_dir().join(format!("trisample-hyst-{h}-{}", std::process::id()));
+        let o = Command::new(env!("CARGO_BIN_EXE_trisample"))
+            .args(["bench", "--suite", "--suite-only", "checker", "--path", "orbit", "--path-frames", "6"])
+            .args(["--width", "64", "--height", "64", "--reference-ss", "2", "--thresholds", "0.05", "--levels", "3"])
+            .args(["--rules", "support", "--finests", "lattice", "--baselines", "none", "--backend", "bvh"])
+            .args(["--decision-churn", "--hysteresis", h, "--out-dir"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("checker/temporal.json")).unwrap()).unwrap();
+        let _ = std::fs::remove_dir_all(&out);
+        let tri = v["runs"].as_array().unwrap().iter().find(|r| r["method"] == "tri").unwrap().clone();
+        tri["decision_churn"]["changed_share"].as_f64().unwrap()
+    };
+    let (off, on) = (churn("0"), churn("0.25"));
+    eprintln!("changed share: off {off:.4}, hysteresis 0.25 {on:.4}");
+    assert!(on < off, "hysteresis did not steady the decision: {on} vs {off}");
+}

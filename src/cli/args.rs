@@ -136,6 +136,10 @@ pub struct SamplingArgs {
     /// tri).
     #[arg(long)]
     pub temporal: bool,
+    /// quad, tri: a temporally stable decision — a sample near one flagged on the frame before
+    /// stays flagged down to this share of τ (0: off; below 1).
+    #[arg(long, default_value_t = 0.0)]
+    pub hysteresis: f32,
 }
 
 impl SamplingArgs {
@@ -159,6 +163,7 @@ impl SamplingArgs {
             metric: self.metric,
             coverage: self.coverage,
             temporal: self.temporal,
+            hysteresis: self.hysteresis,
         }
     }
 }

@@ -98,6 +98,10 @@ pub struct BenchArgs {
     /// at the path's start.
     #[arg(long, requires = "path")]
     pub temporal: bool,
+    /// The adaptive runs' decision hysteresis (see `render --hysteresis`); with --path the
+    /// decision's stability along the path is what it changes.
+    #[arg(long, default_value_t = 0.0)]
+    pub hysteresis: f32,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -159,6 +163,7 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
         lattice: a.lattice,
         trace_mode: a.trace_mode,
         temporal: a.temporal,
+        hysteresis: a.hysteresis,
         ..SamplingSettings::default()
     });
     frame.validate()?;

@@ -173,6 +173,7 @@ pub fn frame_json(r: &Renderer, s: &RenderSettings, f: &Frame, validation_messag
         "finest": s.sampling.finest,
         "metric": s.sampling.metric,
         "temporal": s.sampling.temporal,
+        "hysteresis": s.sampling.hysteresis,
         "coverage": s.sampling.coverage,
         "trace_mode": s.sampling.trace_mode,
         "ss": s.sampling.effective_ss(),

@@ -216,6 +216,8 @@ impl Renderer {
                 ("coarse_geo", Binding::Image(&coarse_geo)),
                 // Read only with temporal reuse (push.history = 0 here): any R32UI image will do.
                 ("history_frames", Binding::Image(&coarse)),
+                // Read only with hysteresis (push.hysteresis = 0 here).
+                ("FlagsBefore", Binding::Storage(&flags)),
             ],
         )?;
         let push = DecidePush {

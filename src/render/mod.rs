@@ -167,6 +167,9 @@ pub struct Renderer {
     object_keys: Buffer,
     /// What temporal reuse keeps between frames.
     history: temporal::History,
+    /// Hysteresis: the remembered levels' flags hold the previous frame's decision (false after
+    /// new targets or a reset: the next frame decides afresh).
+    flags_remembered: bool,
     accel: SceneAccel,
     pub accel_stats: AccelStats,
     scene_buffers: SceneBuffers,
@@ -243,6 +246,7 @@ impl Renderer {
             edges: None,
             object_keys,
             history: temporal::History::default(),
+            flags_remembered: false,
             accel,
             accel_stats,
             scene_buffers,
@@ -366,7 +370,7 @@ impl Renderer {
         let settings = jittered.as_ref().unwrap_or(settings);
         if self.prepare_targets(settings, capture)? {
             // New images: no history in them.
-            self.history = temporal::History::default();
+            self.reset_history();
         }
         let index = self.idle_slot()?;
         self.prepare_readback(index, settings, readback)?;
@@ -387,6 +391,7 @@ impl Renderer {
             radiance: readback.radiance || targets.plan.temporal,
             temporal,
             triangle_count: self.scene_buffers.triangle_count,
+            hysteresis: if self.flags_remembered { settings.sampling.hysteresis } else { 0.0 },
         };
         record_frame(&mut rec, &frame, &uniforms, &self.frame_ubo, &self.counters)?;
         rec.copy_buffer(&self.counters, &slot.counters, slot.counters.size);
@@ -415,6 +420,7 @@ impl Renderer {
             temporal: targets.plan.temporal,
         });
         self.in_flight.push_back(index);
+        self.flags_remembered = targets.plan.steps.iter().any(|s| matches!(s, Step::Remember { .. }));
         if targets.plan.temporal {
             self.history = temporal::History { frame: self.history.frame + 1, previous: Some(uniforms) };
         }
@@ -436,6 +442,7 @@ impl Renderer {
     /// Forgets temporal history: the next temporal frame starts afresh (a cut, a new path).
     pub fn reset_history(&mut self) {
         self.history = temporal::History::default();
+        self.flags_remembered = false;
     }
 
     /// (Re)creates the slot's read-back buffers for this frame's size and wishes.
@@ -600,6 +607,8 @@ struct FrameContext<'a> {
     temporal: Option<TemporalPush>,
     /// World triangles (the coverage pass's invocations).
     triangle_count: u32,
+    /// The decisions' hysteresis this frame (0 when there is no previous decision to keep).
+    hysteresis: f32,
 }
 
 /// The frame's commands: uniforms and counters reset, the plan's steps with a barrier after each.
@@ -670,6 +679,8 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
                 spacing: lv.spacing,
                 history: f.temporal.as_ref().is_some_and(|t| t.history_valid != 0) as u32,
                 origin: lv.origin,
+                hysteresis: f.hysteresis,
+                ..Default::default()
             };
             let set = t.levels[level].decide_set.as_ref().context("decide set")?;
             // Named after the level it decides for, so a level's time includes its decision.
@@ -759,6 +770,14 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
             let push = f.temporal.as_ref().context("a temporal frame without its history")?;
             rec.begin_pass("temporal.check")?;
             tt.record_check(rec, p, push)?;
+        }
+        Step::Remember { level } => {
+            let lt = &t.levels[level];
+            let (flags, before) = (lt.flags.as_ref(), lt.flags_before.as_ref());
+            let (flags, before) = flags.zip(before).context("a remembered level without its flags")?;
+            // Named like its decision, so the level's time includes it.
+            rec.begin_pass(&format!("remember.level{}", level + 1))?;
+            rec.copy_buffer(flags, before, flags.size);
         }
         Step::Temporal => {
             let tt = t.temporal.as_ref().context("a temporal frame without its images")?;

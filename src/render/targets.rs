@@ -15,7 +15,7 @@ use crate::gpu::{
 };
 use crate::layout::GpuSupportClass;
 use crate::sampling::lattice::SUPPORT_CLASSES;
-use crate::sampling::{bits, memory, FramePlan, Level};
+use crate::sampling::{bits, memory, FramePlan, Level, Step};
 use anyhow::{bail, Result};
 
 /// What a level owns on the GPU.
@@ -27,6 +27,8 @@ pub(crate) struct LevelTargets {
     pub traced: Option<Buffer>,
     /// One bit a sample: contrast ≥ τ (levels a finer one is decided from).
     pub flags: Option<Buffer>,
+    /// Hysteresis: the flags of the frame before (levels the plan remembers).
+    pub flags_before: Option<Buffer>,
     pub trace_set: DescriptorSet,
     pub decide_set: Option<DescriptorSet>,
     /// Coverage for thin features: the scene's triangles and this level's flags.
@@ -230,6 +232,7 @@ impl Targets {
         for lt in &self.levels {
             bytes += lt.color.as_ref().map_or(0, image) + lt.geo.as_ref().map_or(0, image);
             bytes += lt.traced.as_ref().map_or(0, |b| b.size) + lt.flags.as_ref().map_or(0, |b| b.size);
+            bytes += lt.flags_before.as_ref().map_or(0, |b| b.size);
         }
         bytes += self.temporal.as_ref().map_or(0, TemporalTargets::bytes);
         bytes + self.list.as_ref().map_or(0, |b| b.size) + self.args.as_ref().map_or(0, |b| b.size) + self.post.bytes()
@@ -255,6 +258,9 @@ impl Targets {
         let bit_words = 4 * bits::words(level.width, level.height);
         let traced = (l > 0).then(|| storage_buffer(gpu, &format!("level{l}.traced"), bit_words)).transpose()?;
         let flags = (!finest).then(|| storage_buffer(gpu, &format!("level{l}.flags"), bit_words)).transpose()?;
+        let remembered = self.plan.steps.contains(&Step::Remember { level: l as usize });
+        let flags_before =
+            remembered.then(|| storage_buffer(gpu, &format!("level{l}.flags_before"), bit_words)).transpose()?;
         let decisions = (capture && !finest)
             .then(|| storage_buffer(gpu, &format!("level{l}.decisions"), samples * 8))
             .transpose()?;
@@ -269,6 +275,7 @@ impl Targets {
             color,
             traced,
             flags,
+            flags_before,
             trace_set,
             decide_set: None,
             cover_set: None,
@@ -315,6 +322,7 @@ impl Targets {
                 ("Decisions", Binding::Storage(lt.decisions.as_ref().unwrap_or(&self._dummy_buffer))),
                 ("coarse_geo", Binding::Image(lt.geo.as_ref().unwrap_or(&self._dummy_geo))),
                 ("history_frames", Binding::Image(self.temporal.as_ref().map_or(&self._dummy_image, |t| &t.frames))),
+                ("FlagsBefore", Binding::Storage(lt.flags_before.as_ref().unwrap_or(&self._dummy_buffer))),
             ],
         )
     }

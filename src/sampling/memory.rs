@@ -14,6 +14,8 @@
 //! - temporal reuse (`--temporal`): W·H·68 — this frame's and the previous frame's pixel hits
 //!   (16 bytes each), history before and after the blend (RGBA32F each) and the frames of
 //!   history each pixel keeps (4 bytes, read by the decisions);
+//! - a temporally stable decision (`--hysteresis`): each decided level's flags of the frame
+//!   before, the same bits again;
 //! - every buffer is at least 16 bytes (a one-block level's traced bits take 16, not 8);
 //! - the baselines (issue 12): fxaa and upscale keep the traced frame before their pass (its
 //!   pixels × 20), the edge upscaler EASU's output (W·H·4) for the sharpening; selective a list
@@ -47,6 +49,15 @@ pub fn level_bytes(plan: &FramePlan, width: u32, height: u32) -> u64 {
     if n > 1 {
         bytes += plan.levels[..n - 1].iter().map(bit_bytes).sum::<u64>();
     }
+    // Hysteresis: each remembered level's flags from the frame before.
+    bytes += plan
+        .steps
+        .iter()
+        .filter_map(|s| match s {
+            super::Step::Remember { level } => Some(bit_bytes(&plan.levels[*level])),
+            _ => None,
+        })
+        .sum::<u64>();
     if plan.geometry {
         bytes += plan.levels[..n - 1].iter().map(|l| samples(l.width, l.height) * 8).sum::<u64>();
     }

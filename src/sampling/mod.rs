@@ -293,6 +293,10 @@ pub struct SamplingSettings {
     /// result is reprojected with each pixel's first-hit depth and blended in where it still sees
     /// the same surface (`temporal.comp`). Classic, ssaa, rgss, quad and tri.
     pub temporal: bool,
+    /// A temporally stable decision (issue 14), quad and tri: a sample whose 3×3 neighbourhood
+    /// was flagged on the previous frame stays flagged down to `hysteresis · τ` (0: off, the
+    /// decision made afresh each frame; below 1). Ignored by the other methods, like τ.
+    pub hysteresis: f32,
 }
 
 impl Default for SamplingSettings {
@@ -316,6 +320,7 @@ impl Default for SamplingSettings {
             metric: Metric::Colour,
             coverage: Coverage::Off,
             temporal: false,
+            hysteresis: 0.0,
         }
     }
 }
@@ -345,6 +350,7 @@ impl SamplingSettings {
             finest: if self.method == Method::Quad { self.finest } else { Finest::Lattice },
             metric: if self.method.is_adaptive() { self.metric } else { Metric::Colour },
             temporal: self.temporal,
+            hysteresis: self.method.is_adaptive() && self.hysteresis > 0.0,
         }
     }
 
@@ -388,6 +394,13 @@ impl SamplingSettings {
                 self.method.name()
             );
         }
+        if !(0.0..1.0).contains(&self.hysteresis) {
+            bail!(
+                "--hysteresis {}: the share of τ a recently refined sample stays refined down to, from 0 (off) \
+                 to below 1",
+                self.hysteresis
+            );
+        }
         if self.mask_threshold.is_nan() || self.mask_threshold < 0.0 {
             bail!("--mask-threshold {}: must be a number >= 0 (0 flags every pixel, inf none)", self.mask_threshold);
         }
@@ -409,4 +422,5 @@ pub struct Shape {
     pub finest: Finest,
     pub metric: Metric,
     pub temporal: bool,
+    pub hysteresis: bool,
 }

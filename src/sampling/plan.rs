@@ -64,6 +64,8 @@ pub enum Step {
     /// temporal, quad and tri: which pixels keep history (the blend's test at each pixel), read by
     /// the decisions, which refine wherever it was lost.
     HistoryCheck,
+    /// hysteresis: the level's flags kept for the next frame's decision on it.
+    Remember { level: usize },
     /// temporal: the previous frames' result reprojected, tested and blended with this frame's.
     Temporal,
 }
@@ -298,7 +300,29 @@ pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<Frame
         temporal: false,
         screen: [width, height],
     };
-    Ok(with_temporal(plan, s.temporal))
+    Ok(with_temporal(with_hysteresis(plan, s.shape().hysteresis), s.temporal))
+}
+
+/// A temporally stable decision: each decided level's flags (after coverage added its own) are
+/// kept for the next frame's decision on it.
+fn with_hysteresis(mut plan: FramePlan, on: bool) -> FramePlan {
+    if !on {
+        return plan;
+    }
+    let old = std::mem::take(&mut plan.steps);
+    let mut i = 0;
+    while i < old.len() {
+        plan.steps.push(old[i]);
+        if let Step::Decide { level } = old[i] {
+            if old.get(i + 1) == Some(&Step::Cover { level }) {
+                plan.steps.push(old[i + 1]);
+                i += 1;
+            }
+            plan.steps.push(Step::Remember { level });
+        }
+        i += 1;
+    }
+    plan
 }
 
 /// The decision on `level`, and with coverage the slivers' flags on the same level after it (both
@@ -328,6 +352,26 @@ fn with_temporal(mut plan: FramePlan, temporal: bool) -> FramePlan {
 mod tests {
     use super::*;
     use crate::sampling::{Rule, TraceMode};
+
+    #[test]
+    fn hysteresis_remembers_each_decided_level_after_its_coverage() {
+        let s = SamplingSettings {
+            method: Method::Tri,
+            levels: 3,
+            hysteresis: 0.25,
+            coverage: Coverage::Thin,
+            ..SamplingSettings::default()
+        };
+        let steps = plan_frame(64, 48, &s).unwrap().steps;
+        for level in [0, 1] {
+            let d = steps.iter().position(|x| *x == Step::Decide { level }).unwrap();
+            assert_eq!(steps[d + 1..d + 3], [Step::Cover { level }, Step::Remember { level }], "{steps:?}");
+        }
+        let off = plan_frame(64, 48, &SamplingSettings { hysteresis: 0.0, ..s.clone() }).unwrap().steps;
+        assert!(!off.iter().any(|x| matches!(x, Step::Remember { .. })));
+        let classic = SamplingSettings { method: Method::Classic, coverage: Coverage::Off, ..s };
+        assert!(!plan_frame(64, 48, &classic).unwrap().steps.iter().any(|x| matches!(x, Step::Remember { .. })));
+    }
 
     fn settings(method: Method, levels: u32, ss: u32) -> SamplingSettings {
         SamplingSettings {
