@@ -3,7 +3,7 @@
 
 use crate::render::RenderSettings;
 use crate::sampling::levels::max_levels;
-use crate::sampling::{Method, SamplingSettings};
+use crate::sampling::{Finest, Method, SamplingSettings};
 use crate::scene::Camera;
 use glam::{Quat, Vec3};
 use winit::keyboard::{Key, NamedKey};
@@ -213,6 +213,8 @@ impl ViewState {
                     return Action::None;
                 }
                 self.sampling.method = m;
+                // The pattern the CLI would pick for this method (quad at S = 2: the rotated grid).
+                self.sampling.finest = Finest::default_for(m, self.sampling.ss);
             }
             ViewKey::ThresholdUp => self.sampling.threshold = threshold_up(self.sampling.threshold),
             ViewKey::ThresholdDown => self.sampling.threshold = threshold_down(self.sampling.threshold),
@@ -346,6 +348,8 @@ mod tests {
         for (k, m) in [("2", Method::Ssaa), ("3", Method::Quad), ("4", Method::Tri), ("1", Method::Classic)] {
             assert_eq!(v.key(map_key(&Key::Character(k.into())).unwrap()), Action::Changed);
             assert_eq!(v.settings().sampling.method, m);
+            let rotated = m == Method::Quad && v.settings().sampling.ss == 2;
+            assert_eq!(v.settings().sampling.finest == Finest::Rgss, rotated, "{m:?}");
         }
         assert_eq!(v.key(ViewKey::Method(Method::Classic)), Action::None);
     }
