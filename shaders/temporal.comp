@@ -111,6 +111,20 @@ vec3 fetch_history(Pinhole before, uvec4 h, vec3 p, vec2 q) {
     return wsum > 0.0 ? sum / wsum : imageLoad(history_before, ivec2(floor(q))).rgb;
 }
 
+// History clipped to this frame's 3×3 mean ± VARIANCE_GAMMA·σ around pixel px.
+vec3 clip_to_neighbourhood(ivec2 px, vec3 hist) {
+    vec3 m1 = vec3(0.0), m2 = vec3(0.0);
+    for (int k = 0; k < 9; k++) {
+        ivec2 n = clamp(px + ivec2(k % 3 - 1, k / 3 - 1), ivec2(0), ivec2(pc.screen) - 1);
+        vec3 v = imageLoad(screen_radiance, n).rgb;
+        m1 += v;
+        m2 += v * v;
+    }
+    m1 /= 9.0;
+    vec3 sigma = sqrt(max(m2 / 9.0 - m1 * m1, vec3(0.0)));
+    return clamp(hist, m1 - VARIANCE_GAMMA * sigma, m1 + VARIANCE_GAMMA * sigma);
+}
+
 void main() {
     ivec2 px = ivec2(gl_GlobalInvocationID.xy);
     if (any(greaterThanEqual(uvec2(px), pc.screen))) return;
@@ -139,21 +153,7 @@ void main() {
         // would pull the mean toward that frame (an interpolated region's neighbourhood is
         // nearly flat), so the jittered frames would never average out.
         bool moved = distance(q, vec2(px) + 0.5) > STILL_PIXELS;
-        vec3 lo = vec3(-1e30), hi = vec3(1e30);
-        if (moved) {
-            vec3 m1 = vec3(0.0), m2 = vec3(0.0);
-            for (int k = 0; k < 9; k++) {
-                ivec2 n = clamp(px + ivec2(k % 3 - 1, k / 3 - 1), ivec2(0), ivec2(pc.screen) - 1);
-                vec3 v = imageLoad(screen_radiance, n).rgb;
-                m1 += v;
-                m2 += v * v;
-            }
-            m1 /= 9.0;
-            vec3 sigma = sqrt(max(m2 / 9.0 - m1 * m1, vec3(0.0)));
-            lo = m1 - VARIANCE_GAMMA * sigma;
-            hi = m1 + VARIANCE_GAMMA * sigma;
-        }
-        hist = clamp(hist, lo, hi);
+        if (moved) hist = clip_to_neighbourhood(px, hist);
         frames = min(imageLoad(history_before, ivec2(floor(q))).a + 1.0, moved ? MOVING_FRAMES : float(pc.max_frames));
         out_c = mix(hist, c, 1.0 / frames);
     }

@@ -420,7 +420,7 @@ impl Renderer {
             temporal: targets.plan.temporal,
         });
         self.in_flight.push_back(index);
-        self.flags_remembered = targets.plan.steps.iter().any(|s| matches!(s, Step::Remember { .. }));
+        self.flags_remembered = targets.plan.remembered_levels().next().is_some();
         if targets.plan.temporal {
             self.history = temporal::History { frame: self.history.frame + 1, previous: Some(uniforms) };
         }
@@ -766,8 +766,7 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
             rec.dispatch(&p.trace, &t.levels[0].trace_set, bytemuck::bytes_of(&push), groups(s.width, s.height));
         }
         Step::HistoryCheck => {
-            let tt = t.temporal.as_ref().context("a temporal frame without its images")?;
-            let push = f.temporal.as_ref().context("a temporal frame without its history")?;
+            let (tt, push) = temporal_parts(f)?;
             rec.begin_pass("temporal.check")?;
             tt.record_check(rec, p, push)?;
         }
@@ -780,8 +779,7 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
             rec.copy_buffer(flags, before, flags.size);
         }
         Step::Temporal => {
-            let tt = t.temporal.as_ref().context("a temporal frame without its images")?;
-            let push = f.temporal.as_ref().context("a temporal frame without its history")?;
+            let (tt, push) = temporal_parts(f)?;
             rec.begin_pass("temporal")?;
             tt.record(rec, p, push)?;
         }
@@ -823,6 +821,13 @@ fn support_tables(plan: &FramePlan) -> Vec<GpuSupportClass> {
         out.extend(support_table(&w[1], &w[0]).iter().map(GpuSupportClass::of));
     }
     out
+}
+
+/// A temporal frame's images and push constants (its temporal steps need both).
+fn temporal_parts<'a>(f: &'a FrameContext) -> Result<(&'a temporal::TemporalTargets, &'a TemporalPush)> {
+    let images = f.targets.temporal.as_ref().context("a temporal frame without its images")?;
+    let push = f.temporal.as_ref().context("a temporal frame without its history")?;
+    Ok((images, push))
 }
 
 /// Workgroups of 64 for one invocation a triangle: along x up to the device's limit, then rows of

@@ -15,7 +15,7 @@ use crate::gpu::{
 };
 use crate::layout::GpuSupportClass;
 use crate::sampling::lattice::SUPPORT_CLASSES;
-use crate::sampling::{bits, memory, FramePlan, Level, Step};
+use crate::sampling::{bits, memory, FramePlan, Level};
 use anyhow::{bail, Result};
 
 /// What a level owns on the GPU.
@@ -258,7 +258,7 @@ impl Targets {
         let bit_words = 4 * bits::words(level.width, level.height);
         let traced = (l > 0).then(|| storage_buffer(gpu, &format!("level{l}.traced"), bit_words)).transpose()?;
         let flags = (!finest).then(|| storage_buffer(gpu, &format!("level{l}.flags"), bit_words)).transpose()?;
-        let remembered = self.plan.steps.contains(&Step::Remember { level: l as usize });
+        let remembered = self.plan.remembered_levels().any(|r| r == l as usize);
         let flags_before =
             remembered.then(|| storage_buffer(gpu, &format!("level{l}.flags_before"), bit_words)).transpose()?;
         let decisions = (capture && !finest)

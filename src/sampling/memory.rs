@@ -50,14 +50,7 @@ pub fn level_bytes(plan: &FramePlan, width: u32, height: u32) -> u64 {
         bytes += plan.levels[..n - 1].iter().map(bit_bytes).sum::<u64>();
     }
     // Hysteresis: each remembered level's flags from the frame before.
-    bytes += plan
-        .steps
-        .iter()
-        .filter_map(|s| match s {
-            super::Step::Remember { level } => Some(bit_bytes(&plan.levels[*level])),
-            _ => None,
-        })
-        .sum::<u64>();
+    bytes += plan.remembered_levels().map(|l| bit_bytes(&plan.levels[l])).sum::<u64>();
     if plan.geometry {
         bytes += plan.levels[..n - 1].iter().map(|l| samples(l.width, l.height) * 8).sum::<u64>();
     }

@@ -159,6 +159,14 @@ impl FramePlan {
     }
 
     /// Timed passes of the frame (the size of its timestamp pool).
+    /// The levels whose flags each frame keeps for the next (`--hysteresis`).
+    pub fn remembered_levels(&self) -> impl Iterator<Item = usize> + '_ {
+        self.steps.iter().filter_map(|s| match s {
+            Step::Remember { level } => Some(*level),
+            _ => None,
+        })
+    }
+
     pub fn passes(&self) -> u32 {
         self.steps.len() as u32
     }
@@ -264,15 +272,15 @@ pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<Frame
     if n > 1 {
         steps.push(Step::TraceAll { level: 0, rows: Rows::all(levels[0].height) });
     }
-    let cover = s.coverage == Coverage::Thin;
+    let deciding = Deciding { cover: s.coverage == Coverage::Thin, remember: s.shape().hysteresis };
     for (level, l) in levels.iter().enumerate().take(n - 1).skip(1) {
-        push_decide(&mut steps, level - 1, cover);
+        push_decide(&mut steps, level - 1, deciding);
         steps.push(Step::Refine { level, rows: Rows::all(l.height) });
         steps.push(Step::TraceMarked { level, rows: Rows::all(l.height) });
     }
     if n > 1 {
         // The finest level's strips all refine from one decision on the level above it.
-        push_decide(&mut steps, n - 2, cover);
+        push_decide(&mut steps, n - 2, deciding);
     }
     let budget = if s.strip_samples == 0 { u64::from(width) * u64::from(height) } else { s.strip_samples };
     let strip = strip_rows(&finest, ss, budget);
@@ -300,37 +308,28 @@ pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<Frame
         temporal: false,
         screen: [width, height],
     };
-    Ok(with_temporal(with_hysteresis(plan, s.shape().hysteresis), s.temporal))
+    Ok(with_temporal(plan, s.temporal))
 }
 
-/// A temporally stable decision: each decided level's flags (after coverage added its own) are
-/// kept for the next frame's decision on it.
-fn with_hysteresis(mut plan: FramePlan, on: bool) -> FramePlan {
-    if !on {
-        return plan;
-    }
-    let old = std::mem::take(&mut plan.steps);
-    let mut i = 0;
-    while i < old.len() {
-        plan.steps.push(old[i]);
-        if let Step::Decide { level } = old[i] {
-            if old.get(i + 1) == Some(&Step::Cover { level }) {
-                plan.steps.push(old[i + 1]);
-                i += 1;
-            }
-            plan.steps.push(Step::Remember { level });
-        }
-        i += 1;
-    }
-    plan
+/// What a decided level's steps add to each frame beyond the decision itself.
+#[derive(Clone, Copy)]
+struct Deciding {
+    /// `--coverage thin`: the slivers' flags too.
+    cover: bool,
+    /// `--hysteresis`: the flags kept for the next frame's decision.
+    remember: bool,
 }
 
-/// The decision on `level`, and with coverage the slivers' flags on the same level after it (both
-/// only OR flag bits in, so the order is free; after keeps decide's captured flags its own).
-fn push_decide(steps: &mut Vec<Step>, level: usize, cover: bool) {
+/// The decision on `level`; with coverage the slivers' flags on the same level after it (both
+/// only OR flag bits in, so the order is free; after keeps decide's captured flags its own); with
+/// hysteresis, last, the level's flags kept for the next frame.
+fn push_decide(steps: &mut Vec<Step>, level: usize, d: Deciding) {
     steps.push(Step::Decide { level });
-    if cover {
+    if d.cover {
         steps.push(Step::Cover { level });
+    }
+    if d.remember {
+        steps.push(Step::Remember { level });
     }
 }
 
