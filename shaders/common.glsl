@@ -193,7 +193,8 @@ struct DecidePush {
     uint history;        // 1: refine every sample whose pixel lost its history (temporal.comp's check)
     vec2 origin;         //    a sample's pixel is, for the history test
     float hysteresis;    // > 0: flagged down to hysteresis·τ where the frame before flagged nearby
-    uint pad0;
+    int reach;           // the finer level's support reach (lattice.rs `reach`), for its block map
+    uvec2 fine_blocks;   // 8×8 blocks of the finer level (flags.glsl)
 };
 
 // Push constants of the coverage pass over a decided level (`--coverage thin`, cover.comp).
@@ -202,8 +203,9 @@ struct CoverPush {
     vec2 origin;         // its lattice origin: sample (i, j) at origin + (i + ½ [+ ½ odd tri rows], j + ½)·h
     float spacing;       // h: the sliver width and the flagging radius, in screen pixels
     uint tri;            // 1: offset-row lattice
+    int reach;           // the finer level's support reach, for its block map (flags.glsl)
     uint pad0;
-    uint pad1;
+    uvec2 fine_blocks;   // 8×8 blocks of the finer level
 };
 
 #define METRIC_COLOUR   0u
@@ -244,7 +246,8 @@ struct RefinePush {
     uint max_groups_x;   // the device's maxComputeWorkGroupCount[0] (for DispatchArgs)
     uint table_base;     // this level's first SupportClass in the table
     uint fine_geo;       // 1: the fine level is decided from too: write its non-traced samples' hits
-    uint pad0;
+    uint lazy;           // 1: the finest level of a frame that does not keep what it can recompute:
+                         // only traced samples are marked, the resolve computes the others
 };
 
 #define RULE_PARENT  0u
@@ -281,6 +284,11 @@ struct ResolvePush {
     float exposure;      // level colours are exposure-scaled; the radiance output is not
     uint bgra;           // display bytes in BGRA order
     uint write_radiance; // 1: write the linear radiance too (it is read back or kept)
+    uvec2 coarse;        // samples of the level before the finest (lazy)
+    uint lazy;           // 1: non-traced finest samples are computed here from the coarser level
+    uint nested;         // 1: coincident coarse samples are reused (lazy)
+    uint table_base;     // the finest level's first SupportClass in the table (lazy)
+    uint pad0;
 };
 
 // Push constants of the passes of the methods users pick instead (issue 12): fxaa, upscale,

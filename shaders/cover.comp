@@ -15,9 +15,12 @@ layout(std140, set = 0, binding = 0) uniform FrameBlock { FrameUniforms frame; }
 // Camera-relative world triangles (the scene's, as shading reads them).
 layout(std430, set = 0, binding = 1) readonly buffer Triangles { Triangle triangles[]; };
 layout(std430, set = 0, binding = 2) buffer Flags { uint flag_bits[]; };
+// The finer level's blocks a flag reaches (flags.glsl).
+layout(std430, set = 0, binding = 3) buffer BlockBits { uint block_bits[]; };
 
 #include "camera.glsl"
 #include "lattice.glsl"
+#include "flags.glsl"
 
 // Screen position of a camera-relative point; false on or behind the eye plane (the inverse of
 // camera_dir).
@@ -90,7 +93,7 @@ void flag_near(vec2 a, vec2 b, float r) {
         for (int i = i0; i <= i1; i++) {
             vec2 p = sample_position(uvec2(i, j), h, pattern, o);
             if (distance2_to_segment(p, a, b) <= r * r) {
-                atomicOr(flag_bits[traced_word(ivec2(i, j), pc.dims.x)], traced_bit(ivec2(i, j)));
+                set_flag(ivec2(i, j), pc.dims, pc.reach, pc.fine_blocks);
             }
         }
     }

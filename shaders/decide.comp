@@ -32,6 +32,10 @@ layout(set = 0, binding = 4, r32ui) uniform readonly uimage2D history_frames;
 // neighbourhood was flagged then stays flagged while its contrast is at least hysteresis·τ, so an
 // edge moving across the lattice does not switch refinement on and off from frame to frame.
 layout(std430, set = 0, binding = 5) readonly buffer FlagsBefore { uint flag_bits_before[]; };
+// The finer level's blocks a flag reaches (flags.glsl).
+layout(std430, set = 0, binding = 6) buffer BlockBits { uint block_bits[]; };
+
+#include "flags.glsl"
 
 bool flagged_nearby_before(ivec2 c) {
     for (int k = 0; k < 9; k++) {
@@ -89,7 +93,7 @@ void main() {
     float contrast = edge ? max(colour, 1.0) : colour;
     bool flag = contrast >= pc.threshold || (pc.history != 0u && history_lost(c))
         || (pc.hysteresis > 0.0 && contrast >= pc.hysteresis * pc.threshold && flagged_nearby_before(c));
-    if (flag) atomicOr(flag_bits[traced_word(c, pc.dims.x)], traced_bit(c));
+    if (flag) set_flag(c, pc.dims, pc.reach, pc.fine_blocks);
     if (pc.record_decisions != 0u) {
         decisions[uint(c.y) * pc.dims.x + uint(c.x)] = uvec2(floatBitsToUint(contrast), flag ? 1u : 0u);
     }

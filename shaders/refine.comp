@@ -5,9 +5,11 @@
 // pass), or interpolated from the coarse level (bilinear for quad, barycentric in the coarse
 // triangle for tri). Traced samples are appended to the trace list with one atomic a subgroup
 // (a ballot ranks them), so the trace pass shoots rays of neighbouring samples together, and
-// marked in the level's traced bits. No barrier: every invocation reads only the coarse level.
-// Each sample's support comes from a table of its class (sampling/lattice.rs `support_table`):
-// the float geometry of lattice.glsl once per class, not once per sample.
+// marked in the level's traced bits. Each sample's support comes from a table of its class
+// (support.glsl): the float geometry of lattice.glsl once per class, not once per sample. The
+// finest level of a frame is lazy (pc.lazy): its untraced samples are neither computed nor
+// stored here, the resolve computes them, so this pass only marks — and skips every block whose
+// supports see no flag.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_ballot : require
 #include "common.glsl"
@@ -27,6 +29,10 @@ layout(std430, set = 0, binding = 6) readonly buffer SupportTable { SupportClass
 // fine_geo: the levels' packed first hits (geometry.glsl), where the fine level is decided from.
 layout(set = 0, binding = 7, rg32ui) uniform readonly uimage2D coarse_geo;
 layout(set = 0, binding = 8, rg32ui) uniform writeonly uimage2D fine_geo;
+// The blocks of this level a coarse flag reaches (flags.glsl).
+layout(std430, set = 0, binding = 9) readonly buffer BlockBits { uint block_bits[]; };
+
+#include "support.glsl"
 
 bool flagged(ivec2 c) {
     return (flag_bits[traced_word(c, pc.coarse_dims.x)] & traced_bit(c)) != 0u;
@@ -50,70 +56,58 @@ uvec2 interpolated_geo(ivec2 tap[4], vec4 weights, ivec2 parent) {
 }
 
 // What becomes of fine sample p: STATE_*; reused and interpolated samples get their value (and,
-// with fine_geo, their first hit).
-uint fate(ivec2 p, out uint packed, out uvec2 geo) {
+// with fine_geo, their first hit) unless the level is lazy (the resolve computes them). A sample
+// of a block no flag reaches (may_trace false) is not traced, without testing the flags.
+uint fate(ivec2 p, bool may_trace, out uint packed, out uvec2 geo) {
     packed = 0u;
     geo = uvec2(GEO_MISS, 0u);
-    SupportClass sc = support_table[pc.table_base + uint((p.x & 1) | ((p.y & 3) << 1))];
-    ivec2 base = p >> 1;
-    ivec2 last = ivec2(pc.coarse_dims) - 1;
-    if (pc.nested != 0u && sc.has_coincident != 0) {
-        ivec2 c = base + sc.coincident;
-        if (all(greaterThanEqual(c, ivec2(0))) && all(lessThanEqual(c, last))) {
-            packed = imageLoad(coarse_color, c).r;
-            if (pc.fine_geo != 0u) geo = imageLoad(coarse_geo, c).rg;
-            return STATE_REUSED;
-        }
+    FineSupport s = fine_support(p, pc.table_base, pc.coarse_dims, pc.tri != 0u, pc.nested != 0u);
+    if (s.reused) {
+        if (pc.lazy == 0u) packed = imageLoad(coarse_color, s.at).r;
+        if (pc.fine_geo != 0u) geo = imageLoad(coarse_geo, s.at).rg;
+        return STATE_REUSED;
     }
-    ivec2 tap[4] = ivec2[4](clamp(base + sc.taps01.xy, ivec2(0), last), clamp(base + sc.taps01.zw, ivec2(0), last),
-                            clamp(base + sc.taps23.xy, ivec2(0), last), clamp(base + sc.taps23.zw, ivec2(0), last));
-    vec4 weights = sc.weights;
-    // Selects, not tap[sc.parent]: a dynamically indexed array becomes memory on some compilers.
-    ivec2 parent = sc.parent == 0 ? tap[0] : sc.parent == 1 ? tap[1] : sc.parent == 2 ? tap[2] : tap[3];
-    ivec4 rows = base.y + ivec4(sc.taps01.y, sc.taps01.w, sc.taps23.y, sc.taps23.w);
-    if (pc.tri != 0u && (any(lessThan(rows, ivec4(0))) || any(greaterThan(rows, ivec4(last.y))))) {
-        // The coarse triangle leaves the level's rows: linear along the nearest row.
-        tap[0] = clamp(base + sc.row_taps.xy, ivec2(0), last);
-        tap[1] = clamp(base + sc.row_taps.zw, ivec2(0), last);
-        tap[2] = tap[0];
-        tap[3] = tap[0];
-        weights = vec4(sc.row_weights, 0.0, 0.0);
-        parent = weights.y > weights.x ? tap[1] : tap[0];
-    }
-    bool trace_it = flagged(parent);
-    if (pc.rule == RULE_SUPPORT) {
+    bool trace_it = may_trace && flagged(s.parent);
+    if (may_trace && pc.rule == RULE_SUPPORT) {
         for (int k = 0; k < 4; k++) {
-            if (weights[k] > 0.0 && flagged(tap[k])) trace_it = true;
+            if (s.weights[k] > 0.0 && flagged(s.tap[k])) trace_it = true;
         }
     }
     if (trace_it) return STATE_TRACED;
-    // No fused multiply-adds: the host twin (sampling/host.rs) sums in the same order, bit-equal
-    // (a tap of weight 0, tri's fourth or one on a coarse row or column, adds exactly nothing, so
-    // it is not loaded).
-    precise vec3 color = vec3(0.0);
-    for (int k = 0; k < 4; k++) {
-        if (weights[k] > 0.0) color += weights[k] * unpack_rgb9e5(imageLoad(coarse_color, tap[k]).r);
-    }
-    packed = pack_rgb9e5(color);
-    if (pc.fine_geo != 0u) geo = interpolated_geo(tap, weights, parent);
+    if (pc.lazy != 0u) return STATE_INTERPOLATED;
+    packed = interpolate_support(s);
+    if (pc.fine_geo != 0u) geo = interpolated_geo(s.tap, s.weights, s.parent);
     return STATE_INTERPOLATED;
 }
 
+// No sample of a block is traced unless a coarse sample within its supports' reach is flagged
+// (host twin: sampling/lattice.rs `block_footprint`); the decision marked those blocks as it
+// flagged (flags.glsl). Where none is set the block only stores its values (no flag tests, no
+// list), and a lazy level skips it whole.
+bool block_flagged() {
+    uint b = (pc.row0 / 8u + gl_WorkGroupID.y) * ((pc.fine_dims.x + 7u) / 8u) + gl_WorkGroupID.x;
+    return (block_bits[b >> 5] & (1u << (b & 31u))) != 0u;
+}
+
 void main() {
+    bool may_trace = block_flagged();
+    if (pc.lazy != 0u && !may_trace) return;
     ivec2 p = ivec2(gl_GlobalInvocationID.x, pc.row0 + gl_GlobalInvocationID.y);
     bool in_level = inside_level(p, pc.fine_dims) && gl_GlobalInvocationID.y < pc.rows;
     bool traced = false;
     if (in_level) {
         uint packed;
         uvec2 geo;
-        traced = fate(p, packed, geo) == STATE_TRACED;
+        traced = fate(p, may_trace, packed, geo) == STATE_TRACED;
         if (traced) {
             atomicOr(traced_bits[traced_word(p, pc.fine_dims.x)], traced_bit(p));
         } else {
-            imageStore(fine_color, ivec2(p.x, p.y - int(pc.store_row0)), uvec4(packed));
+            if (pc.lazy == 0u) imageStore(fine_color, ivec2(p.x, p.y - int(pc.store_row0)), uvec4(packed));
             if (pc.fine_geo != 0u) imageStore(fine_geo, p, uvec4(geo, 0u, 0u));
         }
     }
+    // Uniform across the workgroup: a block without flags has nothing to list.
+    if (!may_trace) return;
     uvec4 ballot = subgroupBallot(traced);
     uint count = subgroupBallotBitCount(ballot);
     uint base = 0u;

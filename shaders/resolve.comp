@@ -5,7 +5,9 @@
 // edge), then an S×S box filter downsamples to the screen. Sums run in a fixed order so equal
 // inputs give bit-equal outputs. Writes the screen's display colour (ACES, sRGB; tonemap.glsl)
 // and, when the frame is asked for it, its linear radiance (level colours are exposure-scaled;
-// the radiance is not).
+// the radiance is not). The finest level is lazy where it has a coarser one (pc.lazy): its image
+// holds only the traced samples (its traced bits say which), and the others are computed here
+// from the coarser level exactly as the refinement would have stored them (support.glsl).
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 #include "pack.glsl"
@@ -16,18 +18,28 @@ layout(push_constant) uniform PushBlock { ResolvePush pc; };
 layout(set = 0, binding = 0, r32ui) uniform readonly uimage2D fine_color;
 layout(set = 0, binding = 1, rgba32f) uniform writeonly image2D screen_radiance;
 layout(set = 0, binding = 2, r32ui) uniform writeonly uimage2D screen_display;
+layout(set = 0, binding = 3, r32ui) uniform readonly uimage2D coarse_color;
+layout(std430, set = 0, binding = 4) readonly buffer Traced { uint traced_bits[]; };
+layout(std430, set = 0, binding = 5) readonly buffer SupportTable { SupportClass support_table[]; };
+
+#include "lattice.glsl"
+#include "support.glsl"
+
+// The traced-bit word last read (a pixel's S×S samples mostly share one): index and bits.
+uint bits_index = ~0u, bits = 0u;
 
 vec3 fine_sample(int i, int j) {
+    ivec2 p = ivec2(i, j);
+    uint w = traced_word(p, pc.fine.x);
+    if (pc.lazy != 0u && w != bits_index) {
+        bits_index = w;
+        bits = traced_bits[w];
+    }
+    if (pc.lazy != 0u && (bits & traced_bit(p)) == 0u) {
+        FineSupport s = fine_support(p, pc.table_base, pc.coarse, pc.tri != 0u, pc.nested != 0u);
+        return unpack_rgb9e5(untraced_value(s));
+    }
     return unpack_rgb9e5(imageLoad(fine_color, ivec2(i, j - int(pc.store_row0))).r);
-}
-
-// The finest level's value at square-grid position (i, j).
-vec3 square_sample(int i, int j) {
-    vec3 c = fine_sample(i, j);
-    if (pc.tri == 0u || (j & 1) == 0) return c;
-    // Odd tri row: sample i sits at (i + 1)·h, sample i - 1 at i·h; the square one at (i + ½)·h.
-    if (i == 0) return c;
-    return 0.5 * (fine_sample(i - 1, j) + c);
 }
 
 void main() {
@@ -37,12 +49,22 @@ void main() {
     vec3 sum = vec3(0.0);
     uint n = 0u;
     for (int b = 0; b < s; b++) {
+        int j = int(p.y) * s + b;
+        if (j >= int(pc.fine.y)) break;
+        // An odd tri row maps to the square grid by averaging the samples either side of each
+        // square position (sample i sits at (i + 1)·h, the square one at (i + ½)·h; one-sided at
+        // the left edge): the sample on the left is carried from the step before, so each
+        // finest sample is fetched once (a lazy level computes it).
+        bool shifted = pc.tri != 0u && (j & 1) == 1;
+        int i0 = int(p.x) * s;
+        vec3 left = shifted && i0 > 0 ? fine_sample(i0 - 1, j) : vec3(0.0);
         for (int a = 0; a < s; a++) {
-            ivec2 q = ivec2(p) * s + ivec2(a, b);
-            if (q.x < int(pc.fine.x) && q.y < int(pc.fine.y)) {
-                sum += square_sample(q.x, q.y);
-                n++;
-            }
+            int i = i0 + a;
+            if (i >= int(pc.fine.x)) break;
+            vec3 c = fine_sample(i, j);
+            sum += shifted && i > 0 ? 0.5 * (left + c) : c;
+            left = c;
+            n++;
         }
     }
     vec3 exposed = sum / float(max(n, 1u));

@@ -247,7 +247,8 @@ pub struct DecidePush {
     pub history: u32,
     pub origin: [f32; 2],
     pub hysteresis: f32,
-    pub pad0: u32,
+    pub reach: i32,
+    pub fine_blocks: [u32; 2],
 }
 
 /// Push constants of the coverage pass (`CoverPush` in common.glsl).
@@ -258,8 +259,9 @@ pub struct CoverPush {
     pub origin: [f32; 2],
     pub spacing: f32,
     pub tri: u32,
+    pub reach: i32,
     pub pad0: u32,
-    pub pad1: u32,
+    pub fine_blocks: [u32; 2],
 }
 
 pub const METRIC_COLOUR: u32 = 0;
@@ -285,7 +287,7 @@ pub struct RefinePush {
     pub max_groups_x: u32,
     pub table_base: u32,
     pub fine_geo: u32,
-    pub pad0: u32,
+    pub lazy: u32,
 }
 
 /// The support of one class of fine samples (`SupportClass` in common.glsl;
@@ -355,6 +357,11 @@ pub struct ResolvePush {
     pub exposure: f32,
     pub bgra: u32,
     pub write_radiance: u32,
+    pub coarse: [u32; 2],
+    pub lazy: u32,
+    pub nested: u32,
+    pub table_base: u32,
+    pub pad0: u32,
 }
 
 /// Push constants of the passes of the methods users pick instead (fxaa, upscale, sharpen,

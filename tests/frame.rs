@@ -8,7 +8,7 @@ mod common;
 use common::*;
 use trisample::gpu::{reflect_bindings, FRAMES_IN_FLIGHT};
 use trisample::render::{BackendChoice, Readback, RenderSettings};
-use trisample::sampling::{level_bytes, plan_frame, Lattice, Method, SamplingSettings};
+use trisample::sampling::{level_bytes, plan_frame, Coverage, Lattice, Method, SamplingSettings};
 use trisample::scene::cornell_box;
 
 fn bits(hdr: &[[f32; 4]]) -> Vec<[u32; 4]> {
@@ -21,8 +21,9 @@ fn sampling(method: Method, ss: u32, levels: u32, threshold: f32) -> SamplingSet
 
 /// The formula of sampling/memory.rs written out for one shape: screen W·H·20, RGB9E5 levels
 /// above the finest, the finest level's strip, 8 bytes an 8×8 block for traced bits (levels ≥ 1)
-/// and decision flags (levels < L − 1), the trace list (4 bytes an entry, as many as the largest
-/// refinement) and its 16-byte arguments.
+/// and decision flags (levels < L − 1), a bit an 8×8 block of the finer level for the blocks the
+/// flags reach, the trace list (4 bytes an entry, as many as the largest refinement) and its
+/// 16-byte arguments.
 #[test]
 fn level_bytes_follow_the_documented_formula() {
     // 512², S = 2, L = 3: the finest level is 1024², each coarser one ⌊n/2⌋ + 1 rows and, tri,
@@ -34,6 +35,7 @@ fn level_bytes_follow_the_documented_formula() {
     assert_eq!(plan.strip_rows, 256);
     let blocks = |n: u64| n.div_ceil(8);
     let bit_bytes = |(w, h): (u64, u64)| (8 * blocks(w) * blocks(h)).max(16);
+    let map_bytes = |(w, h): (u64, u64)| (4 * (blocks(w) * blocks(h)).div_ceil(32)).max(16);
     let expect = 512 * 512 * 20
         + (259 * 257 + 514 * 513) * 4
         + 1024 * 256 * 4
@@ -41,6 +43,8 @@ fn level_bytes_follow_the_documented_formula() {
         + bit_bytes(dims[2])
         + bit_bytes(dims[0])
         + bit_bytes(dims[1])
+        + map_bytes(dims[1])
+        + map_bytes(dims[2])
         + 4 * (514 * 513)
         + 16; // the list: level 1 (514 × 513) is longer than a strip (1024 × 256)
     assert_eq!(level_bytes(&plan, 512, 512), expect);
@@ -94,6 +98,81 @@ fn strips_of_the_finest_level_do_not_change_the_image() {
         }
         assert_no_validation_messages(&r);
     }
+}
+
+/// A frame's finest level keeps only its traced samples and the resolve computes the others
+/// from the coarser level (support.glsl); a captured frame stores every sample, as the host twin
+/// reads it. Both must give the same image bit for bit — every pattern, lattice and strip size,
+/// τ from 0 (everything traced) to ∞ (nothing) — and the block maps the refinement skips by must
+/// be what the flags reach (sampling/lattice.rs `block_footprint`).
+#[test]
+fn a_lazy_finest_level_resolves_to_the_stored_one() {
+    use trisample::sampling::bits::block_set;
+    use trisample::sampling::lattice::{block_footprint, reach, support_table};
+    use trisample::sampling::Finest;
+    let mut r = renderer(BackendChoice::Bvh, cornell_box());
+    let mut checked_blocks = 0;
+    for (method, finest, ss, levels) in [
+        (Method::Tri, Finest::Lattice, 2, 3),
+        (Method::Quad, Finest::Lattice, 2, 3),
+        (Method::Quad, Finest::Rgss, 2, 3),
+        (Method::Tri, Finest::Lattice, 4, 2),
+    ] {
+        for lattice in [Lattice::Nested, Lattice::Centred] {
+            for threshold in [0.0, 0.05, f32::INFINITY] {
+                for strip_samples in [u64::MAX, 1] {
+                    let s = RenderSettings {
+                        width: 44,
+                        height: 28,
+                        light_samples: 2,
+                        sampling: SamplingSettings {
+                            finest,
+                            lattice,
+                            strip_samples,
+                            ..sampling(method, ss, levels, threshold)
+                        },
+                        ..Default::default()
+                    };
+                    let what = format!("{method:?} {finest:?} S={ss} {lattice:?} τ={threshold} strips {strip_samples}");
+                    let lazy = r.render(&s).unwrap();
+                    let (stored, capture) = r.render_captured(&s).unwrap();
+                    assert_eq!(bits(&lazy.hdr), bits(&stored.hdr), "{what}: the lazy finest level differs");
+                    assert_eq!(lazy.stats.rays, stored.stats.rays, "{what}");
+                    for pair in capture.levels.windows(2) {
+                        let (coarse, fine) = (&pair[0], &pair[1]);
+                        let (flags, map) = (coarse.flags.as_ref().unwrap(), coarse.block_map.as_ref().unwrap());
+                        let reach = reach(&support_table(&fine.level, &coarse.level));
+                        for by in 0..fine.level.height.div_ceil(8) {
+                            for bx in 0..fine.level.width.div_ceil(8) {
+                                let p0 = (8 * bx as i32, 8 * by as i32);
+                                let (lo, hi) = block_footprint(p0, reach, &coarse.level);
+                                let w = coarse.level.width as i32;
+                                let reached = (lo.1..=hi.1).any(|j| (lo.0..=hi.0).any(|i| flags[(j * w + i) as usize]));
+                                assert_eq!(
+                                    block_set(map, bx, by, fine.level.width),
+                                    reached,
+                                    "{what}: block ({bx}, {by})"
+                                );
+                                checked_blocks += usize::from(reached);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert!(checked_blocks > 0, "no block was reached by a flag");
+    // Coverage's flags mark the block map too (cover.comp).
+    let s = RenderSettings {
+        width: 44,
+        height: 28,
+        light_samples: 2,
+        sampling: SamplingSettings { coverage: Coverage::Thin, ..sampling(Method::Tri, 2, 3, 0.05) },
+        ..Default::default()
+    };
+    let (lazy, (stored, _)) = (r.render(&s).unwrap(), r.render_captured(&s).unwrap());
+    assert_eq!(bits(&lazy.hdr), bits(&stored.hdr), "coverage: the lazy finest level differs");
+    assert_no_validation_messages(&r);
 }
 
 #[test]
@@ -181,7 +260,8 @@ fn descriptor_bindings_come_from_the_shaders() {
             ("Args", 5),
             ("SupportTable", 6),
             ("coarse_geo", 7),
-            ("fine_geo", 8)
+            ("fine_geo", 8),
+            ("BlockBits", 9)
         ]
     );
     let trace = reflect_bindings(trisample::shaders::level_trace(trisample::shaders::Backend::Bvh)).unwrap();

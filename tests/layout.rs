@@ -179,9 +179,9 @@ fn host_structs_match_glsl() {
         r,
         "DecidePush",
         DecidePush,
-        [dims, tri, threshold, record_decisions, metric, spacing, history, origin, hysteresis, pad0]
+        [dims, tri, threshold, record_decisions, metric, spacing, history, origin, hysteresis, reach, fine_blocks]
     );
-    check_layout!(r, "CoverPush", CoverPush, [dims, origin, spacing, tri, pad0, pad1]);
+    check_layout!(r, "CoverPush", CoverPush, [dims, origin, spacing, tri, reach, pad0, fine_blocks]);
     check_layout!(
         r,
         "RefinePush",
@@ -202,7 +202,7 @@ fn host_structs_match_glsl() {
             max_groups_x,
             table_base,
             fine_geo,
-            pad0
+            lazy
         ]
     );
     check_layout!(
@@ -215,7 +215,23 @@ fn host_structs_match_glsl() {
         r,
         "ResolvePush",
         ResolvePush,
-        [screen, fine, ss, tri, row0, rows, store_row0, exposure, bgra, write_radiance]
+        [
+            screen,
+            fine,
+            ss,
+            tri,
+            row0,
+            rows,
+            store_row0,
+            exposure,
+            bgra,
+            write_radiance,
+            coarse,
+            lazy,
+            nested,
+            table_base,
+            pad0
+        ]
     );
 }
 

@@ -22,25 +22,39 @@ pub struct Traffic {
 
 /// The model: a trace writes 4 B a traced sample (RGB9E5; 20 B when classic writes the screen:
 /// RGBA32F radiance + RGBA8 display) and reads a 4 B list entry when it follows a list; a
-/// refinement workgroup reads its 10×10 coarse tile (4 B a cell) for 64 fine samples, writes 4 B
-/// for each sample it does not trace, a 4 B list entry for each it does, and 8 B of traced bits;
-/// the resolve reads S² samples of 4 B a pixel (1.5× that for tri, whose odd rows read two) and
-/// writes 20 B.
+/// refinement workgroup reads its 10×10 coarse tile (4 B a cell) for 64 fine samples (an upper
+/// bound: a block no flag reaches reads none), writes a 4 B list entry for each sample it traces,
+/// 8 B of traced bits, and 4 B for each it does not — except on the finest level, which is lazy:
+/// the resolve reads, for each finest sample it visits (S² a pixel, S/2 more for tri's odd rows),
+/// 4 B where it was traced and else its taps (4 B each, 4 for quad, 3 for tri; a reused one reads
+/// 1, counted as the full support), plus 4 B of traced bits a pixel, and writes 20 B.
 pub fn traffic(plan: &FramePlan, stats: &FrameStats, width: u32, height: u32) -> Traffic {
     let px = f64::from(width) * f64::from(height);
     let (mut read, mut written) = (0.0f64, 0.0f64);
+    let finest = stats.levels.len().saturating_sub(1);
+    let lazy = !plan.direct && finest > 0;
     for (l, ls) in stats.levels.iter().enumerate() {
         let traced = ls.traced as f64;
         written += traced * if plan.direct { 20.0 } else { 4.0 };
         if l > 0 {
             let samples = ls.samples as f64;
+            let stored = if lazy && l == finest { 0.0 } else { samples - traced };
             read += traced * 4.0 + samples / 64.0 * 100.0 * 4.0;
-            written += (samples - traced) * 4.0 + traced * 4.0 + samples / 64.0 * 8.0;
+            written += stored * 4.0 + traced * 4.0 + samples / 64.0 * 8.0;
         }
     }
     if plan.steps.iter().any(|s| matches!(s, Step::Resolve { .. })) {
-        let per = f64::from(plan.ss * plan.ss) * 4.0 * if plan.finest().is_tri() { 1.5 } else { 1.0 };
-        read += px * per;
+        let ss = f64::from(plan.ss);
+        let tri = plan.finest().is_tri();
+        let visited = px * (ss * ss + if tri { ss / 2.0 } else { 0.0 });
+        read += if lazy {
+            let f = &stats.levels[finest];
+            let traced_share = f.traced as f64 / (f.samples as f64).max(1.0);
+            let taps = if tri { 3.0 } else { 4.0 };
+            visited * (traced_share * 4.0 + (1.0 - traced_share) * taps * 4.0) + px * 4.0
+        } else {
+            visited * 4.0
+        };
         written += px * 20.0;
     }
     Traffic { read_per_pixel: read / px, written_per_pixel: written / px }

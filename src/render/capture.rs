@@ -33,6 +33,9 @@ pub struct LevelCapture {
     /// Geometry-aware decisions: every sample's packed first hit (`sampling::geometry`), for the
     /// levels a finer one is decided from.
     pub geo: Option<Vec<PackedGeo>>,
+    /// The levels a finer one is decided from: the words of the finer level's block map, the 8×8
+    /// blocks this level's flags reach (`sampling::bits::block_set`).
+    pub block_map: Option<Vec<u32>>,
 }
 
 impl LevelCapture {
@@ -66,6 +69,7 @@ struct LevelReadback {
     flags: Option<Buffer>,
     hits: Option<Buffer>,
     geo: Option<Buffer>,
+    block_map: Option<Buffer>,
 }
 
 fn decisions_of(words: &[[u32; 2]]) -> Vec<(f32, bool)> {
@@ -130,7 +134,8 @@ impl Renderer {
                 let decisions = copy(lt.decisions.as_ref(), "decisions", rec)?;
                 let flags = copy(lt.flags.as_ref(), "flags", rec)?;
                 let hits = copy(lt.hits.as_ref(), "hits", rec)?;
-                copies.push(LevelReadback { color, traced, decisions, flags, hits, geo });
+                let block_map = copy(lt.block_bits.as_ref(), "block_map", rec)?;
+                copies.push(LevelReadback { color, traced, decisions, flags, hits, geo, block_map });
             }
             rec.barrier_to_host();
             Ok(())
@@ -163,7 +168,8 @@ impl Renderer {
                 Some(b) => Some(b.read::<PackedGeo>()?[..n].to_vec()),
                 None => None,
             };
-            levels.push(LevelCapture { level: *level, color, hit, state, decision, flags, geo });
+            let block_map = rb.block_map.as_ref().map(|b| b.read::<u32>()).transpose()?;
+            levels.push(LevelCapture { level: *level, color, hit, state, decision, flags, geo, block_map });
         }
         Ok(Capture { levels })
     }
@@ -196,6 +202,8 @@ impl Renderer {
             gpu.create_buffer(&BufferDesc::new(name, bytes.max(16), usage, MemoryLocation::GpuOnly))
         };
         let flags = storage("decide_check.flags", 4 * bits::words(width, height))?;
+        // No finer level here (push.fine_blocks = 0): its block map is never written.
+        let no_blocks = storage("decide_check.block_map", 16)?;
         let decisions = storage("decide_check.decisions", n * 8)?;
         let mut input = gpu.create_buffer(&BufferDesc::new(
             "decide_check.input",
@@ -218,6 +226,7 @@ impl Renderer {
                 ("history_frames", Binding::Image(&coarse)),
                 // Read only with hysteresis (push.hysteresis = 0 here).
                 ("FlagsBefore", Binding::Storage(&flags)),
+                ("BlockBits", Binding::Storage(&no_blocks)),
             ],
         )?;
         let push = DecidePush {

@@ -29,9 +29,9 @@ use crate::gpu::{
 use crate::image_io::Rgba8Image;
 use crate::layout::*;
 use crate::sampling::coverage::ScreenCamera;
-use crate::sampling::lattice::{support_table, SUPPORT_CLASSES};
+use crate::sampling::lattice::{reach, support_table, SUPPORT_CLASSES};
 use crate::sampling::{
-    plan_frame, CountedLevel, FramePlan, Lattice, Level, Metric, Pattern, Rows, Rule, Step, TraceMode,
+    bits, plan_frame, CountedLevel, FramePlan, Lattice, Level, Metric, Pattern, Rows, Rule, Step, TraceMode,
 };
 use crate::scene::{Scene, ShadingFeatures, WorldGeometry};
 use crate::shaders::Backend;
@@ -627,7 +627,7 @@ fn record_frame(
     }
     // Decisions and refinements set their bits with atomic ORs.
     for lt in &f.targets.levels {
-        for bits in [&lt.traced, &lt.flags].into_iter().flatten() {
+        for bits in [&lt.traced, &lt.flags, &lt.block_bits].into_iter().flatten() {
             rec.fill(bits, 0);
         }
     }
@@ -680,7 +680,7 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
                 history: f.temporal.as_ref().is_some_and(|t| t.history_valid != 0) as u32,
                 origin: lv.origin,
                 hysteresis: f.hysteresis,
-                ..Default::default()
+                ..block_map_push(plan, level)
             };
             let set = t.levels[level].decide_set.as_ref().context("decide set")?;
             // Named after the level it decides for, so a level's time includes its decision.
@@ -689,11 +689,14 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
         }
         Step::Cover { level } => {
             let lv = &plan.levels[level];
+            let (reach, fine_blocks) = block_map_of(plan, level);
             let push = CoverPush {
                 dims: [lv.width, lv.height],
                 origin: lv.origin,
                 spacing: lv.spacing,
                 tri: lv.is_tri() as u32,
+                reach,
+                fine_blocks,
                 ..Default::default()
             };
             let set = t.levels[level].cover_set.as_ref().context("cover set")?;
@@ -726,7 +729,7 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
                 max_groups_x: max_groups_x(rec),
                 table_base: (level * SUPPORT_CLASSES) as u32,
                 fine_geo: t.levels[level].geo.is_some() as u32,
-                pad0: 0,
+                lazy: (t.lazy_finest && level == finest) as u32,
             };
             let set = t.levels[level].refine_set.as_ref().context("refine set")?;
             rec.begin_pass(&format!("refine.level{level}"))?;
@@ -796,6 +799,15 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
                 exposure: s.exposure,
                 bgra: f.bgra as u32,
                 write_radiance: f.radiance as u32,
+                coarse: plan
+                    .levels
+                    .len()
+                    .checked_sub(2)
+                    .map_or([0, 0], |c| [plan.levels[c].width, plan.levels[c].height]),
+                lazy: t.lazy_finest as u32,
+                nested: (s.sampling.lattice == Lattice::Nested) as u32,
+                table_base: (finest * SUPPORT_CLASSES) as u32,
+                pad0: 0,
             };
             let set = t.resolve_set.as_ref().context("resolve set")?;
             rec.begin_pass("resolve")?;
@@ -812,6 +824,18 @@ pub(crate) fn metric_code(m: Metric) -> u32 {
         Metric::Geometry => METRIC_GEOMETRY,
         Metric::Both => METRIC_BOTH,
     }
+}
+
+/// The reach of the supports of the level after `level` into it, and that finer level's 8×8
+/// blocks: what a flag of `level` marks in its block map (shaders/flags.glsl).
+fn block_map_of(plan: &FramePlan, level: usize) -> (i32, [u32; 2]) {
+    let (coarse, fine) = (&plan.levels[level], &plan.levels[level + 1]);
+    (reach(&support_table(fine, coarse)), [bits::blocks(fine.width), bits::blocks(fine.height)])
+}
+
+fn block_map_push(plan: &FramePlan, level: usize) -> DecidePush {
+    let (reach, fine_blocks) = block_map_of(plan, level);
+    DecidePush { reach, fine_blocks, ..Default::default() }
 }
 
 /// Every refined level's support classes, at SUPPORT_CLASSES a level (level 0's are unused).

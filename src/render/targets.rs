@@ -27,6 +27,9 @@ pub(crate) struct LevelTargets {
     pub traced: Option<Buffer>,
     /// One bit a sample: contrast ≥ τ (levels a finer one is decided from).
     pub flags: Option<Buffer>,
+    /// One bit an 8×8 block of the finer level: a flag of this level reaches its supports
+    /// (shaders/flags.glsl; levels a finer one is decided from).
+    pub block_bits: Option<Buffer>,
     /// Hysteresis: the flags of the frame before (levels the plan remembers).
     pub flags_before: Option<Buffer>,
     pub trace_set: DescriptorSet,
@@ -60,6 +63,9 @@ pub(crate) struct Targets {
     pub resolve_set: Option<DescriptorSet>,
     /// Bytes of every sample store (`sampling::memory::level_bytes`).
     pub level_bytes: u64,
+    /// The finest level keeps only its traced samples; the resolve computes the others from the
+    /// coarser level (frames with one: all but captures, which read the whole level back).
+    pub lazy_finest: bool,
     /// Bound where a pass has nothing to bind (never read or written there).
     _dummy_buffer: Buffer,
     _dummy_image: Image,
@@ -180,6 +186,7 @@ impl Targets {
             temporal,
             resolve_set: None,
             level_bytes: memory::level_bytes(&plan, width, height),
+            lazy_finest: !capture && !plan.direct && plan.levels.len() > 1,
             plan,
             _dummy_buffer: dummy_buffer,
             _dummy_image: dummy_image,
@@ -211,6 +218,9 @@ impl Targets {
         }
         if !t.plan.direct {
             let strip = t.levels[n - 1].color.as_ref().expect("the finest level has a strip");
+            // A lazy finest level's untraced samples come from the coarser level.
+            let coarse = (n > 1).then(|| t.levels[n - 2].color.as_ref()).flatten();
+            let traced = t.levels[n - 1].traced.as_ref();
             t.resolve_set = Some(gpu.create_descriptor_set(
                 "resolve",
                 &sh.pipelines.resolve,
@@ -218,6 +228,9 @@ impl Targets {
                     ("fine_color", Binding::Image(strip)),
                     ("screen_radiance", Binding::Image(&t.radiance)),
                     ("screen_display", Binding::Image(&t.display)),
+                    ("coarse_color", Binding::Image(coarse.unwrap_or(&t._dummy_image))),
+                    ("Traced", Binding::Storage(traced.unwrap_or(&t._dummy_buffer))),
+                    ("SupportTable", Binding::Storage(t.support.as_ref().unwrap_or(&t._dummy_buffer))),
                 ],
             )?);
         }
@@ -232,13 +245,23 @@ impl Targets {
         for lt in &self.levels {
             bytes += lt.color.as_ref().map_or(0, image) + lt.geo.as_ref().map_or(0, image);
             bytes += lt.traced.as_ref().map_or(0, |b| b.size) + lt.flags.as_ref().map_or(0, |b| b.size);
-            bytes += lt.flags_before.as_ref().map_or(0, |b| b.size);
+            bytes += lt.flags_before.as_ref().map_or(0, |b| b.size) + lt.block_bits.as_ref().map_or(0, |b| b.size);
         }
         bytes += self.temporal.as_ref().map_or(0, TemporalTargets::bytes);
         bytes + self.list.as_ref().map_or(0, |b| b.size) + self.args.as_ref().map_or(0, |b| b.size) + self.post.bytes()
     }
 
     fn create_level(&self, sh: &Shared, level: &Level, finest: bool, capture: bool) -> Result<LevelTargets> {
+        let finer = self.plan.levels.get(level.index as usize + 1);
+        let block_bits = finer
+            .map(|f| {
+                storage_buffer(
+                    sh.gpu,
+                    &format!("level{}.block_bits", level.index),
+                    4 * bits::block_words(f.width, f.height),
+                )
+            })
+            .transpose()?;
         let gpu = sh.gpu;
         let l = level.index;
         let samples = level.samples();
@@ -275,6 +298,7 @@ impl Targets {
             color,
             traced,
             flags,
+            block_bits,
             flags_before,
             trace_set,
             decide_set: None,
@@ -323,6 +347,7 @@ impl Targets {
                 ("coarse_geo", Binding::Image(lt.geo.as_ref().unwrap_or(&self._dummy_geo))),
                 ("history_frames", Binding::Image(self.temporal.as_ref().map_or(&self._dummy_image, |t| &t.frames))),
                 ("FlagsBefore", Binding::Storage(lt.flags_before.as_ref().unwrap_or(&self._dummy_buffer))),
+                ("BlockBits", Binding::Storage(lt.block_bits.as_ref().expect("a decided level has a block map"))),
             ],
         )
     }
@@ -331,6 +356,7 @@ impl Targets {
     /// targets of its own and does not change a frame's shape.
     fn cover_set(&self, sh: &Shared, l: usize) -> Result<DescriptorSet> {
         let flags = self.levels[l].flags.as_ref().expect("a decided level has flags");
+        let blocks = self.levels[l].block_bits.as_ref().expect("a decided level has a block map");
         sh.gpu.create_descriptor_set(
             &format!("level{l}.cover"),
             &sh.pipelines.cover,
@@ -338,6 +364,7 @@ impl Targets {
                 ("FrameBlock", Binding::Uniform(sh.frame_ubo)),
                 ("Triangles", Binding::Storage(&sh.scene.triangles)),
                 ("Flags", Binding::Storage(flags)),
+                ("BlockBits", Binding::Storage(blocks)),
             ],
         )
     }
@@ -360,6 +387,7 @@ impl Targets {
                 ("SupportTable", Binding::Storage(need(self.support.as_ref(), l, "support table")?)),
                 ("coarse_geo", Binding::Image(coarse.geo.as_ref().unwrap_or(&self._dummy_geo))),
                 ("fine_geo", Binding::Image(fine.geo.as_ref().unwrap_or(&self._dummy_geo))),
+                ("BlockBits", Binding::Storage(need(coarse.block_bits.as_ref(), l, "coarse level's block map")?)),
             ],
         )
     }

@@ -13,6 +13,18 @@ pub fn words(width: u32, height: u32) -> u64 {
     2 * u64::from(blocks(width)) * u64::from(blocks(height))
 }
 
+/// Words of a block map over a `width`×`height` level: one bit an 8×8 block, block (bx, by) at
+/// bit by·blocks_x + bx (shaders/flags.glsl).
+pub fn block_words(width: u32, height: u32) -> u64 {
+    (u64::from(blocks(width)) * u64::from(blocks(height))).div_ceil(32)
+}
+
+/// Whether block (bx, by) of a level `width` samples wide is set in a block map.
+pub fn block_set(map: &[u32], bx: u32, by: u32, width: u32) -> bool {
+    let b = by * blocks(width) + bx;
+    map[(b / 32) as usize] & (1 << (b % 32)) != 0
+}
+
 /// The word and bit of sample (i, j) of a level `width` samples wide.
 pub fn locate(i: u32, j: u32, width: u32) -> (usize, u32) {
     let block = (j / 8) * blocks(width) + i / 8;

@@ -234,6 +234,24 @@ pub fn support_table(fine: &Level, coarse: &Level) -> [SupportClass; SUPPORT_CLA
     })
 }
 
+/// The largest |offset| from its base of any tap a table's classes name (taps, row taps,
+/// coincident sample): how far a fine sample's support reaches into the coarse level.
+pub fn reach(table: &[SupportClass; SUPPORT_CLASSES]) -> i32 {
+    let far = |(di, dj): Ij| di.abs().max(dj.abs());
+    table.iter().flat_map(|c| c.taps.iter().chain(&c.row_taps).chain(&c.coincident).map(|&o| far(o))).max().unwrap_or(0)
+}
+
+/// The coarse samples [lo, hi] (inclusive, clamped to the level) that the supports of the 8×8
+/// block of fine samples from `p0` can read: what the refinement of a lazy finest level checks
+/// for flags before it skips the block (refine.comp `block_flagged`).
+pub fn block_footprint(p0: Ij, reach: i32, coarse: &Level) -> (Ij, Ij) {
+    let last = (coarse.width as i32 - 1, coarse.height as i32 - 1);
+    let c = |v: i32, l: i32| v.clamp(0, l);
+    let lo = (c((p0.0 >> 1) - reach, last.0), c((p0.1 >> 1) - reach, last.1));
+    let hi = (c(((p0.0 + 7) >> 1) + reach, last.0), c(((p0.1 + 7) >> 1) + reach, last.1));
+    (lo, hi)
+}
+
 /// The support of fine sample (i, j) from a table (taps clamped to the coarse level; a tri
 /// sample whose triangle leaves the level's rows takes `tri_row_taps`): what the refinement pass
 /// computes.
@@ -441,10 +459,17 @@ mod tests {
 
     #[test]
     fn table_matches_the_float_geometry() {
-        for tri in [false, true] {
+        // (tri, rotated-grid finest level)
+        for (tri, rgss) in [(false, false), (true, false), (false, true)] {
             for lattice in [Lattice::Centred, Lattice::Nested] {
                 for (w, h, ss, n) in [(13, 9, 2, 3), (7, 5, 1, 2), (33, 17, 4, 4), (9, 31, 2, 2), (1, 3, 2, 2)] {
                     let Ok(mut l) = plan_levels(w, h, ss, n, tri, lattice) else { continue };
+                    if rgss {
+                        if ss != 2 {
+                            continue;
+                        }
+                        super::super::levels::with_rgss_finest(&mut l, lattice);
+                    }
                     // The reference's sub-frame offsets, (k + ½)/8 − ¼: dyadic.
                     for offset in [[0.0, 0.0], [0.0625, -0.1875], [0.1875, 0.3125]] {
                         for lv in &mut l {
@@ -474,6 +499,10 @@ mod tests {
                                         coincident_from_table(&table, coarse, i, j),
                                         "{what}"
                                     );
+                                    let (lo, hi) = block_footprint((i & !7, j & !7), reach(&table), coarse);
+                                    let within = |(a, b): Ij| lo.0 <= a && a <= hi.0 && lo.1 <= b && b <= hi.1;
+                                    assert!(b.taps.iter().all(|t| within(t.0)) && within(b.parent), "{what}");
+                                    assert!(coincident(fine, coarse, i, j).is_none_or(within), "{what}");
                                 }
                             }
                         }

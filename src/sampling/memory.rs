@@ -5,7 +5,8 @@
 //! - each level above the finest: w_l·h_l·4 (RGB9E5 colour);
 //! - the finest level's strip: w_f·strip_rows·4 (none when the trace writes the screen directly);
 //! - each refined level (l ≥ 1): its traced bits, 8 bytes an 8×8 block; each level a finer one is
-//!   decided from (l < L − 1): its decision flags, the same;
+//!   decided from (l < L − 1): its decision flags, the same, and a map of the blocks of the
+//!   finer level those flags reach, one bit an 8×8 block of it (4-byte words);
 //! - the trace list, shared by every refinement: 4 bytes an entry, as many entries as the largest
 //!   refinement dispatch has samples (a whole level above the finest, or a strip), plus its
 //!   16-byte dispatch arguments;
@@ -48,6 +49,8 @@ pub fn level_bytes(plan: &FramePlan, width: u32, height: u32) -> u64 {
     bytes += plan.levels[1..].iter().map(bit_bytes).sum::<u64>();
     if n > 1 {
         bytes += plan.levels[..n - 1].iter().map(bit_bytes).sum::<u64>();
+        let map_bytes = |l: &super::Level| buffer_bytes(bits::block_words(l.width, l.height) * 4);
+        bytes += plan.levels[1..].iter().map(map_bytes).sum::<u64>();
     }
     // Hysteresis: each remembered level's flags from the frame before.
     bytes += plan.remembered_levels().map(|l| bit_bytes(&plan.levels[l])).sum::<u64>();
