@@ -91,6 +91,7 @@ bool block_flagged() {
 
 void main() {
     bool may_trace = block_flagged();
+    // Only the finest level is lazy, and it is never decided from (no fine_geo to write).
     if (pc.lazy != 0u && !may_trace) return;
     ivec2 p = ivec2(gl_GlobalInvocationID.x, pc.row0 + gl_GlobalInvocationID.y);
     bool in_level = inside_level(p, pc.fine_dims) && gl_GlobalInvocationID.y < pc.rows;

@@ -107,16 +107,24 @@ fn strips_of_the_finest_level_do_not_change_the_image() {
 /// be what the flags reach (sampling/lattice.rs `block_footprint`).
 #[test]
 fn a_lazy_finest_level_resolves_to_the_stored_one() {
+    for backend in BACKENDS {
+        let mut r = renderer(backend, cornell_box());
+        lazy_equals_stored(&mut r);
+        assert_no_validation_messages(&r);
+    }
+}
+
+fn lazy_equals_stored(r: &mut trisample::render::Renderer) {
     use trisample::sampling::bits::block_set;
     use trisample::sampling::lattice::{block_footprint, reach, support_table};
     use trisample::sampling::Finest;
-    let mut r = renderer(BackendChoice::Bvh, cornell_box());
     let mut checked_blocks = 0;
     for (method, finest, ss, levels) in [
         (Method::Tri, Finest::Lattice, 2, 3),
         (Method::Quad, Finest::Lattice, 2, 3),
         (Method::Quad, Finest::Rgss, 2, 3),
         (Method::Tri, Finest::Lattice, 4, 2),
+        (Method::Tri, Finest::Lattice, 8, 4),
     ] {
         for lattice in [Lattice::Nested, Lattice::Centred] {
             for threshold in [0.0, 0.05, f32::INFINITY] {
@@ -172,7 +180,6 @@ fn a_lazy_finest_level_resolves_to_the_stored_one() {
     };
     let (lazy, (stored, _)) = (r.render(&s).unwrap(), r.render_captured(&s).unwrap());
     assert_eq!(bits(&lazy.hdr), bits(&stored.hdr), "coverage: the lazy finest level differs");
-    assert_no_validation_messages(&r);
 }
 
 #[test]
