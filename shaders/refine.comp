@@ -3,9 +3,9 @@
 // is reused (nested lattice, coincident with a coarse sample), traced (its parent — or, with the
 // support rule, any coarse sample it would be interpolated from — was flagged by the decision
 // pass), or interpolated from the coarse level (bilinear for quad, barycentric in the coarse
-// triangle for tri). Traced samples are appended to the trace list with one atomic a subgroup
-// (a ballot ranks them), so the trace pass shoots rays of neighbouring samples together, and
-// marked in the level's traced bits. Each sample's support comes from a table of its class
+// triangle for tri). Traced samples are appended to the trace list with one atomic an 8×8 block
+// (ballots rank them within it), so the trace pass shoots rays of neighbouring samples together,
+// and marked in the level's traced bits. Each sample's support comes from a table of its class
 // (support.glsl): the float geometry of lattice.glsl once per class, not once per sample. The
 // finest level of a frame is lazy (pc.lazy): its untraced samples are neither computed nor
 // stored here, the resolve computes them, so this pass only marks — and skips every block whose
@@ -89,6 +89,8 @@ bool block_flagged() {
     return (block_bits[b >> 5] & (1u << (b & 31u))) != 0u;
 }
 
+shared uint s_count, s_base;
+
 void main() {
     bool may_trace = block_flagged();
     // Only the finest level is lazy, and it is never decided from (no fine_geo to write).
@@ -109,17 +111,25 @@ void main() {
     }
     // Uniform across the workgroup: a block without flags has nothing to list.
     if (!may_trace) return;
+    // The block's traced samples go to the list together (one atomic a block): the trace then
+    // shoots neighbouring rays side by side, whatever order the blocks ran in.
+    if (gl_LocalInvocationIndex == 0u) s_count = 0u;
+    barrier();
     uvec4 ballot = subgroupBallot(traced);
     uint count = subgroupBallotBitCount(ballot);
-    uint base = 0u;
-    if (subgroupElect() && count > 0u) {
-        base = atomicAdd(args.count, count);
+    uint offset = 0u;
+    if (subgroupElect() && count > 0u) offset = atomicAdd(s_count, count);
+    offset = subgroupBroadcastFirst(offset);
+    barrier();
+    if (gl_LocalInvocationIndex == 0u && s_count > 0u) {
+        uint base = atomicAdd(args.count, s_count);
+        s_base = base;
         // x·y workgroups of 64 cover the list; both are monotone in its length, so the largest
-        // value any subgroup writes is the final one.
-        uint groups = (base + count + 63u) / 64u;
+        // value any block writes is the final one.
+        uint groups = (base + s_count + 63u) / 64u;
         atomicMax(args.x, min(groups, pc.max_groups_x));
         atomicMax(args.y, (groups + pc.max_groups_x - 1u) / pc.max_groups_x);
     }
-    base = subgroupBroadcastFirst(base);
-    if (traced) list[base + subgroupBallotExclusiveBitCount(ballot)] = uint(p.x) | (uint(p.y) << 16);
+    barrier();
+    if (traced) list[s_base + offset + subgroupBallotExclusiveBitCount(ballot)] = uint(p.x) | (uint(p.y) << 16);
 }
