@@ -670,6 +670,7 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
         }
         Step::Decide { level } => {
             let lv = &plan.levels[level];
+            let (reach, fine_blocks) = block_map_of(plan, level);
             let push = DecidePush {
                 dims: [lv.width, lv.height],
                 tri: lv.is_tri() as u32,
@@ -680,7 +681,8 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
                 history: f.temporal.as_ref().is_some_and(|t| t.history_valid != 0) as u32,
                 origin: lv.origin,
                 hysteresis: f.hysteresis,
-                ..block_map_push(plan, level)
+                reach,
+                fine_blocks,
             };
             let set = t.levels[level].decide_set.as_ref().context("decide set")?;
             // Named after the level it decides for, so a level's time includes its decision.
@@ -831,11 +833,6 @@ pub(crate) fn metric_code(m: Metric) -> u32 {
 fn block_map_of(plan: &FramePlan, level: usize) -> (i32, [u32; 2]) {
     let (coarse, fine) = (&plan.levels[level], &plan.levels[level + 1]);
     (reach(&support_table(fine, coarse)), [bits::blocks(fine.width), bits::blocks(fine.height)])
-}
-
-fn block_map_push(plan: &FramePlan, level: usize) -> DecidePush {
-    let (reach, fine_blocks) = block_map_of(plan, level);
-    DecidePush { reach, fine_blocks, ..Default::default() }
 }
 
 /// Every refined level's support classes, at SUPPORT_CLASSES a level (level 0's are unused).

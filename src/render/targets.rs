@@ -252,16 +252,6 @@ impl Targets {
     }
 
     fn create_level(&self, sh: &Shared, level: &Level, finest: bool, capture: bool) -> Result<LevelTargets> {
-        let finer = self.plan.levels.get(level.index as usize + 1);
-        let block_bits = finer
-            .map(|f| {
-                storage_buffer(
-                    sh.gpu,
-                    &format!("level{}.block_bits", level.index),
-                    4 * bits::block_words(f.width, f.height),
-                )
-            })
-            .transpose()?;
         let gpu = sh.gpu;
         let l = level.index;
         let samples = level.samples();
@@ -281,6 +271,11 @@ impl Targets {
         let bit_words = 4 * bits::words(level.width, level.height);
         let traced = (l > 0).then(|| storage_buffer(gpu, &format!("level{l}.traced"), bit_words)).transpose()?;
         let flags = (!finest).then(|| storage_buffer(gpu, &format!("level{l}.flags"), bit_words)).transpose()?;
+        // A decided level's map of the finer level's blocks.
+        let finer = self.plan.levels.get(l as usize + 1);
+        let map_bytes = |f: &Level| 4 * bits::block_words(f.width, f.height);
+        let block_bits =
+            finer.map(|f| storage_buffer(gpu, &format!("level{l}.block_bits"), map_bytes(f))).transpose()?;
         let remembered = self.plan.remembered_levels().any(|r| r == l as usize);
         let flags_before =
             remembered.then(|| storage_buffer(gpu, &format!("level{l}.flags_before"), bit_words)).transpose()?;

@@ -158,7 +158,6 @@ impl FramePlan {
         self.levels.last().expect("a plan has at least one level")
     }
 
-    /// Timed passes of the frame (the size of its timestamp pool).
     /// The levels whose flags each frame keeps for the next (`--hysteresis`).
     pub fn remembered_levels(&self) -> impl Iterator<Item = usize> + '_ {
         self.steps.iter().filter_map(|s| match s {
@@ -167,6 +166,7 @@ impl FramePlan {
         })
     }
 
+    /// Timed passes of the frame (the size of its timestamp pool).
     pub fn passes(&self) -> u32 {
         self.steps.len() as u32
     }
