@@ -224,6 +224,27 @@ fn frames_in_flight_are_deterministic_and_validation_clean() {
     }
 }
 
+/// Finishing frame N does not wait for frame N + 1: reading a frame's timestamps waited for the
+/// whole queue on lavapipe (its `vkGetQueryPoolResults`), so with two in flight the host saw each
+/// frame one frame late. Frame N + 1 here takes a classic 512² frame's ~0.25 s on two cores after
+/// frame N ends, against the microseconds `finish` needs to read back frame N's memory, so it is
+/// still running when `finish` returns unless `finish` waited for it.
+#[test]
+fn finishing_a_frame_does_not_wait_for_the_next() {
+    let mut r = renderer(BackendChoice::RayQuery, cornell_box());
+    let s = RenderSettings { width: 512, height: 512, ..Default::default() };
+    r.render(&s).unwrap();
+    r.submit(&s, Readback::NONE).unwrap();
+    r.submit(&s, Readback::NONE).unwrap();
+    let first = r.finish().unwrap();
+    assert!(first.stats.gpu_ms() > 0.0, "the first frame's timestamps were read");
+    assert_eq!(r.running().unwrap(), 1, "finish waited for the frame after the one it returned");
+    let second = r.finish().unwrap();
+    assert_eq!(second.stats.rays, first.stats.rays);
+    assert_eq!(r.running().unwrap(), 0);
+    assert_no_validation_messages(&r);
+}
+
 /// More than 65535 workgroups of 64 (4,194,240 samples) in one trace list: the indirect dispatch
 /// goes 2D instead of past maxComputeWorkGroupCount[0], and the level still equals full sampling.
 #[test]

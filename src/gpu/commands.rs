@@ -2,16 +2,20 @@
 //! fence and timestamp pool that are reused frame after frame — so a render loop can keep two
 //! frames in flight and read each one's timestamps after the next was submitted. Named passes
 //! are bracketed by timestamps that never overlap: both are written at BOTTOM_OF_PIPE, so a
-//! pass's begin is latched only once everything before it has finished.
+//! pass's begin is latched only once everything before it has finished. The frame's last command
+//! copies its timestamps into a host-visible buffer: the host reads memory, not the query pool
+//! (lavapipe's `vkGetQueryPoolResults` waits for the queue to go idle, so reading frame N's
+//! timestamps with it waited for frame N + 1 as well).
 
 use super::context::{Gpu, Shared};
 use super::descriptors::DescriptorSet;
 use super::pipeline::ComputePipeline;
-use super::resources::{color_range, image_barrier, Buffer, Image};
+use super::resources::{color_range, image_barrier, Buffer, BufferDesc, BufferUsage, Image};
 use super::swapchain::PresentTarget;
 use super::VkContext;
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use ash::vk;
+use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
 
 /// GPU time of one named pass, from timestamps around it.
@@ -28,6 +32,8 @@ pub struct FrameSlot {
     fence: vk::Fence,
     queries: vk::QueryPool,
     query_capacity: u32,
+    /// Where the frame's last command copies its timestamps (the host reads them from here).
+    stamps: Option<Buffer>,
     passes: Vec<String>,
     kept: Vec<Box<dyn std::any::Any>>,
     pending: bool,
@@ -56,6 +62,31 @@ impl Drop for FrameSlot {
             }
             dev.free_command_buffers(self.pool, &[self.cmd]);
         }
+    }
+}
+
+/// Records, as the frame's last commands, the copy of its timestamps into the slot's host-visible
+/// buffer (the GPU waits for them to be written) and the barrier that makes it visible to the host.
+fn copy_timestamps(dev: &ash::Device, slot: &FrameSlot) {
+    let Some(stamps) = slot.stamps.as_ref().filter(|_| !slot.passes.is_empty()) else {
+        return;
+    };
+    let count = 2 * slot.passes.len() as u32;
+    let flags = vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT;
+    let to_host = vk::MemoryBarrier::default()
+        .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+        .dst_access_mask(vk::AccessFlags::HOST_READ);
+    unsafe {
+        dev.cmd_copy_query_pool_results(slot.cmd, slot.queries, 0, count, stamps.raw, 0, 8, flags);
+        dev.cmd_pipeline_barrier(
+            slot.cmd,
+            vk::PipelineStageFlags::TRANSFER,
+            vk::PipelineStageFlags::HOST,
+            vk::DependencyFlags::empty(),
+            &[to_host],
+            &[],
+            &[],
+        );
     }
 }
 
@@ -89,6 +120,7 @@ impl Gpu {
             fence,
             queries: vk::QueryPool::null(),
             query_capacity: 0,
+            stamps: None,
             passes: Vec::new(),
             kept: Vec::new(),
             pending: false,
@@ -96,6 +128,11 @@ impl Gpu {
             pool: self.command_pool,
             shared: self.shared.clone(),
         })
+    }
+
+    /// A submitted frame the GPU has finished (its fence signalled), without waiting.
+    pub fn frame_done(&self, slot: &FrameSlot) -> Result<bool> {
+        unsafe { self.device().get_fence_status(slot.fence) }.vk("vkGetFenceStatus")
     }
 
     /// Per-pass GPU timing is available on this device's compute queue.
@@ -118,10 +155,14 @@ impl Gpu {
                 slot.query_capacity = 0;
             }
             let count = (2 * passes).max(2);
+            let name = format!("trisample.timestamps.{}", slot.name);
+            let desc =
+                BufferDesc::new(&name, u64::from(count) * 8, BufferUsage::TRANSFER_DST, MemoryLocation::GpuToCpu);
+            slot.stamps = Some(self.create_buffer(&desc)?);
             let info = vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(count);
             slot.queries = unsafe { dev.create_query_pool(&info, None) }.vk("vkCreateQueryPool")?;
             slot.query_capacity = count;
-            self.name(slot.queries, &format!("trisample.timestamps.{}", slot.name));
+            self.name(slot.queries, &name);
         }
         unsafe {
             dev.reset_command_buffer(slot.cmd, vk::CommandBufferResetFlags::empty()).vk("vkResetCommandBuffer")?;
@@ -142,6 +183,7 @@ impl Gpu {
         }
         let dev = self.device();
         let slot = rec.slot;
+        copy_timestamps(dev, slot);
         unsafe {
             dev.end_command_buffer(slot.cmd).vk("vkEndCommandBuffer")?;
             dev.reset_fences(&[slot.fence]).vk("vkResetFences")?;
@@ -171,17 +213,7 @@ impl Gpu {
         if !self.has_timestamps() || slot.passes.is_empty() {
             return Ok(Vec::new());
         }
-        let n = slot.passes.len() * 2;
-        let mut stamps = vec![0u64; n];
-        unsafe {
-            self.device().get_query_pool_results(
-                slot.queries,
-                0,
-                &mut stamps,
-                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
-            )
-        }
-        .vk("vkGetQueryPoolResults")?;
+        let stamps: Vec<u64> = slot.stamps.as_ref().context("a timed frame without its timestamp buffer")?.read()?;
         let to_ms = self.timestamp_period_ns * 1e-6;
         let mask = self.timestamp_mask;
         Ok(slot

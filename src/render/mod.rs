@@ -270,6 +270,16 @@ impl Renderer {
         self.in_flight.len() + self.done.len()
     }
 
+    /// Frames in flight the GPU is still running (not yet finished on the device, whether or
+    /// not `finish` has collected them), without waiting.
+    pub fn running(&self) -> Result<usize> {
+        let mut n = 0;
+        for &i in &self.in_flight {
+            n += usize::from(!self.gpu.frame_done(&self.slots[i].slot)?);
+        }
+        Ok(n)
+    }
+
     /// Renders one frame and waits for it: the tone-mapped image and the radiance.
     pub fn render(&mut self, settings: &RenderSettings) -> Result<Frame> {
         if self.in_flight() > 0 {
