@@ -65,31 +65,6 @@ impl Drop for FrameSlot {
     }
 }
 
-/// Records, as the frame's last commands, the copy of its timestamps into the slot's host-visible
-/// buffer (the GPU waits for them to be written) and the barrier that makes it visible to the host.
-fn copy_timestamps(dev: &ash::Device, slot: &FrameSlot) {
-    let Some(stamps) = slot.stamps.as_ref().filter(|_| !slot.passes.is_empty()) else {
-        return;
-    };
-    let count = 2 * slot.passes.len() as u32;
-    let flags = vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT;
-    let to_host = vk::MemoryBarrier::default()
-        .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-        .dst_access_mask(vk::AccessFlags::HOST_READ);
-    unsafe {
-        dev.cmd_copy_query_pool_results(slot.cmd, slot.queries, 0, count, stamps.raw, 0, 8, flags);
-        dev.cmd_pipeline_barrier(
-            slot.cmd,
-            vk::PipelineStageFlags::TRANSFER,
-            vk::PipelineStageFlags::HOST,
-            vk::DependencyFlags::empty(),
-            &[to_host],
-            &[],
-            &[],
-        );
-    }
-}
-
 /// Records one frame's commands into a slot.
 pub struct Recorder<'s> {
     gpu: &'s Gpu,
@@ -177,13 +152,13 @@ impl Gpu {
 
     /// Submits a recorded frame without waiting for it. With `present`, the submission waits for
     /// the swapchain image to be acquired and signals that it may be presented.
-    pub fn submit_frame(&self, rec: Recorder<'_>, present: Option<&PresentTarget>) -> Result<()> {
+    pub fn submit_frame(&self, mut rec: Recorder<'_>, present: Option<&PresentTarget>) -> Result<()> {
         if rec.open {
             bail!("pass '{}' was begun but not ended", rec.slot.passes.last().cloned().unwrap_or_default());
         }
+        rec.copy_timestamps();
         let dev = self.device();
         let slot = rec.slot;
-        copy_timestamps(dev, slot);
         unsafe {
             dev.end_command_buffer(slot.cmd).vk("vkEndCommandBuffer")?;
             dev.reset_fences(&[slot.fence]).vk("vkResetFences")?;
@@ -384,6 +359,21 @@ impl Recorder<'_> {
     }
 
     /// Makes earlier transfer and compute writes visible to the host after the fence.
+    /// Records, as the frame's last commands, the copy of its timestamps into the slot's
+    /// host-visible buffer (the GPU waits for them to be written) and the barrier that makes it
+    /// visible to the host.
+    fn copy_timestamps(&mut self) {
+        let Some(stamps) = self.slot.stamps.as_ref().filter(|_| !self.slot.passes.is_empty()) else {
+            return;
+        };
+        let count = 2 * self.slot.passes.len() as u32;
+        let flags = vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT;
+        unsafe {
+            self.dev().cmd_copy_query_pool_results(self.cmd(), self.slot.queries, 0, count, stamps.raw, 0, 8, flags)
+        };
+        self.barrier_to_host();
+    }
+
     pub fn barrier_to_host(&mut self) {
         let mem = vk::MemoryBarrier::default()
             .src_access_mask(vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::TRANSFER_WRITE)
