@@ -402,6 +402,7 @@ impl Renderer {
             temporal,
             triangle_count: self.scene_buffers.triangle_count,
             hysteresis: if self.flags_remembered { settings.sampling.hysteresis } else { 0.0 },
+            supports: supports(&targets.plan),
         };
         record_frame(&mut rec, &frame, &uniforms, &self.frame_ubo, &self.counters)?;
         rec.copy_buffer(&self.counters, &slot.counters, slot.counters.size);
@@ -619,6 +620,9 @@ struct FrameContext<'a> {
     triangle_count: u32,
     /// The decisions' hysteresis this frame (0 when there is no previous decision to keep).
     hysteresis: f32,
+    /// This frame's support tables, computed once for the refinements, the resolve and the
+    /// block maps.
+    supports: Supports,
 }
 
 /// The frame's commands: uniforms and counters reset, the plan's steps with a barrier after each.
@@ -633,7 +637,7 @@ fn record_frame(
     rec.update(frame_ubo, 0, bytemuck::bytes_of(uniforms));
     rec.fill(counters, 0);
     if let Some(table) = &f.targets.support {
-        rec.update(table, 0, bytemuck::cast_slice(&support_tables(&f.targets.plan)));
+        rec.update(table, 0, bytemuck::cast_slice(&f.supports.table));
     }
     // Decisions and refinements set their bits with atomic ORs.
     for lt in &f.targets.levels {
@@ -680,7 +684,7 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
         }
         Step::Decide { level } => {
             let lv = &plan.levels[level];
-            let (reach, fine_blocks) = block_map_of(plan, level);
+            let (reach, fine_blocks) = block_map_of(f, level);
             let push = DecidePush {
                 dims: [lv.width, lv.height],
                 tri: lv.is_tri() as u32,
@@ -701,7 +705,7 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
         }
         Step::Cover { level } => {
             let lv = &plan.levels[level];
-            let (reach, fine_blocks) = block_map_of(plan, level);
+            let (reach, fine_blocks) = block_map_of(f, level);
             let push = CoverPush {
                 dims: [lv.width, lv.height],
                 origin: lv.origin,
@@ -840,18 +844,27 @@ pub(crate) fn metric_code(m: Metric) -> u32 {
 
 /// The reach of the supports of the level after `level` into it, and that finer level's 8×8
 /// blocks: what a flag of `level` marks in its block map (shaders/flags.glsl).
-fn block_map_of(plan: &FramePlan, level: usize) -> (i32, [u32; 2]) {
-    let (coarse, fine) = (&plan.levels[level], &plan.levels[level + 1]);
-    (reach(&support_table(fine, coarse)), [bits::blocks(fine.width), bits::blocks(fine.height)])
+fn block_map_of(f: &FrameContext, level: usize) -> (i32, [u32; 2]) {
+    let fine = &f.targets.plan.levels[level + 1];
+    (f.supports.reach[level], [bits::blocks(fine.width), bits::blocks(fine.height)])
 }
 
-/// Every refined level's support classes, at SUPPORT_CLASSES a level (level 0's are unused).
-fn support_tables(plan: &FramePlan) -> Vec<GpuSupportClass> {
-    let mut out = vec![GpuSupportClass::default(); SUPPORT_CLASSES];
+/// A frame's support tables: every refined level's classes, at SUPPORT_CLASSES a level (level
+/// 0's are unused), and `reach[l]`, how far level l + 1's supports reach into level l.
+struct Supports {
+    table: Vec<GpuSupportClass>,
+    reach: Vec<i32>,
+}
+
+fn supports(plan: &FramePlan) -> Supports {
+    let mut table = vec![GpuSupportClass::default(); SUPPORT_CLASSES];
+    let mut reaches = Vec::with_capacity(plan.levels.len().saturating_sub(1));
     for w in plan.levels.windows(2) {
-        out.extend(support_table(&w[1], &w[0]).iter().map(GpuSupportClass::of));
+        let classes = support_table(&w[1], &w[0]);
+        table.extend(classes.iter().map(GpuSupportClass::of));
+        reaches.push(reach(&classes));
     }
-    out
+    Supports { table, reach: reaches }
 }
 
 /// A temporal frame's images and push constants (its temporal steps need both).
