@@ -32,7 +32,7 @@ pub fn traffic(plan: &FramePlan, stats: &FrameStats, width: u32, height: u32) ->
     let px = f64::from(width) * f64::from(height);
     let (mut read, mut written) = (0.0f64, 0.0f64);
     let finest = stats.levels.len().saturating_sub(1);
-    let lazy = !plan.direct && finest > 0;
+    let lazy = plan.lazy_finest();
     for (l, ls) in stats.levels.iter().enumerate() {
         let traced = ls.traced as f64;
         written += traced * if plan.direct { 20.0 } else { 4.0 };

@@ -186,7 +186,7 @@ impl Targets {
             temporal,
             resolve_set: None,
             level_bytes: memory::level_bytes(&plan, width, height),
-            lazy_finest: !capture && !plan.direct && plan.levels.len() > 1,
+            lazy_finest: !capture && plan.lazy_finest(),
             plan,
             _dummy_buffer: dummy_buffer,
             _dummy_image: dummy_image,

@@ -166,6 +166,13 @@ impl FramePlan {
         })
     }
 
+    /// Whether the finest level may be lazy: it has a coarser level to be computed from and is
+    /// resolved (not written to the screen by its trace). Frames make it lazy unless captured
+    /// (a capture reads the whole level back).
+    pub fn lazy_finest(&self) -> bool {
+        !self.direct && self.levels.len() > 1
+    }
+
     /// Timed passes of the frame (the size of its timestamp pool).
     pub fn passes(&self) -> u32 {
         self.steps.len() as u32
