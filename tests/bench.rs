@@ -12,28 +12,85 @@ use trisample::sampling::{Method, SamplingSettings};
 use trisample::scene::cornell_box;
 
 #[test]
-fn sub_frame_reference_equals_direct_ssaa() {
+fn sub_frame_reference_is_the_mean_of_classic_frames_at_its_positions() {
+    use trisample::bench::reference::pattern::sub_frame_offset;
+    use trisample::bench::reference::ReferencePattern;
+    use trisample::tonemap::display;
     let mut r = renderer(BackendChoice::Bvh, cornell_box());
     let s = small_settings(32, 32);
     let dir = std::env::temp_dir().join(format!("trisample-ref-{}", std::process::id()));
-    let (reference, cached) = reference_image(&mut r, &s, 8, &dir).unwrap();
+    let (reference, cached) = reference_image(&mut r, &s, 4, &dir).unwrap();
     assert!(!cached);
-    let direct = r
-        .render(&RenderSettings {
-            sampling: SamplingSettings { method: Method::Ssaa, ss: 8, ..s.sampling.clone() },
+    // Host twin: one classic frame a pattern position, averaged in linear radiance.
+    let mut sum = vec![[0.0f64; 3]; 32 * 32];
+    for p in ReferencePattern::new(4).positions() {
+        let mut one = RenderSettings {
+            sampling: SamplingSettings { method: Method::Classic, ..Default::default() },
             ..s.clone()
-        })
-        .unwrap();
-    // 16 sub-frames of 2x2 tile the 8x8 positions exactly; only the summation order differs
-    // (float rounding, then 8-bit rounding on the host vs the GPU): at most one step per channel.
-    for (a, b) in reference.pixels.iter().zip(&direct.image.pixels) {
-        for k in 0..3 {
-            assert!((i32::from(a[k]) - i32::from(b[k])).abs() <= 1, "{a:?} vs {b:?}");
+        };
+        one.sampling.offset = sub_frame_offset(p);
+        let f = r.render(&one).unwrap();
+        for (acc, px) in sum.iter_mut().zip(&f.hdr) {
+            (0..3).for_each(|k| acc[k] += f64::from(px[k]));
         }
     }
-    let (again, cached) = reference_image(&mut r, &s, 8, &dir).unwrap();
+    // Same sums in another order, then the same display transform: at most one 8-bit step.
+    let mut far = 0;
+    for (a, c) in reference.pixels.iter().zip(&sum) {
+        for k in 0..3 {
+            let v = (display((c[k] / 16.0) as f32, s.exposure) * 255.0 + 0.5).floor().clamp(0.0, 255.0) as i32;
+            assert!((i32::from(a[k]) - v).abs() <= 1, "{a:?} vs {c:?}");
+            far += usize::from(i32::from(a[k]) != v);
+        }
+    }
+    assert!(far < 32, "{far} channels off by one step");
+    let (again, cached) = reference_image(&mut r, &s, 4, &dir).unwrap();
     assert!(cached, "second call must come from the cache");
     assert_eq!(again, reference);
+    let _ = std::fs::remove_dir_all(dir);
+    assert_no_validation_messages(&r);
+}
+
+#[test]
+fn confirmed_crossings_are_renders_at_their_threshold() {
+    use trisample::bench::{run_bench, Baselines, BenchSettings};
+    use trisample::sampling::{Coverage, Finest, Lattice, Metric, Rule};
+    let mut r = renderer(BackendChoice::Bvh, cornell_box());
+    let dir = std::env::temp_dir().join(format!("trisample-confirm-{}", std::process::id()));
+    let b = BenchSettings {
+        frame: small_settings(32, 32),
+        frames: 1,
+        warmup: 0,
+        reference_ss: 4,
+        thresholds: vec![0.0, 0.05, 0.2, f32::INFINITY],
+        levels: vec![3],
+        rules: vec![Rule::Support],
+        lattice: Lattice::Nested,
+        finests: vec![Finest::Lattice],
+        metrics: vec![Metric::Colour],
+        coverages: vec![Coverage::Off],
+        baselines: Baselines::NONE,
+        exposure_given: false,
+        out_dir: dir.join("out"),
+        cache_dir: dir.join("cache"),
+    };
+    let report = run_bench(&mut r, &b, false).unwrap();
+    assert!(report.reference_floor.flip_mean.is_finite() && report.reference_floor.flip_mean > 0.0);
+    let mut bisected = 0;
+    for row in report.all_quality.iter().filter(|e| e.met) {
+        assert!(row.confirmed, "{row:?}");
+        let Some(tau) = row.threshold else { continue };
+        let spec = report.runs.iter().find(|x| x.spec.label() == row.curve).unwrap().spec.clone();
+        let s = RenderSettings { sampling: spec.sampling(&b.frame.sampling), ..b.frame.clone() };
+        let s = RenderSettings { sampling: SamplingSettings { threshold: tau as f32, ..s.sampling }, ..s };
+        let f = r.render(&s).unwrap();
+        // The counters are exact: the row's rays are that render's.
+        let rays = f.stats.rays as f64 / (32.0 * 32.0);
+        assert_eq!(row.rays_per_pixel, Some(rays), "{row:?}");
+        bisected += usize::from(row.estimate.is_some());
+    }
+    eprintln!("{bisected} rows confirmed by bisection");
+    assert!(bisected > 0, "no row needed a bisection: the test shows nothing");
     let _ = std::fs::remove_dir_all(dir);
     assert_no_validation_messages(&r);
 }
@@ -128,8 +185,20 @@ fn bench_writes_json_csv_and_plots() {
         "equal_quality",
         "pareto_front",
         "reference",
+        "reference_floor",
     ] {
         assert!(v.get(key).is_some(), "results.json lacks '{key}'");
+    }
+    for key in ["flip_mean", "psnr", "mse", "unconverged_share"] {
+        let f = &v["reference_floor"][key];
+        assert!(f.as_f64().is_some_and(f64::is_finite) || f == "inf", "reference_floor.{key}: {f}");
+    }
+    assert_eq!(v["reference"]["method"], "sheared");
+    for row in v["equal_quality"].as_array().unwrap() {
+        for key in ["confirmed", "within_reference_floor", "estimate", "bracket"] {
+            assert!(row.get(key).is_some(), "equal_quality row lacks '{key}': {row}");
+        }
+        assert!(row["met"] == false || row["confirmed"] == true, "a met row that was not rendered: {row}");
     }
     let runs = v["runs"].as_array().unwrap();
     // classic, ssaa, rgss; fxaa, upscale ×2 bilinear and edge, checkerboard, selective at 4 mask
@@ -160,6 +229,7 @@ fn bench_writes_json_csv_and_plots() {
             "samples_per_pixel",
             "flip_mean",
             "psnr",
+            "within_reference_floor",
         ] {
             assert!(run.get(key).is_some(), "run lacks '{key}': {run}");
         }

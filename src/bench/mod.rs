@@ -4,6 +4,7 @@
 //! results.csv and the trade-off plots.
 
 pub mod budget;
+pub mod confirm;
 pub mod output;
 pub mod overhead;
 pub mod perf;
@@ -19,6 +20,7 @@ use crate::metrics::{compare_with_map, missed_features, ErrorMetrics};
 use crate::render::{RenderSettings, Renderer};
 use crate::sampling::{Coverage, Finest, Lattice, Method, Metric, Rule, SamplingSettings, Upscaler};
 use anyhow::Result;
+use reference::ReferenceFloor;
 use std::path::PathBuf;
 use timing::{time_frames, Timing};
 
@@ -107,6 +109,9 @@ pub struct RunResult {
     pub missed_features: Option<f64>,
     pub level_bytes: u64,
     pub timing: Timing,
+    /// Its FLIP or its PSNR is within the reference's floor: it cannot be told from the
+    /// reference, nor ranked against another run within the floor.
+    pub within_reference_floor: bool,
 }
 
 /// What to sweep and how.
@@ -315,6 +320,7 @@ pub fn measure(
         missed_features: edges.map(|e| missed_features(&flip, e)),
         level_bytes: frame.stats.level_bytes,
         timing,
+        within_reference_floor: false,
     })
 }
 
@@ -335,68 +341,103 @@ pub struct BenchReport {
     pub pareto_front: Vec<usize>,
     /// Indices into `runs` of the Pareto front on rays per pixel vs FLIP.
     pub pareto_front_rays: Vec<usize>,
+    /// The adaptive curves' rows (confirmed by renders, `confirm.rs`).
     pub equal_quality: Vec<quality::EqualQuality>,
+    /// The reference's own error (also under `reference.floor`).
+    pub reference_floor: ReferenceFloor,
+    /// Every configuration's rows, fixed methods too (the suite's summary reads them).
+    #[serde(skip)]
+    pub all_quality: Vec<quality::EqualQuality>,
 }
 
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct ReferenceInfo {
+    /// `sheared`: F×F samples a pixel on four sheared grids no method shares (reference/pattern.rs).
     pub method: String,
     pub ss: u32,
     pub cached: bool,
     pub render_ms: f64,
+    pub floor: ReferenceFloor,
+}
+
+impl ReferenceInfo {
+    pub fn of(rf: &reference::Reference, render_ms: f64) -> ReferenceInfo {
+        ReferenceInfo {
+            method: reference::PATTERN_NAME.into(),
+            ss: rf.floor.ss,
+            cached: rf.cached,
+            render_ms,
+            floor: rf.floor,
+        }
+    }
 }
 
 /// Runs the whole sweep and writes results.json, results.csv, tradeoff.{png,svg} and
 /// tradeoff_psnr.{png,svg} into `b.out_dir`.
 pub fn run_bench(r: &mut Renderer, b: &BenchSettings, progress: bool) -> Result<BenchReport> {
     let start = std::time::Instant::now();
-    let (reference, cached) = reference::reference_image(r, &b.frame, b.reference_ss, &b.cache_dir)?;
-    let render_ms = start.elapsed().as_secs_f64() * 1e3;
+    let rf = reference::reference(r, &b.frame, b.reference_ss, &b.cache_dir)?;
+    let info = ReferenceInfo::of(&rf, start.elapsed().as_secs_f64() * 1e3);
     // The reference's edge pixels: where its reference-rate primary rays hit more than one
     // object or material.
     let (edges, _) = reference::edge_mask(r, &b.frame, b.reference_ss, &b.cache_dir)?;
-    let edges = Some(edges);
     let specs = b.specs();
-    let bar = progress.then(|| {
-        let bar = indicatif::ProgressBar::new(specs.len() as u64);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg} [{elapsed}, eta {eta}]")
-                .expect("progress template"),
-        );
-        bar
-    });
+    let bar = progress.then(|| progress_bar(specs.len()));
     let mut runs = Vec::with_capacity(specs.len());
     for spec in &specs {
         if let Some(bar) = &bar {
             bar.set_message(format!("{} τ={}", spec.label(), spec.threshold));
         }
-        runs.push(measure(r, b, spec, &reference, edges.as_deref())?);
+        let mut run = measure(r, b, spec, &rf.image, Some(&edges))?;
+        run.within_reference_floor = rf.floor.contains(run.flip_mean, run.psnr);
+        runs.push(run);
         if let Some(bar) = &bar {
             bar.inc(1);
         }
     }
+    if let Some(bar) = &bar {
+        bar.set_message("confirming the equal-quality crossings");
+    }
+    let single = BenchSettings { warmup: 0, frames: 1, ..b.clone() };
+    let mut probe = |spec: &RunSpec, timed: bool| {
+        let mut run = measure(r, if timed { b } else { &single }, spec, &rf.image, Some(&edges))?;
+        run.within_reference_floor = rf.floor.contains(run.flip_mean, run.psnr);
+        Ok(run)
+    };
+    let all_quality = confirm::confirmed_rows(&runs, Some(&rf.floor), &mut probe)?;
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }
-    let equal_quality = quality::equal_quality_rows(&runs);
-    let info = &r.gpu().info;
+    let equal_quality = quality::adaptive_rows(&runs, &all_quality);
+    let dev = &r.gpu().info;
     let report = BenchReport {
-        device: info.name.clone(),
-        driver: info.driver.clone(),
-        vulkan_version: info.api_version.clone(),
+        device: dev.name.clone(),
+        driver: dev.driver.clone(),
+        vulkan_version: dev.api_version.clone(),
         backend: r.backend.name().to_string(),
         version: env!("CARGO_PKG_VERSION").to_string(),
         git_revision: env!("TRISAMPLE_GIT_REV").to_string(),
         scene: r.scene().name.clone(),
         settings: b.clone(),
-        reference: ReferenceInfo { method: "ssaa".into(), ss: b.reference_ss, cached, render_ms },
+        reference_floor: rf.floor,
+        reference: info,
         pareto_front: quality::pareto_front(&runs),
         pareto_front_rays: quality::pareto_front_rays(&runs),
         runs,
         equal_quality,
+        all_quality,
     };
     write_outputs(b, &report)?;
     Ok(report)
+}
+
+fn progress_bar(len: usize) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg} [{elapsed}, eta {eta}]")
+            .expect("progress template"),
+    );
+    bar
 }
 
 fn write_outputs(b: &BenchSettings, report: &BenchReport) -> Result<()> {

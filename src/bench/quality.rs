@@ -116,6 +116,32 @@ pub struct EqualQuality {
     #[serde(serialize_with = "optional_number")]
     pub psnr: Option<f64>,
     pub missed_features: Option<f64>,
+    /// True when the figures above (τ, rays, FLIP, PSNR, fps) are those of a render at that τ
+    /// (`confirm.rs`: a sweep point, a fixed method, or a render found by bisection); false when
+    /// the row is not met (no point) or was not confirmed (`estimate` only).
+    pub confirmed: bool,
+    /// The figures linearly interpolated between the two sweep points that bracket the crossing:
+    /// an estimate of a render that never ran (null where the point is a sweep point).
+    pub estimate: Option<Estimate>,
+    /// Confirmed crossings: the τ of the last render within the bound and of the first render
+    /// beyond it (null at the sweep's end or for fixed methods).
+    pub bracket: Option<[f64; 2]>,
+    /// The comparison rests on a gap smaller than the reference's own error (`reference_floor`):
+    /// the row's point is within the floor of its bound, or of holding it when not met. Such a
+    /// row is no evidence either way and never counts as a win.
+    pub within_reference_floor: bool,
+}
+
+/// An interpolated equal-quality point (between two sweep points): named an estimate.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Estimate {
+    #[serde(serialize_with = "optional_threshold")]
+    pub threshold: Option<f64>,
+    pub rays_per_pixel: f64,
+    pub flip_mean: f64,
+    #[serde(serialize_with = "super::output::finite_or_string")]
+    pub psnr: f64,
+    pub fps: f64,
 }
 
 /// PSNR as a comparable number: ∞ (identical images) stands as a very high finite PSNR.
@@ -125,20 +151,20 @@ fn psnr_of(r: &RunResult) -> f64 {
 
 /// One bound a point must meet.
 #[derive(Clone, Copy)]
-struct Bound {
-    metric: Metric,
-    target: f64,
+pub(crate) struct Bound {
+    pub metric: Metric,
+    pub target: f64,
 }
 
 impl Bound {
-    fn error(&self, r: &RunResult) -> f64 {
+    pub(crate) fn error(&self, r: &RunResult) -> f64 {
         match self.metric {
             Metric::Flip => r.flip_mean,
             Metric::Psnr => psnr_of(r),
         }
     }
 
-    fn holds(&self, r: &RunResult) -> bool {
+    pub(crate) fn holds(&self, r: &RunResult) -> bool {
         match self.metric {
             Metric::Flip => r.flip_mean <= self.target,
             Metric::Psnr => psnr_of(r) >= self.target,
@@ -160,7 +186,7 @@ impl Bound {
     }
 }
 
-fn bounds(baseline: &RunResult, tol: Tolerance) -> Vec<Bound> {
+pub(crate) fn bounds(baseline: &RunResult, tol: Tolerance) -> Vec<Bound> {
     let mut out = Vec::new();
     if let Some(t) = tol.flip {
         out.push(Bound { metric: Metric::Flip, target: baseline.flip_mean * (1.0 + t) });
@@ -206,19 +232,13 @@ pub fn equal_quality(
         flip_mean: None,
         psnr: None,
         missed_features: None,
+        confirmed: false,
+        estimate: None,
+        bracket: None,
+        within_reference_floor: false,
     };
     let bounds = bounds(baseline, tol);
-    let holds = |r: &RunResult| bounds.iter().all(|b| b.holds(r));
-    // Bisection for the last sweep point within every bound, assuming error grows with τ.
-    let (mut lo, mut hi) = (0usize, curve.len());
-    while lo < hi {
-        let mid = (lo + hi) / 2;
-        if holds(curve[mid]) {
-            lo = mid + 1;
-        } else {
-            hi = mid;
-        }
-    }
+    let lo = first_failing(curve, &bounds);
     if lo == 0 {
         return none;
     }
@@ -250,8 +270,26 @@ pub fn equal_quality(
             (Some(a), Some(b)) => Some(lerp(a, b)),
             _ => None,
         },
+        // A sweep point (or a fixed method) is a render; between two points it is an estimate.
+        confirmed: w == 0.0,
         ..none
     }
+}
+
+/// Index of the first point of a τ-sorted curve that breaks a bound (bisection, assuming error
+/// grows with τ); `curve.len()` when none does.
+pub(crate) fn first_failing(curve: &[&RunResult], bounds: &[Bound]) -> usize {
+    let holds = |r: &RunResult| bounds.iter().all(|b| b.holds(r));
+    let (mut lo, mut hi) = (0usize, curve.len());
+    while lo < hi {
+        let mid = (lo + hi) / 2;
+        if holds(curve[mid]) {
+            lo = mid + 1;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
 }
 
 /// The baselines of a sweep: (label, run) of ssaa (the bench's S) and rgss, where present.
@@ -275,6 +313,13 @@ pub fn equal_quality_rows(runs: &[RunResult]) -> Vec<EqualQuality> {
         }
     }
     rows
+}
+
+/// results.json's `equal_quality` out of every configuration's rows: those of the adaptive
+/// curves, in the order of [`equal_quality_rows`] (baseline, curve, tolerance).
+pub fn adaptive_rows(runs: &[RunResult], all: &[EqualQuality]) -> Vec<EqualQuality> {
+    let labels: Vec<String> = curves(runs).into_iter().map(|(l, _)| l).collect();
+    all.iter().filter(|e| labels.contains(&e.curve)).cloned().collect()
 }
 
 /// Indices of the runs that no other run beats on both `cost` and FLIP (lower is better on
@@ -387,6 +432,7 @@ pub(crate) mod tests {
                 trace_ms: spread,
                 passes: Default::default(),
             },
+            within_reference_floor: false,
         }
     }
 

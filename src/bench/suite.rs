@@ -102,6 +102,7 @@ pub fn run_suite(
             source: s.source,
             triangles,
             reference: report.reference.clone(),
+            reference_floor: report.reference_floor,
             validation_messages: r.gpu().validation().count(),
         });
         reports.push(report);

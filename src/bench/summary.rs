@@ -5,7 +5,8 @@
 //! and each run's measurements with its missed-features share.
 
 use super::output::{finite_or_string, num, opt_num};
-use super::quality::{self, baselines, equal_quality, groups, Criterion, EqualQuality, Tolerance};
+use super::quality::{self, groups, Criterion, EqualQuality, Tolerance};
+use super::reference::ReferenceFloor;
 use super::{BenchReport, ReferenceInfo};
 use crate::sampling::{Lattice, Method, Rule};
 use std::fmt::Write as _;
@@ -21,6 +22,8 @@ pub struct SceneEntry {
     pub results: String,
     pub triangles: u64,
     pub reference: ReferenceInfo,
+    /// The scene's reference's own error (the same as `reference.floor`).
+    pub reference_floor: ReferenceFloor,
     /// Messages the validation layer reported while benchmarking it (0 without `--validate`).
     pub validation_messages: u64,
 }
@@ -50,6 +53,8 @@ pub struct SummaryRun {
     pub pareto: bool,
     /// On the scene's rays-per-pixel vs FLIP front.
     pub pareto_rays: bool,
+    /// Its FLIP or PSNR is within the scene's reference floor.
+    pub within_reference_floor: bool,
 }
 
 /// One configuration on one scene.
@@ -148,17 +153,13 @@ pub fn build(scenes: Vec<SceneEntry>, reports: &[BenchReport]) -> Summary {
                 missed_features: run.missed_features,
                 pareto: time_front.contains(&i),
                 pareto_rays: ray_front.contains(&i),
+                within_reference_floor: run.within_reference_floor,
             });
         }
-        let bases = baselines(r);
         for (label, idx) in groups(r) {
             let curve: Vec<_> = idx.iter().map(|&i| &r[i]).collect();
-            let mut eq = Vec::new();
-            for (base_label, base) in &bases {
-                for tol in Tolerance::all() {
-                    eq.push(equal_quality(&label, &curve, base, base_label, tol));
-                }
-            }
+            // The bench's rows, confirmed by renders: the summary renders nothing of its own.
+            let eq: Vec<EqualQuality> = report.all_quality.iter().filter(|e| e.curve == label).cloned().collect();
             methods.push(SummaryMethod {
                 scene: entry.name.clone(),
                 curve: label,
@@ -188,7 +189,7 @@ pub fn build(scenes: Vec<SceneEntry>, reports: &[BenchReport]) -> Summary {
 }
 
 /// summary.csv columns: one row per (scene, configuration, baseline, metric, tolerance).
-pub const CSV_COLUMNS: [&str; 20] = [
+pub const CSV_COLUMNS: [&str; 24] = [
     "scene",
     "curve",
     "method",
@@ -209,6 +210,10 @@ pub const CSV_COLUMNS: [&str; 20] = [
     "flip_mean",
     "psnr",
     "missed_features",
+    "confirmed",
+    "within_reference_floor",
+    "estimate_threshold",
+    "estimate_rays_per_pixel",
 ];
 
 fn criterion_name(c: Criterion) -> &'static str {
@@ -226,7 +231,7 @@ pub fn csv(summary: &Summary) -> String {
         for e in &m.equal_quality {
             let _ = writeln!(
                 out,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 m.scene,
                 m.curve,
                 m.method.name(),
@@ -246,7 +251,11 @@ pub fn csv(summary: &Summary) -> String {
                 opt_num(e.rays_per_pixel),
                 opt_num(e.flip_mean),
                 opt_num(e.psnr),
-                opt_num(e.missed_features)
+                opt_num(e.missed_features),
+                e.confirmed,
+                e.within_reference_floor,
+                opt_num(e.estimate.and_then(|x| x.threshold)),
+                opt_num(e.estimate.map(|x| x.rays_per_pixel))
             );
         }
     }
@@ -267,8 +276,19 @@ pub fn find<'a>(m: &'a SummaryMethod, base: &str, tol: Tolerance) -> Option<&'a 
     })
 }
 
-/// "5.7× 0.12" (fps ratio, ray ratio), "τ=0.03 5.7× 0.12" with `tau`, or "-" where not met.
+/// "5.7× 0.12" (fps ratio, ray ratio), "τ=0.03 5.7× 0.12" with `tau`, or "-" where not met;
+/// "≈floor" follows a verdict the reference's floor cannot decide (met or not), "est." one that
+/// was interpolated rather than rendered.
 fn cell(e: Option<&EqualQuality>, tau: bool) -> String {
+    let text = verdict(e, tau);
+    match e {
+        Some(e) if e.within_reference_floor => format!("{text} ≈floor"),
+        Some(e) if e.met && !e.confirmed => format!("{text} est."),
+        _ => text,
+    }
+}
+
+fn verdict(e: Option<&EqualQuality>, tau: bool) -> String {
     match e {
         Some(e) if e.met => {
             let t = match (tau, e.threshold) {
@@ -383,12 +403,40 @@ mod tests {
                 out_dir: "out".into(),
                 cache_dir: "cache".into(),
             },
-            reference: ReferenceInfo { method: "ssaa".into(), ss: 8, cached: false, render_ms: 1.0 },
+            reference: info(),
+            reference_floor: floor(),
             pareto_front: quality::pareto_front(&runs),
             pareto_front_rays: quality::pareto_front_rays(&runs),
             equal_quality: quality::equal_quality_rows(&runs),
+            all_quality: all_rows(&runs),
             runs,
         }
+    }
+
+    fn floor() -> ReferenceFloor {
+        ReferenceFloor::from_parts(8, 0.0005, 0.01, 0.0)
+    }
+
+    fn info() -> ReferenceInfo {
+        ReferenceInfo { method: "sheared".into(), ss: 8, cached: false, render_ms: 1.0, floor: floor() }
+    }
+
+    /// Every configuration's rows as the bench makes them; the probe renders the sweep's own
+    /// points only (a linear model between them stands in for the renderer).
+    fn all_rows(runs: &[RunResult]) -> Vec<EqualQuality> {
+        let mut probe = |s: &crate::bench::RunSpec, _: bool| {
+            let curve: Vec<&RunResult> = runs.iter().filter(|r| r.spec.label() == s.label()).collect();
+            let i = curve.iter().position(|r| r.spec.threshold > s.threshold).unwrap_or(curve.len() - 1).max(1);
+            let (a, b) = (curve[i - 1], curve[i]);
+            let w = f64::from((s.threshold - a.spec.threshold) / (b.spec.threshold - a.spec.threshold));
+            let mix = |x: f64, y: f64| x + w * (y - x);
+            let mut r = a.clone();
+            r.spec = s.clone();
+            (r.rays_per_pixel, r.flip_mean, r.psnr) =
+                (mix(a.rays_per_pixel, b.rays_per_pixel), mix(a.flip_mean, b.flip_mean), mix(a.psnr, b.psnr));
+            Ok(r)
+        };
+        crate::bench::confirm::confirmed_rows(runs, Some(&floor()), &mut probe).unwrap()
     }
 
     fn entry(name: &str) -> SceneEntry {
@@ -397,7 +445,8 @@ mod tests {
             source: "built-in".into(),
             results: format!("{name}/results.json"),
             triangles: 32,
-            reference: ReferenceInfo { method: "ssaa".into(), ss: 8, cached: false, render_ms: 1.0 },
+            reference: info(),
+            reference_floor: floor(),
             validation_messages: 0,
         }
     }
@@ -435,9 +484,15 @@ mod tests {
         let t = table(&s, 0.0, 0.0, true);
         assert!(t.contains("| cornell | tri support L=3 | TR |"), "{t}");
         assert!(t.contains("=FLIP ssaa S=2") && t.contains("both rgss"), "{t}");
-        // tri at ssaa's exact FLIP: τ 0.035 on the sweep above.
-        assert!(t.contains("τ=0.035"), "{t}");
+        // tri at ssaa's exact FLIP: interpolated at τ 0.035 on the sweep above; the bisection's
+        // renders (a linear model here) hold the bound at τ = √(0.02·0.05) = 0.0316 and miss it
+        // at 0.040 and 0.036, and the bracket [0.0316, 0.0355] is then narrower than 1.25×.
+        assert!(t.contains("τ=0.032"), "{t}");
+        let row = s.methods.iter().find(|m| m.curve == "tri support L=3").unwrap();
+        let flip = find(row, "ssaa S=2", Tolerance::flip(0.0)).unwrap();
+        assert!(flip.confirmed && (flip.estimate.unwrap().threshold.unwrap() - 0.035).abs() < 1e-6, "{flip:?}");
         let v = serde_json::to_value(&s).unwrap();
+        assert!(v["scenes"][0]["reference_floor"]["flip_mean"].is_number());
         for key in ["device", "settings", "scenes", "methods", "runs"] {
             assert!(v.get(key).is_some(), "summary lacks {key}");
         }

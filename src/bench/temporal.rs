@@ -10,6 +10,7 @@
 //! compilation): times are medians over the path and secondary here; rays are the figure.
 
 use super::output::{self, finite_or_string, num, opt_num};
+use super::reference::{Reference, ReferenceFloor};
 use super::{BenchSettings, RunSpec};
 use crate::gpu::FRAMES_IN_FLIGHT;
 use crate::image_io::Rgba8Image;
@@ -142,6 +143,8 @@ pub struct TemporalRun {
     /// With `--decision-churn`, on adaptive runs: how the refinement changes between frames.
     pub decision_churn: Option<DecisionChurn>,
     pub per_frame: Vec<TemporalFrame>,
+    /// Its FLIP or PSNR over the path is within the references' mean floor.
+    pub within_reference_floor: bool,
 }
 
 /// How an adaptive run's decision changes from frame to frame, and how much of its temporal
@@ -189,6 +192,8 @@ pub struct TemporalReference {
     pub cached_frames: usize,
     pub rendered_frames: usize,
     pub render_ms: f64,
+    /// Each pose's reference floor, in path order (`reference_floor` is their mean).
+    pub floors: Vec<ReferenceFloor>,
 }
 
 /// Everything a temporal bench produced (temporal.json; field names are a contract).
@@ -204,6 +209,8 @@ pub struct TemporalReport {
     pub settings: TemporalSettingsJson,
     pub poses: Vec<Pose>,
     pub reference: TemporalReference,
+    /// The references' own error, averaged over the poses (FLIP and MSE means).
+    pub reference_floor: ReferenceFloor,
     pub runs: Vec<TemporalRun>,
     /// Files written besides temporal.json (relative to the out dir).
     pub files: Vec<String>,
@@ -258,16 +265,28 @@ pub fn render_sequence(r: &mut Renderer, settings: &RenderSettings, poses: &[Cam
 
 /// The references of every pose (cached per pose), in order; the camera is left at the last.
 pub fn references(r: &mut Renderer, b: &BenchSettings, poses: &[Camera]) -> Result<(Vec<Rgba8Image>, usize)> {
-    let mut images = Vec::with_capacity(poses.len());
-    let mut cached = 0;
+    let refs = pose_references(r, b, poses)?;
+    let cached = refs.iter().filter(|rf| rf.cached).count();
+    Ok((refs.into_iter().map(|rf| rf.image).collect(), cached))
+}
+
+/// [`references`] with each pose's floor.
+pub fn pose_references(r: &mut Renderer, b: &BenchSettings, poses: &[Camera]) -> Result<Vec<Reference>> {
+    let mut out = Vec::with_capacity(poses.len());
     for (k, pose) in poses.iter().enumerate() {
         r.set_camera(pose.clone());
-        let (img, c) = super::reference::reference_image(r, &b.frame, b.reference_ss, &b.cache_dir)
+        let rf = super::reference::reference(r, &b.frame, b.reference_ss, &b.cache_dir)
             .with_context(|| format!("the reference of path frame {k}"))?;
-        cached += usize::from(c);
-        images.push(img);
+        out.push(rf);
     }
-    Ok((images, cached))
+    Ok(out)
+}
+
+/// The mean of the poses' floors.
+fn mean_floor(floors: &[ReferenceFloor], ss: u32) -> ReferenceFloor {
+    let n = floors.len().max(1) as f64;
+    let sum = |f: fn(&ReferenceFloor) -> f64| floors.iter().map(f).sum::<f64>() / n;
+    ReferenceFloor::from_parts(ss, sum(|f| f.flip_mean), sum(|f| f.mse), sum(|f| f.unconverged_share))
 }
 
 /// Runs the temporal bench and writes its files into `t.bench.out_dir`.
@@ -282,9 +301,13 @@ pub fn run_temporal(
     let poses = path.poses(t.path_frames)?;
     let start = Instant::now();
     if progress {
-        eprintln!("references: {} frames of ssaa {}x{}", poses.len(), b.reference_ss, b.reference_ss);
+        eprintln!("references: {} frames of {}x{} samples a pixel", poses.len(), b.reference_ss, b.reference_ss);
     }
-    let (refs, cached) = references(r, b, &poses)?;
+    let pose_refs = pose_references(r, b, &poses)?;
+    let cached = pose_refs.iter().filter(|rf| rf.cached).count();
+    let floors: Vec<ReferenceFloor> = pose_refs.iter().map(|rf| rf.floor).collect();
+    let floor = mean_floor(&floors, b.reference_ss);
+    let refs: Vec<Rgba8Image> = pose_refs.into_iter().map(|rf| rf.image).collect();
     let render_ms = start.elapsed().as_secs_f64() * 1e3;
     let specs = b.specs();
     let gif_dir = b.out_dir.join("gif");
@@ -303,6 +326,7 @@ pub fn run_temporal(
         let s = RenderSettings { sampling: spec.sampling(&b.frame.sampling), ..b.frame.clone() };
         let seq = render_sequence(r, &s, &poses)?;
         let (mut run, maps) = measure_sequence(spec, &seq, &refs, t.gif)?;
+        run.within_reference_floor = floor.contains(run.flip_mean, run.psnr);
         if t.decision_churn && spec.method.is_adaptive() && !spec.temporal {
             run.decision_churn = Some(decision_churn(r, &s, &poses, &seq, &refs, ssaa_images.as_deref())?);
         }
@@ -333,12 +357,14 @@ pub fn run_temporal(
         settings: t.json(),
         poses: poses.iter().enumerate().map(|(k, c)| Pose::of(k, c)).collect(),
         reference: TemporalReference {
-            method: "ssaa".into(),
+            method: super::reference::PATTERN_NAME.into(),
             ss: b.reference_ss,
             cached_frames: cached,
             rendered_frames: poses.len() - cached,
             render_ms,
+            floors,
         },
+        reference_floor: floor,
         runs,
         files,
     };
@@ -419,6 +445,7 @@ pub fn measure_sequence(
         frame_ms: super::timing::Spread::of(&seq.intervals).median,
         decision_churn: None,
         per_frame,
+        within_reference_floor: false,
     };
     Ok((run, images))
 }

@@ -22,8 +22,10 @@ pub struct BenchArgs {
     /// S of ssaa and of the adaptive methods.
     #[arg(long, default_value_t = 2)]
     pub ss: u32,
-    /// Supersampling factor of the reference (SSAA F×F).
-    #[arg(long, default_value_t = 8)]
+    /// The reference's density F: F×F samples a pixel on a pattern no method shares (four
+    /// sheared grids of F/2×F/2); its own error, `reference_floor`, is measured against its
+    /// quarters. A power of two from 2 to 64.
+    #[arg(long, default_value_t = 16)]
     pub reference_ss: u32,
     /// The τ sweep, comma-separated ("inf" allowed).
     #[arg(long, value_delimiter = ',', default_value = "0,0.005,0.01,0.02,0.05,0.1,0.2,inf")]

@@ -1,0 +1,210 @@
+//! Equal quality that was rendered. The sweep gives each configuration's curve at a few τ; where
+//! a bound (a baseline's error within a tolerance) is crossed between two sweep points, the τ
+//! and the figures there were once interpolated: a render that never ran. Here the crossing is
+//! bracketed by real renders instead: bisection on τ (geometric, τ spans decades) between the
+//! last sweep point within the bound and the first beyond it, until the bracket is narrower than
+//! [`BRACKET_RATIO`] (or [`BRACKET_WIDTH`] from τ = 0) or [`MAX_RENDERS`] renders were made. The
+//! row then reports the last render within the bound, timed like every sweep point
+//! (`confirmed: true`); the interpolation stays beside it as `estimate`.
+
+use super::quality::{baselines, bounds, equal_quality, first_failing, groups, Bound, EqualQuality, Estimate};
+use super::quality::{Metric, Tolerance};
+use super::reference::ReferenceFloor;
+use super::{RunResult, RunSpec};
+use anyhow::Result;
+
+/// Renders a bisection may make for one row.
+pub const MAX_RENDERS: usize = 4;
+/// A bracket [τ_in, τ_out] is narrow enough when τ_out ≤ 1.25 τ_in …
+pub const BRACKET_RATIO: f64 = 1.25;
+/// … or τ_out − τ_in ≤ 0.0005 (a bracket that starts at τ = 0).
+pub const BRACKET_WIDTH: f64 = 5e-4;
+
+/// Renders one configuration: `timed` measures it like a sweep point (fps), else one frame for
+/// its rays and its error.
+pub type Probe<'a> = dyn FnMut(&RunSpec, bool) -> Result<RunResult> + 'a;
+
+/// The equal-quality rows of every configuration of a sweep (fixed methods and curves) against
+/// each baseline × [`Tolerance::all`], every met row confirmed by renders, and each marked where
+/// the reference's floor cannot decide it.
+pub fn confirmed_rows(
+    runs: &[RunResult],
+    floor: Option<&ReferenceFloor>,
+    probe: &mut Probe,
+) -> Result<Vec<EqualQuality>> {
+    let mut renders = Renders { probe, done: Vec::new() };
+    let mut out = Vec::new();
+    for (base_label, base) in baselines(runs) {
+        for (label, idx) in groups(runs) {
+            let curve: Vec<&RunResult> = idx.iter().map(|&i| &runs[i]).collect();
+            for tol in Tolerance::all() {
+                let row = equal_quality(&label, &curve, base, &base_label, tol);
+                out.push(confirm(row, &curve, base, &bounds(base, tol), floor, &mut renders)?);
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The probe with the renders made so far (rows of one curve share their brackets' renders).
+struct Renders<'p, 'a> {
+    probe: &'p mut Probe<'a>,
+    done: Vec<(bool, RunResult)>,
+}
+
+impl Renders<'_, '_> {
+    fn get(&mut self, spec: &RunSpec, timed: bool) -> Result<RunResult> {
+        if let Some((_, r)) = self.done.iter().find(|(t, r)| (*t || !timed) && r.spec == *spec) {
+            return Ok(r.clone());
+        }
+        let r = (self.probe)(spec, timed)?;
+        self.done.push((timed, r.clone()));
+        Ok(r)
+    }
+}
+
+fn confirm(
+    mut row: EqualQuality,
+    curve: &[&RunResult],
+    base: &RunResult,
+    bounds: &[Bound],
+    floor: Option<&ReferenceFloor>,
+    renders: &mut Renders,
+) -> Result<EqualQuality> {
+    let holds = |r: &RunResult| bounds.iter().all(|b| b.holds(r));
+    let first_out = first_failing(curve, bounds);
+    if !row.met {
+        row.within_reference_floor = floor.is_some_and(|f| undecided(f, bounds, curve[0]));
+        return Ok(row);
+    }
+    let inside = curve[first_out - 1];
+    let mut point = inside.clone();
+    if !row.confirmed {
+        row.estimate = Some(Estimate {
+            threshold: row.threshold,
+            rays_per_pixel: row.rays_per_pixel.unwrap_or(f64::NAN),
+            flip_mean: row.flip_mean.unwrap_or(f64::NAN),
+            psnr: row.psnr.unwrap_or(f64::NAN),
+            fps: row.fps.unwrap_or(f64::NAN),
+        });
+        let (mut t_in, mut t_out) = (inside.spec.threshold, curve[first_out].spec.threshold);
+        for _ in 0..MAX_RENDERS {
+            let Some(mid) = midpoint(t_in, t_out) else { break };
+            let spec = RunSpec { threshold: mid, ..inside.spec.clone() };
+            let run = renders.get(&spec, false)?;
+            if holds(&run) {
+                (t_in, point) = (mid, run);
+            } else {
+                t_out = mid;
+            }
+        }
+        row.bracket = Some([f64::from(t_in), f64::from(t_out)]);
+        if point.spec != inside.spec {
+            point = renders.get(&point.spec, true)?;
+        }
+    } else if let Some(out) = curve.get(first_out).filter(|o| o.spec.threshold.is_finite()) {
+        row.bracket = Some([f64::from(inside.spec.threshold), f64::from(out.spec.threshold)]);
+    }
+    fill(&mut row, &point, base);
+    row.within_reference_floor = floor.is_some_and(|f| undecided(f, bounds, &point));
+    Ok(row)
+}
+
+/// The next τ to render between the last one within the bound and the first beyond it, or None
+/// when the bracket is narrow enough (or f32 has nothing between them).
+fn midpoint(t_in: f32, t_out: f32) -> Option<f32> {
+    let (a, b) = (f64::from(t_in), f64::from(t_out));
+    if !(a.is_finite() && b.is_finite()) || b - a <= BRACKET_WIDTH || (a > 0.0 && b <= BRACKET_RATIO * a) {
+        return None;
+    }
+    let mid = if a > 0.0 { (a * b).sqrt() } else { b / 2.0 } as f32;
+    (mid > t_in && mid < t_out).then_some(mid)
+}
+
+/// The row's figures from a render.
+fn fill(row: &mut EqualQuality, p: &RunResult, base: &RunResult) {
+    let fixed = !p.spec.method.sweeps_threshold();
+    row.threshold = (!fixed).then_some(f64::from(p.spec.threshold));
+    row.fps = Some(p.fps);
+    row.speedup = Some(p.fps / base.fps);
+    row.ray_saving = Some(1.0 - p.rays_per_pixel / base.rays_per_pixel);
+    row.ray_ratio = Some(p.rays_per_pixel / base.rays_per_pixel);
+    row.rays_per_pixel = Some(p.rays_per_pixel);
+    row.flip_mean = Some(p.flip_mean);
+    row.psnr = Some(p.psnr);
+    row.missed_features = p.missed_features;
+    row.confirmed = true;
+}
+
+/// Whether some bound's verdict on `p` rests on a gap the reference's floor cannot resolve.
+fn undecided(f: &ReferenceFloor, bounds: &[Bound], p: &RunResult) -> bool {
+    bounds.iter().any(|b| match b.metric {
+        Metric::Flip => !f.separates_flip(b.error(p), b.target),
+        Metric::Psnr => !f.separates_psnr(b.error(p), b.target),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bench::quality::tests::run;
+    use crate::bench::quality::Criterion;
+    use crate::sampling::Method;
+
+    /// A model of a tri curve: FLIP = 0.004 + 0.02·τ, rays = 25 − 80·τ (τ ≤ 0.2).
+    fn model(spec: &RunSpec) -> RunResult {
+        let t = f64::from(spec.threshold).min(0.3);
+        run(spec.method, spec.threshold, 1.0 + 10.0 * t, 25.0 - 80.0 * t, 0.004 + 0.02 * t, 40.0)
+    }
+
+    #[test]
+    fn a_crossing_between_sweep_points_is_rendered_and_holds() {
+        // ssaa FLIP 0.0050: tri crosses at τ = 0.05 exactly; the sweep has 0.02 and 0.1.
+        let mut runs = vec![run(Method::Ssaa, 0.0, 1.0, 16.0, 0.0050, 40.0)];
+        runs.extend([0.0f32, 0.02, 0.1, 0.2].map(|t| model(&run(Method::Tri, t, 0.0, 0.0, 0.0, 0.0).spec)));
+        let mut calls = Vec::new();
+        let mut probe = |s: &RunSpec, timed: bool| {
+            calls.push((s.threshold, timed));
+            Ok(model(s))
+        };
+        let rows = confirmed_rows(&runs, None, &mut probe).unwrap();
+        let row = rows
+            .iter()
+            .find(|r| r.curve.starts_with("tri") && r.metric == Criterion::Flip && r.tolerance == 0.0)
+            .unwrap();
+        assert!(row.met && row.confirmed, "{row:?}");
+        let t = row.threshold.unwrap();
+        // The rendered point holds the bound, and is the model's render at that τ.
+        assert!(row.flip_mean.unwrap() <= 0.0050 && (0.02..=0.05 + 1e-7).contains(&t), "{row:?}");
+        let at_t = model(&RunSpec { threshold: t as f32, ..runs[1].spec.clone() });
+        assert_eq!(row.rays_per_pixel, Some(at_t.rays_per_pixel));
+        // The bracket is narrow or the renders ran out; the estimate (interpolated) is beside it.
+        let [a, b] = row.bracket.unwrap();
+        assert!(b <= BRACKET_RATIO * a + 1e-9 || calls.iter().filter(|c| !c.1).count() >= MAX_RENDERS);
+        assert!((row.estimate.unwrap().threshold.unwrap() - 0.05).abs() < 1e-6);
+        // The point reported was timed; the bisection's steps were single frames.
+        assert!(calls.contains(&(t as f32, true)), "{calls:?}");
+        // Sweep points and fixed methods are renders already: confirmed without new renders.
+        let fixed = rows.iter().find(|r| r.curve == "ssaa S=2" && r.metric == Criterion::Flip).unwrap();
+        assert!(fixed.confirmed && fixed.estimate.is_none());
+    }
+
+    #[test]
+    fn a_method_equal_to_the_reference_is_within_the_floor() {
+        // ssaa at FLIP 0.0015, a curve at 0.0010: both below a floor of 0.002; the "win" of the
+        // curve over ssaa rests on a gap of 0.0005 and must be marked.
+        let runs = vec![
+            run(Method::Ssaa, 0.0, 1.0, 16.0, 0.0015, 50.0),
+            run(Method::Tri, 0.0, 1.0, 16.0, 0.0, f64::INFINITY),
+            run(Method::Tri, 0.05, 4.0, 4.0, 0.0010, 52.0),
+        ];
+        let floor = ReferenceFloor::from_parts(8, 0.002, 0.25, 0.0);
+        let mut probe = |s: &RunSpec, _: bool| Ok(model(s));
+        let rows = confirmed_rows(&runs, Some(&floor), &mut probe).unwrap();
+        let tri: Vec<_> = rows.iter().filter(|r| r.curve.starts_with("tri")).collect();
+        assert!(!tri.is_empty() && tri.iter().all(|r| r.met && r.within_reference_floor), "{tri:?}");
+        // With no floor (a perfect reference) the same rows are decided.
+        let rows = confirmed_rows(&runs, None, &mut probe).unwrap();
+        assert!(rows.iter().all(|r| !r.within_reference_floor));
+    }
+}
