@@ -242,11 +242,15 @@ fn bench_path_writes_every_file_and_field() {
         "settings",
         "poses",
         "reference",
+        "reference_floor",
         "runs",
         "files",
     ] {
         assert!(!v[key].is_null(), "temporal.json: {key} missing");
     }
+    assert!(v["reference_floor"]["flip_mean"].as_f64().is_some_and(f64::is_finite), "{}", v["reference_floor"]);
+    assert_eq!(v["reference"]["floors"].as_array().map(Vec::len), v["poses"].as_array().map(Vec::len));
+    assert!(v["runs"].as_array().unwrap().iter().all(|r| r["within_reference_floor"].is_boolean()));
     for key in [
         "frame",
         "path",
@@ -746,7 +750,12 @@ fn reference_images_are_cached_per_pose() {
     assert_ne!(refs[0], refs[2]);
     let (again, cached) = trisample::bench::temporal::references(&mut r, &bench, &poses).unwrap();
     assert_eq!((cached, &again), (3, &refs));
-    assert_eq!(std::fs::read_dir(d.join("cache")).unwrap().count(), 3, "one cached reference per pose");
+    // Each pose's reference is an image and its floor's numbers.
+    let files: Vec<_> = std::fs::read_dir(d.join("cache")).unwrap().map(|e| e.unwrap().path()).collect();
+    for ext in ["png", "json"] {
+        let n = files.iter().filter(|p| p.extension().is_some_and(|e| e == ext)).count();
+        assert_eq!(n, 3, "one cached reference per pose: {files:?}");
+    }
     let _ = std::fs::remove_dir_all(d);
 }
 

@@ -316,6 +316,7 @@ fn bench_suite_writes_every_file_and_field() {
         {
             assert!(v.get(key).is_some(), "{scene}/results.json lacks '{key}'");
         }
+        assert!(v["reference_floor"]["flip_mean"].as_f64().is_some_and(f64::is_finite), "{scene}: {v}");
         let runs = v["runs"].as_array().unwrap();
         assert_eq!(runs.len(), runs_per_scene, "{scene}");
         for run in runs {
@@ -348,7 +349,7 @@ fn bench_suite_writes_every_file_and_field() {
         }
         let csv = std::fs::read_to_string(dir.join("results.csv")).unwrap();
         assert_eq!(csv.lines().count(), runs_per_scene + 1);
-        assert!(csv.lines().next().unwrap().ends_with("flip_over_0_1,missed_features"));
+        assert!(csv.lines().next().unwrap().ends_with("flip_over_0_1,missed_features,within_reference_floor"));
         for plot in ["tradeoff.png", "tradeoff.svg", "tradeoff_psnr.png", "tradeoff_psnr.svg", "panel.png", "panel.svg"]
         {
             let len = std::fs::metadata(dir.join(plot)).map(|m| m.len()).unwrap_or(0);
@@ -374,9 +375,12 @@ fn bench_suite_writes_every_file_and_field() {
     let scenes = s["scenes"].as_array().unwrap();
     assert_eq!(scenes.iter().map(|e| e["name"].as_str().unwrap()).collect::<Vec<_>>(), SUITE_SCENES);
     for e in scenes {
-        for key in ["name", "source", "results", "triangles", "reference", "validation_messages"] {
+        for key in ["name", "source", "results", "triangles", "reference", "validation_messages", "reference_floor"] {
             assert!(e.get(key).is_some(), "scene entry lacks '{key}': {e}");
         }
+        let f = &e["reference_floor"];
+        assert!(f["flip_mean"].as_f64().is_some_and(|x| x.is_finite() && x > 0.0), "{e}");
+        assert!(f["psnr"].as_f64().is_some_and(f64::is_finite), "{e}");
         assert_eq!(e["validation_messages"], 0);
         assert!(out.join(e["results"].as_str().unwrap()).exists());
     }

@@ -43,9 +43,9 @@ fn flip(r: &mut Renderer, s: &RenderSettings, reference: &Rgba8Image) -> (f64, u
     (compare(&f.image, reference).unwrap().flip_mean, f.stats.rays)
 }
 
-/// Frame k (k = 1…16) of a still camera against the SSAA 8×8 reference. The 16 jitters are a
+/// Frame k (k = 1…16) of a still camera against the 8×8 reference. The 16 jitters are a
 /// 4×4 grid across one finest spacing, in pairs mirrored through the centre, so with S = 2 quad
-/// at τ = 0 accumulates exactly the reference's 8×8 samples after 16 frames. After each pair the
+/// at τ = 0 accumulates exactly SSAA 8×8's samples after 16 frames. After each pair the
 /// mean is centred: every even frame is at least as good as the first pair (frame 2), and the
 /// balanced subsets at frames 4, 8 and 16 (the centre 2×2, plus the corners, plus the rest)
 /// improve on each other. An odd frame holds one unpaired jitter and may be worse than the frame
@@ -57,9 +57,19 @@ fn a_still_camera_converges_toward_the_reference() {
     let mut r = renderer(BackendChoice::Bvh, cornell_box());
     let (reference, _) = reference_image(&mut r, &settings(Method::Classic, 0.0, false), 8, &dir).unwrap();
     let (rgss, _) = flip(&mut r, &settings(Method::Rgss, 0.0, false), &reference);
+    let s8 = settings(Method::Ssaa, 0.0, false);
+    let ssaa8 =
+        r.render(&RenderSettings { sampling: SamplingSettings { ss: 8, ..s8.sampling.clone() }, ..s8 }).unwrap().image;
     for (method, tau) in [(Method::Quad, 0.0), (Method::Tri, 0.05), (Method::Classic, 0.0)] {
         r.reset_history();
-        let f: Vec<f64> = (0..16).map(|_| flip(&mut r, &settings(method, tau, true), &reference).0).collect();
+        let mut last = None;
+        let f: Vec<f64> = (0..16)
+            .map(|_| {
+                let frame = r.render(&settings(method, tau, true)).unwrap();
+                last = Some(frame.image);
+                compare(last.as_ref().unwrap(), &reference).unwrap().flip_mean
+            })
+            .collect();
         eprintln!("{method:?} τ={tau}: rgss {rgss:.5}, temporal {f:.5?}");
         for k in (1..16).step_by(2) {
             assert!(f[k] <= f[1], "{method:?}: frame {} FLIP {} above frame 2's {}", k + 1, f[k], f[1]);
@@ -71,8 +81,11 @@ fn a_still_camera_converges_toward_the_reference() {
             assert!(f[15] <= rgss, "{method:?}: 16 frames FLIP {} above rgss's {rgss}", f[15]);
         }
         if method == Method::Quad {
-            // Only the 8-bit rounding of two float means of the same 64 samples can differ.
-            assert!(f[15] < 2e-3, "quad τ=0 after 16 frames: FLIP {} against the 8×8 reference", f[15]);
+            // Quad at τ = 0 has then accumulated exactly the 64 samples of SSAA 8×8 (no longer the
+            // reference's positions, which no method shares): only the 8-bit rounding of two float
+            // means of the same 64 samples can differ from a direct SSAA 8×8 frame.
+            let d = compare(last.as_ref().unwrap(), &ssaa8).unwrap().flip_mean;
+            assert!(d < 2e-3, "quad τ=0 after 16 frames: FLIP {d} against SSAA 8×8");
         }
     }
     let _ = std::fs::remove_dir_all(dir);

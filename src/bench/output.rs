@@ -34,7 +34,7 @@ pub fn num(v: f64) -> String {
 
 /// The CSV columns: the `runs` fields of results.json, one row per run (`missed_features` is
 /// empty while it is null).
-pub const CSV_COLUMNS: [&str; 15] = [
+pub const CSV_COLUMNS: [&str; 16] = [
     "method",
     "rule",
     "lattice",
@@ -50,6 +50,7 @@ pub const CSV_COLUMNS: [&str; 15] = [
     "psnr",
     "flip_over_0_1",
     "missed_features",
+    "within_reference_floor",
 ];
 
 pub fn csv(runs: &[RunResult]) -> String {
@@ -62,7 +63,7 @@ pub fn csv(runs: &[RunResult]) -> String {
             serde_json::to_value(s.lattice).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default();
         let _ = writeln!(
             out,
-            "{},{rule},{lattice},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{rule},{lattice},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             s.method.name(),
             s.levels,
             s.ss,
@@ -75,7 +76,8 @@ pub fn csv(runs: &[RunResult]) -> String {
             num(r.flip_mean),
             num(r.psnr),
             num(r.flip_over_0_1),
-            opt_num(r.missed_features)
+            opt_num(r.missed_features),
+            r.within_reference_floor
         );
     }
     out
@@ -92,7 +94,7 @@ pub fn table(runs: &[RunResult]) -> String {
         let tau = if r.spec.method.sweeps_threshold() { num_short(r.spec.threshold) } else { "-".into() };
         let _ = writeln!(
             out,
-            "{:<22} {:>7} {:>8.2} {:>9.2} {:>8.2} {:>8.2} {:>8.4} {:>8.2} {:>8.1}%",
+            "{:<22} {:>7} {:>8.2} {:>9.2} {:>8.2} {:>8.2} {:>8.4} {:>8.2} {:>8.1}%{}",
             r.spec.label(),
             tau,
             r.fps,
@@ -101,7 +103,8 @@ pub fn table(runs: &[RunResult]) -> String {
             r.samples_per_pixel,
             r.flip_mean,
             r.psnr.min(999.0),
-            100.0 * r.non_trace_share
+            100.0 * r.non_trace_share,
+            if r.within_reference_floor { "  ≈ reference (within floor)" } else { "" }
         );
     }
     out
@@ -134,6 +137,9 @@ fn num_short(v: f32) -> String {
     }
 }
 
+/// The printed equal-quality rows. A row's τ, speedup and ray saving are a render's (the
+/// bench confirms every crossing); "within floor" marks a verdict the reference cannot decide,
+/// "estimate" one that was interpolated.
 pub fn equal_quality_table(rows: &[EqualQuality]) -> String {
     let mut out = String::new();
     let _ = writeln!(
@@ -153,10 +159,42 @@ pub fn equal_quality_table(rows: &[EqualQuality]) -> String {
             if e.met { opt(e.threshold, &|t| format!("{t:.4}")) } else { "-".into() },
             opt(e.speedup, &|s| format!("{s:.2}x")),
             opt(e.ray_saving, &|s| format!("{:.0}%", 100.0 * s)),
-            if e.at_sweep_end { " (sweep end)" } else { "" }
+            row_notes(e)
         );
     }
     out
+}
+
+/// What qualifies a printed row: the sweep's end, a verdict within the reference's floor, an
+/// interpolated point.
+pub fn row_notes(e: &EqualQuality) -> String {
+    let mut notes = Vec::new();
+    if e.at_sweep_end {
+        notes.push("sweep end");
+    }
+    if e.within_reference_floor {
+        notes.push("within reference floor: undecided");
+    }
+    if e.met && !e.confirmed {
+        notes.push("estimate");
+    }
+    if notes.is_empty() {
+        String::new()
+    } else {
+        format!(" ({})", notes.join(", "))
+    }
+}
+
+/// The reference line printed above the tables.
+pub fn floor_line(f: &super::reference::ReferenceFloor) -> String {
+    format!(
+        "reference: {0}x{0} samples a pixel; its own error (floor, against its quarters): FLIP {1:.4}, PSNR {2:.2} dB, \
+         {3:.2}% of pixels unconverged; gaps within it rank nothing\n",
+        f.ss,
+        f.flip_mean,
+        f.psnr.min(999.0),
+        100.0 * f.unconverged_share
+    )
 }
 
 /// "+5%", "-0.1dB", "+5% -0.1dB" (joint).

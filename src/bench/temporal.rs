@@ -145,6 +145,10 @@ pub struct TemporalRun {
     pub per_frame: Vec<TemporalFrame>,
     /// Its FLIP or PSNR over the path is within the references' mean floor.
     pub within_reference_floor: bool,
+    /// Its FLIP mean and ssaa's (rgss's) differ by no more than the floor: `flip_ratio_ssaa`
+    /// (`_rgss`) ranks nothing (null without that baseline).
+    pub flip_vs_ssaa_within_reference_floor: Option<bool>,
+    pub flip_vs_rgss_within_reference_floor: Option<bool>,
 }
 
 /// How an adaptive run's decision changes from frame to frame, and how much of its temporal
@@ -343,7 +347,7 @@ pub fn run_temporal(
         runs.push(run);
     }
     r.set_camera(start_camera);
-    compare_with_baselines(&mut runs);
+    compare_with_baselines(&mut runs, &floor);
     let info = &r.gpu().info;
     files.splice(0..0, ["temporal.csv".to_string(), "temporal_frames.csv".to_string()]);
     let report = TemporalReport {
@@ -446,6 +450,8 @@ pub fn measure_sequence(
         decision_churn: None,
         per_frame,
         within_reference_floor: false,
+        flip_vs_ssaa_within_reference_floor: None,
+        flip_vs_rgss_within_reference_floor: None,
     };
     Ok((run, images))
 }
@@ -506,8 +512,9 @@ pub fn decision_churn(
     })
 }
 
-/// Fills the ratios against ssaa (the first ssaa run) and rgss.
-fn compare_with_baselines(runs: &mut [TemporalRun]) {
+/// Fills the ratios against ssaa (the first ssaa run) and rgss, and marks FLIP comparisons whose
+/// gap is within the references' floor.
+fn compare_with_baselines(runs: &mut [TemporalRun], floor: &ReferenceFloor) {
     let find = |m: Method| runs.iter().find(|r| r.spec.method == m).map(|r| (r.rays_per_frame, r.flip_mean, r.tpsnr));
     let (ssaa, rgss) = (find(Method::Ssaa), find(Method::Rgss));
     let delta = |a: Option<f64>, b: Option<f64>| match (a, b) {
@@ -519,11 +526,13 @@ fn compare_with_baselines(runs: &mut [TemporalRun]) {
             r.ray_ratio_ssaa = Some(r.rays_per_frame / rays);
             r.flip_ratio_ssaa = Some(r.flip_mean / flip);
             r.tpsnr_minus_ssaa = delta(r.tpsnr, tpsnr);
+            r.flip_vs_ssaa_within_reference_floor = Some(!floor.separates_flip(r.flip_mean, flip));
         }
         if let Some((rays, flip, tpsnr)) = rgss {
             r.ray_ratio_rgss = Some(r.rays_per_frame / rays);
             r.flip_ratio_rgss = Some(r.flip_mean / flip);
             r.tpsnr_minus_rgss = delta(r.tpsnr, tpsnr);
+            r.flip_vs_rgss_within_reference_floor = Some(!floor.separates_flip(r.flip_mean, flip));
         }
     }
 }
@@ -705,7 +714,7 @@ pub fn table(runs: &[TemporalRun]) -> String {
         let tau = if r.spec.method.is_adaptive() { num_short(r.spec.threshold) } else { "-".into() };
         let _ = writeln!(
             out,
-            "{:<22} {:>7} {:>8.3} {:>8.4} {:>8.4} {:>7} {:>7} {:>7} {:>9} {:>9}",
+            "{:<22} {:>7} {:>8.3} {:>8.4} {:>8.4} {:>7} {:>7} {:>7} {:>9} {:>9}{}",
             r.label,
             tau,
             r.rays_per_pixel,
@@ -715,7 +724,8 @@ pub fn table(runs: &[TemporalRun]) -> String {
             db(r.psnr_worst),
             r.tpsnr.map(db).unwrap_or_else(|| "-".into()),
             r.ray_ratio_ssaa.map_or("-".into(), |v| format!("{:.0}%", 100.0 * v)),
-            r.flip_ratio_ssaa.map_or("-".into(), |v| format!("{v:.2}"))
+            r.flip_ratio_ssaa.map_or("-".into(), |v| format!("{v:.2}")),
+            if r.flip_vs_ssaa_within_reference_floor == Some(true) { " ≈floor" } else { "" }
         );
     }
     out

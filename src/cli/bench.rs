@@ -211,6 +211,7 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
             a.timing.frames,
             a.timing.warmup
         );
+        print!("{}", output::floor_line(&report.reference_floor));
         print!("{}", output::table(&report.runs));
         println!("\nequal quality against ssaa S={}:", a.ss);
         print!("{}", output::equal_quality_table(&report.equal_quality));
@@ -275,6 +276,7 @@ fn temporal(a: &BenchArgs, settings: &crate::bench::BenchSettings) -> Result<()>
                 report.scene,
                 report.settings.path
             );
+            print!("{}", crate::bench::output::floor_line(&report.reference_floor));
             print!("{}", table(&report.runs));
             println!(
                 "wrote {}/temporal.json, temporal.csv, temporal_frames.csv{}",
@@ -314,7 +316,10 @@ fn suite(a: &BenchArgs, settings: &crate::bench::BenchSettings) -> Result<()> {
             a.timing.warmup,
             names.join(", ")
         );
-        println!("\nequal quality (exact: FLIP <= baseline's, PSNR >= baseline's): fps ratio, ray ratio; front T = time, R = rays");
+        for sc in &summary.scenes {
+            print!("{:<12} {}", sc.name, crate::bench::output::floor_line(&sc.reference_floor));
+        }
+        println!("\nequal quality (exact: FLIP <= baseline's, PSNR >= baseline's): fps ratio, ray ratio at a render of that τ; front T = time, R = rays; ≈floor: the reference cannot decide it");
         print!("{}", summary::table(&summary, 0.0, 0.0, false));
         println!("\nequal quality within FLIP +10 %, PSNR -0.5 dB:");
         print!("{}", summary::table(&summary, 0.10, 0.5, false));
