@@ -43,7 +43,7 @@ pub struct Choice {
 }
 
 const THRESHOLDS: [f32; 8] = [0.0, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5];
-/// The reference of the calibration: cheaper than the bench's 8×8, cached all the same.
+/// The reference of the calibration: cheaper than the bench's 16×16, cached all the same.
 const REFERENCE_SS: u32 = 4;
 
 /// Runs the calibration sweep over L ∈ {2, 3, 4} (where valid) × τ and picks per `goal`.

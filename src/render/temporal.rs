@@ -30,7 +30,7 @@ const JITTER_ORDER: [[u8; 2]; 8] = [[1, 1], [2, 1], [0, 0], [3, 0], [2, 0], [3, 
 
 /// Frame k's lattice shift, in screen pixels: a point of the 4×4 grid across one finest spacing
 /// h (offsets ±h/8, ±3h/8 a side) in `JITTER_ORDER`. Dyadic, so a nested lattice stays exact;
-/// with S = 2 the 16 frames' finest samples are together the 8×8 grid the reference averages.
+/// with S = 2 the 16 frames' finest samples are together the regular 8×8 grid of SSAA 8×8.
 pub fn jitter(k: u64, spacing: f32) -> [f32; 2] {
     let k = k % 16;
     let [a, b] = JITTER_ORDER[(k / 2) as usize];
