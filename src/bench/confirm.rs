@@ -74,7 +74,7 @@ fn confirm(
     let holds = |r: &RunResult| bounds.iter().all(|b| b.holds(r));
     let first_out = first_failing(curve, bounds);
     if !row.met {
-        row.within_reference_floor = floor.is_some_and(|f| undecided(f, bounds, curve[0]));
+        row.within_reference_floor = floor.is_some_and(|f| undecided(f, bounds, curve, false));
         return Ok(row);
     }
     let inside = curve[first_out - 1];
@@ -106,7 +106,7 @@ fn confirm(
         row.bracket = Some([f64::from(inside.spec.threshold), f64::from(out.spec.threshold)]);
     }
     fill(&mut row, &point, base);
-    row.within_reference_floor = floor.is_some_and(|f| undecided(f, bounds, &point));
+    row.within_reference_floor = floor.is_some_and(|f| undecided(f, bounds, curve, true));
     Ok(row)
 }
 
@@ -136,12 +136,20 @@ fn fill(row: &mut EqualQuality, p: &RunResult, base: &RunResult) {
     row.confirmed = true;
 }
 
-/// Whether some bound's verdict on `p` rests on a gap the reference's floor cannot resolve.
-fn undecided(f: &ReferenceFloor, bounds: &[Bound], p: &RunResult) -> bool {
-    bounds.iter().any(|b| match b.metric {
-        Metric::Flip => !f.separates_flip(b.error(p), b.target),
-        Metric::Psnr => !f.separates_psnr(b.error(p), b.target),
-    })
+/// Whether the row's verdict rests on a gap the reference's floor cannot resolve. Met: no
+/// rendered point of the curve holds every bound by more than the floor (the curve may not
+/// reach the baseline at all). Not met: some point holds every bound within the floor (it may).
+/// The τ of a met crossing is uncertain by construction (there the error equals the bound); the
+/// flag says whether reaching the baseline is.
+fn undecided(f: &ReferenceFloor, bounds: &[Bound], curve: &[&RunResult], met: bool) -> bool {
+    let margin = if met { 1.0 } else { -1.0 };
+    let holds = |p: &RunResult| {
+        bounds.iter().all(|b| match b.metric {
+            Metric::Flip => f.flip_holds(b.error(p), b.target, margin),
+            Metric::Psnr => f.psnr_holds(b.error(p), b.target, margin),
+        })
+    };
+    curve.iter().any(|p| holds(p)) != met
 }
 
 #[cfg(test)]
@@ -191,10 +199,11 @@ mod tests {
 
     #[test]
     fn a_method_equal_to_the_reference_is_within_the_floor() {
-        // ssaa at FLIP 0.0015, a curve at 0.0010: both below a floor of 0.002; the "win" of the
-        // curve over ssaa rests on a gap of 0.0005 and must be marked.
+        // ssaa at FLIP 0.0015 and 58 dB (RMSE 0.32), a curve that equals the reference and one
+        // point 0.0010 / 52 dB: the baseline is within a floor of FLIP 0.002 and RMSE 0.5, so
+        // no point can be shown to reach it, nor shown not to.
         let runs = vec![
-            run(Method::Ssaa, 0.0, 1.0, 16.0, 0.0015, 50.0),
+            run(Method::Ssaa, 0.0, 1.0, 16.0, 0.0015, 58.0),
             run(Method::Tri, 0.0, 1.0, 16.0, 0.0, f64::INFINITY),
             run(Method::Tri, 0.05, 4.0, 4.0, 0.0010, 52.0),
         ];
@@ -206,5 +215,28 @@ mod tests {
         // With no floor (a perfect reference) the same rows are decided.
         let rows = confirmed_rows(&runs, None, &mut probe).unwrap();
         assert!(rows.iter().all(|r| !r.within_reference_floor));
+    }
+
+    #[test]
+    fn a_crossing_is_decided_when_the_curve_clears_the_bound_by_more_than_the_floor() {
+        // ssaa FLIP 0.010; tri from 0.004 (τ = 0) to 0.0124 (τ = 0.2) on the model; a floor of
+        // 0.001. The crossing itself sits on the bound, but τ = 0 clears it by 0.006: decided.
+        let mut runs = vec![run(Method::Ssaa, 0.0, 1.0, 16.0, 0.010, 40.0)];
+        runs.extend([0.0f32, 0.1, 0.2].map(|t| model(&run(Method::Tri, t, 0.0, 0.0, 0.0, 0.0).spec)));
+        let tight = ReferenceFloor::from_parts(8, 0.001, 0.0, 0.0);
+        let mut probe = |s: &RunSpec, _: bool| Ok(model(s));
+        let rows = confirmed_rows(&runs, Some(&tight), &mut probe).unwrap();
+        let flip = |rows: &[EqualQuality]| {
+            rows.iter()
+                .find(|r| r.curve.starts_with("tri") && r.metric == Criterion::Flip && r.tolerance == 0.0)
+                .cloned()
+                .unwrap()
+        };
+        let row = flip(&rows);
+        assert!(row.met && !row.within_reference_floor, "{row:?}");
+        // A floor of 0.007 is wider than the whole margin: reaching ssaa is undecided.
+        let wide = ReferenceFloor::from_parts(8, 0.007, 0.0, 0.0);
+        let row = flip(&confirmed_rows(&runs, Some(&wide), &mut probe).unwrap());
+        assert!(row.met && row.within_reference_floor, "{row:?}");
     }
 }

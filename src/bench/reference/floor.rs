@@ -89,6 +89,18 @@ impl ReferenceFloor {
     pub fn contains(&self, flip_mean: f64, psnr_db: f64) -> bool {
         !self.separates_flip(flip_mean, 0.0) || !self.separates_psnr(psnr_db, f64::INFINITY)
     }
+
+    /// A FLIP bound `flip ≤ target` moved by the floor: `margin` +1 asks that it hold by more than
+    /// the floor (it holds whatever the reference's error), −1 that it hold within the floor (it
+    /// may hold).
+    pub fn flip_holds(&self, flip: f64, target: f64, margin: f64) -> bool {
+        flip <= target - margin * self.flip_mean
+    }
+
+    /// A PSNR bound `psnr ≥ target` moved by the floor, compared as RMSE (see `flip_holds`).
+    pub fn psnr_holds(&self, psnr_db: f64, target_db: f64, margin: f64) -> bool {
+        rmse(psnr_db) <= rmse(target_db) - margin * self.mse.sqrt()
+    }
 }
 
 /// RMSE (8-bit) of a PSNR in dB with peak 255 (∞ dB: 0).
