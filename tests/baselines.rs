@@ -188,10 +188,9 @@ fn selective_with_an_empty_mask_is_classic_and_with_a_full_mask_is_its_pattern()
             } else {
                 // N-rooks: the mean of N classic frames shifted to the pattern's positions, each
                 // sample as a level stores it (RGB9E5), in the pattern's order.
-                let g = if n == 8 { 3 } else { 5 };
                 let mut sum = vec![[0.0f32; 3]; (w * h) as usize];
                 for k in 0..n {
-                    let off = [(k as f32 + 0.5) / n as f32 - 0.5, (((g * k) % n) as f32 + 0.5) / n as f32 - 0.5];
+                    let off = trisample::sampling::lattice::supersample_offset(k, n);
                     let shifted = render(
                         &mut r,
                         &settings(w, h, SamplingSettings { offset: off, ..method(Method::Classic) }),

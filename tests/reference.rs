@@ -7,12 +7,12 @@ mod common;
 use common::*;
 use glam::{Vec3, Vec4};
 use std::collections::HashSet;
+use trisample::bench::reference::pattern::sub_frame_offset;
 use trisample::bench::reference::{reference, scene_key, Exact, ReferencePattern};
 use trisample::metrics::compare;
 use trisample::render::temporal::jitter;
 use trisample::render::{BackendChoice, RenderSettings};
-use trisample::sampling::lattice::position;
-use trisample::sampling::levels::RGSS_OFFSETS;
+use trisample::sampling::lattice::{position, supersample_offset};
 use trisample::sampling::{plan_frame, Finest, Lattice, Method, SamplingSettings};
 use trisample::scene::{apply_lighting, cornell_box, default_rig, BackgroundChoice, LightsChoice};
 use trisample::scene::{PunctualKind, PunctualLight, Scene, Texture, TextureRef};
@@ -35,17 +35,9 @@ fn method_positions(s: &SamplingSettings, out: &mut HashSet<Pos>) {
         }
     }
     if s.method == Method::Selective {
-        // Pixel centre + supersample_offset(k, n) (lattice.glsl): the rotated grid at n = 4, else
-        // the N-rooks rank-1 lattice ((k + ½)/n, ((g·k mod n) + ½)/n) − ½, g = 3 (n = 8), 5 (16).
-        let n = s.selective_samples;
-        for k in 0..n {
-            let o = if n == 4 {
-                RGSS_OFFSETS[k as usize].map(|v| 0.5 + v / 16.0)
-            } else {
-                let g = if n == 8 { 3 } else { 5 };
-                [(k as f32 + 0.5) / n as f32, (((g * k) % n) as f32 + 0.5) / n as f32]
-            };
-            out.insert(o.map(|c| Exact::of_f32(c).fract()));
+        // Pixel centre + supersample_offset(k, n) (lattice.glsl and its host twin).
+        for k in 0..s.selective_samples {
+            out.insert(supersample_offset(k, s.selective_samples).map(|c| Exact::of_f32(0.5 + c).fract()));
         }
     }
 }
@@ -106,6 +98,34 @@ fn the_reference_shares_no_position_and_no_coordinate_with_any_method() {
     // The check can fail: the old regular 8×8 grid ((k + ½)/8) sat on N-rooks 8's positions.
     let old: Vec<Pos> = (0..8).map(|k| [Exact::new(2 * k + 1, 16), Exact::new(2 * ((3 * k) % 8) + 1, 16)]).collect();
     assert!(old.iter().all(|p| methods.contains(p)), "N-rooks 8 missing from the enumeration");
+}
+
+#[test]
+fn positions_as_the_gpu_rounds_them_stay_off_every_method_up_to_the_widest_frame() {
+    // The GPU computes origin + (i + ½) in f32 (lattice.glsl `sample_position`, h = 1 for
+    // classic): far from the origin the sum rounds. Up to `max_side` no rounded reference
+    // position may land on a method's position or coordinate.
+    let mut methods = HashSet::new();
+    every_method().iter().for_each(|s| method_positions(s, &mut methods));
+    let (xs, ys): (HashSet<Exact>, HashSet<Exact>) =
+        (methods.iter().map(|p| p[0]).collect(), methods.iter().map(|p| p[1]).collect());
+    for f in [2u32, 8, 16, 32] {
+        let pattern = ReferencePattern::new(f);
+        let max = pattern.max_side();
+        for i in [0u32, 1, 255, 511, 1023, 2047, 4095, 8191].into_iter().filter(|&i| i < max) {
+            for p in pattern.positions() {
+                let o = sub_frame_offset(p);
+                let at = o.map(|o| Exact::of_f32(o + (i as f32 + 0.5)).fract());
+                assert!(!xs.contains(&at[0]) && !ys.contains(&at[1]), "F={f}, pixel {i}: {p:?} rounds to {at:?}");
+            }
+        }
+    }
+    assert_eq!((ReferencePattern::new(16).max_side(), ReferencePattern::new(32).max_side()), (8191, 2047));
+    // Beyond it the reference is refused with the limit named, before anything renders.
+    let mut r = renderer(BackendChoice::Bvh, cornell_box());
+    let e = reference(&mut r, &small_settings(4096, 8), 32, &tmp_cache("wide")).unwrap_err().to_string();
+    assert!(e.contains("at most 2047 pixels a side"), "{e}");
+    assert!(reference(&mut r, &small_settings(8, 8), 3, &tmp_cache("odd")).is_err());
 }
 
 fn settings(size: u32) -> RenderSettings {

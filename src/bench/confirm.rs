@@ -7,11 +7,23 @@
 //! row then reports the last render within the bound, timed like every sweep point
 //! (`confirmed: true`); the interpolation stays beside it as `estimate`.
 
-use super::quality::{baselines, bounds, equal_quality, first_failing, groups, Bound, EqualQuality, Estimate};
+use super::quality::{baselines, bounds, equal_quality, first_failing, groups, Bound, EqualQuality};
 use super::quality::{Metric, Tolerance};
 use super::reference::ReferenceFloor;
 use super::{RunResult, RunSpec};
 use anyhow::Result;
+
+/// An interpolated equal-quality point (between two sweep points): named an estimate.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Estimate {
+    #[serde(serialize_with = "super::quality::optional_threshold")]
+    pub threshold: Option<f64>,
+    pub rays_per_pixel: f64,
+    pub flip_mean: f64,
+    #[serde(serialize_with = "super::output::finite_or_string")]
+    pub psnr: f64,
+    pub fps: f64,
+}
 
 /// Renders a bisection may make for one row.
 pub const MAX_RENDERS: usize = 4;
@@ -79,6 +91,11 @@ fn confirm(
     }
     let inside = curve[first_out - 1];
     let mut point = inside.clone();
+    // Reuse across frames needs a sequence: one frame would have no history (the temporal
+    // bench compares sequences, not crossings); its interpolated row stays an estimate.
+    if !row.confirmed && inside.spec.temporal {
+        return Ok(row);
+    }
     if !row.confirmed {
         row.estimate = Some(Estimate {
             threshold: row.threshold,
@@ -100,7 +117,10 @@ fn confirm(
         }
         row.bracket = Some([f64::from(t_in), f64::from(t_out)]);
         if point.spec != inside.spec {
-            point = renders.get(&point.spec, true)?;
+            // Timed like a sweep point; the same image (deterministic), so the bound still holds —
+            // checked all the same, the sweep point inside it is the fallback.
+            let timed = renders.get(&point.spec, true)?;
+            point = if holds(&timed) { timed } else { inside.clone() };
         }
     } else if let Some(out) = curve.get(first_out).filter(|o| o.spec.threshold.is_finite()) {
         row.bracket = Some([f64::from(inside.spec.threshold), f64::from(out.spec.threshold)]);
@@ -136,17 +156,18 @@ fn fill(row: &mut EqualQuality, p: &RunResult, base: &RunResult) {
     row.confirmed = true;
 }
 
-/// Whether the row's verdict rests on a gap the reference's floor cannot resolve. Met: no
-/// rendered point of the curve holds every bound by more than the floor (the curve may not
-/// reach the baseline at all). Not met: some point holds every bound within the floor (it may).
+/// Whether the row's verdict rests on a gap the reference's floor cannot resolve (the bound and
+/// the point are both measured, so the gap must exceed twice the floor). Met: no rendered point
+/// of the curve holds every bound by that much (the curve may not reach the baseline at all).
+/// Not met: some point holds every bound within it (it may).
 /// The τ of a met crossing is uncertain by construction (there the error equals the bound); the
 /// flag says whether reaching the baseline is.
 fn undecided(f: &ReferenceFloor, bounds: &[Bound], curve: &[&RunResult], met: bool) -> bool {
-    let margin = if met { 1.0 } else { -1.0 };
+    let side = if met { 1.0 } else { -1.0 };
     let holds = |p: &RunResult| {
         bounds.iter().all(|b| match b.metric {
-            Metric::Flip => f.flip_holds(b.error(p), b.target, margin),
-            Metric::Psnr => f.psnr_holds(b.error(p), b.target, margin),
+            Metric::Flip => f.flip_holds(b.error(p), b.target, side),
+            Metric::Psnr => f.psnr_holds(b.error(p), b.target, side),
         })
     };
     curve.iter().any(|p| holds(p)) != met
@@ -220,7 +241,8 @@ mod tests {
     #[test]
     fn a_crossing_is_decided_when_the_curve_clears_the_bound_by_more_than_the_floor() {
         // ssaa FLIP 0.010; tri from 0.004 (τ = 0) to 0.0124 (τ = 0.2) on the model; a floor of
-        // 0.001. The crossing itself sits on the bound, but τ = 0 clears it by 0.006: decided.
+        // 0.001. The crossing itself sits on the bound, but τ = 0 clears it by 0.006, more than
+        // twice the floor: decided.
         let mut runs = vec![run(Method::Ssaa, 0.0, 1.0, 16.0, 0.010, 40.0)];
         runs.extend([0.0f32, 0.1, 0.2].map(|t| model(&run(Method::Tri, t, 0.0, 0.0, 0.0, 0.0).spec)));
         let tight = ReferenceFloor::from_parts(8, 0.001, 0.0, 0.0);
@@ -234,8 +256,8 @@ mod tests {
         };
         let row = flip(&rows);
         assert!(row.met && !row.within_reference_floor, "{row:?}");
-        // A floor of 0.007 is wider than the whole margin: reaching ssaa is undecided.
-        let wide = ReferenceFloor::from_parts(8, 0.007, 0.0, 0.0);
+        // A floor of 0.0035 (twice: 0.007) is wider than the whole margin: undecided.
+        let wide = ReferenceFloor::from_parts(8, 0.0035, 0.0, 0.0);
         let row = flip(&confirmed_rows(&runs, Some(&wide), &mut probe).unwrap());
         assert!(row.met && row.within_reference_floor, "{row:?}");
     }

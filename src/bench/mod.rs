@@ -398,7 +398,8 @@ pub fn run_bench(r: &mut Renderer, b: &BenchSettings, progress: bool) -> Result<
     if let Some(bar) = &bar {
         bar.set_message("confirming the equal-quality crossings");
     }
-    let single = BenchSettings { warmup: 0, frames: 1, ..b.clone() };
+    // A bisection step: one frame after the bench's warm-up (hysteresis settles as in the sweep).
+    let single = BenchSettings { frames: 1, ..b.clone() };
     let mut probe = |spec: &RunSpec, timed: bool| {
         let mut run = measure(r, if timed { b } else { &single }, spec, &rf.image, Some(&edges))?;
         run.within_reference_floor = rf.floor.contains(run.flip_mean, run.psnr);

@@ -94,10 +94,11 @@ pub struct EqualQuality {
     pub baseline_psnr: f64,
     /// True where a point of the curve is within the tolerance.
     pub met: bool,
-    /// τ where the curve's error crosses the target, linearly interpolated between the two
-    /// sweep points that bracket it (found by bisection on the τ-sorted sweep); None: no point
-    /// of the sweep is good enough (or a fixed method, which has no τ). JSON: a number, "inf",
-    /// or null.
+    /// τ where the curve's error crosses the target: in the bench's rows, the τ of the last render
+    /// within the bound (`confirm.rs`); as [`equal_quality`] alone computes it, linearly
+    /// interpolated between the two sweep points that bracket it (then `confirmed` is false).
+    /// None: no point of the sweep is good enough (or a fixed method, which has no τ). JSON: a
+    /// number, "inf", or null.
     #[serde(serialize_with = "optional_threshold")]
     pub threshold: Option<f64>,
     /// True when even the largest τ of the sweep is within the target.
@@ -109,8 +110,8 @@ pub struct EqualQuality {
     pub ray_saving: Option<f64>,
     /// rays / the baseline's rays (= 1 − ray_saving).
     pub ray_ratio: Option<f64>,
-    /// The curve at that point (interpolated like fps): rays per pixel, FLIP mean, PSNR, missed
-    /// features (null until the edge mask exists).
+    /// The curve at that point (a render's, or interpolated like fps where not confirmed): rays
+    /// per pixel, FLIP mean, PSNR, missed features.
     pub rays_per_pixel: Option<f64>,
     pub flip_mean: Option<f64>,
     #[serde(serialize_with = "optional_number")]
@@ -122,7 +123,7 @@ pub struct EqualQuality {
     pub confirmed: bool,
     /// The figures linearly interpolated between the two sweep points that bracket the crossing:
     /// an estimate of a render that never ran (null where the point is a sweep point).
-    pub estimate: Option<Estimate>,
+    pub estimate: Option<super::confirm::Estimate>,
     /// Confirmed crossings: the τ of the last render within the bound and of the first render
     /// beyond it (null at the sweep's end or for fixed methods).
     pub bracket: Option<[f64; 2]>,
@@ -130,18 +131,6 @@ pub struct EqualQuality {
     /// the row's point is within the floor of its bound, or of holding it when not met. Such a
     /// row is no evidence either way and never counts as a win.
     pub within_reference_floor: bool,
-}
-
-/// An interpolated equal-quality point (between two sweep points): named an estimate.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-pub struct Estimate {
-    #[serde(serialize_with = "optional_threshold")]
-    pub threshold: Option<f64>,
-    pub rays_per_pixel: f64,
-    pub flip_mean: f64,
-    #[serde(serialize_with = "super::output::finite_or_string")]
-    pub psnr: f64,
-    pub fps: f64,
 }
 
 /// PSNR as a comparable number: ∞ (identical images) stands as a very high finite PSNR.
@@ -301,8 +290,10 @@ pub fn baselines(runs: &[RunResult]) -> Vec<(String, &RunResult)> {
         .collect()
 }
 
-/// results.json's `equal_quality`: for each baseline (ssaa at the bench's S first, then rgss),
-/// each adaptive curve, and each of [`Tolerance::all`].
+/// The interpolated rows of every adaptive curve, for each baseline (ssaa at the bench's S
+/// first, then rgss) and each of [`Tolerance::all`]: results.json's `equal_quality` before
+/// confirmation (tests build reports from it).
+#[cfg(test)]
 pub fn equal_quality_rows(runs: &[RunResult]) -> Vec<EqualQuality> {
     let mut rows = Vec::new();
     for (base_label, base) in baselines(runs) {
@@ -316,7 +307,7 @@ pub fn equal_quality_rows(runs: &[RunResult]) -> Vec<EqualQuality> {
 }
 
 /// results.json's `equal_quality` out of every configuration's rows: those of the adaptive
-/// curves, in the order of [`equal_quality_rows`] (baseline, curve, tolerance).
+/// curves, in their order (baseline, curve, tolerance).
 pub fn adaptive_rows(runs: &[RunResult], all: &[EqualQuality]) -> Vec<EqualQuality> {
     let labels: Vec<String> = curves(runs).into_iter().map(|(l, _)| l).collect();
     all.iter().filter(|e| labels.contains(&e.curve)).cloned().collect()
@@ -373,7 +364,7 @@ pub fn curves(runs: &[RunResult]) -> Vec<(String, Vec<&RunResult>)> {
 }
 
 /// τ may be ∞ (the sweep's last point): JSON has no infinity, so it is written as "inf".
-fn optional_threshold<S: serde::Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+pub(crate) fn optional_threshold<S: serde::Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
     optional_number(v, s)
 }
 

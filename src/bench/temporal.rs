@@ -269,21 +269,40 @@ pub fn render_sequence(r: &mut Renderer, settings: &RenderSettings, poses: &[Cam
 
 /// The references of every pose (cached per pose), in order; the camera is left at the last.
 pub fn references(r: &mut Renderer, b: &BenchSettings, poses: &[Camera]) -> Result<(Vec<Rgba8Image>, usize)> {
-    let refs = pose_references(r, b, poses)?;
-    let cached = refs.iter().filter(|rf| rf.cached).count();
-    Ok((refs.into_iter().map(|rf| rf.image).collect(), cached))
+    let refs = PathReferences::of(r, b, poses)?;
+    Ok((refs.images, refs.cached))
 }
 
-/// [`references`] with each pose's floor.
-pub fn pose_references(r: &mut Renderer, b: &BenchSettings, poses: &[Camera]) -> Result<Vec<Reference>> {
-    let mut out = Vec::with_capacity(poses.len());
-    for (k, pose) in poses.iter().enumerate() {
-        r.set_camera(pose.clone());
-        let rf = super::reference::reference(r, &b.frame, b.reference_ss, &b.cache_dir)
-            .with_context(|| format!("the reference of path frame {k}"))?;
-        out.push(rf);
+/// The references of a path: each pose's image and floor, and their mean floor.
+pub struct PathReferences {
+    pub images: Vec<Rgba8Image>,
+    pub floors: Vec<ReferenceFloor>,
+    pub floor: ReferenceFloor,
+    /// Poses whose reference came from the cache.
+    pub cached: usize,
+    pub render_ms: f64,
+}
+
+impl PathReferences {
+    /// Renders (or loads) every pose's reference; the camera is left at the last pose.
+    pub fn of(r: &mut Renderer, b: &BenchSettings, poses: &[Camera]) -> Result<PathReferences> {
+        let start = Instant::now();
+        let mut refs: Vec<Reference> = Vec::with_capacity(poses.len());
+        for (k, pose) in poses.iter().enumerate() {
+            r.set_camera(pose.clone());
+            let rf = super::reference::reference(r, &b.frame, b.reference_ss, &b.cache_dir)
+                .with_context(|| format!("the reference of path frame {k}"))?;
+            refs.push(rf);
+        }
+        let floors: Vec<ReferenceFloor> = refs.iter().map(|rf| rf.floor).collect();
+        Ok(PathReferences {
+            floor: mean_floor(&floors, b.reference_ss),
+            floors,
+            cached: refs.iter().filter(|rf| rf.cached).count(),
+            images: refs.into_iter().map(|rf| rf.image).collect(),
+            render_ms: start.elapsed().as_secs_f64() * 1e3,
+        })
     }
-    Ok(out)
 }
 
 /// The mean of the poses' floors.
@@ -303,22 +322,17 @@ pub fn run_temporal(
     let b = &t.bench;
     let start_camera = r.scene().camera.clone();
     let poses = path.poses(t.path_frames)?;
-    let start = Instant::now();
     if progress {
         eprintln!("references: {} frames of {}x{} samples a pixel", poses.len(), b.reference_ss, b.reference_ss);
     }
-    let pose_refs = pose_references(r, b, &poses)?;
-    let cached = pose_refs.iter().filter(|rf| rf.cached).count();
-    let floors: Vec<ReferenceFloor> = pose_refs.iter().map(|rf| rf.floor).collect();
-    let floor = mean_floor(&floors, b.reference_ss);
-    let refs: Vec<Rgba8Image> = pose_refs.into_iter().map(|rf| rf.image).collect();
-    let render_ms = start.elapsed().as_secs_f64() * 1e3;
+    let path_refs = PathReferences::of(r, b, &poses)?;
+    let (refs, floor) = (&path_refs.images, path_refs.floor);
     let specs = b.specs();
     let gif_dir = b.out_dir.join("gif");
     let mut files = Vec::new();
     if t.gif {
         std::fs::create_dir_all(&gif_dir).with_context(|| format!("creating {}", gif_dir.display()))?;
-        write_gif(&gif_dir.join("reference.gif"), &refs)?;
+        write_gif(&gif_dir.join("reference.gif"), refs)?;
         files.push("gif/reference.gif".to_string());
     }
     let mut runs = Vec::with_capacity(specs.len());
@@ -329,10 +343,10 @@ pub fn run_temporal(
         }
         let s = RenderSettings { sampling: spec.sampling(&b.frame.sampling), ..b.frame.clone() };
         let seq = render_sequence(r, &s, &poses)?;
-        let (mut run, maps) = measure_sequence(spec, &seq, &refs, t.gif)?;
+        let (mut run, maps) = measure_sequence(spec, &seq, refs, t.gif)?;
         run.within_reference_floor = floor.contains(run.flip_mean, run.psnr);
         if t.decision_churn && spec.method.is_adaptive() && !spec.temporal {
-            run.decision_churn = Some(decision_churn(r, &s, &poses, &seq, &refs, ssaa_images.as_deref())?);
+            run.decision_churn = Some(decision_churn(r, &s, &poses, &seq, refs, ssaa_images.as_deref())?);
         }
         if t.gif {
             let slug = slug(spec);
@@ -363,10 +377,10 @@ pub fn run_temporal(
         reference: TemporalReference {
             method: super::reference::PATTERN_NAME.into(),
             ss: b.reference_ss,
-            cached_frames: cached,
-            rendered_frames: poses.len() - cached,
-            render_ms,
-            floors,
+            cached_frames: path_refs.cached,
+            rendered_frames: poses.len() - path_refs.cached,
+            render_ms: path_refs.render_ms,
+            floors: path_refs.floors.clone(),
         },
         reference_floor: floor,
         runs,

@@ -79,6 +79,17 @@ impl Support {
     }
 }
 
+/// Supersample k of n of a pixel as an offset from its centre (lattice.glsl
+/// `supersample_offset`, selective supersampling's patterns): the rotated grid at n = 4, else the
+/// N-rooks rank-1 lattice ((k + ½)/n, ((g·k mod n) + ½)/n) − ½ with g = 3 (n = 8), 5 (n = 16).
+pub fn supersample_offset(k: u32, n: u32) -> [f32; 2] {
+    if n == 4 {
+        return RGSS_OFFSETS[k as usize].map(|o| o / 16.0);
+    }
+    let g = if n == 8 { 3 } else { 5 };
+    [(k as f32 + 0.5) / n as f32 - 0.5, (((g * k) % n) as f32 + 0.5) / n as f32 - 0.5]
+}
+
 /// Screen position of sample (i, j) of a level.
 pub fn position(level: &Level, i: i32, j: i32) -> [f32; 2] {
     if level.pattern == Pattern::Rgss {

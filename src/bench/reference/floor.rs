@@ -8,10 +8,10 @@
 //! error: the floor overstates it rather than hide it.
 //!
 //! A distance to the reference differs from the distance to the truth by at most the
-//! reference's own error (triangle inequality; for FLIP, whose per-pixel map is not a metric,
-//! as a working rule). So two errors whose gap is within the floor cannot be told apart, and a
-//! comparison that rests on such a gap is reported `within_reference_floor` and never counts as
-//! a win.
+//! reference's own error e (triangle inequality; for FLIP, whose per-pixel map is not a metric,
+//! as a working rule). So an error within e of zero cannot be told from the reference, and two
+//! errors, each off by up to e in either direction, can only be ordered when they are more than
+//! 2e apart; a comparison that rests on a smaller gap is reported `within_reference_floor`.
 
 use crate::bench::output::finite_or_string;
 use crate::image_io::Rgba8Image;
@@ -72,34 +72,34 @@ impl ReferenceFloor {
         }
     }
 
-    /// Whether two FLIP means are further apart than the floor (the order between them holds
-    /// whatever the reference's own error).
+    /// Whether two measured FLIP means are more than twice the floor apart: their order holds
+    /// whatever the reference's own error.
     pub fn separates_flip(&self, a: f64, b: f64) -> bool {
-        (a - b).abs() > self.flip_mean
+        (a - b).abs() > 2.0 * self.flip_mean
     }
 
-    /// Whether two PSNRs (dB against the reference) are further apart than the floor: compared
-    /// as root-mean-square errors, which obey the triangle inequality.
+    /// [`Self::separates_flip`] for two PSNRs (dB against the reference), compared as
+    /// root-mean-square errors, which obey the triangle inequality.
     pub fn separates_psnr(&self, a_db: f64, b_db: f64) -> bool {
-        (rmse(a_db) - rmse(b_db)).abs() > self.mse.sqrt()
+        (rmse(a_db) - rmse(b_db)).abs() > 2.0 * self.mse.sqrt()
     }
 
-    /// Whether an error (FLIP mean, PSNR) is itself within the floor: indistinguishable from the
-    /// reference.
+    /// Whether an error (FLIP mean, or PSNR as RMSE) is itself within the floor: the run cannot be
+    /// told from the reference (one-sided: the reference's own error is all that is unknown).
     pub fn contains(&self, flip_mean: f64, psnr_db: f64) -> bool {
-        !self.separates_flip(flip_mean, 0.0) || !self.separates_psnr(psnr_db, f64::INFINITY)
+        flip_mean <= self.flip_mean || rmse(psnr_db) <= self.mse.sqrt()
     }
 
-    /// A FLIP bound `flip ≤ target` moved by the floor: `margin` +1 asks that it hold by more than
-    /// the floor (it holds whatever the reference's error), −1 that it hold within the floor (it
-    /// may hold).
-    pub fn flip_holds(&self, flip: f64, target: f64, margin: f64) -> bool {
-        flip <= target - margin * self.flip_mean
+    /// A FLIP bound `flip ≤ target` between two measured errors (the target comes from a
+    /// baseline's), moved by twice the floor: `side` +1 asks that it hold whatever the
+    /// reference's error, −1 that it may hold.
+    pub fn flip_holds(&self, flip: f64, target: f64, side: f64) -> bool {
+        flip <= target - side * 2.0 * self.flip_mean
     }
 
-    /// A PSNR bound `psnr ≥ target` moved by the floor, compared as RMSE (see `flip_holds`).
-    pub fn psnr_holds(&self, psnr_db: f64, target_db: f64, margin: f64) -> bool {
-        rmse(psnr_db) <= rmse(target_db) - margin * self.mse.sqrt()
+    /// A PSNR bound `psnr ≥ target` moved by twice the floor, compared as RMSE (see `flip_holds`).
+    pub fn psnr_holds(&self, psnr_db: f64, target_db: f64, side: f64) -> bool {
+        rmse(psnr_db) <= rmse(target_db) - side * 2.0 * self.mse.sqrt()
     }
 }
 
@@ -121,11 +121,15 @@ mod tests {
         // FLIP floor 0.002; RMSE floor 1 (PSNR 48.13 dB).
         let f = ReferenceFloor::from_parts(8, 0.002, 1.0, 0.01);
         assert!((f.psnr - 48.1308).abs() < 1e-3, "{}", f.psnr);
-        assert!(!f.separates_flip(0.0050, 0.0065) && f.separates_flip(0.0050, 0.0075));
-        // 40 dB is RMSE 2.55, 42 dB 2.03: 0.52 apart, within 1; 30 dB (8.06) is not.
-        assert!(!f.separates_psnr(40.0, 42.0) && f.separates_psnr(30.0, 40.0));
+        // Two measured errors are ordered only beyond twice the floor.
+        assert!(!f.separates_flip(0.0050, 0.0085) && f.separates_flip(0.0050, 0.0095));
+        // 40 dB is RMSE 2.55, 44 dB 1.61: 0.94 apart, within 2; 30 dB (8.06) is not.
+        assert!(!f.separates_psnr(40.0, 44.0) && f.separates_psnr(30.0, 40.0));
         // A method equal to the reference, or off by less than the floor, is within it.
         assert!(f.contains(0.0, f64::INFINITY) && f.contains(0.0015, 45.0) && f.contains(0.01, 50.0));
-        assert!(!f.contains(0.01, 40.0));
+        assert!(!f.contains(0.01, 40.0) && !f.contains(0.0025, 47.0));
+        // Bounds: FLIP ≤ 0.010 holds for sure at 0.0055, may hold up to 0.014.
+        assert!(f.flip_holds(0.0055, 0.010, 1.0) && !f.flip_holds(0.0065, 0.010, 1.0));
+        assert!(f.flip_holds(0.0139, 0.010, -1.0) && !f.flip_holds(0.0141, 0.010, -1.0));
     }
 }

@@ -1,7 +1,10 @@
 //! The cache key of a reference: a hash of everything that changes its image. The scene is
 //! taken apart field by field with exhaustive patterns, so a field added to the scene model does
 //! not compile here until it is hashed; the frame is hashed from the very settings the
-//! sub-frames render with (their serde form), so a new setting cannot be left out either.
+//! sub-frames render with (their serde form), so a new setting cannot be left out either; and the
+//! SPIR-V of the trace and edge-id shaders. Not hashed: the CPU code that builds the
+//! acceleration structures (covered by the version), and the shading features, which the
+//! renderer derives from the scene.
 
 use crate::render::RenderSettings;
 use crate::scene::{Instance, Mesh, Scene, Texture};
@@ -44,6 +47,10 @@ pub fn key(scene: &Scene, backend: Backend, frame: &RenderSettings, factor: u32)
     hash_scene(&mut h, scene);
     h.field(serde_json::to_string(frame).expect("RenderSettings serialises").as_bytes());
     h.debug(&(factor, backend.name(), env!("CARGO_PKG_VERSION"), REFERENCE_FORMAT));
+    // The code that traces the sub-frames and the edge mask: a shader change without a version
+    // bump must not serve an old reference.
+    h.field(crate::shaders::level_trace(backend));
+    h.field(crate::shaders::edge_ids(backend));
     format!("{:016x}", h.0)
 }
 

@@ -64,10 +64,18 @@ pub fn default_cache_dir() -> PathBuf {
     base.join("trisample")
 }
 
-/// Checks a reference factor: F×F samples a pixel in four quarters, F a power of two ≥ 2.
-pub fn check_factor(factor: u32) -> Result<()> {
+/// Checks a reference factor: F×F samples a pixel in four quarters, F a power of two from 2 to
+/// 64, on a frame narrow enough that f32 keeps its positions off every method's.
+pub fn check_factor(factor: u32, width: u32, height: u32) -> Result<()> {
     if factor < 2 || !factor.is_power_of_two() || factor > 64 {
         bail!("reference factor {factor} (--reference-ss): a power of two from 2 to 64");
+    }
+    let max = ReferencePattern::new(factor).max_side();
+    if width.max(height) > max {
+        bail!(
+            "reference factor {factor} (--reference-ss) on a {width}x{height} frame: at most {max} pixels a side (f32 \
+             rounds sample positions this far from the origin onto other methods' positions); use a smaller factor"
+        );
     }
     Ok(())
 }
@@ -87,7 +95,7 @@ pub fn reference_image(
 /// The reference of frame `s` at factor F with its floor, from the cache or rendered now (and
 /// cached).
 pub fn reference(r: &mut Renderer, s: &RenderSettings, factor: u32, cache_dir: &Path) -> Result<Reference> {
-    check_factor(factor)?;
+    check_factor(factor, s.width, s.height)?;
     let stem = cache_dir.join(format!("reference-{}", reference_key(r, s, factor)));
     let (png, json) = (stem.with_extension("png"), stem.with_extension("json"));
     if let Some(cached) = load_cached(&png, &json, s, factor) {

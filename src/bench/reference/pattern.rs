@@ -112,6 +112,17 @@ impl ReferencePattern {
         (0..g).flat_map(move |j| (0..g).map(move |i| self.position(q, i, j)))
     }
 
+    /// The widest frame (pixels a side) whose sample positions stay off every method's: the GPU
+    /// adds the offset to the pixel index in f32 (origin + (i + ½)), rounding by half an ulp of
+    /// the index, and a reference coordinate is 1/(12F²) or more from the 1/D grids of the
+    /// methods; rounding must stay below that: 6F²·ulp(side) < 1. F = 16: 8191; F = 32: 2047.
+    pub fn max_side(&self) -> u32 {
+        let f2 = f64::from(self.factor).powi(2);
+        // ulp of values in [2^k, 2^(k+1)) is 2^(k−23).
+        let k = (0..31).take_while(|&k| 6.0 * f2 * 2f64.powi(k - 23) < 1.0).last();
+        k.map_or(0, |k| (1u32 << (k + 1)) - 1)
+    }
+
     /// All F² samples, quarter by quarter.
     pub fn positions(&self) -> impl Iterator<Item = [Exact; 2]> + '_ {
         (0..4).flat_map(move |q| self.quarter(q))
@@ -119,8 +130,8 @@ impl ReferencePattern {
 }
 
 /// The `offset` of a classic sub-frame that puts its one sample a pixel at `p` (classic samples
-/// the pixel centre plus the offset). The f32 rounding moves a sample by at most 2⁻²⁴ of a pixel;
-/// the nearest dyadic position of any method is 1/(48·G²) away or more.
+/// the pixel centre plus the offset). The f32 rounding moves a sample by at most 2⁻²⁵ of a pixel
+/// here, and by half an ulp of the pixel index where the GPU adds it ([`ReferencePattern::max_side`]).
 pub fn sub_frame_offset(p: [Exact; 2]) -> [f32; 2] {
     p.map(|c| (c.to_f64() - 0.5) as f32)
 }
