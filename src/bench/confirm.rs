@@ -86,7 +86,7 @@ fn confirm(
     let holds = |r: &RunResult| bounds.iter().all(|b| b.holds(r));
     let first_out = first_failing(curve, bounds);
     if !row.met {
-        row.within_reference_floor = floor.is_some_and(|f| undecided(f, bounds, curve, false));
+        row.within_reference_floor = floor.is_some_and(|f| undecided(f, bounds, base, curve, false));
         return Ok(row);
     }
     let inside = curve[first_out - 1];
@@ -126,7 +126,7 @@ fn confirm(
         row.bracket = Some([f64::from(inside.spec.threshold), f64::from(out.spec.threshold)]);
     }
     fill(&mut row, &point, base);
-    row.within_reference_floor = floor.is_some_and(|f| undecided(f, bounds, curve, true));
+    row.within_reference_floor = floor.is_some_and(|f| undecided(f, bounds, base, curve, true));
     Ok(row)
 }
 
@@ -161,14 +161,18 @@ fn fill(row: &mut EqualQuality, p: &RunResult, base: &RunResult) {
 /// of the curve holds every bound by that much (the curve may not reach the baseline at all).
 /// Not met: some point holds every bound within it (it may).
 /// The τ of a met crossing is uncertain by construction (there the error equals the bound); the
-/// flag says whether reaching the baseline is.
-fn undecided(f: &ReferenceFloor, bounds: &[Bound], curve: &[&RunResult], met: bool) -> bool {
+/// flag says whether reaching the baseline is. A point with the baseline's very FLIP and PSNR
+/// (the same image: ssaa against itself, quad's rotated grid at τ = 0 against rgss) has the
+/// baseline's true error too, whatever the reference's, and so holds every bound of tolerance ≥ 0.
+fn undecided(f: &ReferenceFloor, bounds: &[Bound], base: &RunResult, curve: &[&RunResult], met: bool) -> bool {
     let side = if met { 1.0 } else { -1.0 };
+    let same_image = |p: &RunResult| p.flip_mean == base.flip_mean && p.psnr == base.psnr;
     let holds = |p: &RunResult| {
-        bounds.iter().all(|b| match b.metric {
-            Metric::Flip => f.flip_holds(b.error(p), b.target, side),
-            Metric::Psnr => f.psnr_holds(b.error(p), b.target, side),
-        })
+        (met && same_image(p))
+            || bounds.iter().all(|b| match b.metric {
+                Metric::Flip => f.flip_holds(b.error(p), b.target, side),
+                Metric::Psnr => f.psnr_holds(b.error(p), b.target, side),
+            })
     };
     curve.iter().any(|p| holds(p)) != met
 }
@@ -233,6 +237,9 @@ mod tests {
         let rows = confirmed_rows(&runs, Some(&floor), &mut probe).unwrap();
         let tri: Vec<_> = rows.iter().filter(|r| r.curve.starts_with("tri")).collect();
         assert!(!tri.is_empty() && tri.iter().all(|r| r.met && r.within_reference_floor), "{tri:?}");
+        // ssaa against itself is the same image: it reaches itself whatever the floor.
+        let own: Vec<_> = rows.iter().filter(|r| r.curve == "ssaa S=2").collect();
+        assert!(own.len() == 9 && own.iter().all(|r| r.met && !r.within_reference_floor), "{own:?}");
         // With no floor (a perfect reference) the same rows are decided.
         let rows = confirmed_rows(&runs, None, &mut probe).unwrap();
         assert!(rows.iter().all(|r| !r.within_reference_floor));
