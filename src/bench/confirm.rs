@@ -25,6 +25,17 @@ pub struct Estimate {
     pub fps: f64,
 }
 
+/// A decided equal-quality point: a sweep point that clears the row's bounds by more than twice
+/// the floor.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Decided {
+    #[serde(serialize_with = "super::quality::optional_threshold")]
+    pub threshold: Option<f64>,
+    pub rays_per_pixel: f64,
+    /// rays / the baseline's rays.
+    pub ray_ratio: f64,
+}
+
 /// Renders a bisection may make for one row.
 pub const MAX_RENDERS: usize = 4;
 /// A bracket [τ_in, τ_out] is narrow enough when τ_out ≤ 1.25 τ_in …
@@ -89,6 +100,7 @@ fn confirm(
         row.within_reference_floor = floor.is_some_and(|f| undecided(f, bounds, base, curve, false));
         return Ok(row);
     }
+    row.decided = floor.and_then(|f| cheapest_clearing(f, bounds, base, curve));
     let inside = curve[first_out - 1];
     let mut point = inside.clone();
     // Reuse across frames needs a sequence: one frame would have no history (the temporal
@@ -156,25 +168,41 @@ fn fill(row: &mut EqualQuality, p: &RunResult, base: &RunResult) {
     row.confirmed = true;
 }
 
+/// Whether `p` holds every bound whatever the reference's error: by more than twice the floor
+/// (`side` +1; −1: within it, it may hold), or as the baseline's very image (the same FLIP and
+/// PSNR: ssaa against itself, quad's rotated grid at τ = 0 against rgss), whose true error is
+/// the baseline's.
+fn clears(f: &ReferenceFloor, bounds: &[Bound], base: &RunResult, p: &RunResult, side: f64) -> bool {
+    let same_image = p.flip_mean == base.flip_mean && p.psnr == base.psnr;
+    (side > 0.0 && same_image)
+        || bounds.iter().all(|b| match b.metric {
+            Metric::Flip => f.flip_holds(b.error(p), b.target, side),
+            Metric::Psnr => f.psnr_holds(b.error(p), b.target, side),
+        })
+}
+
+/// The cheapest (fewest rays) point of the curve that clears every bound.
+fn cheapest_clearing(f: &ReferenceFloor, bounds: &[Bound], base: &RunResult, curve: &[&RunResult]) -> Option<Decided> {
+    let p = curve
+        .iter()
+        .filter(|p| clears(f, bounds, base, p, 1.0))
+        .min_by(|a, b| a.rays_per_pixel.total_cmp(&b.rays_per_pixel))?;
+    Some(Decided {
+        threshold: p.spec.method.sweeps_threshold().then_some(f64::from(p.spec.threshold)),
+        rays_per_pixel: p.rays_per_pixel,
+        ray_ratio: p.rays_per_pixel / base.rays_per_pixel,
+    })
+}
+
 /// Whether the row's verdict rests on a gap the reference's floor cannot resolve (the bound and
 /// the point are both measured, so the gap must exceed twice the floor). Met: no rendered point
 /// of the curve holds every bound by that much (the curve may not reach the baseline at all).
 /// Not met: some point holds every bound within it (it may).
 /// The τ of a met crossing is uncertain by construction (there the error equals the bound); the
-/// flag says whether reaching the baseline is. A point with the baseline's very FLIP and PSNR
-/// (the same image: ssaa against itself, quad's rotated grid at τ = 0 against rgss) has the
-/// baseline's true error too, whatever the reference's, and so holds every bound of tolerance ≥ 0.
+/// flag says whether reaching the baseline is ([`Decided`] gives a point that surely does).
 fn undecided(f: &ReferenceFloor, bounds: &[Bound], base: &RunResult, curve: &[&RunResult], met: bool) -> bool {
     let side = if met { 1.0 } else { -1.0 };
-    let same_image = |p: &RunResult| p.flip_mean == base.flip_mean && p.psnr == base.psnr;
-    let holds = |p: &RunResult| {
-        (met && same_image(p))
-            || bounds.iter().all(|b| match b.metric {
-                Metric::Flip => f.flip_holds(b.error(p), b.target, side),
-                Metric::Psnr => f.psnr_holds(b.error(p), b.target, side),
-            })
-    };
-    curve.iter().any(|p| holds(p)) != met
+    curve.iter().any(|p| clears(f, bounds, base, p, side)) != met
 }
 
 #[cfg(test)]
@@ -263,6 +291,10 @@ mod tests {
         };
         let row = flip(&rows);
         assert!(row.met && !row.within_reference_floor, "{row:?}");
+        // The cheapest sweep point clearing FLIP ≤ 0.010 − 0.002: τ = 0.1 (0.006), not 0.2 (0.0084).
+        let d = row.decided.unwrap();
+        assert_eq!(d.threshold, Some(f64::from(0.1f32)));
+        assert!((d.ray_ratio - (25.0 - 80.0 * f64::from(0.1f32)) / 16.0).abs() < 1e-9, "{d:?}");
         // A floor of 0.0035 (twice: 0.007) is wider than the whole margin: undecided.
         let wide = ReferenceFloor::from_parts(8, 0.0035, 0.0, 0.0);
         let row = flip(&confirmed_rows(&runs, Some(&wide), &mut probe).unwrap());

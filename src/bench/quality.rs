@@ -131,6 +131,10 @@ pub struct EqualQuality {
     /// the row's point is within the floor of its bound, or of holding it when not met. Such a
     /// row is no evidence either way and never counts as a win.
     pub within_reference_floor: bool,
+    /// The cheapest rendered sweep point that holds every bound by more than twice the
+    /// reference's floor (or is the baseline's very image): a reach that holds whatever the
+    /// reference's own error. Null when none does, or without a floor.
+    pub decided: Option<super::confirm::Decided>,
 }
 
 /// PSNR as a comparable number: ∞ (identical images) stands as a very high finite PSNR.
@@ -225,6 +229,7 @@ pub fn equal_quality(
         estimate: None,
         bracket: None,
         within_reference_floor: false,
+        decided: None,
     };
     let bounds = bounds(baseline, tol);
     let lo = first_failing(curve, &bounds);

@@ -189,7 +189,7 @@ pub fn build(scenes: Vec<SceneEntry>, reports: &[BenchReport]) -> Summary {
 }
 
 /// summary.csv columns: one row per (scene, configuration, baseline, metric, tolerance).
-pub const CSV_COLUMNS: [&str; 24] = [
+pub const CSV_COLUMNS: [&str; 26] = [
     "scene",
     "curve",
     "method",
@@ -214,6 +214,8 @@ pub const CSV_COLUMNS: [&str; 24] = [
     "within_reference_floor",
     "estimate_threshold",
     "estimate_rays_per_pixel",
+    "decided_threshold",
+    "decided_ray_ratio",
 ];
 
 fn criterion_name(c: Criterion) -> &'static str {
@@ -231,7 +233,7 @@ pub fn csv(summary: &Summary) -> String {
         for e in &m.equal_quality {
             let _ = writeln!(
                 out,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 m.scene,
                 m.curve,
                 m.method.name(),
@@ -255,7 +257,9 @@ pub fn csv(summary: &Summary) -> String {
                 e.confirmed,
                 e.within_reference_floor,
                 opt_num(e.estimate.and_then(|x| x.threshold)),
-                opt_num(e.estimate.map(|x| x.rays_per_pixel))
+                opt_num(e.estimate.map(|x| x.rays_per_pixel)),
+                opt_num(e.decided.and_then(|x| x.threshold)),
+                opt_num(e.decided.map(|x| x.ray_ratio))
             );
         }
     }
