@@ -114,12 +114,13 @@ impl ReferencePattern {
 
     /// The widest frame (pixels a side) whose sample positions stay off every method's: the GPU
     /// adds the offset to the pixel index in f32 (origin + (i + ½)), rounding by half an ulp of
-    /// the index, and a reference coordinate is 1/(12F²) or more from the 1/D grids of the
-    /// methods; rounding must stay below that: 6F²·ulp(side) < 1. F = 16: 8191; F = 32: 2047.
+    /// the index, and a reference coordinate is d = 1/(3·max(256, 4F²)) or more from the
+    /// 1/256-pixel grid that holds every method position (see the test below); the rounding must
+    /// stay below d: ulp(side) < 2d. F ≤ 8: 32767; F = 16: 8191; F = 32: 2047; F = 64: 511.
     pub fn max_side(&self) -> u32 {
-        let f2 = f64::from(self.factor).powi(2);
+        let d = 1.0 / (3.0 * 256f64.max(4.0 * f64::from(self.factor).powi(2)));
         // ulp of values in [2^k, 2^(k+1)) is 2^(k−23).
-        let k = (0..31).take_while(|&k| 6.0 * f2 * 2f64.powi(k - 23) < 1.0).last();
+        let k = (0..31).take_while(|&k| 2f64.powi(k - 23) < 2.0 * d).last();
         k.map_or(0, |k| (1u32 << (k + 1)) - 1)
     }
 
@@ -167,6 +168,8 @@ mod tests {
                 assert!((mean - 0.5).abs() < 1e-12, "F={f} axis {axis}: mean {mean}");
             }
             assert!(all.iter().all(|s| s.iter().all(|c| !c.is_dyadic() && c.den % 3 == 0)), "F={f}");
+            let sides = [(2, 32767), (8, 32767), (16, 8191), (32, 2047), (64, 511)];
+            assert!(sides.iter().all(|&(f, side)| ReferencePattern::new(f).max_side() == side));
         }
     }
 
