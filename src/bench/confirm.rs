@@ -7,7 +7,7 @@
 //! row then reports the last render within the bound, timed like every sweep point
 //! (`confirmed: true`); the interpolation stays beside it as `estimate`.
 
-use super::quality::{baselines, bounds, equal_quality, first_failing, groups, Bound, EqualQuality};
+use super::quality::{baselines, bounds, equal_quality, first_failing, groups, holds_all, Bound, EqualQuality};
 use super::quality::{Metric, Tolerance};
 use super::reference::ReferenceFloor;
 use super::{RunResult, RunSpec};
@@ -94,7 +94,7 @@ fn confirm(
     floor: Option<&ReferenceFloor>,
     renders: &mut Renders,
 ) -> Result<EqualQuality> {
-    let holds = |r: &RunResult| bounds.iter().all(|b| b.holds(r));
+    let holds = |r: &RunResult| holds_all(bounds, r);
     let first_out = first_failing(curve, bounds);
     if !row.met {
         row.within_reference_floor = floor.is_some_and(|f| undecided(f, bounds, base, curve, false));
@@ -102,12 +102,12 @@ fn confirm(
     }
     row.decided = floor.and_then(|f| cheapest_clearing(f, bounds, base, curve));
     let inside = curve[first_out - 1];
-    let mut point = inside.clone();
     // Reuse across frames needs a sequence: one frame would have no history (the temporal
     // bench compares sequences, not crossings); its interpolated row stays an estimate.
     if !row.confirmed && inside.spec.temporal {
         return Ok(row);
     }
+    let mut point = inside.clone();
     if !row.confirmed {
         row.estimate = Some(Estimate {
             threshold: row.threshold,
@@ -153,10 +153,14 @@ fn midpoint(t_in: f32, t_out: f32) -> Option<f32> {
     (mid > t_in && mid < t_out).then_some(mid)
 }
 
+/// A run's τ as a row reports it: none for a fixed method.
+fn threshold_of(p: &RunResult) -> Option<f64> {
+    p.spec.method.sweeps_threshold().then_some(f64::from(p.spec.threshold))
+}
+
 /// The row's figures from a render.
 fn fill(row: &mut EqualQuality, p: &RunResult, base: &RunResult) {
-    let fixed = !p.spec.method.sweeps_threshold();
-    row.threshold = (!fixed).then_some(f64::from(p.spec.threshold));
+    row.threshold = threshold_of(p);
     row.fps = Some(p.fps);
     row.speedup = Some(p.fps / base.fps);
     row.ray_saving = Some(1.0 - p.rays_per_pixel / base.rays_per_pixel);
@@ -188,7 +192,7 @@ fn cheapest_clearing(f: &ReferenceFloor, bounds: &[Bound], base: &RunResult, cur
         .filter(|p| clears(f, bounds, base, p, 1.0))
         .min_by(|a, b| a.rays_per_pixel.total_cmp(&b.rays_per_pixel))?;
     Some(Decided {
-        threshold: p.spec.method.sweeps_threshold().then_some(f64::from(p.spec.threshold)),
+        threshold: threshold_of(p),
         rays_per_pixel: p.rays_per_pixel,
         ray_ratio: p.rays_per_pixel / base.rays_per_pixel,
     })

@@ -381,6 +381,11 @@ pub fn run_bench(r: &mut Renderer, b: &BenchSettings, progress: bool) -> Result<
     // The reference's edge pixels: where its reference-rate primary rays hit more than one
     // object or material.
     let (edges, _) = reference::edge_mask(r, &b.frame, b.reference_ss, &b.cache_dir)?;
+    let mut measured = |b: &BenchSettings, spec: &RunSpec| {
+        let mut run = measure(r, b, spec, &rf.image, Some(&edges))?;
+        run.within_reference_floor = rf.floor.contains(run.flip_mean, run.psnr);
+        anyhow::Ok(run)
+    };
     let specs = b.specs();
     let bar = progress.then(|| progress_bar(specs.len()));
     let mut runs = Vec::with_capacity(specs.len());
@@ -388,9 +393,7 @@ pub fn run_bench(r: &mut Renderer, b: &BenchSettings, progress: bool) -> Result<
         if let Some(bar) = &bar {
             bar.set_message(format!("{} τ={}", spec.label(), spec.threshold));
         }
-        let mut run = measure(r, b, spec, &rf.image, Some(&edges))?;
-        run.within_reference_floor = rf.floor.contains(run.flip_mean, run.psnr);
-        runs.push(run);
+        runs.push(measured(b, spec)?);
         if let Some(bar) = &bar {
             bar.inc(1);
         }
@@ -400,11 +403,7 @@ pub fn run_bench(r: &mut Renderer, b: &BenchSettings, progress: bool) -> Result<
     }
     // A bisection step: one frame after the bench's warm-up (hysteresis settles as in the sweep).
     let single = BenchSettings { frames: 1, ..b.clone() };
-    let mut probe = |spec: &RunSpec, timed: bool| {
-        let mut run = measure(r, if timed { b } else { &single }, spec, &rf.image, Some(&edges))?;
-        run.within_reference_floor = rf.floor.contains(run.flip_mean, run.psnr);
-        Ok(run)
-    };
+    let mut probe = |spec: &RunSpec, timed: bool| measured(if timed { b } else { &single }, spec);
     let all_quality = confirm::confirmed_rows(&runs, Some(&rf.floor), &mut probe)?;
     if let Some(bar) = bar {
         bar.finish_and_clear();

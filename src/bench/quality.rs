@@ -127,9 +127,10 @@ pub struct EqualQuality {
     /// Confirmed crossings: the τ of the last render within the bound and of the first render
     /// beyond it (null at the sweep's end or for fixed methods).
     pub bracket: Option<[f64; 2]>,
-    /// The comparison rests on a gap smaller than the reference's own error (`reference_floor`):
-    /// the row's point is within the floor of its bound, or of holding it when not met. Such a
-    /// row is no evidence either way and never counts as a win.
+    /// Whether the baseline is reached rests on a gap smaller than twice the reference's own error
+    /// (`reference_floor`): met, but no rendered point of the curve clears every bound by that
+    /// much; or not met, but some point is within it of holding them (`confirm.rs`). Such a row is
+    /// no evidence either way and never counts as a win.
     pub within_reference_floor: bool,
     /// The cheapest rendered sweep point that holds every bound by more than twice the
     /// reference's floor (or is the baseline's very image): a reach that holds whatever the
@@ -270,14 +271,18 @@ pub fn equal_quality(
     }
 }
 
+/// Whether `r` holds every bound.
+pub(crate) fn holds_all(bounds: &[Bound], r: &RunResult) -> bool {
+    bounds.iter().all(|b| b.holds(r))
+}
+
 /// Index of the first point of a τ-sorted curve that breaks a bound (bisection, assuming error
 /// grows with τ); `curve.len()` when none does.
 pub(crate) fn first_failing(curve: &[&RunResult], bounds: &[Bound]) -> usize {
-    let holds = |r: &RunResult| bounds.iter().all(|b| b.holds(r));
     let (mut lo, mut hi) = (0usize, curve.len());
     while lo < hi {
         let mid = (lo + hi) / 2;
-        if holds(curve[mid]) {
+        if holds_all(bounds, curve[mid]) {
             lo = mid + 1;
         } else {
             hi = mid;

@@ -68,26 +68,21 @@ fn selective_at_an_intermediate_mask_is_classic_where_unflagged_and_full_supersa
                 // display (the trace pass classic uses, same ray); a flagged pixel is combine.comp's
                 // mean of the same N supersamples, at positions that depend only on the pixel and
                 // the sample's index, summed in the same order as in the full-mask frame.
+                let expect = |kind: &str, want: &Frame, name: &str| {
+                    assert!(
+                        is(want, k),
+                        "{what}: {kind} ({x}, {y}) (contrast {}) is {:?} / {:?}, {name} {:?} / {:?}",
+                        contrast[k],
+                        part.hdr[k],
+                        part.image.pixels[k],
+                        want.hdr[k],
+                        want.image.pixels[k]
+                    )
+                };
                 if unflagged[k] {
-                    assert!(
-                        is(&classic, k),
-                        "{what}: unflagged ({x}, {y}) (contrast {}) is {:?} / {:?}, classic {:?} / {:?}",
-                        contrast[k],
-                        part.hdr[k],
-                        part.image.pixels[k],
-                        classic.hdr[k],
-                        classic.image.pixels[k]
-                    );
+                    expect("unflagged", &classic, "classic");
                 } else if flagged[k] {
-                    assert!(
-                        is(&full, k),
-                        "{what}: flagged ({x}, {y}) (contrast {}) is {:?} / {:?}, full mask {:?} / {:?}",
-                        contrast[k],
-                        part.hdr[k],
-                        part.image.pixels[k],
-                        full.hdr[k],
-                        full.image.pixels[k]
-                    );
+                    expect("flagged", &full, "full mask");
                 } else {
                     assert!(is(&classic, k) || is(&full, k), "{what}: ({x}, {y}) at the threshold is neither");
                 }

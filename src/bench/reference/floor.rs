@@ -78,12 +78,6 @@ impl ReferenceFloor {
         (a - b).abs() > 2.0 * self.flip_mean
     }
 
-    /// [`Self::separates_flip`] for two PSNRs (dB against the reference), compared as
-    /// root-mean-square errors, which obey the triangle inequality.
-    pub fn separates_psnr(&self, a_db: f64, b_db: f64) -> bool {
-        (rmse(a_db) - rmse(b_db)).abs() > 2.0 * self.mse.sqrt()
-    }
-
     /// Whether an error (FLIP mean, or PSNR as RMSE) is itself within the floor: the run cannot be
     /// told from the reference (one-sided: the reference's own error is all that is unknown).
     pub fn contains(&self, flip_mean: f64, psnr_db: f64) -> bool {
@@ -97,7 +91,8 @@ impl ReferenceFloor {
         flip <= target - side * 2.0 * self.flip_mean
     }
 
-    /// A PSNR bound `psnr ≥ target` moved by twice the floor, compared as RMSE (see `flip_holds`).
+    /// A PSNR bound `psnr ≥ target` moved by twice the floor, compared as root-mean-square errors,
+    /// which obey the triangle inequality (see `flip_holds`).
     pub fn psnr_holds(&self, psnr_db: f64, target_db: f64, side: f64) -> bool {
         rmse(psnr_db) <= rmse(target_db) - side * 2.0 * self.mse.sqrt()
     }
@@ -123,8 +118,10 @@ mod tests {
         assert!((f.psnr - 48.1308).abs() < 1e-3, "{}", f.psnr);
         // Two measured errors are ordered only beyond twice the floor.
         assert!(!f.separates_flip(0.0050, 0.0085) && f.separates_flip(0.0050, 0.0095));
-        // 40 dB is RMSE 2.55, 44 dB 1.61: 0.94 apart, within 2; 30 dB (8.06) is not.
-        assert!(!f.separates_psnr(40.0, 44.0) && f.separates_psnr(30.0, 40.0));
+        // 40 dB is RMSE 2.55, 44 dB 1.61: 0.94 apart, within 2 (40 dB may or may not reach a
+        // 44 dB bound); 30 dB (8.06) is not (40 dB surely reaches 30, 30 surely misses 40).
+        assert!(f.psnr_holds(40.0, 44.0, -1.0) && !f.psnr_holds(40.0, 44.0, 1.0));
+        assert!(f.psnr_holds(40.0, 30.0, 1.0) && !f.psnr_holds(30.0, 40.0, -1.0));
         // A method equal to the reference, or off by less than the floor, is within it.
         assert!(f.contains(0.0, f64::INFINITY) && f.contains(0.0015, 45.0) && f.contains(0.01, 50.0));
         assert!(!f.contains(0.01, 40.0) && !f.contains(0.0025, 47.0));
