@@ -1,7 +1,14 @@
 //! Host mirrors of the structures in `shaders/common.glsl`. The GLSL header is the source of truth;
 //! `tests/layout.rs` reads the offsets out of compiled SPIR-V and checks these against it.
+//!
+//! The integer codes (`#define NAME <n>u` in common.glsl: `ALPHA_*`, `TRI_*`, `TRACE_*`, ...)
+//! and the specialisation-constant ids (`layout(constant_id = N) const ... NAME` in the shaders,
+//! here `SPEC_NAME`) are not written here: build.rs generates them from the GLSL, with the lists
+//! `DEFINES` and `SPEC_IDS`.
 
 use bytemuck::{Pod, Zeroable};
+
+include!(concat!(env!("OUT_DIR"), "/shader_contract.rs"));
 
 /// Per-frame constants (std140 uniform buffer).
 #[repr(C)]
@@ -55,9 +62,6 @@ impl Default for GpuTexRef {
     }
 }
 
-pub const ALPHA_OPAQUE: u32 = 0;
-pub const ALPHA_MASK: u32 = 1;
-
 /// A material on the GPU: the paper's five properties plus a base colour, and the maps that
 /// feed them.
 #[repr(C)]
@@ -80,12 +84,6 @@ pub struct GpuMaterial {
     pub occlusion_tex: GpuTexRef,
     pub emissive_tex: GpuTexRef,
 }
-
-/// Per-triangle flags (TriShading n1[3]'s bits).
-pub const TRI_HAS_COLORS: u32 = 1;
-pub const TRI_HAS_TANGENTS: u32 = 2;
-pub const TRI_HAS_UV1: u32 = 4;
-pub const TRI_MASKED: u32 = 8;
 
 /// Three vec4 per world triangle: vertex colours or tangents (`TriVec4` in GLSL).
 #[repr(C)]
@@ -156,9 +154,6 @@ pub struct PunctualLightGpu {
     pub range: f32,
 }
 
-pub const PUNCTUAL_POINT: u32 = 0;
-pub const PUNCTUAL_DIRECTIONAL: u32 = 1;
-
 /// A flattened BVH node (see `BvhNode` in common.glsl for the encoding).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -207,23 +202,6 @@ pub struct TracePush {
     pub write_geo: u32,
 }
 
-pub const PATTERN_QUAD: u32 = 0;
-pub const PATTERN_TRI: u32 = 1;
-pub const PATTERN_RGSS: u32 = 2;
-pub const TRACE_ALL: u32 = 0;
-pub const TRACE_LIST: u32 = 1;
-pub const TRACE_FLAGS: u32 = 2;
-pub const TRACE_CHECKER: u32 = 3;
-pub const TRACE_SAMPLES: u32 = 4;
-pub const TRACE_PIXEL_HITS: u32 = 5;
-pub const OUTPUT_LEVEL: u32 = 0;
-pub const OUTPUT_SCREEN: u32 = 1;
-pub const STATE_INTERPOLATED: u32 = 0;
-pub const STATE_TRACED: u32 = 1;
-pub const STATE_REUSED: u32 = 2;
-pub const RULE_PARENT: u32 = 0;
-pub const RULE_SUPPORT: u32 = 1;
-
 /// The indirect dispatch of a level's trace pass and its sample-list length.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable)]
@@ -263,10 +241,6 @@ pub struct CoverPush {
     pub pad0: u32,
     pub fine_blocks: [u32; 2],
 }
-
-pub const METRIC_COLOUR: u32 = 0;
-pub const METRIC_GEOMETRY: u32 = 1;
-pub const METRIC_BOTH: u32 = 2;
 
 /// Push constants of the refinement pass.
 #[repr(C)]
@@ -340,9 +314,6 @@ pub struct TemporalPush {
     pub pad1: u32,
 }
 
-pub const TEMPORAL_BLEND: u32 = 0;
-pub const TEMPORAL_CHECK: u32 = 1;
-
 /// Push constants of the resolve pass (finest rows to screen rows, tone mapped).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
@@ -379,4 +350,66 @@ pub struct PostPush {
     pub write_radiance: u32,
     pub max_groups_x: u32,
     pub bgra: u32,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::BTreeSet;
+
+    /// The ids are distinct, and the list is every `constant_id` line of the shaders (counted
+    /// here without build.rs's parser).
+    #[test]
+    fn spec_ids_are_distinct_and_complete() {
+        let ids: BTreeSet<u32> = SPEC_IDS.iter().map(|&(_, id)| id).collect();
+        let names: BTreeSet<&str> = SPEC_IDS.iter().map(|&(name, _)| name).collect();
+        assert_eq!(ids.len(), SPEC_IDS.len(), "{SPEC_IDS:?}");
+        assert_eq!(names.len(), SPEC_IDS.len(), "{SPEC_IDS:?}");
+        assert_eq!(SPEC_FEATURE_REFLECTION, 0);
+        assert_eq!(SPEC_TEXTURE_ARRAYS, 10);
+
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
+        let mut declared = BTreeSet::new();
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if !matches!(path.extension().and_then(|e| e.to_str()), Some("glsl" | "comp")) {
+                continue;
+            }
+            let source = std::fs::read_to_string(&path).unwrap();
+            for line in source.lines().map(str::trim).filter(|l| l.starts_with("layout") && l.contains("constant_id")) {
+                let name = line.split_once(')').unwrap().1.split_whitespace().nth(2).unwrap();
+                declared.insert(name.trim_end_matches([';', '=']).to_string());
+            }
+        }
+        let generated: BTreeSet<String> = names.iter().map(|n| n.to_string()).collect();
+        assert_eq!(generated, declared);
+    }
+
+    /// Every `#define NAME <integer>` of common.glsl is in `DEFINES` with its value, read here
+    /// without build.rs's parser: a define it skipped would be missing.
+    #[test]
+    fn every_integer_define_of_common_glsl_is_generated() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders/common.glsl");
+        let source = std::fs::read_to_string(&path).unwrap();
+        let mut seen = BTreeSet::new();
+        for (n, line) in source.lines().enumerate() {
+            let code = line.split("//").next().unwrap();
+            let words: Vec<&str> = code.split_whitespace().collect();
+            let ["#define", name, value] = words[..] else { continue };
+            if !value.starts_with(|c: char| c.is_ascii_digit()) || value.contains('.') {
+                continue;
+            }
+            let digits = value.trim_end_matches(['u', 'U']);
+            let expected = match digits.strip_prefix("0x").or_else(|| digits.strip_prefix("0X")) {
+                Some(hex) => u32::from_str_radix(hex, 16),
+                None => digits.parse(),
+            }
+            .unwrap_or_else(|e| panic!("common.glsl:{}: {value}: {e}", n + 1));
+            let generated = DEFINES.iter().find(|d| d.0 == name).map(|d| d.1);
+            assert_eq!(generated, Some(expected), "common.glsl:{}: {name}", n + 1);
+            seen.insert(name);
+        }
+        assert_eq!(seen.len(), DEFINES.len(), "DEFINES holds a define common.glsl does not: {DEFINES:?}");
+        assert_eq!((TRACE_ALL, TRACE_PIXEL_HITS, SUPPORT_CLASSES), (0, 5, 8));
+    }
 }

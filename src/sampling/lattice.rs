@@ -1,4 +1,4 @@
-//! The lattices of ALGORITHM.md §2 on the host: neighbour pairs of the quad and tri grids, the
+//! The lattices of docs/ALGORITHM.md §2 on the host: neighbour pairs of the quad and tri grids, the
 //! contrast metric, and the interpolation support (and parent) of a fine sample in the coarser
 //! level. shaders/lattice.glsl is the GPU twin, written to the same formulas in the same order;
 //! tests compare them on random textures.
@@ -34,7 +34,7 @@ fn inside((i, j): Ij, w: u32, h: u32) -> bool {
 
 /// d(c) = (1/P)·Σ_pairs ‖f(c) − (f(a)+f(b))/2‖₁ over the pairs with at least one sample in the
 /// level, a missing one standing in as c itself (so a border sample still sees an edge to its one
-/// neighbour across it, at half weight: ALGORITHM.md §2 used only complete pairs, which left the
+/// neighbour across it, at half weight: docs/ALGORITHM.md §2 used only complete pairs, which left the
 /// pair perpendicular to the border blind); 0 when no pair has a sample. `f` is the feature
 /// vector of every sample, row-major.
 pub fn contrast(tri: bool, f: &[[f32; 3]], w: u32, h: u32, i: i32, j: i32) -> f32 {
@@ -182,7 +182,8 @@ fn tri_taps(s: f32, j0: i32, t: f32) -> Vec<(Ij, f32)> {
 }
 
 /// Classes of fine samples whose supports are alike: sample (i, j) is class (i mod 2) + 2·(j mod 4).
-pub const SUPPORT_CLASSES: usize = 8;
+/// common.glsl's `SUPPORT_CLASSES` (generated into `crate::layout`), as a length.
+pub const SUPPORT_CLASSES: usize = crate::layout::SUPPORT_CLASSES as usize;
 
 /// The support of every fine sample of one class, relative to the sample's base coarse sample
 /// (i >> 1, j >> 1): levels are a factor 2 apart and every sample position is dyadic, so the
