@@ -1,4 +1,5 @@
-// Sample positions on the screen and the camera rays through them (ALGORITHM.md §2).
+// The camera ray through a screen position. Where the samples sit on the screen is lattice.glsl's
+// (`sample_position`, docs/ALGORITHM.md §2); this file only turns a position into a ray.
 #ifndef TRISAMPLE_CAMERA_GLSL
 #define TRISAMPLE_CAMERA_GLSL
 

@@ -291,7 +291,7 @@ struct ResolvePush {
     uint pad0;
 };
 
-// Push constants of the passes of the methods users pick instead (issue 12): fxaa, upscale,
+// Push constants of the passes of the methods users pick instead: fxaa, upscale,
 // sharpen, reconstruct, mask, combine.
 struct PostPush {
     uvec2 screen;        // screen pixels

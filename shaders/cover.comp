@@ -1,5 +1,5 @@
 #version 460
-// Coverage for thin features (issue 13, part 3; `--coverage thin`), after a level's decision:
+// Coverage for thin features (`--coverage thin`), after a level's decision:
 // one invocation per world triangle projects it with the frame camera; a sliver — smallest width
 // (twice the area over the longest edge) under the level's spacing h — flags every sample of the
 // level within h of its longest edge, ORed into the decision's flag bits (lattice.glsl layout),

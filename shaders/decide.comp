@@ -1,11 +1,11 @@
 #version 460
-// The decision pass over a coarse level (ALGORITHM.md §2): the contrast of each sample,
+// The decision pass over a coarse level (docs/ALGORITHM.md §2): the contrast of each sample,
 // d(c) = (1/P)·Σ_pairs ‖f(c) − (f(a)+f(b))/2‖₁ over the opposite pairs with a sample in the
 // level (4 for quad, 3 for tri; a missing member stands in as c; none: d = 0), with f the
 // tone-mapped display RGB; the sample is flagged when d ≥ τ, one bit a sample (the layout of traced bits, lattice.glsl; the frame clears them). A
 // workgroup decides an 8×8 block from a shared-memory tile with a one-sample halo, so every
 // colour is unpacked and tone-mapped once a workgroup rather than once a pair. Geometry-aware
-// metrics (issue 13) add the level's first hits: a geometric edge (geometry.glsl) between a
+// metrics add the level's first hits: a geometric edge (geometry.glsl) between a
 // sample and a pair counts as contrast 1.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"

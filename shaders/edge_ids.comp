@@ -1,6 +1,6 @@
 #version 460
 // trisample: backend-variants
-// The reference's edge pixels, for the missed-features figure (issue 12): a pixel is an edge
+// The reference's edge pixels, for the missed-features figure: a pixel is an edge
 // pixel when the primary rays of its factor × factor reference samples (the positions of the
 // SSAA reference, (a + ½)/factor across the pixel) do not all hit the same object with the same
 // material, or some hit and some miss. Primary rays only: no shading, no counters (shade.glsl is

@@ -1,4 +1,4 @@
-// Geometry-aware decisions (issue 13, `--metric geometry|both`): what a coarse sample's first hit
+// Geometry-aware decisions (`--metric geometry|both`): what a coarse sample's first hit
 // was, packed in 8 bytes, and when two neighbours and the sample between them straddle a
 // geometric edge. The host twin is src/sampling/geometry.rs; every comparison below is exact
 // integer or correctly rounded float arithmetic (`precise`: no fused multiply-adds), so the host

@@ -1,4 +1,4 @@
-// The lattices of ALGORITHM.md §2 on the GPU: tri/quad neighbour pairs (the contrast metric's)
+// The lattices of docs/ALGORITHM.md §2 on the GPU: tri/quad neighbour pairs (the contrast metric's)
 // and the layout of per-sample bits. A fine sample's interpolation support comes from a table
 // the host derives (src/sampling/lattice.rs `support_table`, read by refine.comp). The host twin
 // of all of it is src/sampling/lattice.rs, compared by tests.

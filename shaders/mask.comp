@@ -1,6 +1,6 @@
 #version 460
 // The mask of selective supersampling: a pixel of the one-ray-per-pixel frame is flagged where
-// the contrast of ALGORITHM.md §2 over its eight neighbours (the four opposite pairs of the square
+// the contrast of docs/ALGORITHM.md §2 over its eight neighbours (the four opposite pairs of the square
 // grid, on display colours) is at least the mask threshold; flagged pixels are appended to the
 // list the supersample trace follows (one atomic a subgroup), and the dispatch arguments are set
 // for sample_count samples a pixel (args[0]) and for one thread a pixel (args[1], the combine).

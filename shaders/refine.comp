@@ -1,5 +1,5 @@
 #version 460
-// The refinement pass of a fine level's rows [row0, row0 + rows) (ALGORITHM.md §2): each sample
+// The refinement pass of a fine level's rows [row0, row0 + rows) (docs/ALGORITHM.md §2): each sample
 // is reused (nested lattice, coincident with a coarse sample), traced (its parent — or, with the
 // support rule, any coarse sample it would be interpolated from — was flagged by the decision
 // pass), or interpolated from the coarse level (bilinear for quad, barycentric in the coarse

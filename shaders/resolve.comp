@@ -1,5 +1,5 @@
 #version 460
-// Resolve (ALGORITHM.md §2) of a strip of screen rows, tone map included: the finest level to
+// Resolve (docs/ALGORITHM.md §2) of a strip of screen rows, tone map included: the finest level to
 // the screen. A tri level is first mapped to the square grid (even rows copy; odd rows, shifted
 // right by h/2, average the two samples either side of the square position, one-sided at the left
 // edge), then an S×S box filter downsamples to the screen. Sums run in a fixed order so equal

@@ -1,4 +1,4 @@
-// The ray chain of ALGORITHM.md §4, shared by both trace back-ends: at each hit add emittance
+// The ray chain of docs/ALGORITHM.md §4, shared by both trace back-ends: at each hit add emittance
 // and direct light from the area lights (shadow rays on a fixed stratified pattern), the
 // punctual lights (one shadow ray each) and the sky (shadow rays along fixed directions), then go
 // on along the reflection and/or refraction direction, weighted by reflectance, transparency and

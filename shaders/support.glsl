@@ -1,4 +1,4 @@
-// A fine sample's support in the coarser level (ALGORITHM.md §2), from the table of its class
+// A fine sample's support in the coarser level (docs/ALGORITHM.md §2), from the table of its class
 // (sampling/lattice.rs `support_table`, host twin `support_from_table`): the coarse sample it
 // reuses on a nested lattice, else the taps and weights it is interpolated from and the parent
 // the refinement rule tests. Shared by refine.comp (which decides and stores) and resolve.comp

@@ -1,5 +1,5 @@
 #version 460
-// Reuse across frames (issue 14): each pixel's centre is carried back to where it was on the
+// Reuse across frames: each pixel's centre is carried back to where it was on the
 // previous frame's screen — through its first hit at its depth (static geometry, a moving
 // camera), or as a direction on a miss — and the previous result there is blended in where it
 // still shows the same surface: the same object (or both misses), normals within 25°, and the

@@ -4,12 +4,14 @@
 mod args;
 mod bench;
 mod render;
+pub mod render_json;
 mod scene;
 mod view;
 
 pub use args::{FrameArgs, GpuArgs, PathArgs, SamplingArgs, TimingArgs, DEFAULT_PATH_FRAMES};
 pub use bench::{BenchArgs, PerfArgs, PerfWhat};
-pub use render::{frame_json, threshold_json, RenderArgs};
+pub use render::RenderArgs;
+pub use render_json::FrameRecord;
 pub use scene::SceneArgs;
 pub use view::ViewArgs;
 

@@ -34,7 +34,7 @@ impl Rgba8Image {
 }
 
 /// Writes linear radiance (RGBA32F, row-major) as an OpenEXR file: the untone-mapped frame, for
-/// comparisons with other renderers (ALGORITHM.md §4).
+/// comparisons with other renderers (docs/ALGORITHM.md §4).
 pub fn save_exr(width: u32, height: u32, hdr: &[[f32; 4]], path: &Path) -> Result<()> {
     let n = (width as usize) * (height as usize);
     if hdr.len() < n {

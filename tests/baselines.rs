@@ -7,31 +7,32 @@ mod common;
 use common::*;
 use glam::Vec3;
 use trisample::render::{Frame, RenderSettings, Renderer};
-use trisample::sampling::{checkerboard_samples, pack, Method, SamplingSettings, Upscaler};
+use trisample::sampling::{checkerboard_samples, pack, Method, SamplingParams, Upscaler};
 use trisample::scene::{cornell_box, Camera, Instance, Material, Scene};
 
 fn bits(hdr: &[[f32; 4]]) -> Vec<[u32; 4]> {
     hdr.iter().map(|p| p.map(f32::to_bits)).collect()
 }
 
-fn settings(width: u32, height: u32, sampling: SamplingSettings) -> RenderSettings {
+fn settings(width: u32, height: u32, sampling: SamplingParams) -> RenderSettings {
+    let sampling = sampling.settings().unwrap_or_else(|e| panic!("{sampling:?}: {e:#}"));
     RenderSettings { width, height, light_samples: 2, sampling, ..RenderSettings::default() }
 }
 
-fn method(m: Method) -> SamplingSettings {
-    SamplingSettings { method: m, ..SamplingSettings::default() }
+fn method(m: Method) -> SamplingParams {
+    SamplingParams { method: m, ..SamplingParams::default() }
 }
 
-fn every_baseline() -> Vec<SamplingSettings> {
+fn every_baseline() -> Vec<SamplingParams> {
     vec![
         method(Method::Fxaa),
-        SamplingSettings { upscaler: Upscaler::Bilinear, ..method(Method::Upscale) },
-        SamplingSettings { upscaler: Upscaler::Edge, ..method(Method::Upscale) },
-        SamplingSettings { scale: 1.5, ..method(Method::Upscale) },
+        SamplingParams { upscaler: Upscaler::Bilinear, ..method(Method::Upscale) },
+        SamplingParams { upscaler: Upscaler::Edge, ..method(Method::Upscale) },
+        SamplingParams { scale: 1.5, ..method(Method::Upscale) },
         method(Method::Checkerboard),
-        SamplingSettings { selective_samples: 4, ..method(Method::Selective) },
-        SamplingSettings { selective_samples: 8, ..method(Method::Selective) },
-        SamplingSettings { selective_samples: 16, ..method(Method::Selective) },
+        SamplingParams { selective_samples: 4, ..method(Method::Selective) },
+        SamplingParams { selective_samples: 8, ..method(Method::Selective) },
+        SamplingParams { selective_samples: 16, ..method(Method::Selective) },
     ]
 }
 
@@ -64,18 +65,18 @@ fn upscale_at_scale_1_is_classic_and_fewer_pixels_are_fewer_rays() {
     for backend in BACKENDS {
         let mut r = renderer(backend, cornell_box());
         let classic = render(&mut r, &settings(48, 40, method(Method::Classic)), "classic");
-        let one = SamplingSettings { scale: 1.0, upscaler: Upscaler::Bilinear, ..method(Method::Upscale) };
+        let one = SamplingParams { scale: 1.0, upscaler: Upscaler::Bilinear, ..method(Method::Upscale) };
         let up = render(&mut r, &settings(48, 40, one), "upscale ×1");
         assert_eq!(bits(&up.hdr), bits(&classic.hdr), "{backend:?}: bilinear ×1 radiance");
         assert_eq!(up.image, classic.image, "{backend:?}: bilinear ×1 display");
         assert_eq!(up.stats.rays, classic.stats.rays);
         // The edge upscaler filters and sharpens, so ×1 is not the identity; its display stays close.
         let edge =
-            render(&mut r, &settings(48, 40, SamplingSettings { scale: 1.0, ..method(Method::Upscale) }), "edge ×1");
+            render(&mut r, &settings(48, 40, SamplingParams { scale: 1.0, ..method(Method::Upscale) }), "edge ×1");
         let (close, mean) = display_agreement(&edge.image, &classic.image, 8);
         assert!(close >= 0.9 && mean < 3.0, "{backend:?}: edge ×1 {close} within 8 steps, mean {mean}");
         // ×2 traces a quarter of the pixels (24×20): a quarter of the primary rays.
-        let mut s2 = settings(48, 40, SamplingSettings { scale: 2.0, ..method(Method::Upscale) });
+        let mut s2 = settings(48, 40, SamplingParams { scale: 2.0, ..method(Method::Upscale) });
         s2.light_samples = 0;
         let two = render(&mut r, &s2, "upscale ×2");
         assert_eq!(two.stats.samples_traced, 24 * 20);
@@ -172,8 +173,7 @@ fn selective_with_an_empty_mask_is_classic_and_with_a_full_mask_is_its_pattern()
         let (w, h) = (40u32, 32u32);
         let classic = render(&mut r, &settings(w, h, method(Method::Classic)), "classic");
         for n in [4, 8, 16] {
-            let sel =
-                |t: f32| SamplingSettings { selective_samples: n, mask_threshold: t, ..method(Method::Selective) };
+            let sel = |t: f32| SamplingParams { selective_samples: n, mask_threshold: t, ..method(Method::Selective) };
             let empty = render(&mut r, &settings(w, h, sel(f32::INFINITY)), "empty mask");
             assert_eq!(bits(&empty.hdr), bits(&classic.hdr), "{backend:?} N={n}: empty mask");
             assert_eq!(empty.image, classic.image);
@@ -193,7 +193,7 @@ fn selective_with_an_empty_mask_is_classic_and_with_a_full_mask_is_its_pattern()
                     let off = trisample::sampling::lattice::supersample_offset(k, n);
                     let shifted = render(
                         &mut r,
-                        &settings(w, h, SamplingSettings { offset: off, ..method(Method::Classic) }),
+                        &settings(w, h, SamplingParams { offset: off, ..method(Method::Classic) }),
                         "classic at a pattern position",
                     );
                     for (acc, p) in sum.iter_mut().zip(&shifted.hdr) {

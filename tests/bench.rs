@@ -8,7 +8,7 @@ use std::process::Command;
 use trisample::bench::reference::reference_image;
 use trisample::metrics::compare;
 use trisample::render::{BackendChoice, RenderSettings};
-use trisample::sampling::{Method, SamplingSettings};
+use trisample::sampling::{Method, SamplingParams};
 use trisample::scene::cornell_box;
 
 #[test]
@@ -25,7 +25,7 @@ fn sub_frame_reference_is_the_mean_of_classic_frames_at_its_positions() {
     let mut sum = vec![[0.0f64; 3]; 32 * 32];
     for p in ReferencePattern::new(4).positions() {
         let mut one = RenderSettings {
-            sampling: SamplingSettings { method: Method::Classic, ..Default::default() },
+            sampling: SamplingParams { method: Method::Classic, ..Default::default() }.settings().unwrap(),
             ..s.clone()
         };
         one.sampling.offset = sub_frame_offset(p);
@@ -62,6 +62,7 @@ fn confirmed_crossings_are_renders_at_their_threshold() {
         frames: 1,
         warmup: 0,
         reference_ss: 4,
+        ss: 2,
         thresholds: vec![0.0, 0.05, 0.2, f32::INFINITY],
         levels: vec![3],
         rules: vec![Rule::Support],
@@ -81,8 +82,8 @@ fn confirmed_crossings_are_renders_at_their_threshold() {
         assert!(row.confirmed, "{row:?}");
         let Some(tau) = row.threshold else { continue };
         let spec = report.runs.iter().find(|x| x.spec.label() == row.curve).unwrap().spec.clone();
-        let s = RenderSettings { sampling: spec.sampling(&b.frame.sampling), ..b.frame.clone() };
-        let s = RenderSettings { sampling: SamplingSettings { threshold: tau as f32, ..s.sampling }, ..s };
+        let s = RenderSettings { sampling: spec.0.clone(), ..b.frame.clone() };
+        let s = RenderSettings { sampling: s.sampling.with_threshold(tau as f32), ..s };
         let f = r.render(&s).unwrap();
         // The counters are exact: the row's rays are that render's.
         let rays = f.stats.rays as f64 / (32.0 * 32.0);
@@ -103,7 +104,9 @@ fn error_and_rays_follow_the_threshold() {
     let (reference, _) = reference_image(&mut r, &s, 4, &dir).unwrap();
     for method in [Method::Quad, Method::Tri] {
         let full = RenderSettings {
-            sampling: SamplingSettings { method, levels: 1, ss: 2, ..s.sampling.clone() },
+            sampling: SamplingParams { method, levels: 1, ss: 2, ..SamplingParams::from(&s.sampling) }
+                .settings()
+                .unwrap(),
             ..s.clone()
         };
         let full_frame = r.render(&full).unwrap();
@@ -111,7 +114,15 @@ fn error_and_rays_follow_the_threshold() {
         let mut last_err = 0.0f64;
         for (k, tau) in [0.0f32, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, f32::INFINITY].into_iter().enumerate() {
             let a = RenderSettings {
-                sampling: SamplingSettings { method, levels: 3, ss: 2, threshold: tau, ..s.sampling.clone() },
+                sampling: SamplingParams {
+                    method,
+                    levels: 3,
+                    ss: 2,
+                    threshold: tau,
+                    ..SamplingParams::from(&s.sampling)
+                }
+                .settings()
+                .unwrap(),
                 ..s.clone()
             };
             let f = r.render(&a).unwrap();
@@ -257,7 +268,7 @@ fn budget_mode_picks_from_its_calibration() {
     let mut r = renderer(BackendChoice::Bvh, cornell_box());
     let dir = std::env::temp_dir().join(format!("trisample-budget-{}", std::process::id()));
     let mut s = small_settings(32, 32);
-    s.sampling.method = Method::Tri;
+    s.sampling = SamplingParams { method: Method::Tri, ..SamplingParams::from(&s.sampling) }.settings().unwrap();
     // A generous budget: the most accurate calibration point wins.
     let c = choose(&mut r, &s, Goal::BudgetMs(1e9), 1, &dir).unwrap();
     let best = c.calibration.iter().map(|p| p.flip_mean).fold(f64::INFINITY, f64::min);
@@ -276,7 +287,7 @@ fn budget_mode_picks_from_its_calibration() {
     assert!(e.contains("no configuration fits"), "{e}");
     let e = choose(&mut r, &s, Goal::MaxError(0.0), 1, &dir).unwrap_err().to_string();
     assert!(e.contains("must be a finite positive"), "{e}");
-    s.sampling.method = Method::Classic;
+    s.sampling = SamplingParams { method: Method::Classic, ..SamplingParams::from(&s.sampling) }.settings().unwrap();
     assert!(choose(&mut r, &s, Goal::MaxError(0.1), 1, &dir).is_err());
     let _ = std::fs::remove_dir_all(dir);
 }

@@ -9,12 +9,15 @@ use trisample::bench::reference::reference_image;
 use trisample::metrics::{compare_with_map, missed_features};
 use trisample::render::{BackendChoice, RenderSettings, Renderer};
 use trisample::sampling::coverage::flag_slivers;
-use trisample::sampling::{bits, Coverage, Method, SamplingSettings};
+use trisample::sampling::{bits, Coverage, Method, SamplingParams};
 use trisample::scene::suite::thin_scene;
 
 fn settings(size: u32, method: Method, threshold: f32, coverage: Coverage) -> RenderSettings {
     let s = small_settings(size, size);
-    RenderSettings { sampling: SamplingSettings { method, levels: 3, threshold, coverage, ..s.sampling.clone() }, ..s }
+    let sampling = SamplingParams { method, levels: 3, threshold, coverage, ..SamplingParams::from(&s.sampling) }
+        .settings()
+        .unwrap();
+    RenderSettings { sampling, ..s }
 }
 
 /// The host twin's flags of level `l` as one bool a sample, row-major.

@@ -99,8 +99,7 @@ fn validation_is_silent_through_render_and_teardown() {
         // Two sizes, so targets are recreated, and an ssaa frame, so the resolve does real work.
         r.render(&small_settings(40, 24)).unwrap();
         let mut s = small_settings(33, 17);
-        s.sampling.method = trisample::sampling::Method::Ssaa;
-        s.sampling.ss = 2;
+        s.sampling.scheme = trisample::sampling::Scheme::Ssaa { ss: 2 };
         r.render(&s).unwrap();
         let log = r.gpu().validation_log();
         drop(r); // leaks are reported when the device is destroyed

@@ -16,7 +16,7 @@ use trisample::layout::{STATE_INTERPOLATED, STATE_REUSED, STATE_TRACED};
 use trisample::render::{BackendChoice, Capture, Frame, RenderSettings, Renderer};
 use trisample::sampling::host::{self, Fate};
 use trisample::sampling::levels::max_levels;
-use trisample::sampling::{Lattice, Method, SamplingSettings};
+use trisample::sampling::{Lattice, Method, SamplingParams, SamplingSettings};
 use trisample::scene::{cornell_box, Camera, Instance, Material, Mesh, Scene};
 
 // ---------------------------------------------------------------------------------------------
@@ -27,31 +27,41 @@ fn report(case: &str, backend: BackendChoice, figure: impl std::fmt::Display) {
     println!("[extremes] {case} | {backend:?} | {figure}");
 }
 
+fn params(method: Method, ss: u32, levels: u32, threshold: f32) -> SamplingParams {
+    SamplingParams { method, ss, levels, threshold, ..SamplingParams::default() }
+}
+
 fn sampling(method: Method, ss: u32, levels: u32, threshold: f32) -> SamplingSettings {
-    SamplingSettings { method, ss, levels, threshold, ..SamplingSettings::default() }
+    params(method, ss, levels, threshold).settings().unwrap()
 }
 
 fn frame_settings(width: u32, height: u32, light_samples: u32, sampling: SamplingSettings) -> RenderSettings {
     RenderSettings { width, height, light_samples, sampling, ..RenderSettings::default() }
 }
 
-/// Every method at a representative setting (S = 2, L = 3 where the image allows, τ = 0.05).
-fn every_method(width: u32, height: u32) -> Vec<SamplingSettings> {
+/// Every method at a representative setting (S = 2, L = 3 where the image allows, τ = 0.05), in
+/// the flat form.
+fn every_method_params(width: u32, height: u32) -> Vec<SamplingParams> {
     let levels = 3.min(max_levels(width, height, 2, true));
     vec![
-        sampling(Method::Classic, 1, 1, 0.05),
-        sampling(Method::Ssaa, 2, 1, 0.05),
-        sampling(Method::Rgss, 2, 1, 0.05),
-        sampling(Method::Quad, 2, levels, 0.05),
-        sampling(Method::Tri, 2, levels, 0.05),
+        params(Method::Classic, 1, 1, 0.05),
+        params(Method::Ssaa, 2, 1, 0.05),
+        params(Method::Rgss, 2, 1, 0.05),
+        params(Method::Quad, 2, levels, 0.05),
+        params(Method::Tri, 2, levels, 0.05),
     ]
 }
 
+/// Every method at a representative setting (S = 2, L = 3 where the image allows, τ = 0.05).
+fn every_method(width: u32, height: u32) -> Vec<SamplingSettings> {
+    every_method_params(width, height).iter().map(|p| p.settings().unwrap()).collect()
+}
+
 fn label(s: &SamplingSettings) -> String {
-    match s.method {
-        Method::Classic | Method::Rgss => s.method.name().to_string(),
-        Method::Ssaa => format!("ssaa S={}", s.ss),
-        _ => format!("{} S={} L={} τ={}", s.method.name(), s.ss, s.levels, s.threshold),
+    match s.method() {
+        Method::Classic | Method::Rgss => s.method().name().to_string(),
+        Method::Ssaa => format!("ssaa S={}", s.effective_ss()),
+        _ => format!("{} S={} L={} τ={}", s.method().name(), s.effective_ss(), s.levels(), s.threshold().unwrap()),
     }
 }
 
@@ -132,7 +142,7 @@ fn check_same_rays(test: &Frame, reference: &[[f32; 3]], what: &str, backend: Ba
 /// What the host twins predict from the GPU's own level textures: contrast and flags, fates,
 /// interpolated and reused values, and the resolved screen.
 fn check_against_host(frame: &Frame, cap: &Capture, s: &RenderSettings, what: &str) {
-    let sampling = &s.sampling;
+    let sampling = s.sampling.adaptive().expect("an adaptive frame");
     for l in 1..cap.levels.len() {
         let (coarse, fine) = (&cap.levels[l - 1], &cap.levels[l]);
         let gpu_decision = coarse.decision.as_ref().expect("decided level");
@@ -298,7 +308,7 @@ fn image_shape_case(width: u32, height: u32) {
             let full_tri = frame_settings(width, height, SHAPE_LIGHT_SAMPLES, sampling(Method::Tri, ss, 1, 0.0));
             for (method, full) in [(Method::Quad, full_quad), (Method::Tri, full_tri)] {
                 let mut s = frame_settings(width, height, SHAPE_LIGHT_SAMPLES, sampling(method, ss, max, 0.0));
-                s.sampling.lattice = Lattice::Centred;
+                s.sampling.adaptive_mut().unwrap().lattice = Lattice::Centred;
                 let w = format!("{backend:?} {what} {} centred", label(&s.sampling));
                 let adaptive = render_checked(&mut r, &s, &w);
                 let mut full = render_checked(&mut r, &full, &w);
@@ -362,7 +372,7 @@ fn tau_at_its_limits() {
             for lattice in [Lattice::Centred, Lattice::Nested] {
                 let at = |tau: f32| {
                     let mut s = frame_settings(w, h, 4, sampling(method, 2, 3, tau));
-                    s.sampling.lattice = lattice;
+                    s.sampling.adaptive_mut().unwrap().lattice = lattice;
                     s
                 };
                 let name = |tau: &str| format!("{backend:?} {} {lattice:?} τ={tau}", method.name());
@@ -441,14 +451,21 @@ fn tau_at_its_limits() {
                 );
             }
         }
-        // Negative, -∞ and NaN τ: a clear error naming τ, for every method (τ is validated even
-        // where it is unused), and the renderer still works afterwards.
+        // Negative, -∞ and NaN τ: a clear error naming τ, for every method (the flat form checks
+        // τ even where the method does not read it; only quad and tri carry one to render), and
+        // the renderer still works afterwards.
         for bad in [-1.0f32, -f32::MIN_POSITIVE, f32::NEG_INFINITY, f32::NAN] {
-            for mut s in every_method(w, h) {
-                s.threshold = bad;
+            for p in every_method_params(w, h) {
+                let what = label(&p.settings().unwrap());
+                let err = SamplingParams { threshold: bad, ..p }.settings().err();
+                let msg = format!("{:#}", err.unwrap_or_else(|| panic!("{backend:?} {what}: τ = {bad} accepted")));
+                assert!(msg.contains('τ') && msg.contains("threshold"), "{backend:?} τ = {bad}: unclear error: {msg}");
+            }
+            for mut s in every_method(w, h).into_iter().filter(|s| s.method().is_adaptive()) {
+                let what = label(&s);
+                s.adaptive_mut().unwrap().threshold = bad;
                 let err = r.render(&frame_settings(w, h, 4, s.clone())).err();
-                let msg =
-                    format!("{:#}", err.unwrap_or_else(|| panic!("{backend:?} {}: τ = {bad} accepted", label(&s))));
+                let msg = format!("{:#}", err.unwrap_or_else(|| panic!("{backend:?} {what}: τ = {bad} accepted")));
                 assert!(msg.contains('τ') && msg.contains("threshold"), "{backend:?} τ = {bad}: unclear error: {msg}");
             }
         }
@@ -462,10 +479,11 @@ fn tau_at_its_limits() {
         let zero = render_checked(&mut r, &frame_settings(w, h, 4, sampling(Method::Tri, 2, 3, 0.0)), "τ=0");
         assert_eq!(bits(&neg_zero.hdr), bits(&zero.hdr), "{backend:?}: τ = -0 is not τ = 0");
         // Classic, ssaa and rgss do not read τ: the same image at every τ.
-        for base in every_method(w, h).into_iter().filter(|s| !s.method.is_adaptive()) {
+        for p in every_method_params(w, h).into_iter().filter(|p| !p.method.is_adaptive()) {
+            let base = p.settings().unwrap();
             let reference = render_checked(&mut r, &frame_settings(w, h, 4, base.clone()), &label(&base));
             for tau in [0.0, 1e-6, 1e6, f32::INFINITY] {
-                let s = SamplingSettings { threshold: tau, ..base.clone() };
+                let s = SamplingParams { threshold: tau, ..p.clone() }.settings().unwrap();
                 let f = render_checked(&mut r, &frame_settings(w, h, 4, s), &label(&base));
                 assert_eq!(bits(&f.hdr), bits(&reference.hdr), "{backend:?} {} at τ = {tau}", label(&base));
             }
@@ -502,7 +520,7 @@ fn compare_scenes(case: &str, scene: Scene, reference: Scene, min_close: f64, ma
             let b = render_checked(&mut refr, &settings, &what);
             let (close, mean) = display_agreement(&a.image, &b.image, 2);
             let psnr = trisample::metrics::psnr(&a.image, &b.image).unwrap();
-            if s.method == Method::Classic {
+            if s.method() == Method::Classic {
                 save_for_inspection(&a.image, &format!("extremes_{}_{backend:?}", case.replace(' ', "_")));
             }
             assert!(
@@ -701,7 +719,7 @@ fn grazing_rays_in_the_planes_of_the_floor_and_a_wall() {
             );
             worst_cross = worst_cross.max(cross_max / brightest);
             worst = (worst.0.min(close), worst.1.max(mean));
-            if s.method == Method::Classic {
+            if s.method() == Method::Classic {
                 save_for_inspection(&a.image, &format!("extremes_grazing_{backend:?}"));
             }
         }
@@ -734,7 +752,7 @@ fn camera_inside_the_tall_block_sees_only_black() {
             let f = render_checked(&mut r, &frame_settings(64, 64, 16, s.clone()), &what);
             let brightest = f.hdr.iter().flat_map(|p| p[..3].to_vec()).fold(0.0f32, f32::max);
             assert_eq!(brightest, 0.0, "{what}: light leaks into the closed block");
-            if s.method.is_adaptive() {
+            if s.method().is_adaptive() {
                 // A black image has no contrast: nothing is refined at τ = 0.05.
                 assert!(f.stats.levels[1..].iter().all(|l| l.traced == 0), "{what}: refined a black image");
             }
@@ -1006,7 +1024,7 @@ fn emittance_from_1e_minus_6_to_1e6() {
     };
     let fixed_rays: Vec<SamplingSettings> = every_method(w, h)
         .into_iter()
-        .map(|s| if s.method.is_adaptive() { SamplingSettings { threshold: 0.0, ..s } } else { s })
+        .map(|s| if s.method().is_adaptive() { s.with_threshold(0.0) } else { s })
         .collect();
     for backend in BACKENDS {
         let mut frames = Vec::new();
@@ -1017,7 +1035,7 @@ fn emittance_from_1e_minus_6_to_1e6() {
                 let display = render_checked(&mut r, &frame_settings(w, h, 8, s.clone()), &name);
                 let exposed = RenderSettings { exposure: 1.0 / k, ..frame_settings(w, h, 8, s.clone()) };
                 let linear = render_checked(&mut r, &exposed, &format!("{name} exposure 1/k"));
-                frames.push((k, s.method, display, linear));
+                frames.push((k, s.method(), display, linear));
             }
             for method in [Method::Quad, Method::Tri] {
                 let s = frame_settings(w, h, 8, sampling(method, 2, 3, 0.05));
@@ -1029,7 +1047,7 @@ fn emittance_from_1e_minus_6_to_1e6() {
             assert_no_validation_messages(&r);
         }
         let mut worst_rel = 0.0f64;
-        for method in fixed_rays.iter().map(|s| s.method) {
+        for method in fixed_rays.iter().map(|s| s.method()) {
             let get = |k: f32| frames.iter().find(|(kk, m, _, _)| *kk == k && *m == method).unwrap();
             let (lo, one, hi) = (&get(LOW).2, &get(1.0).2, &get(HIGH).2);
             for k in [LOW, HIGH] {
@@ -1241,7 +1259,7 @@ fn bounce_limits_0_and_64_in_a_hall_of_mirrors() {
                 let f = render_checked(&mut r, &settings, &format!("{backend:?} lossless hall {}", label(&s)));
                 let brightest = f.hdr.iter().flat_map(|p| p[..3].to_vec()).fold(0.0f32, f32::max);
                 assert!(brightest <= 1.0 + 1e-6, "{backend:?}: lossless hall {brightest}");
-                if s.method == Method::Classic {
+                if s.method() == Method::Classic {
                     assert_eq!(f.stats.rays, 65 * u64::from(w * h), "{backend:?}: a lossless path is not 65 rays");
                     lines.push(format!(
                         "lossless 64 bounces: {:.1} rays/px, {:.0} ms",

@@ -9,15 +9,19 @@ mod common;
 use common::*;
 use trisample::gpu::{reflect_bindings, FRAMES_IN_FLIGHT};
 use trisample::render::{BackendChoice, Readback, RenderSettings};
-use trisample::sampling::{level_bytes, plan_frame, Coverage, Lattice, Method, SamplingSettings};
+use trisample::sampling::{level_bytes, plan_frame, Coverage, Lattice, Method, SamplingParams, SamplingSettings};
 use trisample::scene::cornell_box;
 
 fn bits(hdr: &[[f32; 4]]) -> Vec<[u32; 4]> {
     hdr.iter().map(|p| p.map(f32::to_bits)).collect()
 }
 
+fn params(method: Method, ss: u32, levels: u32, threshold: f32) -> SamplingParams {
+    SamplingParams { method, ss, levels, threshold, ..SamplingParams::default() }
+}
+
 fn sampling(method: Method, ss: u32, levels: u32, threshold: f32) -> SamplingSettings {
-    SamplingSettings { method, ss, levels, threshold, ..SamplingSettings::default() }
+    params(method, ss, levels, threshold).settings().unwrap()
 }
 
 /// The formula of sampling/memory.rs written out for one shape: screen W·H·20, RGB9E5 levels
@@ -134,12 +138,14 @@ fn lazy_equals_stored(r: &mut trisample::render::Renderer) {
                         width: 44,
                         height: 28,
                         light_samples: 2,
-                        sampling: SamplingSettings {
-                            finest,
+                        sampling: SamplingParams {
+                            finest: Some(finest),
                             lattice,
                             strip_samples,
-                            ..sampling(method, ss, levels, threshold)
-                        },
+                            ..params(method, ss, levels, threshold)
+                        }
+                        .settings()
+                        .unwrap(),
                         ..Default::default()
                     };
                     let what = format!("{method:?} {finest:?} S={ss} {lattice:?} τ={threshold} strips {strip_samples}");
@@ -176,7 +182,7 @@ fn lazy_equals_stored(r: &mut trisample::render::Renderer) {
         width: 44,
         height: 28,
         light_samples: 2,
-        sampling: SamplingSettings { coverage: Coverage::Thin, ..sampling(Method::Tri, 2, 3, 0.05) },
+        sampling: SamplingParams { coverage: Coverage::Thin, ..params(Method::Tri, 2, 3, 0.05) }.settings().unwrap(),
         ..Default::default()
     };
     let (lazy, (stored, _)) = (r.render(&s).unwrap(), r.render_captured(&s).unwrap());
@@ -254,11 +260,13 @@ fn a_refined_level_beyond_one_row_of_workgroups_equals_full_sampling() {
     // Primary rays only (no light samples, diffuse box: no bounces) keep 2·4.8M rays quick.
     let base = RenderSettings { width: 1100, height: 1100, light_samples: 0, bounces: 0, ..Default::default() };
     let adaptive = RenderSettings {
-        sampling: SamplingSettings {
+        sampling: SamplingParams {
             lattice: Lattice::Centred,
             strip_samples: u64::MAX,
-            ..sampling(Method::Quad, 2, 2, 0.0)
-        },
+            ..params(Method::Quad, 2, 2, 0.0)
+        }
+        .settings()
+        .unwrap(),
         ..base.clone()
     };
     let full = RenderSettings { sampling: sampling(Method::Ssaa, 2, 1, 0.0), ..base };

@@ -10,7 +10,7 @@ use trisample::render::{DecideInput, RenderSettings};
 use trisample::sampling::geometry::{self, PackedGeo, MISS};
 use trisample::sampling::host::{self, Fate};
 use trisample::sampling::lattice::support;
-use trisample::sampling::{plan_levels, Lattice, Method, Metric, Rule, SamplingSettings};
+use trisample::sampling::{plan_levels, Lattice, Method, Metric, Rule, SamplingParams};
 use trisample::scene::{cornell_box, Camera, Instance, Material, Mesh, Scene};
 
 /// A unit normal packed as the trace pass packs it (octahedral, snorm8) with inverse distance w.
@@ -117,7 +117,7 @@ fn settings(method: Method, metric: Metric, lattice: Lattice, threshold: f32) ->
         width: 48,
         height: 40,
         light_samples: 0,
-        sampling: SamplingSettings {
+        sampling: SamplingParams {
             method,
             ss: 2,
             levels: 3,
@@ -125,8 +125,10 @@ fn settings(method: Method, metric: Metric, lattice: Lattice, threshold: f32) ->
             rule: Rule::Support,
             lattice,
             metric,
-            ..SamplingSettings::default()
-        },
+            ..SamplingParams::default()
+        }
+        .settings()
+        .unwrap(),
         ..RenderSettings::default()
     }
 }

@@ -11,9 +11,10 @@ use common::*;
 use glam::{DVec2, DVec3, Vec3};
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use trisample::bench::csv::{columns, TemporalFrameRow, TemporalRow};
 use trisample::bench::temporal::render_sequence;
 use trisample::render::{BackendChoice, RenderSettings};
-use trisample::sampling::{Method, SamplingSettings};
+use trisample::sampling::{Method, SamplingParams};
 use trisample::scene::path::CameraPath;
 use trisample::scene::reproject::{
     pixel_centre, reproject, reproject_sample, History, HistoryTest, Pinhole, Rejection, Surfaces,
@@ -22,10 +23,71 @@ use trisample::scene::{cornell_box, Camera, Scene};
 
 fn tri(s: &RenderSettings) -> RenderSettings {
     RenderSettings {
-        sampling: SamplingSettings { method: Method::Tri, levels: 3, ss: 2, threshold: 0.05, ..s.sampling.clone() },
+        sampling: SamplingParams {
+            method: Method::Tri,
+            levels: 3,
+            ss: 2,
+            threshold: 0.05,
+            ..SamplingParams::from(&s.sampling)
+        }
+        .settings()
+        .unwrap(),
         ..s.clone()
     }
 }
+
+/// temporal.csv's columns before the key columns it gained (its header starts with these).
+const TEMPORAL_CSV_COLUMNS: [&str; 26] = [
+    "method",
+    "rule",
+    "lattice",
+    "levels",
+    "ss",
+    "threshold",
+    "frames",
+    "rays_per_frame",
+    "rays_per_pixel",
+    "samples_per_pixel",
+    "flip_mean",
+    "flip_worst",
+    "flip_worst_frame",
+    "psnr",
+    "psnr_worst",
+    "psnr_worst_frame",
+    "tpsnr",
+    "tpsnr_worst",
+    "ray_ratio_ssaa",
+    "flip_ratio_ssaa",
+    "tpsnr_minus_ssaa",
+    "ray_ratio_rgss",
+    "flip_ratio_rgss",
+    "tpsnr_minus_rgss",
+    "gpu_ms",
+    "temporal",
+];
+
+/// temporal_frames.csv's columns before the key columns it gained.
+const FRAME_CSV_COLUMNS: [&str; 16] = [
+    "method",
+    "rule",
+    "lattice",
+    "levels",
+    "ss",
+    "threshold",
+    "frame",
+    "rays",
+    "rays_per_pixel",
+    "samples_per_pixel",
+    "flip_mean",
+    "psnr",
+    "flip_over_0_1",
+    "tpsnr",
+    "gpu_ms",
+    "temporal",
+];
+
+/// The key columns both files gained, appended last.
+const KEY_TAIL_COLUMNS: [&str; 6] = ["scale", "upscaler", "selective_samples", "finest", "metric", "coverage"];
 
 fn temp_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("trisample-motion-{name}-{}", std::process::id()));
@@ -81,7 +143,7 @@ fn a_still_path_without_reuse_repeats_the_frame() {
     for s in [base.clone(), tri(&base)] {
         let seq = render_sequence(&mut r, &s, &poses).unwrap();
         for k in 1..poses.len() {
-            assert_eq!(seq.images[k], seq.images[0], "{:?}: frame {k} differs", s.sampling.method);
+            assert_eq!(seq.images[k], seq.images[0], "{:?}: frame {k} differs", s.sampling.method());
             assert_eq!(seq.stats[k].rays, seq.stats[0].rays);
         }
     }
@@ -349,14 +411,20 @@ fn bench_path_writes_every_file_and_field() {
     assert_eq!(runs[2]["ray_ratio_rgss"], 1.0);
     let csv = std::fs::read_to_string(d.join("temporal.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
-    assert_eq!(lines[0], trisample::bench::temporal::CSV_COLUMNS.join(","));
+    let header = columns::<TemporalRow>();
+    assert_eq!(lines[0], header.join(","));
+    assert_eq!(header[..TEMPORAL_CSV_COLUMNS.len()], TEMPORAL_CSV_COLUMNS, "the old columns first, in their order");
+    assert_eq!(header[TEMPORAL_CSV_COLUMNS.len()..], KEY_TAIL_COLUMNS, "then the key columns it gained");
     assert_eq!(lines.len(), 1 + 9);
-    assert!(lines[1..].iter().all(|l| l.split(',').count() == trisample::bench::temporal::CSV_COLUMNS.len()));
+    assert!(lines[1..].iter().all(|l| l.split(',').count() == header.len()));
     let fcsv = std::fs::read_to_string(d.join("temporal_frames.csv")).unwrap();
     let lines: Vec<&str> = fcsv.lines().collect();
-    assert_eq!(lines[0], trisample::bench::temporal::FRAME_CSV_COLUMNS.join(","));
+    let header = columns::<TemporalFrameRow>();
+    assert_eq!(lines[0], header.join(","));
+    assert_eq!(header[..FRAME_CSV_COLUMNS.len()], FRAME_CSV_COLUMNS, "the old columns first, in their order");
+    assert_eq!(header[FRAME_CSV_COLUMNS.len()..], KEY_TAIL_COLUMNS, "then the key columns it gained");
     assert_eq!(lines.len(), 1 + 9 * 3);
-    assert!(lines[1..].iter().all(|l| l.split(',').count() == trisample::bench::temporal::FRAME_CSV_COLUMNS.len()));
+    assert!(lines[1..].iter().all(|l| l.split(',').count() == header.len()));
     let files: Vec<&str> = v["files"].as_array().unwrap().iter().map(|f| f.as_str().unwrap()).collect();
     assert!(
         files.contains(&"gif/reference.gif")
@@ -732,6 +800,7 @@ fn reference_images_are_cached_per_pose() {
         frames: 1,
         warmup: 0,
         reference_ss: 4,
+        ss: 2,
         thresholds: vec![0.05],
         levels: vec![3],
         rules: vec![trisample::sampling::Rule::Support],

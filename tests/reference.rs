@@ -13,7 +13,7 @@ use trisample::metrics::compare;
 use trisample::render::temporal::jitter;
 use trisample::render::{BackendChoice, RenderSettings};
 use trisample::sampling::lattice::{position, supersample_offset};
-use trisample::sampling::{plan_frame, Finest, Lattice, Method, SamplingSettings};
+use trisample::sampling::{plan_frame, Finest, Lattice, Method, SamplingParams, SamplingSettings, Scheme};
 use trisample::scene::{apply_lighting, cornell_box, default_rig, BackgroundChoice, LightsChoice};
 use trisample::scene::{PunctualKind, PunctualLight, Scene, Texture, TextureRef};
 use trisample::shaders::Backend;
@@ -34,41 +34,43 @@ fn method_positions(s: &SamplingSettings, out: &mut HashSet<Pos>) {
             }
         }
     }
-    if s.method == Method::Selective {
+    if let Scheme::Selective(sel) = s.scheme {
         // Pixel centre + supersample_offset(k, n) (lattice.glsl and its host twin).
-        for k in 0..s.selective_samples {
-            out.insert(supersample_offset(k, s.selective_samples).map(|c| Exact::of_f32(0.5 + c).fract()));
+        for k in 0..sel.samples {
+            out.insert(supersample_offset(k, sel.samples).map(|c| Exact::of_f32(0.5 + c).fract()));
         }
     }
 }
 
 fn every_method() -> Vec<SamplingSettings> {
-    let base = SamplingSettings::default;
-    let mut v = vec![SamplingSettings { method: Method::Classic, ..base() }];
+    let base = SamplingParams::default;
+    let mut p = vec![SamplingParams { method: Method::Classic, ..base() }];
     for ss in [1, 2, 4, 8, 16] {
-        v.push(SamplingSettings { method: Method::Ssaa, ss, ..base() });
+        p.push(SamplingParams { method: Method::Ssaa, ss, ..base() });
         for method in [Method::Quad, Method::Tri] {
             for lattice in [Lattice::Centred, Lattice::Nested] {
                 for levels in 1..=4 {
-                    v.push(SamplingSettings { method, ss, levels, lattice, ..base() });
+                    p.push(SamplingParams { method, ss, levels, lattice, ..base() });
                 }
             }
         }
     }
-    v.push(SamplingSettings { method: Method::Rgss, ..base() });
-    v.push(SamplingSettings { method: Method::Quad, ss: 2, levels: 3, finest: Finest::Rgss, ..base() });
-    v.push(SamplingSettings { method: Method::Checkerboard, ..base() });
-    v.push(SamplingSettings { method: Method::Fxaa, ..base() });
+    p.push(SamplingParams { method: Method::Rgss, ..base() });
+    p.push(SamplingParams { method: Method::Quad, ss: 2, levels: 3, finest: Some(Finest::Rgss), ..base() });
+    p.push(SamplingParams { method: Method::Checkerboard, ..base() });
+    p.push(SamplingParams { method: Method::Fxaa, ..base() });
     for n in [4, 8, 16] {
-        v.push(SamplingSettings { method: Method::Selective, selective_samples: n, ..base() });
+        p.push(SamplingParams { method: Method::Selective, selective_samples: n, ..base() });
     }
     for scale in [1.25, 1.5, 2.0, 3.0, 4.0] {
-        v.push(SamplingSettings { method: Method::Upscale, scale, ..base() });
+        p.push(SamplingParams { method: Method::Upscale, scale, ..base() });
     }
+    let mut v: Vec<SamplingSettings> =
+        p.iter().map(|p| p.settings().unwrap_or_else(|e| panic!("{p:?}: {e:#}"))).collect();
     // Reuse across frames moves the lattice by a jitter (render/temporal.rs) each frame.
     let mut jittered = Vec::new();
     for s in &v {
-        if s.method.supports_temporal() {
+        if s.method().supports_temporal() {
             for k in 0..16 {
                 let spacing = 1.0 / s.effective_ss() as f32;
                 jittered.push(SamplingSettings { offset: jitter(k, spacing), temporal: true, ..s.clone() });
@@ -227,7 +229,11 @@ fn changing_what_the_image_shows_misses_the_cache() {
     assert_ne!(key(&base, Backend::RayQuery, &s, 8), k0, "back-end");
     assert_ne!(key(&base, Backend::Bvh, &s, 16), k0, "factor");
     // The method being measured does not change its reference: one reference for the sweep.
-    assert_eq!(frame(&|t| t.sampling = SamplingSettings { method: Method::Tri, ss: 4, ..t.sampling.clone() }), k0);
+    let tri = |t: &mut RenderSettings| {
+        t.sampling =
+            SamplingParams { method: Method::Tri, ss: 4, ..SamplingParams::from(&t.sampling) }.settings().unwrap()
+    };
+    assert_eq!(frame(&tri), k0);
     assert_eq!(key(&Scene { name: "renamed".into(), ..base.clone() }, Backend::Bvh, &s, 8), k0);
 }
 

@@ -10,7 +10,7 @@ use trisample::layout::STATE_TRACED;
 use trisample::render::{Capture, DecideInput, RenderSettings};
 use trisample::sampling::host::{self, Fate};
 use trisample::sampling::lattice::coincident;
-use trisample::sampling::{plan_frame, sample_map, Finest, Lattice, Method, Metric, Rule, SamplingSettings, TraceMode};
+use trisample::sampling::{plan_frame, sample_map, Finest, Lattice, Method, Metric, Rule, SamplingParams, TraceMode};
 use trisample::scene::{cornell_box, Camera, Instance, Material, Mesh, Scene};
 
 const W: u32 = 48;
@@ -20,7 +20,7 @@ fn settings(method: Method, levels: u32, ss: u32, threshold: f32, rule: Rule, la
     RenderSettings {
         width: W,
         height: H,
-        sampling: SamplingSettings {
+        sampling: SamplingParams {
             method,
             ss,
             levels,
@@ -30,8 +30,10 @@ fn settings(method: Method, levels: u32, ss: u32, threshold: f32, rule: Rule, la
             trace_mode: TraceMode::List,
             offset: [0.0; 2],
             strip_samples: 0,
-            ..SamplingSettings::default()
-        },
+            ..SamplingParams::default()
+        }
+        .settings()
+        .unwrap(),
         ..RenderSettings::default()
     }
 }
@@ -101,7 +103,7 @@ fn tau_zero_equals_full_sampling_at_the_finest_level() {
 }
 
 fn rgss_finest(mut s: RenderSettings) -> RenderSettings {
-    s.sampling.finest = Finest::Rgss;
+    s.sampling.adaptive_mut().unwrap().finest = Finest::Rgss;
     s
 }
 
@@ -116,7 +118,7 @@ fn tau_zero_costs_every_level_centred_and_the_finest_nested() {
     // ⌊n/2⌋ + 1 a side, levels.rs), 5.3 samples per screen pixel (the paper's (1/16 + 1/4 + 1)·S²
     // = 5.25 plus the coarse samples past the finest level's extent).
     assert_eq!(centred.stats.samples_traced, 33 * 33 + 65 * 65 + 128 * 128);
-    s.sampling.lattice = Lattice::Nested;
+    s.sampling.adaptive_mut().unwrap().lattice = Lattice::Nested;
     let nested = r.render(&s).unwrap();
     // S² = 4 a pixel, plus the coarse samples past the finest level's last one.
     assert_eq!(nested.stats.samples_traced, nested_full_samples(&s));
@@ -135,7 +137,7 @@ fn tau_infinite_shoots_nothing_after_level_0_and_equals_level_0_interpolated_up(
             (Method::Quad, Lattice::Nested, Finest::Rgss),
         ] {
             let mut s = settings(method, 3, 2, f32::INFINITY, Rule::Support, lattice);
-            s.sampling.finest = finest;
+            s.sampling.adaptive_mut().unwrap().finest = finest;
             let (frame, cap) = r.render_captured(&s).unwrap();
             for l in &frame.stats.levels[1..] {
                 assert_eq!((l.traced, l.rays), (0, 0), "{backend:?} {method:?}: level {} shot rays", l.level);
@@ -174,7 +176,7 @@ fn one_level_at_s1_is_classic() {
 
 /// The decisions and fates the host predicts from the GPU's own level textures.
 fn check_capture_against_host(cap: &Capture, s: &RenderSettings, what: &str) {
-    let sampling = &s.sampling;
+    let sampling = s.sampling.adaptive().expect("an adaptive frame");
     for l in 1..cap.levels.len() {
         let (coarse, fine) = (&cap.levels[l - 1], &cap.levels[l]);
         let gpu_decision = coarse.decision.as_ref().expect("decided level");
@@ -220,7 +222,7 @@ fn gpu_refinement_matches_the_host_rule_and_counts_every_ray() {
                         continue;
                     }
                     let mut s = settings(method, 3, 2, 0.05, rule, lattice);
-                    s.sampling.finest = finest;
+                    s.sampling.adaptive_mut().unwrap().finest = finest;
                     s.light_samples = 0; // diffuse Cornell box: exactly one ray per traced sample
                     let (frame, cap) = r.render_captured(&s).unwrap();
                     let what = format!("{backend:?} {method:?} {rule:?} {lattice:?} {finest:?}");

@@ -9,12 +9,16 @@ use common::*;
 use glam::Vec3;
 use std::path::PathBuf;
 use std::process::Command;
+use trisample::bench::csv::{columns, ResultsRow};
 use trisample::render::{BackendChoice, RenderSettings, Renderer};
-use trisample::sampling::{Method, SamplingSettings};
+use trisample::sampling::{Method, SamplingParams, SamplingSettings, Scheme};
 use trisample::scene::suite::{
     highlights_scene, stripes_scene, suite_scene, thin_features, thin_scene, write_suite_gltf, SUITE_SCENES,
 };
 use trisample::scene::{load_scene_with, LoadOptions, Scene};
+
+/// The key columns results.csv gained, after the columns it has always had.
+const RESULTS_CSV_GAINED: &str = ",scale,upscaler,selective_samples,finest,metric,coverage,temporal";
 
 fn scenes_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes")
@@ -130,7 +134,7 @@ fn thin_features_are_visible_in_a_high_rate_render() {
     let keep: Vec<bool> = bare.meshes.iter().map(|m| !is_feature(&m.name)).collect();
     bare.instances.retain(|i| keep[i.mesh as usize]);
     let s = RenderSettings {
-        sampling: SamplingSettings { method: Method::Ssaa, ss: 16, ..SamplingSettings::default() },
+        sampling: SamplingParams { method: Method::Ssaa, ss: 16, ..SamplingParams::default() }.settings().unwrap(),
         ..small_settings(size, size)
     };
     let render = |scene: Scene| {
@@ -198,8 +202,7 @@ fn edge_mask_by_materials(
 ) -> anyhow::Result<Vec<bool>> {
     let s = RenderSettings {
         sampling: SamplingSettings {
-            method: Method::Ssaa,
-            ss: factor,
+            scheme: Scheme::Ssaa { ss: factor },
             offset: [0.0, 0.0],
             ..settings.sampling.clone()
         },
@@ -239,7 +242,9 @@ fn missed_features_on_the_thin_scene() {
     assert!((0.05..0.6).contains(&edge_share), "edge share {edge_share}");
     let mut missed = |method: Method, ss: u32, threshold: f32| {
         let run = RenderSettings {
-            sampling: SamplingSettings { method, ss, levels: 3, threshold, ..s.sampling.clone() },
+            sampling: SamplingParams { method, ss, levels: 3, threshold, ..SamplingParams::from(&s.sampling) }
+                .settings()
+                .unwrap(),
             ..s.clone()
         };
         let f = r.render(&run).unwrap();
@@ -349,7 +354,11 @@ fn bench_suite_writes_every_file_and_field() {
         }
         let csv = std::fs::read_to_string(dir.join("results.csv")).unwrap();
         assert_eq!(csv.lines().count(), runs_per_scene + 1);
-        assert!(csv.lines().next().unwrap().ends_with("flip_over_0_1,missed_features,within_reference_floor"));
+        // The columns results.csv has always had, then the key columns it gained.
+        let header = csv.lines().next().unwrap();
+        assert_eq!(header, columns::<ResultsRow>().join(","), "{scene}");
+        let old = header.strip_suffix(RESULTS_CSV_GAINED).unwrap_or_else(|| panic!("{scene}: {header}"));
+        assert!(old.ends_with("flip_over_0_1,missed_features,within_reference_floor"), "{scene}: {header}");
         for plot in ["tradeoff.png", "tradeoff.svg", "tradeoff_psnr.png", "tradeoff_psnr.svg", "panel.png", "panel.svg"]
         {
             let len = std::fs::metadata(dir.join(plot)).map(|m| m.len()).unwrap_or(0);

@@ -9,13 +9,14 @@ mod common;
 use common::*;
 use glam::Vec3;
 use std::process::Command;
+use trisample::bench::csv::{columns, TemporalFrameRow, TemporalRow};
 use trisample::bench::reference::reference_image;
 use trisample::bench::temporal::render_sequence;
 use trisample::image_io::Rgba8Image;
 use trisample::metrics::compare;
 use trisample::render::temporal::jitter;
 use trisample::render::{BackendChoice, RenderSettings, Renderer};
-use trisample::sampling::{Lattice, Method, SamplingSettings};
+use trisample::sampling::{Lattice, Method, SamplingParams, SamplingSettings, Scheme};
 use trisample::scene::path::CameraPath;
 use trisample::scene::reproject::{History, HistoryTest, Surfaces};
 
@@ -25,15 +26,17 @@ fn settings(method: Method, threshold: f32, temporal: bool) -> RenderSettings {
     RenderSettings {
         width: 48,
         height: 40,
-        sampling: SamplingSettings {
+        sampling: SamplingParams {
             method,
             ss: if method == Method::Classic { 1 } else { 2 },
             levels: if method.is_adaptive() { 3 } else { 1 },
             threshold,
             lattice: Lattice::Nested,
             temporal,
-            ..SamplingSettings::default()
-        },
+            ..SamplingParams::default()
+        }
+        .settings()
+        .unwrap(),
         ..RenderSettings::default()
     }
 }
@@ -58,8 +61,13 @@ fn a_still_camera_converges_toward_the_reference() {
     let (reference, _) = reference_image(&mut r, &settings(Method::Classic, 0.0, false), 8, &dir).unwrap();
     let (rgss, _) = flip(&mut r, &settings(Method::Rgss, 0.0, false), &reference);
     let s8 = settings(Method::Ssaa, 0.0, false);
-    let ssaa8 =
-        r.render(&RenderSettings { sampling: SamplingSettings { ss: 8, ..s8.sampling.clone() }, ..s8 }).unwrap().image;
+    let ssaa8 = r
+        .render(&RenderSettings {
+            sampling: SamplingSettings { scheme: Scheme::Ssaa { ss: 8 }, ..s8.sampling.clone() },
+            ..s8
+        })
+        .unwrap()
+        .image;
     for (method, tau) in [(Method::Quad, 0.0), (Method::Tri, 0.05), (Method::Classic, 0.0)] {
         r.reset_history();
         let mut last = None;
@@ -100,7 +108,7 @@ fn the_first_temporal_frame_is_the_frame_alone() {
     let mut r = renderer(BackendChoice::Bvh, cornell_box());
     for (method, tau) in [(Method::Tri, 0.05), (Method::Classic, 0.0)] {
         let mut alone = settings(method, tau, false);
-        alone.sampling.offset = jitter(0, 1.0 / alone.sampling.ss as f32);
+        alone.sampling.offset = jitter(0, 1.0 / alone.sampling.effective_ss() as f32);
         let want = r.render(&alone).unwrap();
         r.reset_history();
         let got = r.render(&settings(method, tau, true)).unwrap();
@@ -211,11 +219,19 @@ fn the_temporal_bench_runs_each_configuration_with_and_without_reuse() {
             assert!(flags.contains(&(m.to_string(), t)), "{m} temporal={t} missing from {flags:?}");
         }
     }
+    // The temporal column closes the columns each file has always had (the key columns it gained
+    // follow it).
     let csv = std::fs::read_to_string(out.join("temporal.csv")).unwrap();
-    assert!(csv.lines().next().unwrap().ends_with(",temporal"), "{csv}");
-    assert_eq!(csv.lines().filter(|l| l.ends_with(",true")).count(), runs.len() / 2, "{csv}");
+    let header = columns::<TemporalRow>();
+    assert_eq!(csv.lines().next().unwrap(), header.join(","), "{csv}");
+    let temporal = header.iter().position(|c| c == "temporal").expect("a temporal column");
+    assert_eq!(temporal, 25, "temporal.csv: the temporal column moved: {header:?}");
+    let flagged = csv.lines().skip(1).filter(|l| l.split(',').nth(temporal) == Some("true")).count();
+    assert_eq!(flagged, runs.len() / 2, "{csv}");
     let frames = std::fs::read_to_string(out.join("temporal_frames.csv")).unwrap();
-    assert!(frames.lines().next().unwrap().ends_with(",temporal"), "{frames}");
+    let header = columns::<TemporalFrameRow>();
+    assert_eq!(frames.lines().next().unwrap(), header.join(","), "{frames}");
+    assert_eq!(header.iter().position(|c| c == "temporal"), Some(15), "temporal_frames.csv: {header:?}");
     let _ = std::fs::remove_dir_all(out);
 }
 

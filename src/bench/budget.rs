@@ -7,7 +7,7 @@ use super::timing::time_frames;
 use crate::metrics::compare;
 use crate::render::{RenderSettings, Renderer};
 use crate::sampling::levels::max_levels;
-use crate::sampling::SamplingSettings;
+use crate::sampling::{Adaptive, SamplingSettings, Scheme};
 use anyhow::{bail, Result};
 use std::path::Path;
 
@@ -54,17 +54,17 @@ pub fn choose(r: &mut Renderer, s: &RenderSettings, goal: Goal, frames: usize, c
         }
         _ => {}
     }
-    if !s.sampling.method.is_adaptive() {
+    let Some(adaptive) = s.sampling.adaptive().copied() else {
         bail!("--budget-ms / --max-error choose τ and L of an adaptive method: use --method quad or tri");
-    }
+    };
     let (reference, _) = reference_image(r, s, REFERENCE_SS, cache_dir)?;
-    let max_l = max_levels(s.width, s.height, s.sampling.ss, s.sampling.method == crate::sampling::Method::Tri);
+    let max_l = max_levels(s.width, s.height, adaptive.ss, adaptive.grid == crate::sampling::Grid::Tri);
     let pixels = f64::from(s.width) * f64::from(s.height);
     let mut calibration = Vec::new();
     for levels in (2..=4).filter(|&l| l <= max_l) {
         for &threshold in &THRESHOLDS {
-            let cs =
-                RenderSettings { sampling: SamplingSettings { levels, threshold, ..s.sampling.clone() }, ..s.clone() };
+            let scheme = Scheme::Adaptive(Adaptive { levels, threshold, ..adaptive });
+            let cs = RenderSettings { sampling: SamplingSettings { scheme, ..s.sampling.clone() }, ..s.clone() };
             let (timing, frame) = time_frames(r, &cs, 1, frames)?;
             let err = compare(&frame.image, &reference)?;
             calibration.push(Candidate {
@@ -77,7 +77,7 @@ pub fn choose(r: &mut Renderer, s: &RenderSettings, goal: Goal, frames: usize, c
         }
     }
     if calibration.is_empty() {
-        bail!("{}x{} at --ss {} has fewer than 2 levels: nothing to choose", s.width, s.height, s.sampling.ss);
+        bail!("{}x{} at --ss {} has fewer than 2 levels: nothing to choose", s.width, s.height, adaptive.ss);
     }
     let pick = match goal {
         Goal::BudgetMs(ms) => calibration

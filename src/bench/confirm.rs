@@ -116,10 +116,10 @@ fn confirm(
             psnr: row.psnr.unwrap_or(f64::NAN),
             fps: row.fps.unwrap_or(f64::NAN),
         });
-        let (mut t_in, mut t_out) = (inside.spec.threshold, curve[first_out].spec.threshold);
+        let (mut t_in, mut t_out) = (inside.spec.threshold(), curve[first_out].spec.threshold());
         for _ in 0..MAX_RENDERS {
             let Some(mid) = midpoint(t_in, t_out) else { break };
-            let spec = RunSpec { threshold: mid, ..inside.spec.clone() };
+            let spec = inside.spec.at_threshold(mid);
             let run = renders.get(&spec, false)?;
             if holds(&run) {
                 (t_in, point) = (mid, run);
@@ -134,8 +134,8 @@ fn confirm(
             let timed = renders.get(&point.spec, true)?;
             point = if holds(&timed) { timed } else { inside.clone() };
         }
-    } else if let Some(out) = curve.get(first_out).filter(|o| o.spec.threshold.is_finite()) {
-        row.bracket = Some([f64::from(inside.spec.threshold), f64::from(out.spec.threshold)]);
+    } else if let Some(out) = curve.get(first_out).filter(|o| o.spec.threshold().is_finite()) {
+        row.bracket = Some([f64::from(inside.spec.threshold()), f64::from(out.spec.threshold())]);
     }
     fill(&mut row, &point, base);
     row.within_reference_floor = floor.is_some_and(|f| undecided(f, bounds, base, curve, true));
@@ -155,7 +155,7 @@ fn midpoint(t_in: f32, t_out: f32) -> Option<f32> {
 
 /// A run's τ as a row reports it: none for a fixed method.
 fn threshold_of(p: &RunResult) -> Option<f64> {
-    p.spec.method.sweeps_threshold().then_some(f64::from(p.spec.threshold))
+    p.spec.method().sweeps_threshold().then_some(f64::from(p.spec.threshold()))
 }
 
 /// The row's figures from a render.
@@ -218,8 +218,8 @@ mod tests {
 
     /// A model of a tri curve: FLIP = 0.004 + 0.02·τ, rays = 25 − 80·τ (τ ≤ 0.2).
     fn model(spec: &RunSpec) -> RunResult {
-        let t = f64::from(spec.threshold).min(0.3);
-        run(spec.method, spec.threshold, 1.0 + 10.0 * t, 25.0 - 80.0 * t, 0.004 + 0.02 * t, 40.0)
+        let t = f64::from(spec.threshold()).min(0.3);
+        run(spec.method(), spec.threshold(), 1.0 + 10.0 * t, 25.0 - 80.0 * t, 0.004 + 0.02 * t, 40.0)
     }
 
     #[test]
@@ -229,7 +229,7 @@ mod tests {
         runs.extend([0.0f32, 0.02, 0.1, 0.2].map(|t| model(&run(Method::Tri, t, 0.0, 0.0, 0.0, 0.0).spec)));
         let mut calls = Vec::new();
         let mut probe = |s: &RunSpec, timed: bool| {
-            calls.push((s.threshold, timed));
+            calls.push((s.threshold(), timed));
             Ok(model(s))
         };
         let rows = confirmed_rows(&runs, None, &mut probe).unwrap();
@@ -241,7 +241,7 @@ mod tests {
         let t = row.threshold.unwrap();
         // The rendered point holds the bound, and is the model's render at that τ.
         assert!(row.flip_mean.unwrap() <= 0.0050 && (0.02..=0.05 + 1e-7).contains(&t), "{row:?}");
-        let at_t = model(&RunSpec { threshold: t as f32, ..runs[1].spec.clone() });
+        let at_t = model(&runs[1].spec.at_threshold(t as f32));
         assert_eq!(row.rays_per_pixel, Some(at_t.rays_per_pixel));
         // The bracket is narrow or the renders ran out; the estimate (interpolated) is beside it.
         let [a, b] = row.bracket.unwrap();

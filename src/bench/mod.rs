@@ -5,6 +5,7 @@
 
 pub mod budget;
 pub mod confirm;
+pub mod csv;
 pub mod output;
 pub mod overhead;
 pub mod perf;
@@ -18,36 +19,44 @@ pub mod timing;
 
 use crate::metrics::{compare_with_map, missed_features, ErrorMetrics};
 use crate::render::{RenderSettings, Renderer};
-use crate::sampling::{Coverage, Finest, Lattice, Method, Metric, Rule, SamplingSettings, Upscaler};
+use crate::sampling::{
+    Adaptive, Coverage, Finest, Grid, Lattice, Metric, Rule, SamplingSettings, Scheme, Selective, Upscale, Upscaler,
+};
 use anyhow::Result;
 use reference::ReferenceFloor;
 use std::path::PathBuf;
 use timing::{time_frames, Timing};
 
-/// One configuration of the sweep.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct RunSpec {
-    pub method: Method,
-    pub rule: Rule,
-    pub lattice: Lattice,
-    pub levels: u32,
-    pub ss: u32,
-    /// τ for quad and tri; the mask threshold for selective.
-    #[serde(serialize_with = "output::f32_finite_or_string")]
-    pub threshold: f32,
-    /// upscale: the factor and the upscaler (null otherwise).
-    pub scale: Option<f32>,
-    pub upscaler: Option<Upscaler>,
-    /// selective: supersamples a flagged pixel (null otherwise).
-    pub selective_samples: Option<u32>,
-    /// quad: the finest level's pattern ("lattice" for every other method).
-    pub finest: Finest,
-    /// quad and tri: what the decision reads ("colour" for every other method).
-    pub metric: Metric,
-    /// Reuse across frames (`--temporal`, the temporal bench only): history blended in.
-    pub temporal: bool,
-    /// quad and tri: coverage for thin features ("off" for every other method).
-    pub coverage: Coverage,
+/// One configuration of the sweep: its whole sampling. In results it is written as its key
+/// (`SamplingSettings::key`: method, rule, lattice, levels, ss, threshold, …), flattened into
+/// the row.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunSpec(pub SamplingSettings);
+
+impl std::ops::Deref for RunSpec {
+    type Target = SamplingSettings;
+    fn deref(&self) -> &SamplingSettings {
+        &self.0
+    }
+}
+
+impl serde::Serialize for RunSpec {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        self.0.key().serialize(s)
+    }
+}
+
+impl RunSpec {
+    /// The curve's parameter: τ for quad and tri, the mask threshold for selective, 0 for the
+    /// methods with no curve.
+    pub fn threshold(&self) -> f32 {
+        self.0.threshold().unwrap_or(0.0)
+    }
+
+    /// The same configuration at threshold `t` (a point between two of the sweep's).
+    pub fn at_threshold(&self, t: f32) -> RunSpec {
+        RunSpec(self.0.with_threshold(t))
+    }
 }
 
 /// The methods users pick instead that a sweep includes (`--baselines`), and their parameters.
@@ -76,6 +85,27 @@ impl Default for Baselines {
 }
 
 impl Baselines {
+    /// fxaa, each scale with the bilinear and the edge upscaler, checkerboard, selective over its
+    /// mask thresholds: in that order.
+    pub fn schemes(&self) -> Vec<Scheme> {
+        let mut out = Vec::new();
+        if self.fxaa {
+            out.push(Scheme::Fxaa);
+        }
+        for &scale in &self.scales {
+            for upscaler in [Upscaler::Bilinear, Upscaler::Edge] {
+                out.push(Scheme::Upscale(Upscale { scale, upscaler, ..Upscale::DEFAULT }));
+            }
+        }
+        if self.checkerboard {
+            out.push(Scheme::Checkerboard);
+        }
+        for &mask_threshold in &self.mask_thresholds {
+            out.push(Scheme::Selective(Selective { samples: self.selective_samples, mask_threshold }));
+        }
+        out
+    }
+
     pub const NONE: Baselines = Baselines {
         fxaa: false,
         checkerboard: false,
@@ -121,6 +151,8 @@ pub struct BenchSettings {
     pub frames: usize,
     pub warmup: usize,
     pub reference_ss: u32,
+    /// S of ssaa and of the adaptive methods.
+    pub ss: u32,
     #[serde(serialize_with = "output::f32s_finite_or_string")]
     pub thresholds: Vec<f32>,
     pub levels: Vec<u32>,
@@ -142,78 +174,59 @@ pub struct BenchSettings {
 
 impl BenchSettings {
     /// The configurations: classic, ssaa and rgss; the methods users pick instead; then each
-    /// adaptive method × rule × L over τ.
+    /// adaptive method × finest × coverage × metric × rule × L over τ.
     pub fn specs(&self) -> Vec<RunSpec> {
-        let ss = self.frame.sampling.ss;
-        let base = |method, ss| RunSpec {
-            method,
-            rule: Rule::Support,
-            lattice: self.lattice,
-            levels: 1,
-            ss,
-            threshold: 0.0,
-            scale: None,
-            upscaler: None,
-            selective_samples: None,
-            finest: Finest::Lattice,
-            metric: Metric::Colour,
-            temporal: false,
-            coverage: Coverage::Off,
-        };
-        let mut specs = vec![base(Method::Classic, 1), base(Method::Ssaa, ss), base(Method::Rgss, 2)];
-        let b = &self.baselines;
-        if b.fxaa {
-            specs.push(base(Method::Fxaa, 1));
+        // The frame's shared sampling parts (hysteresis, trace mode); reuse only on the twins.
+        let spec = |scheme| RunSpec(SamplingSettings { scheme, temporal: false, ..self.frame.sampling.clone() });
+        let mut specs: Vec<RunSpec> = [Scheme::Classic, Scheme::Ssaa { ss: self.ss }, Scheme::Rgss]
+            .into_iter()
+            .chain(self.baselines.schemes())
+            .map(spec)
+            .collect();
+        specs.extend(self.adaptive_schemes().into_iter().map(spec));
+        if self.frame.sampling.temporal {
+            specs = with_temporal_twins(specs);
         }
-        for &scale in &b.scales {
-            for upscaler in [Upscaler::Bilinear, Upscaler::Edge] {
-                specs.push(RunSpec { scale: Some(scale), upscaler: Some(upscaler), ..base(Method::Upscale, 1) });
-            }
+        specs
+    }
+
+    /// The adaptive sweep: quad (each finest pattern asked for) and tri, × coverage × metric ×
+    /// rule × L × τ.
+    fn adaptive_schemes(&self) -> Vec<Scheme> {
+        let mut grids = Vec::new();
+        if self.finests.contains(&Finest::Lattice) {
+            grids.push((Grid::Quad, Finest::Lattice));
         }
-        if b.checkerboard {
-            specs.push(base(Method::Checkerboard, 1));
+        if self.ss == 2 && self.finests.contains(&Finest::Rgss) {
+            grids.push((Grid::Quad, Finest::Rgss));
         }
-        for &threshold in &b.mask_thresholds {
-            let n = Some(b.selective_samples);
-            specs.push(RunSpec { threshold, selective_samples: n, ..base(Method::Selective, 1) });
-        }
-        let rgss = ss == 2 && self.finests.contains(&Finest::Rgss);
-        let adaptive = [(Method::Quad, Finest::Lattice), (Method::Quad, Finest::Rgss), (Method::Tri, Finest::Lattice)];
-        for (method, finest) in adaptive {
-            let wanted = match finest {
-                Finest::Lattice => method == Method::Tri || self.finests.contains(&Finest::Lattice),
-                Finest::Rgss => rgss,
-            };
-            if !wanted {
-                continue;
-            }
+        grids.push((Grid::Tri, Finest::Lattice));
+        let mut out = Vec::new();
+        for (grid, finest) in grids {
             for &coverage in &self.coverages {
                 for &metric in &self.metrics {
                     for &rule in &self.rules {
                         for &levels in &self.levels {
                             for &threshold in &self.thresholds {
-                                let spec = RunSpec {
-                                    method,
-                                    rule,
+                                let a = Adaptive {
+                                    grid,
+                                    ss: self.ss,
                                     levels,
-                                    ss,
                                     threshold,
+                                    rule,
+                                    lattice: self.lattice,
                                     finest,
                                     metric,
                                     coverage,
-                                    ..base(method, ss)
                                 };
-                                specs.push(spec);
+                                out.push(Scheme::Adaptive(a));
                             }
                         }
                     }
                 }
             }
         }
-        if self.frame.sampling.temporal {
-            specs = with_temporal_twins(specs);
-        }
-        specs
+        out
     }
 }
 
@@ -222,72 +235,12 @@ impl BenchSettings {
 fn with_temporal_twins(specs: Vec<RunSpec>) -> Vec<RunSpec> {
     let mut out = Vec::with_capacity(specs.len() * 2);
     for spec in specs {
-        let twin = spec.method.supports_temporal().then(|| RunSpec { temporal: true, ..spec.clone() });
+        let twin =
+            spec.method().supports_temporal().then(|| RunSpec(SamplingSettings { temporal: true, ..spec.0.clone() }));
         out.push(spec);
         out.extend(twin);
     }
     out
-}
-
-impl RunSpec {
-    pub fn sampling(&self, base: &SamplingSettings) -> SamplingSettings {
-        SamplingSettings {
-            method: self.method,
-            ss: self.ss,
-            levels: self.levels,
-            threshold: self.threshold,
-            rule: self.rule,
-            lattice: self.lattice,
-            scale: self.scale.unwrap_or(base.scale),
-            upscaler: self.upscaler.unwrap_or(base.upscaler),
-            selective_samples: self.selective_samples.unwrap_or(base.selective_samples),
-            mask_threshold: if self.method == Method::Selective { self.threshold } else { base.mask_threshold },
-            finest: self.finest,
-            metric: self.metric,
-            temporal: self.temporal,
-            coverage: self.coverage,
-            ..base.clone()
-        }
-    }
-
-    pub fn label(&self) -> String {
-        let label = self.label_still();
-        if self.temporal {
-            format!("{label} temporal")
-        } else {
-            label
-        }
-    }
-
-    fn label_still(&self) -> String {
-        match self.method {
-            Method::Quad | Method::Tri => {
-                let finest = if self.finest == Finest::Rgss { " rgss" } else { "" };
-                let metric = match self.metric {
-                    Metric::Colour => "",
-                    Metric::Geometry => " geometry",
-                    Metric::Both => " both",
-                };
-                let coverage = if self.coverage == Coverage::Thin { " cover" } else { "" };
-                format!("{}{finest}{metric}{coverage} {} L={}", self.method.name(), self.rule_name(), self.levels)
-            }
-            Method::Ssaa => format!("ssaa S={}", self.ss),
-            Method::Upscale => format!(
-                "upscale {} x{}",
-                self.upscaler.map_or("edge", Upscaler::name),
-                self.scale.map_or_else(|| "2".to_string(), |s| format!("{s}"))
-            ),
-            Method::Selective => format!("selective N={}", self.selective_samples.unwrap_or(8)),
-            m => m.name().to_string(),
-        }
-    }
-
-    fn rule_name(&self) -> &'static str {
-        match self.rule {
-            Rule::Parent => "parent",
-            Rule::Support => "support",
-        }
-    }
 }
 
 /// Measures one configuration against the reference; `edges` (one bool per screen pixel: the
@@ -299,7 +252,7 @@ pub fn measure(
     reference: &crate::image_io::Rgba8Image,
     edges: Option<&[bool]>,
 ) -> Result<RunResult> {
-    let s = RenderSettings { sampling: spec.sampling(&b.frame.sampling), ..b.frame.clone() };
+    let s = RenderSettings { sampling: spec.0.clone(), ..b.frame.clone() };
     let (timing, frame) = time_frames(r, &s, b.warmup, b.frames)?;
     let (ErrorMetrics { flip_mean, psnr, flip_over_0_1, .. }, flip) = compare_with_map(&frame.image, reference)?;
     let pixels = f64::from(s.width) * f64::from(s.height);
@@ -324,15 +277,38 @@ pub fn measure(
     })
 }
 
-/// Everything a bench run produced (results.json).
+/// Where a result came from: the device, its driver, the back-end and this build (the first
+/// fields of results.json, summary.json and temporal.json).
 #[derive(Clone, Debug, serde::Serialize)]
-pub struct BenchReport {
+pub struct Provenance {
     pub device: String,
     pub driver: String,
     pub vulkan_version: String,
     pub backend: String,
     pub version: String,
     pub git_revision: String,
+}
+
+impl Provenance {
+    /// The renderer's device and back-end, and this build.
+    pub fn of(r: &Renderer) -> Provenance {
+        let dev = &r.gpu().info;
+        Provenance {
+            device: dev.name.clone(),
+            driver: dev.driver.clone(),
+            vulkan_version: dev.api_version.clone(),
+            backend: r.backend.name().to_string(),
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            git_revision: env!("TRISAMPLE_GIT_REV").to_string(),
+        }
+    }
+}
+
+/// Everything a bench run produced (results.json).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct BenchReport {
+    #[serde(flatten)]
+    pub provenance: Provenance,
     pub scene: String,
     pub settings: BenchSettings,
     pub reference: ReferenceInfo,
@@ -391,7 +367,7 @@ pub fn run_bench(r: &mut Renderer, b: &BenchSettings, progress: bool) -> Result<
     let mut runs = Vec::with_capacity(specs.len());
     for spec in &specs {
         if let Some(bar) = &bar {
-            bar.set_message(format!("{} τ={}", spec.label(), spec.threshold));
+            bar.set_message(format!("{} τ={}", spec.label(), spec.threshold()));
         }
         runs.push(measured(b, spec)?);
         if let Some(bar) = &bar {
@@ -409,14 +385,8 @@ pub fn run_bench(r: &mut Renderer, b: &BenchSettings, progress: bool) -> Result<
         bar.finish_and_clear();
     }
     let equal_quality = quality::adaptive_rows(&runs, &all_quality);
-    let dev = &r.gpu().info;
     let report = BenchReport {
-        device: dev.name.clone(),
-        driver: dev.driver.clone(),
-        vulkan_version: dev.api_version.clone(),
-        backend: r.backend.name().to_string(),
-        version: env!("CARGO_PKG_VERSION").to_string(),
-        git_revision: env!("TRISAMPLE_GIT_REV").to_string(),
+        provenance: Provenance::of(r),
         scene: r.scene().name.clone(),
         settings: b.clone(),
         reference_floor: rf.floor,
@@ -444,9 +414,12 @@ fn write_outputs(b: &BenchSettings, report: &BenchReport) -> Result<()> {
     use anyhow::Context as _;
     std::fs::create_dir_all(&b.out_dir).with_context(|| format!("creating {}", b.out_dir.display()))?;
     output::write(&b.out_dir.join("results.json"), &serde_json::to_string_pretty(report)?)?;
-    output::write(&b.out_dir.join("results.csv"), &output::csv(&report.runs))?;
-    let title =
-        format!("{} {}x{} on {} ({})", report.scene, b.frame.width, b.frame.height, report.device, report.backend);
+    let rows: Vec<csv::ResultsRow> = report.runs.iter().map(csv::ResultsRow::from).collect();
+    output::write(&b.out_dir.join("results.csv"), &csv::write(&rows))?;
+    let title = format!(
+        "{} {}x{} on {} ({})",
+        report.scene, b.frame.width, b.frame.height, report.provenance.device, report.provenance.backend
+    );
     plot::write_plots(&b.out_dir, "tradeoff", &report.runs, quality::Metric::Flip, &title)?;
     plot::write_plots(&b.out_dir, "tradeoff_psnr", &report.runs, quality::Metric::Psnr, &title)
 }

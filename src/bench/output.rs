@@ -1,4 +1,4 @@
-//! The bench's outputs: the printed table, results.json and results.csv.
+//! The bench's printed tables and JSON number conventions (the CSVs: `csv.rs`).
 
 use super::quality::{Criterion, EqualQuality};
 use super::RunResult;
@@ -19,69 +19,7 @@ pub fn finite_or_string<S: serde::Serializer>(v: &f64, s: S) -> Result<S::Ok, S:
     }
 }
 
-/// An optional number for CSV: empty when absent.
-pub fn opt_num(v: Option<f64>) -> String {
-    v.map(num).unwrap_or_default()
-}
-
-pub fn num(v: f64) -> String {
-    if v.is_finite() {
-        format!("{v:.6}")
-    } else {
-        "inf".to_string()
-    }
-}
-
-/// The CSV columns: the `runs` fields of results.json, one row per run (`missed_features` is
-/// empty while it is null).
-pub const CSV_COLUMNS: [&str; 16] = [
-    "method",
-    "rule",
-    "lattice",
-    "levels",
-    "ss",
-    "threshold",
-    "fps",
-    "frame_ms",
-    "gpu_ms",
-    "rays_per_pixel",
-    "samples_per_pixel",
-    "flip_mean",
-    "psnr",
-    "flip_over_0_1",
-    "missed_features",
-    "within_reference_floor",
-];
-
-pub fn csv(runs: &[RunResult]) -> String {
-    let mut out = CSV_COLUMNS.join(",");
-    out.push('\n');
-    for r in runs {
-        let s = &r.spec;
-        let rule = serde_json::to_value(s.rule).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default();
-        let lattice =
-            serde_json::to_value(s.lattice).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default();
-        let _ = writeln!(
-            out,
-            "{},{rule},{lattice},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            s.method.name(),
-            s.levels,
-            s.ss,
-            num(f64::from(s.threshold)),
-            num(r.fps),
-            num(r.frame_ms),
-            num(r.gpu_ms),
-            num(r.rays_per_pixel),
-            num(r.samples_per_pixel),
-            num(r.flip_mean),
-            num(r.psnr),
-            num(r.flip_over_0_1),
-            opt_num(r.missed_features),
-            r.within_reference_floor
-        );
-    }
-    out
-}
+pub use super::csv::{num, opt_num};
 
 pub fn table(runs: &[RunResult]) -> String {
     let mut out = String::new();
@@ -91,7 +29,7 @@ pub fn table(runs: &[RunResult]) -> String {
         "method", "τ", "fps", "frame ms", "rays/px", "spp", "FLIP", "PSNR", "non-trace"
     );
     for r in runs {
-        let tau = if r.spec.method.sweeps_threshold() { num_short(r.spec.threshold) } else { "-".into() };
+        let tau = if r.spec.method().sweeps_threshold() { num_short(r.spec.threshold()) } else { "-".into() };
         let _ = writeln!(
             out,
             "{:<22} {:>7} {:>8.2} {:>9.2} {:>8.2} {:>8.2} {:>8.4} {:>8.2} {:>8.1}%{}",

@@ -6,7 +6,7 @@
 use super::timing::{time_frames, Timing};
 use crate::gpu::GpuDesc;
 use crate::render::{BackendChoice, FrameStats, RenderSettings, Renderer};
-use crate::sampling::{plan_frame, FramePlan, Method, SamplingSettings, Step};
+use crate::sampling::{plan_frame, FramePlan, Method, SamplingParams, SamplingSettings, Step};
 use crate::scene::cornell_box;
 use anyhow::Result;
 use std::fmt::Write as _;
@@ -78,38 +78,43 @@ pub struct OverheadRow {
     pub timing: Timing,
 }
 
-/// The configurations: classic, ssaa at `s`'s S, then quad and tri (L, rule, lattice from `s`)
+/// The configurations: classic, ssaa at `p`'s S, then quad and tri (L, rule, lattice from `p`)
 /// at τ = 0, 0.05, 0.2.
-pub fn configs(s: &SamplingSettings) -> Vec<(String, SamplingSettings)> {
+pub fn configs(p: &SamplingParams) -> Result<Vec<(String, SamplingSettings)>> {
+    let with = |method, threshold| SamplingParams { method, threshold, ..p.clone() }.settings();
     let mut out = vec![
-        ("classic".to_string(), SamplingSettings { method: Method::Classic, ..s.clone() }),
-        (format!("ssaa S={}", s.ss), SamplingSettings { method: Method::Ssaa, ..s.clone() }),
+        ("classic".to_string(), with(Method::Classic, p.threshold)?),
+        (format!("ssaa S={}", p.ss), with(Method::Ssaa, p.threshold)?),
     ];
     for method in [Method::Quad, Method::Tri] {
         for threshold in [0.0, 0.05, 0.2] {
-            out.push((
-                format!("{} L={} τ={threshold}", method.name(), s.levels),
-                SamplingSettings { method, threshold, ..s.clone() },
-            ));
+            out.push((format!("{} L={} τ={threshold}", method.name(), p.levels), with(method, threshold)?));
         }
     }
-    out
+    Ok(out)
 }
 
-pub fn overhead(desc: &GpuDesc, s: &RenderSettings, warmup: usize, frames: usize) -> Result<Vec<OverheadRow>> {
+/// Each configuration of `configs(p)` rendered with the frame settings `s`.
+pub fn overhead(
+    desc: &GpuDesc,
+    s: &RenderSettings,
+    p: &SamplingParams,
+    warmup: usize,
+    frames: usize,
+) -> Result<Vec<OverheadRow>> {
     let mut r = Renderer::new(desc, BackendChoice::Auto, cornell_box())?;
     let mut rows = Vec::new();
-    for (config, sampling) in configs(&s.sampling) {
+    for (config, sampling) in configs(p)? {
         let settings = RenderSettings { sampling: sampling.clone(), ..s.clone() };
         let (timing, frame) = time_frames(&mut r, &settings, warmup, frames)?;
         let plan = plan_frame(s.width, s.height, &sampling)?;
         let px = f64::from(s.width) * f64::from(s.height);
         rows.push(OverheadRow {
             config,
-            method: sampling.method,
+            method: sampling.method(),
             ss: sampling.effective_ss(),
             levels: plan.levels.len() as u32,
-            threshold: sampling.threshold,
+            threshold: SamplingParams::from(&sampling).threshold,
             frame_ms: timing.frame_ms.median,
             gpu_ms: timing.gpu_ms.median,
             trace_ms: timing.trace_ms.median,

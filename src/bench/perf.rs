@@ -5,7 +5,7 @@
 use super::timing::{time_frames, Timing};
 use crate::gpu::GpuDesc;
 use crate::render::{BackendChoice, RenderSettings, Renderer};
-use crate::sampling::{Method, SamplingSettings, TraceMode};
+use crate::sampling::{Method, SamplingParams, TraceMode};
 use crate::scene::{cornell_box, heavy_scene, ShadingFeatures};
 use anyhow::Result;
 use std::fmt::Write as _;
@@ -88,6 +88,7 @@ pub fn specialise(desc: &GpuDesc, s: &RenderSettings, warmup: usize, frames: usi
 pub fn compaction(
     desc: &GpuDesc,
     s: &RenderSettings,
+    p: &SamplingParams,
     thresholds: &[f32],
     warmup: usize,
     frames: usize,
@@ -97,10 +98,8 @@ pub fn compaction(
     for method in [Method::Quad, Method::Tri] {
         for &tau in thresholds {
             for mode in [TraceMode::List, TraceMode::Flags] {
-                let settings = RenderSettings {
-                    sampling: SamplingSettings { method, threshold: tau, trace_mode: mode, ..s.sampling.clone() },
-                    ..s.clone()
-                };
+                let params = SamplingParams { method, threshold: tau, trace_mode: mode, ..p.clone() };
+                let settings = RenderSettings { sampling: params.settings()?, ..s.clone() };
                 rows.push(row(&format!("{} τ={tau} {mode:?}", method.name()), &mut r, &settings, warmup, frames)?);
             }
         }

@@ -100,7 +100,7 @@ where
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
         chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled()))).map_err(err)?;
     }
-    for r in runs.iter().filter(|r| !r.spec.method.sweeps_threshold()) {
+    for r in runs.iter().filter(|r| !r.spec.method().sweeps_threshold()) {
         let p = (r.frame_ms, value(r, metric));
         let label = r.spec.label();
         chart
@@ -279,7 +279,7 @@ where
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2)));
         chart.draw_series(pts.iter().map(|&p| Circle::new(p, 2, color.filled()))).map_err(err)?;
     }
-    for r in runs.iter().filter(|r| !r.spec.method.sweeps_threshold()) {
+    for r in runs.iter().filter(|r| !r.spec.method().sweeps_threshold()) {
         let p = point(r);
         chart.draw_series(std::iter::once(TriangleMarker::new(p, 6, BLACK.filled()))).map_err(err)?;
         chart.draw_series(std::iter::once(Text::new(r.spec.label(), p, ("sans-serif", 11)))).map_err(err)?;

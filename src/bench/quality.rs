@@ -240,7 +240,7 @@ pub fn equal_quality(
     let good = curve[lo - 1];
     // Between the last good point and the first bad one, the first bound to fail decides.
     let (w, bad, at_end) = match curve.get(lo) {
-        Some(bad) if bad.spec.threshold.is_finite() && good.spec.threshold.is_finite() => {
+        Some(bad) if bad.spec.threshold().is_finite() && good.spec.threshold().is_finite() => {
             (bounds.iter().map(|b| b.crossing(good, bad)).fold(1.0, f64::min), *bad, false)
         }
         Some(_) => (0.0, good, false),
@@ -249,10 +249,10 @@ pub fn equal_quality(
     let lerp = |a: f64, b: f64| a + w * (b - a);
     let rays = lerp(good.rays_per_pixel, bad.rays_per_pixel);
     let fps = lerp(good.fps, bad.fps);
-    let fixed = !good.spec.method.sweeps_threshold();
+    let fixed = !good.spec.method().sweeps_threshold();
     EqualQuality {
         met: true,
-        threshold: (!fixed).then(|| lerp(f64::from(good.spec.threshold), f64::from(bad.spec.threshold))),
+        threshold: (!fixed).then(|| lerp(f64::from(good.spec.threshold()), f64::from(bad.spec.threshold()))),
         at_sweep_end: at_end && !fixed,
         fps: Some(fps),
         speedup: Some(fps / baseline.fps),
@@ -295,7 +295,7 @@ pub(crate) fn first_failing(curve: &[&RunResult], bounds: &[Bound]) -> usize {
 pub fn baselines(runs: &[RunResult]) -> Vec<(String, &RunResult)> {
     [Method::Ssaa, Method::Rgss]
         .into_iter()
-        .filter_map(|m| runs.iter().find(|r| r.spec.method == m))
+        .filter_map(|m| runs.iter().find(|r| r.spec.method() == m))
         .map(|r| (r.spec.label(), r))
         .collect()
 }
@@ -359,7 +359,7 @@ pub fn groups(runs: &[RunResult]) -> Vec<(String, Vec<usize>)> {
         }
     }
     for (_, v) in &mut out {
-        v.sort_by(|&a, &b| runs[a].spec.threshold.total_cmp(&runs[b].spec.threshold));
+        v.sort_by(|&a, &b| runs[a].spec.threshold().total_cmp(&runs[b].spec.threshold()));
     }
     out
 }
@@ -368,7 +368,7 @@ pub fn groups(runs: &[RunResult]) -> Vec<(String, Vec<usize>)> {
 pub fn curves(runs: &[RunResult]) -> Vec<(String, Vec<&RunResult>)> {
     groups(runs)
         .into_iter()
-        .filter(|(_, v)| runs[v[0]].spec.method.sweeps_threshold())
+        .filter(|(_, v)| runs[v[0]].spec.method().sweeps_threshold())
         .map(|(label, v)| (label, v.into_iter().map(|i| &runs[i]).collect()))
         .collect()
 }
@@ -390,28 +390,20 @@ pub(crate) mod tests {
     use super::*;
     use crate::bench::timing::{Spread, Timing};
     use crate::bench::RunSpec;
-    use crate::sampling::{Lattice, Rule};
+    use crate::sampling::SamplingParams;
+
+    /// `method` at S = 2, L = 3, `threshold` its τ or mask threshold, the rest the defaults.
+    pub(crate) fn spec(method: Method, threshold: f32) -> RunSpec {
+        let p = SamplingParams { method, threshold, mask_threshold: threshold, ..SamplingParams::default() };
+        RunSpec(p.settings().expect("a valid test configuration"))
+    }
 
     /// A run with the given measurements (frame time from fps).
     pub(crate) fn run(method: Method, threshold: f32, fps: f64, rays: f64, flip: f64, psnr: f64) -> RunResult {
         let ms = 1000.0 / fps;
         let spread = Spread { median: ms, min: ms, max: ms };
         RunResult {
-            spec: RunSpec {
-                method,
-                rule: Rule::Support,
-                lattice: Lattice::Nested,
-                levels: if method.is_adaptive() { 3 } else { 1 },
-                ss: 2,
-                threshold,
-                scale: None,
-                upscaler: None,
-                selective_samples: None,
-                finest: crate::sampling::Finest::Lattice,
-                metric: crate::sampling::Metric::Colour,
-                temporal: false,
-                coverage: crate::sampling::Coverage::Off,
-            },
+            spec: spec(method, threshold),
             fps,
             frame_ms: ms,
             frame_ms_min: ms,
@@ -461,7 +453,7 @@ pub(crate) mod tests {
 
     #[test]
     fn tau_inf_with_twice_the_flip_and_1_75_db_less_is_not_equal_quality() {
-        // The case issue 12 names: level 0 interpolated up, twice the baseline's FLIP and 1.75 dB
+        // The case the baselines were added for: level 0 interpolated up, twice the baseline's FLIP and 1.75 dB
         // less PSNR (35 dB baseline). "PSNR within 5 %" used to accept it (1.75 dB = 5 % of 35).
         let ssaa = run(Method::Ssaa, 0.0, 1.0, 25.0, 0.005, 35.0);
         let inf = run(Method::Tri, f32::INFINITY, 5.0, 1.6, 0.010, 33.25);
@@ -596,7 +588,7 @@ pub(crate) mod tests {
             g.iter().map(|(l, _)| l.as_str()).collect::<Vec<_>>(),
             ["classic", "ssaa S=2", "rgss", "tri support L=3"]
         );
-        let taus: Vec<f32> = g[3].1.iter().map(|&i| runs[i].spec.threshold).collect();
+        let taus: Vec<f32> = g[3].1.iter().map(|&i| runs[i].spec.threshold()).collect();
         assert!(taus.windows(2).all(|w| w[0] <= w[1]), "{taus:?}");
         assert_eq!(curves(&runs).len(), 1);
     }

@@ -123,7 +123,11 @@ pub fn write_summary(dir: &Path, summary: &Summary, reports: &[BenchReport]) -> 
         summary.scenes.iter().zip(reports).map(|(e, r)| (e.name.clone(), r.runs.as_slice())).collect();
     let title = format!(
         "{}x{}, S={}, on {} ({})",
-        summary.settings.width, summary.settings.height, summary.settings.ss, summary.device, summary.backend
+        summary.settings.width,
+        summary.settings.height,
+        summary.settings.ss,
+        summary.provenance.device,
+        summary.provenance.backend
     );
     plot::write_summary_plot(dir, "summary", &panels, &title)
 }

@@ -4,7 +4,7 @@
 //! whether it reaches the scene's Pareto fronts (frame time vs FLIP, rays per pixel vs FLIP);
 //! and each run's measurements with its missed-features share.
 
-use super::output::{finite_or_string, num, opt_num};
+use super::output::finite_or_string;
 use super::quality::{self, groups, Criterion, EqualQuality, Tolerance};
 use super::reference::ReferenceFloor;
 use super::{BenchReport, ReferenceInfo};
@@ -101,12 +101,8 @@ pub struct SuiteSettings {
 /// summary.json.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Summary {
-    pub device: String,
-    pub driver: String,
-    pub vulkan_version: String,
-    pub backend: String,
-    pub version: String,
-    pub git_revision: String,
+    #[serde(flatten)]
+    pub provenance: super::Provenance,
     pub settings: SuiteSettings,
     pub scenes: Vec<SceneEntry>,
     pub methods: Vec<SummaryMethod>,
@@ -120,7 +116,7 @@ pub fn build(scenes: Vec<SceneEntry>, reports: &[BenchReport]) -> Summary {
     let settings = SuiteSettings {
         width: b.frame.width,
         height: b.frame.height,
-        ss: b.frame.sampling.ss,
+        ss: b.ss,
         bounces: b.frame.bounces,
         light_samples: b.frame.light_samples,
         exposure: b.frame.exposure,
@@ -142,8 +138,8 @@ pub fn build(scenes: Vec<SceneEntry>, reports: &[BenchReport]) -> Summary {
                 scene: entry.name.clone(),
                 run: i,
                 curve: run.spec.label(),
-                method: run.spec.method,
-                threshold: run.spec.threshold,
+                method: run.spec.method(),
+                threshold: run.spec.threshold(),
                 fps: run.fps,
                 frame_ms: run.frame_ms,
                 rays_per_pixel: run.rays_per_pixel,
@@ -163,8 +159,8 @@ pub fn build(scenes: Vec<SceneEntry>, reports: &[BenchReport]) -> Summary {
             methods.push(SummaryMethod {
                 scene: entry.name.clone(),
                 curve: label,
-                method: curve[0].spec.method,
-                adaptive: curve[0].spec.method.sweeps_threshold(),
+                method: curve[0].spec.method(),
+                adaptive: curve[0].spec.method().sweeps_threshold(),
                 pareto: idx.iter().any(|i| time_front.contains(i)),
                 pareto_rays: idx.iter().any(|i| ray_front.contains(i)),
                 best_flip_mean: curve.iter().map(|c| c.flip_mean).fold(f64::INFINITY, f64::min),
@@ -174,96 +170,12 @@ pub fn build(scenes: Vec<SceneEntry>, reports: &[BenchReport]) -> Summary {
             });
         }
     }
-    Summary {
-        device: first.device.clone(),
-        driver: first.driver.clone(),
-        vulkan_version: first.vulkan_version.clone(),
-        backend: first.backend.clone(),
-        version: first.version.clone(),
-        git_revision: first.git_revision.clone(),
-        settings,
-        scenes,
-        methods,
-        runs,
-    }
+    Summary { provenance: first.provenance.clone(), settings, scenes, methods, runs }
 }
 
-/// summary.csv columns: one row per (scene, configuration, baseline, metric, tolerance).
-pub const CSV_COLUMNS: [&str; 26] = [
-    "scene",
-    "curve",
-    "method",
-    "adaptive",
-    "pareto",
-    "pareto_rays",
-    "baseline",
-    "metric",
-    "tolerance",
-    "tolerance_unit",
-    "psnr_db_tolerance",
-    "met",
-    "threshold",
-    "at_sweep_end",
-    "fps_ratio",
-    "ray_ratio",
-    "rays_per_pixel",
-    "flip_mean",
-    "psnr",
-    "missed_features",
-    "confirmed",
-    "within_reference_floor",
-    "estimate_threshold",
-    "estimate_rays_per_pixel",
-    "decided_threshold",
-    "decided_ray_ratio",
-];
-
-fn criterion_name(c: Criterion) -> &'static str {
-    match c {
-        Criterion::Flip => "flip",
-        Criterion::Psnr => "psnr",
-        Criterion::Joint => "joint",
-    }
-}
-
+/// summary.csv: one row per (scene, curve, baseline, metric, tolerance).
 pub fn csv(summary: &Summary) -> String {
-    let mut out = CSV_COLUMNS.join(",");
-    out.push('\n');
-    for m in &summary.methods {
-        for e in &m.equal_quality {
-            let _ = writeln!(
-                out,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                m.scene,
-                m.curve,
-                m.method.name(),
-                m.adaptive,
-                m.pareto,
-                m.pareto_rays,
-                e.baseline,
-                criterion_name(e.metric),
-                num(e.tolerance),
-                e.tolerance_unit,
-                opt_num(e.psnr_db_tolerance),
-                e.met,
-                opt_num(e.threshold),
-                e.at_sweep_end,
-                opt_num(e.speedup),
-                opt_num(e.ray_ratio),
-                opt_num(e.rays_per_pixel),
-                opt_num(e.flip_mean),
-                opt_num(e.psnr),
-                opt_num(e.missed_features),
-                e.confirmed,
-                e.within_reference_floor,
-                opt_num(e.estimate.and_then(|x| x.threshold)),
-                opt_num(e.estimate.map(|x| x.rays_per_pixel)),
-                opt_num(e.decided.and_then(|x| x.threshold)),
-                opt_num(e.decided.map(|x| x.ray_ratio))
-            );
-        }
-    }
-    out
+    super::csv::write(&super::csv::SummaryRow::all(&summary.methods))
 }
 
 /// The equal-quality row of `m` against the baseline labelled `base` for `tol`.
@@ -383,18 +295,21 @@ mod tests {
 
     fn report(runs: Vec<RunResult>) -> BenchReport {
         BenchReport {
-            device: "dev".into(),
-            driver: "drv".into(),
-            vulkan_version: "1.3".into(),
-            backend: "bvh".into(),
-            version: "0".into(),
-            git_revision: "x".into(),
+            provenance: crate::bench::Provenance {
+                device: "dev".into(),
+                driver: "drv".into(),
+                vulkan_version: "1.3".into(),
+                backend: "bvh".into(),
+                version: "0".into(),
+                git_revision: "x".into(),
+            },
             scene: "cornell".into(),
             settings: BenchSettings {
                 frame: RenderSettings::default(),
                 frames: 2,
                 warmup: 1,
                 reference_ss: 8,
+                ss: 2,
                 thresholds: vec![0.0, f32::INFINITY],
                 levels: vec![3],
                 rules: vec![Rule::Support],
@@ -430,9 +345,9 @@ mod tests {
     fn all_rows(runs: &[RunResult]) -> Vec<EqualQuality> {
         let mut probe = |s: &crate::bench::RunSpec, _: bool| {
             let curve: Vec<&RunResult> = runs.iter().filter(|r| r.spec.label() == s.label()).collect();
-            let i = curve.iter().position(|r| r.spec.threshold > s.threshold).unwrap_or(curve.len() - 1).max(1);
+            let i = curve.iter().position(|r| r.spec.threshold() > s.threshold()).unwrap_or(curve.len() - 1).max(1);
             let (a, b) = (curve[i - 1], curve[i]);
-            let w = f64::from((s.threshold - a.spec.threshold) / (b.spec.threshold - a.spec.threshold));
+            let w = f64::from((s.threshold() - a.spec.threshold()) / (b.spec.threshold() - a.spec.threshold()));
             let mix = |x: f64, y: f64| x + w * (y - x);
             let mut r = a.clone();
             r.spec = s.clone();
@@ -482,9 +397,10 @@ mod tests {
         let s = build(vec![entry("cornell")], &reports);
         let csv = csv(&s);
         let lines: Vec<&str> = csv.lines().collect();
-        assert_eq!(lines[0], CSV_COLUMNS.join(","));
+        let columns = crate::bench::csv::columns::<crate::bench::csv::SummaryRow>();
+        assert_eq!(lines[0], columns.join(","));
         assert_eq!(lines.len(), 1 + 4 * 2 * 9);
-        assert!(lines.iter().skip(1).all(|l| l.split(',').count() == CSV_COLUMNS.len()), "{csv}");
+        assert!(lines.iter().skip(1).all(|l| l.split(',').count() == columns.len()), "{csv}");
         let t = table(&s, 0.0, 0.0, true);
         assert!(t.contains("| cornell | tri support L=3 | TR |"), "{t}");
         assert!(t.contains("=FLIP ssaa S=2") && t.contains("both rgss"), "{t}");

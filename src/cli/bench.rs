@@ -4,7 +4,7 @@
 use super::args::{named, FrameArgs, GpuArgs, PathArgs, TimingArgs, DEFAULT_PATH_FRAMES};
 use super::scene::SceneArgs;
 use crate::render::Renderer;
-use crate::sampling::{Coverage, Finest, Lattice, Metric, Rule, SamplingSettings, TraceMode};
+use crate::sampling::{Adaptive, Coverage, Finest, Lattice, Metric, Rule, SamplingParams, Selective, TraceMode};
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
@@ -20,7 +20,7 @@ pub struct BenchArgs {
     #[command(flatten)]
     pub timing: TimingArgs,
     /// S of ssaa and of the adaptive methods.
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, default_value_t = Adaptive::DEFAULT.ss)]
     pub ss: u32,
     /// The reference's density F: F×F samples a pixel on a pattern no method shares (four
     /// sheared grids of F/2×F/2); its own error, `reference_floor`, is measured against its
@@ -36,9 +36,9 @@ pub struct BenchArgs {
     /// Decision rules to sweep, comma-separated.
     #[arg(long, value_parser = named(&Rule::ALL, Rule::name), value_delimiter = ',', default_value = "parent,support")]
     pub rules: Vec<Rule>,
-    #[arg(long, value_parser = named(&Lattice::ALL, Lattice::name), default_value = "nested")]
+    #[arg(long, value_parser = named(&Lattice::ALL, Lattice::name), default_value = Adaptive::DEFAULT.lattice.name())]
     pub lattice: Lattice,
-    #[arg(long, value_parser = named(&TraceMode::ALL, TraceMode::name), default_value = "list")]
+    #[arg(long, value_parser = named(&TraceMode::ALL, TraceMode::name), default_value = TraceMode::List.name())]
     pub trace_mode: TraceMode,
     /// quad's finest patterns to sweep, comma-separated: lattice, rgss (the rotated grid; --ss 2).
     /// Default: both at --ss 2, lattice otherwise.
@@ -61,7 +61,7 @@ pub struct BenchArgs {
     #[arg(long, value_delimiter = ',', default_value = "0.02,0.05,0.1,0.2")]
     pub mask_thresholds: Vec<f32>,
     /// selective: supersamples a flagged pixel (4, 8 or 16).
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, default_value_t = Selective::DEFAULT.samples)]
     pub selective_samples: u32,
     #[arg(long, default_value = "results")]
     pub out_dir: PathBuf,
@@ -160,20 +160,25 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
     }
     a.timing.validate()?;
     let baselines = baselines(a)?;
-    let frame = a.frame.settings(SamplingSettings {
+    // The flags the sweep shares, checked as `render` checks them; the frame keeps the parts
+    // every configuration shares (trace mode, hysteresis; temporal asks for the twins).
+    let shared = SamplingParams {
         ss: a.ss,
         lattice: a.lattice,
         trace_mode: a.trace_mode,
         temporal: a.temporal,
         hysteresis: a.hysteresis,
-        ..SamplingSettings::default()
-    });
+        selective_samples: a.selective_samples,
+        ..SamplingParams::default()
+    };
+    let frame = a.frame.settings(shared.settings()?);
     frame.validate()?;
     let settings = BenchSettings {
         frame,
         frames: a.timing.frames,
         warmup: a.timing.warmup,
         reference_ss: a.reference_ss,
+        ss: a.ss,
         thresholds: a.thresholds.clone(),
         levels: a.levels.clone(),
         rules: a.rules.clone(),
@@ -203,9 +208,9 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
     } else {
         println!(
             "{} ({}), back-end {}, {}x{}, {} frames after {} warm-up",
-            report.device,
-            report.driver,
-            report.backend,
+            report.provenance.device,
+            report.provenance.driver,
+            report.provenance.backend,
             a.frame.width,
             a.frame.height,
             a.timing.frames,
@@ -268,9 +273,9 @@ fn temporal(a: &BenchArgs, settings: &crate::bench::BenchSettings) -> Result<()>
         if !a.gpu.json {
             println!(
                 "{} ({}), back-end {}, {}x{}, scene {}, path {} over {frames} frames",
-                report.device,
-                report.driver,
-                report.backend,
+                report.provenance.device,
+                report.provenance.driver,
+                report.provenance.backend,
                 a.frame.width,
                 a.frame.height,
                 report.scene,
@@ -307,9 +312,9 @@ fn suite(a: &BenchArgs, settings: &crate::bench::BenchSettings) -> Result<()> {
     } else {
         println!(
             "{} ({}), back-end {}, {}x{}, {} frames after {} warm-up, scenes {}",
-            summary.device,
-            summary.driver,
-            summary.backend,
+            summary.provenance.device,
+            summary.provenance.driver,
+            summary.provenance.backend,
             a.frame.width,
             a.frame.height,
             a.timing.frames,
@@ -338,15 +343,16 @@ fn suite(a: &BenchArgs, settings: &crate::bench::BenchSettings) -> Result<()> {
 pub fn perf(a: &PerfArgs) -> Result<()> {
     use crate::bench::perf;
     a.timing.validate()?;
-    let s = a.frame.settings(SamplingSettings { levels: a.levels, ..SamplingSettings::default() });
+    let params = SamplingParams { levels: a.levels, ..SamplingParams::default() };
+    let s = a.frame.settings(params.settings()?);
     s.validate()?;
     let desc = a.gpu.desc();
     let rows = match a.what {
-        PerfWhat::Overhead => return overhead(a, &s),
+        PerfWhat::Overhead => return overhead(a, &s, &params),
         PerfWhat::Backends => perf::backends(&desc, &s, a.timing.warmup, a.timing.frames)?,
         PerfWhat::Scaling => perf::scaling(&desc, &s, &a.triangles, a.timing.warmup, a.timing.frames)?,
         PerfWhat::Specialise => perf::specialise(&desc, &s, a.timing.warmup, a.timing.frames)?,
-        PerfWhat::Compaction => perf::compaction(&desc, &s, &a.thresholds, a.timing.warmup, a.timing.frames)?,
+        PerfWhat::Compaction => perf::compaction(&desc, &s, &params, &a.thresholds, a.timing.warmup, a.timing.frames)?,
     };
     if a.gpu.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
@@ -356,9 +362,9 @@ pub fn perf(a: &PerfArgs) -> Result<()> {
     Ok(())
 }
 
-fn overhead(a: &PerfArgs, s: &crate::render::RenderSettings) -> Result<()> {
+fn overhead(a: &PerfArgs, s: &crate::render::RenderSettings, p: &SamplingParams) -> Result<()> {
     use crate::bench::overhead;
-    let rows = overhead::overhead(&a.gpu.desc(), s, a.timing.warmup, a.timing.frames)?;
+    let rows = overhead::overhead(&a.gpu.desc(), s, p, a.timing.warmup, a.timing.frames)?;
     if a.gpu.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {

@@ -1,6 +1,7 @@
 //! `trisample render` and `trisample info`.
 
 use super::args::{FrameArgs, GpuArgs, PathArgs, SamplingArgs, DEFAULT_PATH_FRAMES};
+use super::render_json::{ExposureRecord, FrameRecord, PathFrameRecord, PathRecord};
 use super::scene::SceneArgs;
 use crate::bench::budget::{choose, Choice, Goal};
 use crate::gpu::Gpu;
@@ -42,8 +43,8 @@ pub struct RenderArgs {
 }
 
 impl RenderArgs {
-    pub fn settings(&self) -> RenderSettings {
-        self.frame.settings(self.sampling.settings())
+    pub fn settings(&self) -> Result<RenderSettings> {
+        Ok(self.frame.settings(self.sampling.settings()?))
     }
 }
 
@@ -73,7 +74,7 @@ pub fn info(args: &GpuArgs) -> Result<()> {
 }
 
 pub fn render(args: &RenderArgs) -> Result<()> {
-    let mut settings = args.settings();
+    let mut settings = args.settings()?;
     settings.validate()?;
     let loaded = args.scene.load()?;
     super::scene::report(&loaded);
@@ -96,19 +97,19 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     crate::image_io::save_frame(&frame.image, &frame.hdr, &args.out)?;
     let validation = renderer.gpu().validation().count();
     if args.gpu.json {
-        let mut v = frame_json(&renderer, &settings, &frame, validation);
-        v["ignored"] = serde_json::json!(loaded.ignored);
-        v["lighting"] = serde_json::to_value(&loaded.lighting)?;
-        v["exposure"] = serde_json::json!({
-            "value": settings.exposure,
-            "auto": args.frame.exposure.is_none(),
-            "metered_lux": exposure.illuminance,
-            "rig_lux": exposure.reference,
-        });
-        if let Some(b) = &budget {
-            v["budget"] = serde_json::to_value(b)?;
-        }
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        let record = FrameRecord {
+            ignored: Some(loaded.ignored.clone()),
+            lighting: Some(loaded.lighting.clone()),
+            exposure: Some(ExposureRecord {
+                value: settings.exposure,
+                auto: args.frame.exposure.is_none(),
+                metered_lux: exposure.illuminance,
+                rig_lux: exposure.reference,
+            }),
+            budget,
+            ..FrameRecord::of(&renderer, &settings, &frame, validation)
+        };
+        println!("{}", serde_json::to_string_pretty(&record)?);
     } else {
         if let Some(b) = &budget {
             eprintln!(
@@ -132,7 +133,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
 fn print_summary(r: &Renderer, s: &RenderSettings, f: &Frame, args: &RenderArgs) {
     let st = &f.stats;
     let pixels = f64::from(s.width) * f64::from(s.height);
-    let trace_ms: f64 = st.passes.iter().filter(|p| p.name.starts_with("trace")).map(|p| p.gpu_ms).sum();
+    let trace_ms = st.trace_ms();
     eprintln!("device: {} ({})", r.gpu().info.name, r.gpu().info.driver);
     eprintln!(
         "back-end: {} (build {:.1} ms, {} triangles)",
@@ -142,7 +143,7 @@ fn print_summary(r: &Renderer, s: &RenderSettings, f: &Frame, args: &RenderArgs)
         "{}x{} {}: frame {:.2} ms, {} rays ({:.2} per pixel, {:.2} Mrays/s of trace time)",
         s.width,
         s.height,
-        s.sampling.method.name(),
+        s.sampling.method().name(),
         st.frame_ms,
         st.rays,
         st.rays as f64 / pixels,
@@ -152,40 +153,6 @@ fn print_summary(r: &Renderer, s: &RenderSettings, f: &Frame, args: &RenderArgs)
         println!("  {:<16} {:8.3} ms", p.name, p.gpu_ms);
     }
     println!("wrote {}", args.out.display());
-}
-
-/// The frame's JSON record; the field names are a contract (README "JSON output").
-pub fn frame_json(r: &Renderer, s: &RenderSettings, f: &Frame, validation_messages: u64) -> serde_json::Value {
-    serde_json::json!({
-        "device": r.gpu().info.name,
-        "driver": r.gpu().info.driver,
-        "backend": r.backend.name(),
-        "width": s.width,
-        "height": s.height,
-        "rays": f.stats.rays,
-        "samples_traced": f.stats.samples_traced,
-        "frame_ms": f.stats.frame_ms,
-        "passes": f.stats.passes,
-        "method": s.sampling.method.name(),
-        "threshold": threshold_json(s.sampling.threshold),
-        "rule": s.sampling.rule,
-        "lattice": s.sampling.lattice,
-        "finest": s.sampling.finest,
-        "metric": s.sampling.metric,
-        "temporal": s.sampling.temporal,
-        "hysteresis": s.sampling.hysteresis,
-        "coverage": s.sampling.coverage,
-        "trace_mode": s.sampling.trace_mode,
-        "ss": s.sampling.effective_ss(),
-        "level_bytes": f.stats.level_bytes,
-        "levels": f.stats.levels,
-        "bounces": s.bounces,
-        "light_samples": s.light_samples,
-        "accel": r.accel_stats,
-        "features": r.features,
-        "validation_messages": validation_messages,
-        "version": env!("CARGO_PKG_VERSION"),
-    })
 }
 
 /// `render --path`: every frame of the path into numbered files, frames in flight (captured one
@@ -205,7 +172,7 @@ fn render_path(
     let mut records = Vec::with_capacity(frames);
     let mut last: Option<Frame> = None;
     let mut done = 0usize;
-    let mut keep = |k: usize, frame: Frame, records: &mut Vec<serde_json::Value>| -> Result<()> {
+    let mut keep = |k: usize, frame: Frame, records: &mut Vec<PathFrameRecord>| -> Result<()> {
         let out = numbered(&args.out, k);
         crate::image_io::save_frame(&frame.image, &frame.hdr, &out)?;
         let st = &frame.stats;
@@ -221,17 +188,7 @@ fn render_path(
             );
         }
         let pose = crate::bench::temporal::Pose::of(k, &poses[k]);
-        records.push(serde_json::json!({
-            "frame": k,
-            "out": out,
-            "camera": { "eye": pose.eye, "target": pose.target, "up": pose.up, "fov_y_deg": pose.fov_y_deg },
-            "rays": st.rays,
-            "samples_traced": st.samples_traced,
-            "frame_ms": st.frame_ms,
-            "gpu_ms": st.gpu_ms(),
-            "passes": st.passes,
-            "levels": st.levels,
-        }));
+        records.push(PathFrameRecord::of(k, out, &pose, st));
         last = Some(frame);
         Ok(())
     };
@@ -245,7 +202,7 @@ fn render_path(
             path.name(),
             settings.width,
             settings.height,
-            settings.sampling.method.name()
+            settings.sampling.method().name()
         );
     }
     if let Some(map_path) = &args.sample_map {
@@ -283,27 +240,18 @@ fn render_path(
     let validation = r.gpu().validation().count();
     let last = last.context("a path of no frames")?;
     if args.gpu.json {
-        let mut v = frame_json(r, settings, &last, validation);
-        v["path"] = serde_json::json!({ "name": path.name(), "frames": frames });
-        v["frames"] = serde_json::Value::Array(records);
-        if let Some(b) = &budget {
-            v["budget"] = serde_json::to_value(b)?;
-        }
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        let record = FrameRecord {
+            budget,
+            path: Some(PathRecord { name: path.name(), frames }),
+            frames: Some(records),
+            ..FrameRecord::of(r, settings, &last, validation)
+        };
+        println!("{}", serde_json::to_string_pretty(&record)?);
     }
     if args.gpu.validate && validation > 0 {
         bail!("the validation layer reported {validation} message(s); see the log");
     }
     Ok(())
-}
-
-/// τ as JSON: a number, or the string "inf" (JSON has no infinity).
-pub fn threshold_json(t: f32) -> serde_json::Value {
-    if t.is_finite() {
-        serde_json::json!(t)
-    } else {
-        serde_json::json!("inf")
-    }
 }
 
 /// Budget mode: calibrate, then set the chosen L and τ into `settings`.
@@ -315,7 +263,8 @@ fn choose_budget(r: &mut Renderer, settings: &mut RenderSettings, args: &RenderA
     };
     let cache = crate::bench::reference::default_cache_dir();
     let choice = choose(r, settings, goal, args.calibration_frames.max(1), &cache)?;
-    settings.sampling.levels = choice.levels;
-    settings.sampling.threshold = choice.threshold;
+    let a = settings.sampling.adaptive_mut().context("budget mode chooses L and τ of quad or tri")?;
+    a.levels = choice.levels;
+    a.threshold = choice.threshold;
     Ok(Some(choice))
 }

@@ -45,7 +45,7 @@ pub const VIEW_PATH_FILE_FRAMES: usize = 120;
 
 pub fn view(args: &ViewArgs) -> Result<()> {
     let scene = args.scene.load_scene()?;
-    let mut settings = args.frame.settings(args.sampling.settings());
+    let mut settings = args.frame.settings(args.sampling.settings()?);
     settings.exposure = super::scene::choose_exposure(args.frame.exposure, &scene);
     let path = match args.path.camera_path(&scene.camera, |p| p.period().unwrap_or(VIEW_PATH_FILE_FRAMES))? {
         Some((path, frames)) => Some(path.poses(frames)?),

@@ -99,7 +99,7 @@ impl Renderer {
             .map(|p| [p[0], p[1], p[2]].map(|c| c * s.exposure))
             .map(|[r, g, b]| [r, g, b, 1.0])
             .collect();
-        let capture = self.capture(t, settings.sampling.lattice, &direct)?;
+        let capture = self.capture(t, settings.sampling.lattice(), &direct)?;
         Ok((frame, capture))
     }
 

@@ -1,4 +1,4 @@
-//! The reference's edge pixels (issue 12's missed-features figure): a pixel whose
+//! The reference's edge pixels (the missed-features figure): a pixel whose
 //! reference-rate primary rays hit more than one object or material (or hit and miss). Traced
 //! by shaders/edge_ids.comp, on demand: its pipeline is made the first time a bench asks; it
 //! compares the renderer's object keys (`objects.rs`).

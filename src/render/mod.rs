@@ -10,145 +10,41 @@ mod camera_control;
 mod capture;
 mod edges;
 mod objects;
+pub mod pass;
+mod passes;
 mod pipelines;
-mod post;
 mod post_targets;
+mod queue;
 mod scene_gpu;
 mod settings;
+mod stats;
 mod targets;
 pub mod temporal;
 
 pub use capture::{Capture, DecideInput, LevelCapture};
+pub use pass::{PassId, PassKind, PassTime};
 pub use settings::{BackendChoice, RenderSettings};
+pub use stats::{Finished, Frame, FrameStats, LevelStats, Readback};
 
 use crate::accel::{AccelStats, SceneAccel};
-use crate::gpu::{
-    Buffer, BufferDesc, BufferUsage, FrameSlot, Gpu, GpuDesc, MemoryLocation, PassTiming, PresentTarget, Recorder,
-    FRAMES_IN_FLIGHT,
-};
+use crate::gpu::{Buffer, BufferDesc, BufferUsage, Gpu, GpuDesc, MemoryLocation, PresentTarget};
 use crate::image_io::Rgba8Image;
 use crate::layout::*;
 use crate::sampling::coverage::ScreenCamera;
-use crate::sampling::lattice::{reach, support_table, SUPPORT_CLASSES};
-use crate::sampling::{
-    bits, plan_frame, CountedLevel, FramePlan, Lattice, Level, Metric, Pattern, Rows, Rule, Step, TraceMode,
-};
+use crate::sampling::plan_frame;
 use crate::scene::{Scene, ShadingFeatures, WorldGeometry};
 use crate::shaders::Backend;
 use anyhow::{bail, Context, Result};
 use glam::Vec3;
+use passes::{groups, metric_code};
 use pipelines::Pipelines;
+use queue::{FrameQueue, Job};
 use scene_gpu::{upload_scene, SceneBuffers};
-use std::collections::VecDeque;
 use std::time::Instant;
 use targets::Targets;
 
-/// Counters and timing of one level.
-#[derive(Clone, Debug, serde::Serialize)]
-pub struct LevelStats {
-    pub level: u32,
-    pub width: u32,
-    pub height: u32,
-    pub samples: u64,
-    /// Samples whose rays were shot at this level (level 0: all).
-    pub traced: u64,
-    pub rays: u64,
-    /// GPU time of this level's passes (refinement with its decision, trace).
-    pub gpu_ms: f64,
-}
-
-/// What a frame cost.
-#[derive(Clone, Debug, serde::Serialize)]
-pub struct FrameStats {
-    /// The screen's size.
-    pub width: u32,
-    pub height: u32,
-    /// Total rays traced (primary, shadow, secondary), from GPU counters.
-    pub rays: u64,
-    /// Ray paths started (samples traced), from GPU counters.
-    pub samples_traced: u64,
-    /// Host time from recording the frame to having its results (with other frames in flight,
-    /// the latency of this one, not the loop's frame interval).
-    pub frame_ms: f64,
-    /// GPU time of each pass (strips of the same pass summed), from timestamps; empty when the
-    /// device has no timestamps (`gpu_timing` false).
-    pub passes: Vec<PassTiming>,
-    pub gpu_timing: bool,
-    /// Coarsest first.
-    pub levels: Vec<LevelStats>,
-    /// GPU memory of the frame's sample stores (`sampling::memory`).
-    pub level_bytes: u64,
-}
-
-impl FrameStats {
-    /// Sum of every pass's GPU time.
-    pub fn gpu_ms(&self) -> f64 {
-        self.passes.iter().map(|p| p.gpu_ms).sum()
-    }
-
-    /// Sum of the trace passes' GPU time.
-    pub fn trace_ms(&self) -> f64 {
-        self.passes.iter().filter(|p| p.name.starts_with("trace")).map(|p| p.gpu_ms).sum()
-    }
-}
-
-/// A rendered frame: the tone-mapped image, the linear radiance behind it, and its cost.
-pub struct Frame {
-    pub image: Rgba8Image,
-    /// Linear radiance per screen pixel (RGBA32F, A = 1).
-    pub hdr: Vec<[f32; 4]>,
-    pub stats: FrameStats,
-}
-
-/// What a submitted frame copies back to the host when it finishes.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Readback {
-    /// The tone-mapped image.
-    pub display: bool,
-    /// The linear radiance.
-    pub radiance: bool,
-}
-
-impl Readback {
-    pub const NONE: Readback = Readback { display: false, radiance: false };
-    pub const DISPLAY: Readback = Readback { display: true, radiance: false };
-    pub const ALL: Readback = Readback { display: true, radiance: true };
-}
-
-/// A finished frame: its statistics and whatever it was asked to copy back.
-pub struct Finished {
-    pub stats: FrameStats,
-    pub image: Option<Rgba8Image>,
-    pub hdr: Option<Vec<[f32; 4]>>,
-}
-
 /// Counters slots: one per level.
 const MAX_LEVELS: usize = 16;
-
-/// A frame slot and the host-visible buffers its frame copies into.
-struct Slot {
-    slot: FrameSlot,
-    counters: Buffer,
-    display: Option<Buffer>,
-    radiance: Option<Buffer>,
-    /// Host images uploaded for presentation (`submit_image`).
-    staging: Option<Buffer>,
-    job: Option<Job>,
-}
-
-/// What a submitted frame needs to be finished.
-struct Job {
-    levels: Vec<CountedLevel>,
-    width: u32,
-    height: u32,
-    readback: Readback,
-    /// The display image holds BGRA bytes (it was made for a BGRA swapchain).
-    bgra: bool,
-    level_bytes: u64,
-    start: Instant,
-    /// The radiance read back is temporal history: alpha holds its frame count.
-    temporal: bool,
-}
 
 /// Renders frames of one scene on one GPU and back-end.
 pub struct Renderer {
@@ -156,11 +52,7 @@ pub struct Renderer {
     pipelines: Pipelines,
     frame_ubo: Buffer,
     counters: Buffer,
-    slots: Vec<Slot>,
-    /// Slots in flight, oldest first.
-    in_flight: VecDeque<usize>,
-    /// Frames finished early (their targets had to go), returned by `finish` first.
-    done: VecDeque<Finished>,
+    queue: FrameQueue,
     /// The edge-mask pass, made on first use (`edge_mask`).
     edges: Option<edges::EdgePass>,
     /// The object key of every world triangle (`objects.rs`).
@@ -179,10 +71,6 @@ pub struct Renderer {
     pub features: ShadingFeatures,
     // Last: everything above frees into this device.
     gpu: Gpu,
-}
-
-fn host_buffer(gpu: &Gpu, name: &str, bytes: u64) -> Result<Buffer> {
-    gpu.create_buffer(&BufferDesc::new(name, bytes.max(16), BufferUsage::TRANSFER_DST, MemoryLocation::GpuToCpu))
 }
 
 impl Renderer {
@@ -223,26 +111,13 @@ impl Renderer {
             BufferUsage::STORAGE | BufferUsage::TRANSFER_SRC | BufferUsage::TRANSFER_DST,
             MemoryLocation::GpuOnly,
         ))?;
-        let slots = (0..FRAMES_IN_FLIGHT)
-            .map(|i| {
-                Ok(Slot {
-                    slot: gpu.create_frame_slot(&format!("frame{i}"))?,
-                    counters: host_buffer(&gpu, &format!("frame{i}.counters_readback"), counters_size)?,
-                    display: None,
-                    radiance: None,
-                    staging: None,
-                    job: None,
-                })
-            })
-            .collect::<Result<Vec<_>>>()?;
+        let queue = FrameQueue::new(&gpu, counters_size)?;
         Ok(Renderer {
             targets: None,
             pipelines,
             frame_ubo,
             counters,
-            slots,
-            in_flight: VecDeque::new(),
-            done: VecDeque::new(),
+            queue,
             edges: None,
             object_keys,
             history: temporal::History::default(),
@@ -267,17 +142,13 @@ impl Renderer {
 
     /// Frames submitted and not yet finished.
     pub fn in_flight(&self) -> usize {
-        self.in_flight.len() + self.done.len()
+        self.queue.len()
     }
 
     /// Frames in flight the GPU is still running (not yet finished on the device, whether or
     /// not `finish` has collected them), without waiting.
     pub fn running(&self) -> Result<usize> {
-        let mut n = 0;
-        for &i in &self.in_flight {
-            n += usize::from(!self.gpu.frame_done(&self.slots[i].slot)?);
-        }
-        Ok(n)
+        self.queue.running(&self.gpu)
     }
 
     /// Renders one frame and waits for it: the tone-mapped image and the radiance.
@@ -310,9 +181,7 @@ impl Renderer {
     /// Presents an image drawn on the host (the viewer's sample-map overlay): uploaded into the
     /// display image of the last frame's size and copied to the swapchain image like a frame.
     pub fn submit_image(&mut self, image: &Rgba8Image, target: &PresentTarget) -> Result<()> {
-        if self.in_flight() >= FRAMES_IN_FLIGHT {
-            bail!("{} frames already in flight: finish one first", self.in_flight());
-        }
+        self.queue.check_room()?;
         let (_, _, targets) = self.targets.as_ref().context("submit_image: no frame rendered yet")?;
         if [targets.display.width, targets.display.height] != [image.width, image.height] {
             bail!(
@@ -323,8 +192,8 @@ impl Renderer {
                 targets.display.height
             );
         }
-        let index = self.idle_slot()?;
-        let slot = &mut self.slots[index];
+        let index = self.queue.idle_slot()?;
+        let slot = self.queue.slot_mut(index);
         let bytes = u64::from(image.width) * u64::from(image.height) * 4;
         if slot.staging.as_ref().is_none_or(|b| b.size != bytes) {
             slot.staging = None;
@@ -344,6 +213,7 @@ impl Renderer {
         self.gpu.submit_frame(rec, Some(target))?;
         let job = Job {
             levels: Vec::new(),
+            passes: Vec::new(),
             width: image.width,
             height: image.height,
             readback: Readback::NONE,
@@ -352,16 +222,8 @@ impl Renderer {
             start: Instant::now(),
             temporal: false,
         };
-        slot.job = Some(job);
-        self.in_flight.push_back(index);
+        self.queue.push(index, job);
         Ok(())
-    }
-
-    fn idle_slot(&self) -> Result<usize> {
-        (0..FRAMES_IN_FLIGHT)
-            .map(|k| (self.in_flight.back().map_or(0, |&b| b + 1) + k) % FRAMES_IN_FLIGHT)
-            .find(|&i| !self.slots[i].slot.pending())
-            .context("no idle frame slot")
     }
 
     fn submit_with(
@@ -372,9 +234,7 @@ impl Renderer {
         capture: bool,
     ) -> Result<()> {
         settings.validate()?;
-        if self.in_flight() >= FRAMES_IN_FLIGHT {
-            bail!("{} frames already in flight: finish one first", self.in_flight());
-        }
+        self.queue.check_room()?;
         let start = Instant::now();
         let jittered = self.jittered(settings);
         let settings = jittered.as_ref().unwrap_or(settings);
@@ -382,8 +242,8 @@ impl Renderer {
             // New images: no history in them.
             self.reset_history();
         }
-        let index = self.idle_slot()?;
-        self.prepare_readback(index, settings, readback)?;
+        let index = self.queue.idle_slot()?;
+        self.queue.prepare_readback(&self.gpu, index, settings, readback)?;
         let (_, _, targets) = self.targets.as_ref().context("render targets")?;
         let uniforms = self.frame_uniforms(settings);
         let bgra = present.is_some_and(|p| p.bgra());
@@ -391,9 +251,9 @@ impl Renderer {
             .plan
             .temporal
             .then(|| temporal::push(&self.history, settings.width, settings.height, settings.exposure, bgra));
-        let slot = &mut self.slots[index];
+        let slot = self.queue.slot_mut(index);
         let mut rec = self.gpu.begin_frame(&mut slot.slot, targets.plan.passes())?;
-        let frame = FrameContext {
+        let frame = passes::FrameContext {
             pipelines: &self.pipelines,
             targets,
             settings,
@@ -401,10 +261,10 @@ impl Renderer {
             radiance: readback.radiance || targets.plan.temporal,
             temporal,
             triangle_count: self.scene_buffers.triangle_count,
-            hysteresis: if self.flags_remembered { settings.sampling.hysteresis } else { 0.0 },
-            supports: supports(&targets.plan),
+            hysteresis: if self.flags_remembered { settings.sampling.effective_hysteresis() } else { 0.0 },
+            supports: passes::supports(&targets.plan),
         };
-        record_frame(&mut rec, &frame, &uniforms, &self.frame_ubo, &self.counters)?;
+        passes::record_frame(&mut rec, &frame, &uniforms, &self.frame_ubo, &self.counters)?;
         rec.copy_buffer(&self.counters, &slot.counters, slot.counters.size);
         if let Some(b) = &slot.display {
             rec.copy_image_to_buffer(&targets.display, b);
@@ -420,8 +280,9 @@ impl Renderer {
         }
         rec.barrier_to_host();
         self.gpu.submit_frame(rec, present)?;
-        slot.job = Some(Job {
+        let job = Job {
             levels: targets.plan.counted_levels(),
+            passes: targets.plan.steps.iter().map(|&step| PassId::of(step)).collect(),
             width: settings.width,
             height: settings.height,
             readback,
@@ -429,8 +290,8 @@ impl Renderer {
             level_bytes: targets.level_bytes,
             start,
             temporal: targets.plan.temporal,
-        });
-        self.in_flight.push_back(index);
+        };
+        self.queue.push(index, job);
         self.flags_remembered = targets.plan.remembered_levels().next().is_some();
         if targets.plan.temporal {
             self.history = temporal::History { frame: self.history.frame + 1, previous: Some(uniforms) };
@@ -456,70 +317,9 @@ impl Renderer {
         self.flags_remembered = false;
     }
 
-    /// (Re)creates the slot's read-back buffers for this frame's size and wishes.
-    fn prepare_readback(&mut self, index: usize, s: &RenderSettings, readback: Readback) -> Result<()> {
-        let gpu = &self.gpu;
-        let slot = &mut self.slots[index];
-        let px = u64::from(s.width) * u64::from(s.height);
-        let ensure = |b: &mut Option<Buffer>, want: bool, bytes: u64, name: String| -> Result<()> {
-            if !want {
-                *b = None;
-            } else if b.as_ref().is_none_or(|b| b.size != bytes) {
-                *b = Some(host_buffer(gpu, &name, bytes)?);
-            }
-            Ok(())
-        };
-        ensure(&mut slot.display, readback.display, px * 4, format!("frame{index}.display_readback"))?;
-        ensure(&mut slot.radiance, readback.radiance, px * 16, format!("frame{index}.radiance_readback"))
-    }
-
     /// Waits for the oldest frame in flight and returns its results.
     pub fn finish(&mut self) -> Result<Finished> {
-        if let Some(f) = self.done.pop_front() {
-            return Ok(f);
-        }
-        let index = self.in_flight.pop_front().context("finish: no frame in flight")?;
-        let slot = &mut self.slots[index];
-        let passes = self.gpu.finish_frame(&mut slot.slot)?;
-        let job = slot.job.take().context("a frame slot without its job")?;
-        let counters: Vec<Counters> = slot.counters.read()?;
-        let image = match (&slot.display, job.readback.display) {
-            (Some(b), true) => {
-                let mut packed = b.read::<u32>()?;
-                if job.bgra {
-                    // Back to R, G, B, A bytes: swap the first and third.
-                    for p in &mut packed {
-                        *p = (*p & 0xff00_ff00) | ((*p & 0xff) << 16) | ((*p >> 16) & 0xff);
-                    }
-                }
-                Some(Rgba8Image::from_packed(job.width, job.height, &packed))
-            }
-            _ => None,
-        };
-        let hdr = match (&slot.radiance, job.readback.radiance) {
-            (Some(b), true) => {
-                let mut hdr = b.read::<[f32; 4]>()?;
-                if job.temporal {
-                    hdr.iter_mut().for_each(|p| p[3] = 1.0);
-                }
-                Some(hdr)
-            }
-            _ => None,
-        };
-        let frame_ms = job.start.elapsed().as_secs_f64() * 1e3;
-        let mut stats =
-            frame_stats(&job.levels, &counters, passes, self.gpu.has_timestamps(), frame_ms, job.level_bytes);
-        (stats.width, stats.height) = (job.width, job.height);
-        Ok(Finished { stats, image, hdr })
-    }
-
-    /// Finishes every frame in flight, keeping the results for `finish`.
-    fn drain(&mut self) -> Result<()> {
-        while !self.in_flight.is_empty() {
-            let f = self.finish()?;
-            self.done.push_back(f);
-        }
-        Ok(())
+        self.queue.finish(&self.gpu)
     }
 
     /// The camera the coverage pass projects with at `s`'s screen (the frame's uniforms), for
@@ -584,7 +384,7 @@ impl Renderer {
             return Ok(false);
         }
         // Frames in flight use the old images: let them finish before those go.
-        self.drain()?;
+        self.queue.drain(&self.gpu)?;
         self.targets = None;
         if plan.levels.len() > MAX_LEVELS {
             bail!("{} levels: at most {MAX_LEVELS}", plan.levels.len());
@@ -601,380 +401,5 @@ impl Renderer {
         let targets = Targets::new(&shared, settings.width, settings.height, plan, capture)?;
         self.targets = Some((settings.clone(), capture, targets));
         Ok(true)
-    }
-}
-
-/// What recording a frame reads.
-struct FrameContext<'a> {
-    pipelines: &'a Pipelines,
-    targets: &'a Targets,
-    settings: &'a RenderSettings,
-    /// The display image is copied to a BGRA swapchain.
-    bgra: bool,
-    /// The linear radiance is read back (or blended with history): the passes that make the
-    /// screen write it.
-    radiance: bool,
-    /// Temporal frames: the temporal pass's push constants.
-    temporal: Option<TemporalPush>,
-    /// World triangles (the coverage pass's invocations).
-    triangle_count: u32,
-    /// The decisions' hysteresis this frame (0 when there is no previous decision to keep).
-    hysteresis: f32,
-    /// This frame's support tables, computed once for the refinements, the resolve and the
-    /// block maps.
-    supports: Supports,
-}
-
-/// The frame's commands: uniforms and counters reset, the plan's steps with a barrier after each.
-fn record_frame(
-    rec: &mut Recorder,
-    f: &FrameContext,
-    uniforms: &FrameUniforms,
-    frame_ubo: &Buffer,
-    counters: &Buffer,
-) -> Result<()> {
-    rec.barrier(); // after the frame before it on the queue, which used the same images
-    rec.update(frame_ubo, 0, bytemuck::bytes_of(uniforms));
-    rec.fill(counters, 0);
-    if let Some(table) = &f.targets.support {
-        rec.update(table, 0, bytemuck::cast_slice(&f.supports.table));
-    }
-    // Decisions and refinements set their bits with atomic ORs.
-    for lt in &f.targets.levels {
-        for bits in [&lt.traced, &lt.flags, &lt.block_bits].into_iter().flatten() {
-            rec.fill(bits, 0);
-        }
-    }
-    rec.barrier();
-    for step in &f.targets.plan.steps {
-        record_step(rec, f, *step)?;
-        rec.barrier();
-    }
-    Ok(())
-}
-
-fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
-    let (p, t, s) = (f.pipelines, f.targets, f.settings);
-    let plan = &t.plan;
-    let finest = plan.levels.len() - 1;
-    // The finest level's image is its strip: it holds rows from the strip's first on.
-    let store_row0 = |level: usize, rows: Rows| if level == finest { rows.first } else { 0 };
-    let trace_push = |level: usize, mode: u32, rows: Rows| {
-        let mut push = trace_push(&plan.levels[level], level, mode, rows, store_row0(level, rows));
-        push.record_hits = t.levels[level].hits.is_some() as u32;
-        push.write_geo = t.levels[level].geo.is_some() as u32;
-        if s.sampling.lattice == Lattice::Nested {
-            // Nested samples may be reused at the finest level: its footprint for textures.
-            push.cone_spacing = plan.finest().spacing;
-        }
-        push
-    };
-    match step {
-        Step::TraceAll { level, rows } => {
-            let lv = &plan.levels[level];
-            let mut push = trace_push(level, TRACE_ALL, rows);
-            if plan.direct {
-                push.output_kind = OUTPUT_SCREEN;
-                let (bgra, radiance) = post::trace_output_flags(f);
-                push.bgra = bgra as u32;
-                push.write_radiance = radiance as u32;
-            }
-            rec.begin_pass(&format!("trace.level{level}"))?;
-            rec.dispatch(&p.trace, &t.levels[level].trace_set, bytemuck::bytes_of(&push), groups(lv.width, rows.count));
-        }
-        Step::Decide { level } => {
-            let lv = &plan.levels[level];
-            let (reach, fine_blocks) = block_map_of(f, level);
-            let push = DecidePush {
-                dims: [lv.width, lv.height],
-                tri: lv.is_tri() as u32,
-                threshold: s.sampling.threshold,
-                record_decisions: t.levels[level].decisions.is_some() as u32,
-                metric: metric_code(s.sampling.metric),
-                spacing: lv.spacing,
-                history: f.temporal.as_ref().is_some_and(|t| t.history_valid != 0) as u32,
-                origin: lv.origin,
-                hysteresis: f.hysteresis,
-                reach,
-                fine_blocks,
-            };
-            let set = t.levels[level].decide_set.as_ref().context("decide set")?;
-            // Named after the level it decides for, so a level's time includes its decision.
-            rec.begin_pass(&format!("decide.level{}", level + 1))?;
-            rec.dispatch(&p.decide, set, bytemuck::bytes_of(&push), groups(lv.width, lv.height));
-        }
-        Step::Cover { level } => {
-            let lv = &plan.levels[level];
-            let (reach, fine_blocks) = block_map_of(f, level);
-            let push = CoverPush {
-                dims: [lv.width, lv.height],
-                origin: lv.origin,
-                spacing: lv.spacing,
-                tri: lv.is_tri() as u32,
-                reach,
-                fine_blocks,
-                ..Default::default()
-            };
-            let set = t.levels[level].cover_set.as_ref().context("cover set")?;
-            // Named like its decision, so the level's time includes it.
-            rec.begin_pass(&format!("cover.level{}", level + 1))?;
-            let groups = triangle_groups(f.triangle_count, max_groups_x(rec));
-            rec.dispatch(&p.cover, set, bytemuck::bytes_of(&push), groups);
-        }
-        Step::Refine { level, rows } => {
-            let args = t.args.as_ref().context("a refined frame without dispatch arguments")?;
-            rec.update(args, 0, bytemuck::bytes_of(&DispatchArgs { x: 0, y: 0, z: 1, count: 0 }));
-            rec.barrier();
-            let (fine, coarse) = (&plan.levels[level], &plan.levels[level - 1]);
-            let push = RefinePush {
-                fine_dims: [fine.width, fine.height],
-                coarse_dims: [coarse.width, coarse.height],
-                fine_origin: fine.origin,
-                coarse_origin: coarse.origin,
-                fine_spacing: fine.spacing,
-                coarse_spacing: coarse.spacing,
-                tri: fine.is_tri() as u32,
-                rule: match s.sampling.rule {
-                    Rule::Parent => RULE_PARENT,
-                    Rule::Support => RULE_SUPPORT,
-                },
-                nested: (s.sampling.lattice == Lattice::Nested) as u32,
-                row0: rows.first,
-                rows: rows.count,
-                store_row0: store_row0(level, rows),
-                max_groups_x: max_groups_x(rec),
-                table_base: (level * SUPPORT_CLASSES) as u32,
-                fine_geo: t.levels[level].geo.is_some() as u32,
-                lazy: (t.lazy_finest && level == finest) as u32,
-            };
-            let set = t.levels[level].refine_set.as_ref().context("refine set")?;
-            rec.begin_pass(&format!("refine.level{level}"))?;
-            rec.dispatch(&p.refine, set, bytemuck::bytes_of(&push), groups(fine.width, rows.count));
-        }
-        Step::TraceMarked { level, rows } => {
-            let lv = &plan.levels[level];
-            let lt = &t.levels[level];
-            rec.begin_pass(&format!("trace.level{level}"))?;
-            match s.sampling.trace_mode {
-                TraceMode::List => {
-                    let push = trace_push(level, TRACE_LIST, rows);
-                    let args = t.args.as_ref().context("args")?;
-                    rec.dispatch_indirect(&p.trace, &lt.trace_set, bytemuck::bytes_of(&push), args, 0);
-                }
-                TraceMode::Flags => {
-                    let push = trace_push(level, TRACE_FLAGS, rows);
-                    rec.dispatch(&p.trace, &lt.trace_set, bytemuck::bytes_of(&push), groups(lv.width, rows.count));
-                }
-            }
-        }
-        Step::Fxaa
-        | Step::Upscale
-        | Step::Sharpen
-        | Step::TraceCheckerboard
-        | Step::Reconstruct
-        | Step::Mask
-        | Step::TraceSamples
-        | Step::Combine => return post::record(rec, f, step),
-        Step::PixelHits => {
-            let mut push = trace_push(0, TRACE_PIXEL_HITS, Rows::all(s.height));
-            push.dims = [s.width, s.height];
-            push.counter = plan.levels.len() as u32;
-            push.record_hits = 0;
-            push.write_geo = 0;
-            rec.begin_pass("temporal.hits")?;
-            rec.dispatch(&p.trace, &t.levels[0].trace_set, bytemuck::bytes_of(&push), groups(s.width, s.height));
-        }
-        Step::HistoryCheck => {
-            let (tt, push) = temporal_parts(f)?;
-            rec.begin_pass("temporal.check")?;
-            tt.record_check(rec, p, push)?;
-        }
-        Step::Remember { level } => {
-            let lt = &t.levels[level];
-            let (flags, before) = (lt.flags.as_ref(), lt.flags_before.as_ref());
-            let (flags, before) = flags.zip(before).context("a remembered level without its flags")?;
-            // Named like its decision, so the level's time includes it.
-            rec.begin_pass(&format!("remember.level{}", level + 1))?;
-            rec.copy_buffer(flags, before, flags.size);
-        }
-        Step::Temporal => {
-            let (tt, push) = temporal_parts(f)?;
-            rec.begin_pass("temporal")?;
-            tt.record(rec, p, push)?;
-        }
-        Step::Resolve { rows } => {
-            let fine = plan.finest();
-            let push = ResolvePush {
-                screen: [s.width, s.height],
-                fine: [fine.width, fine.height],
-                ss: plan.ss,
-                tri: fine.is_tri() as u32,
-                row0: rows.first,
-                rows: rows.count,
-                store_row0: rows.first * plan.ss,
-                exposure: s.exposure,
-                bgra: f.bgra as u32,
-                write_radiance: f.radiance as u32,
-                coarse: plan
-                    .levels
-                    .len()
-                    .checked_sub(2)
-                    .map_or([0, 0], |c| [plan.levels[c].width, plan.levels[c].height]),
-                lazy: t.lazy_finest as u32,
-                nested: (s.sampling.lattice == Lattice::Nested) as u32,
-                table_base: (finest * SUPPORT_CLASSES) as u32,
-                pad0: 0,
-            };
-            let set = t.resolve_set.as_ref().context("resolve set")?;
-            rec.begin_pass("resolve")?;
-            rec.dispatch(&p.resolve, set, bytemuck::bytes_of(&push), groups(s.width, rows.count));
-        }
-    }
-    rec.end_pass();
-    Ok(())
-}
-
-pub(crate) fn metric_code(m: Metric) -> u32 {
-    match m {
-        Metric::Colour => METRIC_COLOUR,
-        Metric::Geometry => METRIC_GEOMETRY,
-        Metric::Both => METRIC_BOTH,
-    }
-}
-
-/// The reach of the supports of the level after `level` into it, and that finer level's 8×8
-/// blocks: what a flag of `level` marks in its block map (shaders/flags.glsl).
-fn block_map_of(f: &FrameContext, level: usize) -> (i32, [u32; 2]) {
-    let fine = &f.targets.plan.levels[level + 1];
-    (f.supports.reach[level], [bits::blocks(fine.width), bits::blocks(fine.height)])
-}
-
-/// A frame's support tables: every refined level's classes, at SUPPORT_CLASSES a level (level
-/// 0's are unused), and `reach[l]`, how far level l + 1's supports reach into level l.
-struct Supports {
-    table: Vec<GpuSupportClass>,
-    reach: Vec<i32>,
-}
-
-fn supports(plan: &FramePlan) -> Supports {
-    let mut table = vec![GpuSupportClass::default(); SUPPORT_CLASSES];
-    let mut reaches = Vec::with_capacity(plan.levels.len().saturating_sub(1));
-    for w in plan.levels.windows(2) {
-        let classes = support_table(&w[1], &w[0]);
-        table.extend(classes.iter().map(GpuSupportClass::of));
-        reaches.push(reach(&classes));
-    }
-    Supports { table, reach: reaches }
-}
-
-/// A temporal frame's images and push constants (its temporal steps need both).
-fn temporal_parts<'a>(f: &'a FrameContext) -> Result<(&'a temporal::TemporalTargets, &'a TemporalPush)> {
-    let images = f.targets.temporal.as_ref().context("a temporal frame without its images")?;
-    let push = f.temporal.as_ref().context("a temporal frame without its history")?;
-    Ok((images, push))
-}
-
-/// Workgroups of 64 for one invocation a triangle: along x up to the device's limit, then rows of
-/// them (cover.comp numbers them row-major), so millions of triangles stay one dispatch.
-fn triangle_groups(triangles: u32, max_x: u32) -> [u32; 3] {
-    let groups = triangles.div_ceil(64).max(1);
-    let x = groups.min(max_x);
-    [x, groups.div_ceil(x), 1]
-}
-
-/// The device's limit on workgroups along x (the trace list's indirect dispatch stays within it).
-fn max_groups_x(rec: &Recorder) -> u32 {
-    rec.gpu().limits.max_compute_work_group_count[0].clamp(1, 65535)
-}
-
-fn trace_push(level: &Level, index: usize, mode: u32, rows: Rows, store_row0: u32) -> TracePush {
-    let pattern = match level.pattern {
-        Pattern::Quad => PATTERN_QUAD,
-        Pattern::Tri => PATTERN_TRI,
-        Pattern::Rgss => PATTERN_RGSS,
-    };
-    TracePush {
-        dims: [level.width, level.height],
-        spacing: level.spacing,
-        pattern,
-        origin: level.origin,
-        counter: index as u32,
-        mode,
-        row0: rows.first,
-        rows: rows.count,
-        store_row0,
-        output_kind: OUTPUT_LEVEL,
-        cone_spacing: level.spacing,
-        ..Default::default()
-    }
-}
-
-pub(crate) fn groups(w: u32, h: u32) -> [u32; 3] {
-    [w.div_ceil(8), h.div_ceil(8), 1]
-}
-
-/// Passes of the same name (the strips of one pass) summed, in order of first appearance.
-fn merge_passes(passes: Vec<PassTiming>) -> Vec<PassTiming> {
-    let mut out: Vec<PassTiming> = Vec::new();
-    for p in passes {
-        match out.iter_mut().find(|q| q.name == p.name) {
-            Some(q) => q.gpu_ms += p.gpu_ms,
-            None => out.push(p),
-        }
-    }
-    out
-}
-
-fn frame_stats(
-    levels: &[CountedLevel],
-    counters: &[Counters],
-    passes: Vec<PassTiming>,
-    gpu_timing: bool,
-    frame_ms: f64,
-    level_bytes: u64,
-) -> FrameStats {
-    let passes = merge_passes(passes);
-    let level_stats: Vec<LevelStats> = levels
-        .iter()
-        .enumerate()
-        .map(|(l, level)| {
-            let suffix = format!(".level{l}");
-            LevelStats {
-                level: level.index,
-                width: level.width,
-                height: level.height,
-                samples: level.samples,
-                traced: u64::from(counters[l].samples),
-                rays: counters[l].rays(),
-                gpu_ms: passes.iter().filter(|p| p.name.ends_with(&suffix)).map(|p| p.gpu_ms).sum(),
-            }
-        })
-        .collect();
-    FrameStats {
-        width: 0,
-        height: 0,
-        rays: level_stats.iter().map(|l| l.rays).sum(),
-        samples_traced: level_stats.iter().map(|l| l.traced).sum(),
-        frame_ms,
-        passes,
-        gpu_timing,
-        levels: level_stats,
-        level_bytes,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::triangle_groups;
-
-    #[test]
-    fn triangle_groups_cover_every_triangle_within_the_device_limit() {
-        assert_eq!(triangle_groups(0, 65535), [1, 1, 1]);
-        assert_eq!(triangle_groups(64, 65535), [1, 1, 1]);
-        assert_eq!(triangle_groups(65, 65535), [2, 1, 1]);
-        // 10M triangles: 156 250 groups, in rows of the limit.
-        let [x, y, _] = triangle_groups(10_000_000, 65535);
-        assert!(x <= 65535 && u64::from(x) * u64::from(y) * 64 >= 10_000_000);
-        assert!(u64::from(x) * u64::from(y - 1) * 64 < 10_000_000);
     }
 }

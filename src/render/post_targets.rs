@@ -1,4 +1,4 @@
-//! What the baselines of issue 12 keep besides the screen, and their descriptor sets: fxaa and
+//! What the baselines keep besides the screen, and their descriptor sets: fxaa and
 //! upscale trace into `pre` images and their pass writes the screen; the edge upscaler's EASU
 //! writes `easu` for the sharpening; selective supersampling lists pixels (in the frame's trace
 //! list) and stores their supersamples.

@@ -56,9 +56,9 @@ pub(crate) struct Targets {
     /// SUPPORT_CLASSES support classes a level (`sampling::lattice::support_table`), written at
     /// the start of each frame.
     pub support: Option<Buffer>,
-    /// The baselines' own images, buffers and sets (issue 12).
+    /// The baselines' own images, buffers and sets.
     pub post: PostTargets,
-    /// Temporal reuse's images and set (issue 14).
+    /// Temporal reuse's images and set.
     pub temporal: Option<TemporalTargets>,
     pub resolve_set: Option<DescriptorSet>,
     /// Bytes of every sample store (`sampling::memory::level_bytes`).

@@ -1,4 +1,4 @@
-//! Reuse across frames (issue 14, `--temporal`): what the renderer keeps between frames (the
+//! Reuse across frames (`--temporal`): what the renderer keeps between frames (the
 //! previous camera, how many frames history holds), the per-frame lattice jitter, and the images
 //! of the temporal pass (shaders/temporal.comp): this frame's and the previous frame's pixel
 //! hits, and history before and after this frame's blend. The previous frame's images are copies

@@ -1,4 +1,4 @@
-//! Coverage for thin features (issue 13, part 3; `--coverage thin`): the host twin of
+//! Coverage for thin features (`--coverage thin`): the host twin of
 //! shaders/cover.comp.
 //!
 //! A feature thinner than a level's spacing h can fall between that level's samples: no sample

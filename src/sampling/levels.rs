@@ -1,7 +1,7 @@
-//! Level geometry (ALGORITHM.md §2). Screen W×H, supersampling S = 2^s, levels l = 0 … L−1 with
+//! Level geometry (docs/ALGORITHM.md §2). Screen W×H, supersampling S = 2^s, levels l = 0 … L−1 with
 //! spacing h_l = 2^(L−1−l) / S screen pixels. The finest level L−1 has W·S × H·S samples. Each
 //! coarser one reaches past the finer level's outermost samples, so no finer sample is
-//! extrapolated (issue 13: ALGORITHM.md's ⌈W/h_l⌉ left a band up to one coarse spacing wide at
+//! extrapolated (the specification's ⌈W/h_l⌉ left a band up to one coarse spacing wide at
 //! the right and bottom borders clamped to a constant): ⌊h/2⌋ + 1 rows for a finer level of h
 //! rows; ⌊w/2⌋ + 1 columns on the square grid; on the tri grid, whose odd rows start half a spacing
 //! further right, one more column on the left (the level's origin moved one spacing left) and

@@ -18,7 +18,7 @@
 //! - a temporally stable decision (`--hysteresis`): each decided level's flags of the frame
 //!   before, the same bits again;
 //! - every buffer is at least 16 bytes (a one-block level's traced bits take 16, not 8);
-//! - the baselines (issue 12): fxaa and upscale keep the traced frame before their pass (its
+//! - the baselines: fxaa and upscale keep the traced frame before their pass (its
 //!   pixels × 20), the edge upscaler EASU's output (W·H·4) for the sharpening; selective a list
 //!   of W·H pixels (4 bytes each), 32 bytes of dispatch arguments and the supersamples
 //!   (W·H·N·4).

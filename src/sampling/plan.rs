@@ -9,7 +9,7 @@
 //! quarter of its size and are kept whole, and are decided on once for all the strips.
 
 use super::levels::{plan_levels, with_rgss_finest, Level, Pattern};
-use super::{Coverage, Finest, Lattice, Method, SamplingSettings, Upscaler};
+use super::{Coverage, Finest, Grid, Lattice, SamplingSettings, Scheme, Upscaler};
 use anyhow::Result;
 
 /// Rows [first, first + count) of a level, or of the screen.
@@ -197,28 +197,30 @@ fn strip_rows(fine: &Level, ss: u32, budget: u64) -> u32 {
     ((rows as u32) / unit * unit).max(unit).min(fine.height)
 }
 
-/// The frame of the methods users pick instead of supersampling (issue 12): one level at the
+/// The frame of the methods users pick instead of supersampling: one level at the
 /// screen's rate (the upscaler's: 1/scale of it) whose trace writes radiance and display colour
 /// directly, then their own passes.
 fn baseline_plan(width: u32, height: u32, s: &SamplingSettings) -> Result<FramePlan> {
     let mut level = plan_levels(width, height, 1, 1, false, Lattice::Centred)?[0];
-    if s.method == Method::Upscale {
-        let down = |n: u32| ((n as f32 / s.scale).ceil() as u32).max(1);
+    if let Scheme::Upscale(u) = s.scheme {
+        let down = |n: u32| ((n as f32 / u.scale).ceil() as u32).max(1);
         level.width = down(width);
         level.height = down(height);
-        level.spacing = s.scale;
+        level.spacing = u.scale;
     }
     level.origin = [level.origin[0] + s.offset[0], level.origin[1] + s.offset[1]];
     let all = Step::TraceAll { level: 0, rows: Rows::all(level.height) };
-    let edge = s.upscaler == Upscaler::Edge;
-    let (post, steps) = match s.method {
-        Method::Fxaa => (Post::Fxaa, vec![all, Step::Fxaa]),
-        Method::Upscale if edge => (Post::Upscale { edge }, vec![all, Step::Upscale, Step::Sharpen]),
-        Method::Upscale => (Post::Upscale { edge }, vec![all, Step::Upscale]),
-        Method::Checkerboard => (Post::Checkerboard, vec![Step::TraceCheckerboard, Step::Reconstruct]),
-        _ => {
-            (Post::Selective { samples: s.selective_samples }, vec![all, Step::Mask, Step::TraceSamples, Step::Combine])
+    let (post, steps) = match s.scheme {
+        Scheme::Fxaa => (Post::Fxaa, vec![all, Step::Fxaa]),
+        Scheme::Upscale(u) if u.upscaler == Upscaler::Edge => {
+            (Post::Upscale { edge: true }, vec![all, Step::Upscale, Step::Sharpen])
         }
+        Scheme::Upscale(_) => (Post::Upscale { edge: false }, vec![all, Step::Upscale]),
+        Scheme::Checkerboard => (Post::Checkerboard, vec![Step::TraceCheckerboard, Step::Reconstruct]),
+        Scheme::Selective(sel) => {
+            (Post::Selective { samples: sel.samples }, vec![all, Step::Mask, Step::TraceSamples, Step::Combine])
+        }
+        _ => unreachable!("baseline_plan is for the methods with their own passes"),
     };
     Ok(FramePlan {
         levels: vec![level],
@@ -236,20 +238,20 @@ fn baseline_plan(width: u32, height: u32, s: &SamplingSettings) -> Result<FrameP
 pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<FramePlan> {
     s.validate()?;
     let ss = s.effective_ss();
-    let mut levels = match s.method {
-        Method::Fxaa | Method::Upscale | Method::Checkerboard | Method::Selective => {
+    let mut levels = match &s.scheme {
+        Scheme::Fxaa | Scheme::Upscale(_) | Scheme::Checkerboard | Scheme::Selective(_) => {
             return baseline_plan(width, height, s)
         }
-        Method::Classic | Method::Ssaa => plan_levels(width, height, ss, 1, false, Lattice::Centred)?,
-        Method::Rgss => {
+        Scheme::Classic | Scheme::Ssaa { .. } => plan_levels(width, height, ss, 1, false, Lattice::Centred)?,
+        Scheme::Rgss => {
             let mut l = plan_levels(width, height, 2, 1, false, Lattice::Centred)?;
             l[0].pattern = Pattern::Rgss;
             l
         }
-        Method::Quad | Method::Tri => {
-            let mut l = plan_levels(width, height, ss, s.levels, s.method == Method::Tri, s.lattice)?;
-            if s.method == Method::Quad && s.finest == Finest::Rgss {
-                with_rgss_finest(&mut l, s.lattice);
+        Scheme::Adaptive(a) => {
+            let mut l = plan_levels(width, height, ss, a.levels, a.grid == Grid::Tri, a.lattice)?;
+            if a.grid == Grid::Quad && a.finest == Finest::Rgss {
+                with_rgss_finest(&mut l, a.lattice);
             }
             l
         }
@@ -279,7 +281,8 @@ pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<Frame
     if n > 1 {
         steps.push(Step::TraceAll { level: 0, rows: Rows::all(levels[0].height) });
     }
-    let deciding = Deciding { cover: s.coverage == Coverage::Thin, remember: s.shape().hysteresis };
+    let cover = s.adaptive().is_some_and(|a| a.coverage == Coverage::Thin);
+    let deciding = Deciding { cover, remember: s.shape().hysteresis };
     for (level, l) in levels.iter().enumerate().take(n - 1).skip(1) {
         push_decide(&mut steps, level - 1, deciding);
         steps.push(Step::Refine { level, rows: Rows::all(l.height) });
@@ -303,7 +306,7 @@ pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<Frame
         steps.push(Step::Resolve { rows: Rows { first: first / ss, count: rows.count / ss } });
         first += rows.count;
     }
-    let geometry = n > 1 && s.metric.uses_geometry();
+    let geometry = n > 1 && s.metric().uses_geometry();
     let plan = FramePlan {
         levels,
         steps,
@@ -357,17 +360,18 @@ fn with_temporal(mut plan: FramePlan, temporal: bool) -> FramePlan {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sampling::{Rule, TraceMode};
+    use crate::sampling::{Method, SamplingParams};
 
     #[test]
     fn hysteresis_remembers_each_decided_level_after_its_coverage() {
-        let s = SamplingSettings {
+        let p = SamplingParams {
             method: Method::Tri,
             levels: 3,
             hysteresis: 0.25,
             coverage: Coverage::Thin,
-            ..SamplingSettings::default()
+            ..SamplingParams::default()
         };
+        let s = p.settings().unwrap();
         let steps = plan_frame(64, 48, &s).unwrap().steps;
         for level in [0, 1] {
             let d = steps.iter().position(|x| *x == Step::Decide { level }).unwrap();
@@ -375,23 +379,16 @@ mod tests {
         }
         let off = plan_frame(64, 48, &SamplingSettings { hysteresis: 0.0, ..s.clone() }).unwrap().steps;
         assert!(!off.iter().any(|x| matches!(x, Step::Remember { .. })));
-        let classic = SamplingSettings { method: Method::Classic, coverage: Coverage::Off, ..s };
+        let classic = SamplingParams { method: Method::Classic, coverage: Coverage::Off, ..p }.settings().unwrap();
         assert!(!plan_frame(64, 48, &classic).unwrap().steps.iter().any(|x| matches!(x, Step::Remember { .. })));
     }
 
+    fn params(method: Method, levels: u32, ss: u32) -> SamplingParams {
+        SamplingParams { method, ss, levels, threshold: 0.1, ..SamplingParams::default() }
+    }
+
     fn settings(method: Method, levels: u32, ss: u32) -> SamplingSettings {
-        SamplingSettings {
-            method,
-            ss,
-            levels,
-            threshold: 0.1,
-            rule: Rule::Support,
-            lattice: Lattice::Nested,
-            trace_mode: TraceMode::List,
-            offset: [0.0; 2],
-            strip_samples: 0,
-            ..SamplingSettings::default()
-        }
+        params(method, levels, ss).settings().unwrap()
     }
 
     #[test]
@@ -451,7 +448,7 @@ mod tests {
     fn coverage_follows_every_decision_on_the_same_level() {
         let mut s = settings(Method::Quad, 3, 2);
         let off = plan_frame(64, 48, &s).unwrap();
-        s.coverage = Coverage::Thin;
+        s.adaptive_mut().unwrap().coverage = Coverage::Thin;
         let thin = plan_frame(64, 48, &s).unwrap();
         let decided: Vec<usize> = thin
             .steps
@@ -473,10 +470,10 @@ mod tests {
     #[test]
     fn coverage_is_for_the_adaptive_methods() {
         for method in [Method::Classic, Method::Ssaa, Method::Rgss, Method::Fxaa] {
-            let s = SamplingSettings { coverage: Coverage::Thin, ..settings(method, 3, 2) };
-            assert!(plan_frame(64, 48, &s).is_err(), "{method:?}");
+            let p = SamplingParams { coverage: Coverage::Thin, ..params(method, 3, 2) };
+            assert!(p.settings().is_err(), "{method:?}");
         }
-        let one = SamplingSettings { coverage: Coverage::Thin, ..settings(Method::Tri, 1, 2) };
+        let one = SamplingParams { coverage: Coverage::Thin, ..params(Method::Tri, 1, 2) }.settings().unwrap();
         assert!(plan_frame(64, 48, &one).unwrap().steps.iter().all(|s| !matches!(s, Step::Cover { .. })));
     }
 

@@ -3,7 +3,7 @@
 
 use crate::render::RenderSettings;
 use crate::sampling::levels::max_levels;
-use crate::sampling::{Finest, Method, SamplingSettings};
+use crate::sampling::{Finest, Method, SamplingParams};
 use crate::scene::Camera;
 use glam::{Quat, Vec3};
 use winit::keyboard::{Key, NamedKey};
@@ -89,7 +89,9 @@ pub enum Action {
 /// Everything the input decides about the next frame.
 #[derive(Clone, Debug)]
 pub struct ViewState {
-    pub sampling: SamplingSettings,
+    /// Every sampling knob, so switching method keeps τ, L and S (checked into typed settings
+    /// by `settings`).
+    pub sampling: SamplingParams,
     pub bounces: u32,
     pub light_samples: u32,
     pub exposure: f32,
@@ -126,7 +128,7 @@ impl ViewState {
     pub fn new(settings: &RenderSettings, camera: Camera) -> ViewState {
         let base_distance = (camera.eye - camera.target).length().max(1e-6);
         ViewState {
-            sampling: settings.sampling.clone(),
+            sampling: SamplingParams::from(&settings.sampling),
             bounces: settings.bounces,
             light_samples: settings.light_samples,
             exposure: settings.exposure,
@@ -181,8 +183,11 @@ impl ViewState {
 
     /// The next frame's settings at the current size (levels clamped to what the size allows).
     pub fn settings(&self) -> RenderSettings {
-        let mut sampling = self.sampling.clone();
-        sampling.levels = sampling.levels.clamp(1, self.max_levels());
+        let mut params = self.sampling.clone();
+        params.levels = params.levels.clamp(1, self.max_levels());
+        // The keys only pick temporal-capable methods with their own finest pattern, step τ
+        // within [0, ∞] and clamp L, so the knobs stay valid settings.
+        let sampling = params.settings().expect("the viewer's keys keep the sampling valid");
         RenderSettings {
             width: self.size[0],
             height: self.size[1],
@@ -214,7 +219,7 @@ impl ViewState {
                 }
                 self.sampling.method = m;
                 // The pattern the CLI would pick for this method (quad at S = 2: the rotated grid).
-                self.sampling.finest = Finest::default_for(m, self.sampling.ss);
+                self.sampling.finest = Some(Finest::default_for(m, self.sampling.ss));
             }
             ViewKey::ThresholdUp => self.sampling.threshold = threshold_up(self.sampling.threshold),
             ViewKey::ThresholdDown => self.sampling.threshold = threshold_down(self.sampling.threshold),
@@ -321,9 +326,10 @@ mod tests {
     use crate::scene::cornell_box;
 
     fn state(method: Method, size: u32) -> ViewState {
-        let mut s = RenderSettings { width: size, height: size, ..RenderSettings::default() };
-        s.sampling.method = method;
-        ViewState::new(&s, cornell_box().camera)
+        let s = RenderSettings { width: size, height: size, ..RenderSettings::default() };
+        let mut v = ViewState::new(&s, cornell_box().camera);
+        v.sampling.method = method;
+        v
     }
 
     #[test]
@@ -347,9 +353,10 @@ mod tests {
         let mut v = state(Method::Classic, 64);
         for (k, m) in [("2", Method::Ssaa), ("3", Method::Quad), ("4", Method::Tri), ("1", Method::Classic)] {
             assert_eq!(v.key(map_key(&Key::Character(k.into())).unwrap()), Action::Changed);
-            assert_eq!(v.settings().sampling.method, m);
-            let rotated = m == Method::Quad && v.settings().sampling.ss == 2;
-            assert_eq!(v.settings().sampling.finest == Finest::Rgss, rotated, "{m:?}");
+            assert_eq!(v.settings().sampling.method(), m);
+            let rotated = m == Method::Quad && v.settings().sampling.effective_ss() == 2;
+            let finest = v.settings().sampling.adaptive().map(|a| a.finest);
+            assert_eq!(finest == Some(Finest::Rgss), rotated, "{m:?}");
         }
         assert_eq!(v.key(ViewKey::Method(Method::Classic)), Action::None);
     }
@@ -399,7 +406,7 @@ mod tests {
         // A shrinking window clamps the levels of the next frame.
         v.sampling.levels = 5;
         v.resize(2, 2);
-        assert_eq!(v.settings().sampling.levels, 3);
+        assert_eq!(v.settings().sampling.levels(), 3);
         assert!(crate::sampling::plan_frame(2, 2, &v.settings().sampling).is_ok());
     }
 

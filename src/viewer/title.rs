@@ -68,7 +68,8 @@ pub fn title_text(s: &RenderSettings, backend: &str, overlay: bool, stats: Optio
     let sampling = &s.sampling;
     let shape = sampling.shape();
     let (method, ss, levels) = (shape.method, shape.ss, shape.levels);
-    let mut t = format!("trisample — {} S={ss} τ={} L={levels}", method.name(), format_threshold(sampling.threshold));
+    let tau = crate::sampling::SamplingParams::from(sampling).threshold;
+    let mut t = format!("trisample — {} S={ss} τ={} L={levels}", method.name(), format_threshold(tau));
     t.push_str(&format!(" · {backend} · {}x{}", s.width, s.height));
     if let Some(st) = stats {
         t.push_str(&format!(" · {:.1} fps · GPU {:.2} ms · {:.2} rays/px", st.fps, st.gpu_ms, st.rays_per_pixel));
@@ -100,8 +101,8 @@ mod tests {
     #[test]
     fn title_names_the_settings_and_figures() {
         let mut s = RenderSettings { width: 96, height: 64, ..RenderSettings::default() };
-        s.sampling.method = Method::Tri;
-        s.sampling.threshold = 0.05;
+        let tri = crate::sampling::SamplingParams { method: Method::Tri, threshold: 0.05, ..Default::default() };
+        s.sampling = tri.settings().unwrap();
         let stats = TitleStats { fps: 12.34, gpu_ms: 5.678, rays_per_pixel: 2.5 };
         let t = title_text(&s, "rayquery", true, Some(&stats));
         for part in ["tri", "τ=0.0500", "L=3", "S=2", "rayquery", "96x64", "12.3 fps", "GPU 5.68 ms", "2.50 rays/px"] {
@@ -110,7 +111,7 @@ mod tests {
         assert!(t.contains("sample map") && !t.contains("temporal"));
         s.sampling.temporal = true;
         assert!(title_text(&s, "bvh", false, None).contains(" · temporal"));
-        s.sampling.method = Method::Classic;
+        s.sampling.scheme = crate::sampling::Scheme::Classic;
         let t = title_text(&s, "bvh", false, None);
         assert!(t.contains("classic S=1") && t.contains("L=1"), "{t}");
     }

@@ -21,15 +21,16 @@ use std::collections::HashMap;
 use common::*;
 use trisample::image_io::Rgba8Image;
 use trisample::render::{Frame, RenderSettings, Renderer};
-use trisample::sampling::{Method, SamplingSettings, Upscaler};
+use trisample::sampling::{Method, SamplingParams, Upscaler};
 use trisample::scene::cornell_box;
 
-fn settings(width: u32, height: u32, sampling: SamplingSettings) -> RenderSettings {
+fn settings(width: u32, height: u32, sampling: SamplingParams) -> RenderSettings {
+    let sampling = sampling.settings().unwrap_or_else(|e| panic!("{sampling:?}: {e:#}"));
     RenderSettings { width, height, light_samples: 2, sampling, ..RenderSettings::default() }
 }
 
-fn method(m: Method) -> SamplingSettings {
-    SamplingSettings { method: m, ..SamplingSettings::default() }
+fn method(m: Method) -> SamplingParams {
+    SamplingParams { method: m, ..SamplingParams::default() }
 }
 
 fn render(r: &mut Renderer, s: &RenderSettings, what: &str) -> Frame {

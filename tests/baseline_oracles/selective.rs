@@ -55,8 +55,7 @@ fn selective_at_an_intermediate_mask_is_classic_where_unflagged_and_full_supersa
         );
         for n in [4u32, 8, 16] {
             let what = format!("{backend:?} N={n}");
-            let sel =
-                |t: f32| SamplingSettings { selective_samples: n, mask_threshold: t, ..method(Method::Selective) };
+            let sel = |t: f32| SamplingParams { selective_samples: n, mask_threshold: t, ..method(Method::Selective) };
             let full = render(&mut r, &settings(w, h, sel(0.0)), &format!("{what}: full mask"));
             let part = render(&mut r, &settings(w, h, sel(THRESHOLD)), &format!("{what}: mask {THRESHOLD}"));
             let is = |f: &Frame, k: usize| {

@@ -48,7 +48,7 @@ impl LowRes {
         for &(y, oy) in &ys {
             for &(x, ox) in &xs {
                 let f = frames.entry((ox.to_bits(), oy.to_bits())).or_insert_with(|| {
-                    let s = SamplingSettings { offset: [ox, oy], ..method(Method::Classic) };
+                    let s = SamplingParams { offset: [ox, oy], ..method(Method::Classic) };
                     render(r, &settings(width, height, s), &format!("{what}: classic at offset ({ox}, {oy})"))
                 });
                 let k = (y * width + x) as usize;
@@ -154,7 +154,7 @@ fn bilinear_upscale_is_a_host_bilinear_resample_of_classic_frames_at_its_sample_
             let low = LowRes::trace(&mut r, w, h, scale, &what);
             assert_has_contrast(&low.radiance, &format!("{what}: the low-resolution oracle"));
             let oracle = host_bilinear(&low, w, h, scale);
-            let s = SamplingSettings { scale, upscaler: Upscaler::Bilinear, ..method(Method::Upscale) };
+            let s = SamplingParams { scale, upscaler: Upscaler::Bilinear, ..method(Method::Upscale) };
             let up = render(&mut r, &settings(w, h, s), &what);
             assert_eq!(up.stats.samples_traced, u64::from(low.width * low.height), "{what}: traced samples");
 
@@ -356,8 +356,8 @@ fn edge_upscale_radiance_is_the_bilinear_oracle_and_its_display_matches_it_where
             let what = format!("{backend:?} edge ×{scale} {w}x{h}");
             let low = LowRes::trace(&mut r, w, h, scale, &what);
             let oracle = host_bilinear(&low, w, h, scale);
-            let edge = render(&mut r, &settings(w, h, SamplingSettings { scale, ..method(Method::Upscale) }), &what);
-            let s = SamplingSettings { scale, upscaler: Upscaler::Bilinear, ..method(Method::Upscale) };
+            let edge = render(&mut r, &settings(w, h, SamplingParams { scale, ..method(Method::Upscale) }), &what);
+            let s = SamplingParams { scale, upscaler: Upscaler::Bilinear, ..method(Method::Upscale) };
             let bilinear = render(&mut r, &settings(w, h, s), &format!("{what}: bilinear"));
             // upscale.comp: "The radiance is always bilinear" — the edge upscaler only changes
             // the display image.
@@ -401,7 +401,7 @@ fn edge_upscale_radiance_is_the_bilinear_oracle_and_its_display_matches_it_where
             // pixels are only counted, and must be few.
             let easu = host_easu(&low, w, h, scale);
             let easu8: Vec<[u8; 3]> = easu.iter().map(|e| e.0).collect();
-            let twin = host_rcas(&easu8, w, h, SamplingSettings::default().sharpness);
+            let twin = host_rcas(&easu8, w, h, SamplingParams::default().sharpness);
             let tie_near = |x: u32, y: u32| {
                 [(0i64, 0i64), (0, -1), (0, 1), (-1, 0), (1, 0)].iter().any(|(dx, dy)| {
                     let nx = (i64::from(x) + dx).clamp(0, i64::from(w) - 1) as u32;

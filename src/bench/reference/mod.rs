@@ -13,7 +13,7 @@ pub use pattern::{Exact, ReferencePattern};
 
 use crate::image_io::Rgba8Image;
 use crate::render::{RenderSettings, Renderer};
-use crate::sampling::{Method, SamplingSettings};
+use crate::sampling::{SamplingSettings, Scheme};
 use crate::tonemap::display;
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
@@ -33,8 +33,7 @@ pub struct Reference {
 /// The settings every sub-frame of the reference of `s` renders with (before its offset):
 /// classic, one sample a pixel, no reuse; the method's own sampling settings play no part.
 pub fn frame_settings(s: &RenderSettings) -> RenderSettings {
-    let sampling = SamplingSettings { method: Method::Classic, ss: 1, levels: 1, ..SamplingSettings::default() };
-    RenderSettings { sampling, ..s.clone() }
+    RenderSettings { sampling: SamplingSettings::new(Scheme::Classic), ..s.clone() }
 }
 
 /// The cache key of a reference image.

@@ -1,17 +1,18 @@
-//! Recording the passes of the baselines (issue 12): fxaa, upscale (+ sharpen), checkerboard,
+//! Recording the passes of the baselines: fxaa, upscale (+ sharpen), checkerboard,
 //! selective supersampling. Each is compute in the same frame as the paper's methods, timed per
 //! pass, its rays counted like any trace.
 
-use super::{groups, max_groups_x, trace_push, FrameContext};
+use super::trace::push as trace_push;
+use super::{begin, groups, max_groups_x, FrameContext};
 use crate::gpu::Recorder;
 use crate::layout::{DispatchArgs, PostPush, OUTPUT_SCREEN, TRACE_CHECKER, TRACE_SAMPLES};
-use crate::sampling::{Post, Rows, Step};
+use crate::sampling::{Post, Rows, Scheme, Step, Upscale};
 use anyhow::{Context, Result};
 
 /// How the level-0 trace of a baseline writes its outputs: (BGRA display bytes, radiance too).
 /// fxaa and upscale trace into images their own pass reads (R, G, B order, radiance always);
 /// the others write the screen.
-pub(super) fn trace_output_flags(f: &FrameContext) -> (bool, bool) {
+pub(in crate::render) fn trace_output_flags(f: &FrameContext) -> (bool, bool) {
     match f.targets.plan.post {
         Post::Fxaa | Post::Upscale { .. } => (false, true),
         Post::Checkerboard => (f.bgra, true),
@@ -26,10 +27,15 @@ pub(super) fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result
         Post::Selective { samples } => samples,
         _ => 1,
     };
+    // The upscaler's factor and sharpness (unused by the other post passes).
+    let upscale = match s.sampling.scheme {
+        Scheme::Upscale(u) => u,
+        _ => Upscale::DEFAULT,
+    };
     let push = PostPush {
         screen: [s.width, s.height],
         source: [level.width, level.height],
-        scale: s.sampling.scale,
+        scale: upscale.scale,
         exposure: s.exposure,
         param: 0.0,
         mode: 0,
@@ -43,20 +49,20 @@ pub(super) fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result
     let screen = groups(s.width, s.height);
     match step {
         Step::Fxaa => {
-            rec.begin_pass("fxaa")?;
+            begin(rec, step)?;
             rec.dispatch(&p.fxaa, first()?, bytemuck::bytes_of(&push), screen);
         }
         Step::Upscale => {
             let edge = matches!(t.plan.post, Post::Upscale { edge: true });
-            rec.begin_pass("upscale")?;
+            begin(rec, step)?;
             rec.dispatch(&p.upscale, first()?, bytemuck::bytes_of(&PostPush { mode: edge as u32, ..push }), screen);
         }
         Step::Sharpen => {
-            rec.begin_pass("sharpen")?;
+            begin(rec, step)?;
             rec.dispatch(
                 &p.sharpen,
                 second()?,
-                bytemuck::bytes_of(&PostPush { param: s.sampling.sharpness, ..push }),
+                bytemuck::bytes_of(&PostPush { param: upscale.sharpness, ..push }),
                 screen,
             );
         }
@@ -67,11 +73,11 @@ pub(super) fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result
                 let (b, r) = trace_output_flags(f);
                 (b as u32, r as u32)
             };
-            rec.begin_pass("trace.level0")?;
+            begin(rec, step)?;
             rec.dispatch(&p.trace, &t.levels[0].trace_set, bytemuck::bytes_of(&tp), groups(level.width, level.height));
         }
         Step::Reconstruct => {
-            rec.begin_pass("reconstruct")?;
+            begin(rec, step)?;
             // It reads the traced radiance whether or not the frame reads it back.
             rec.dispatch(&p.reconstruct, first()?, bytemuck::bytes_of(&PostPush { write_radiance: 1, ..push }), screen);
         }
@@ -80,11 +86,11 @@ pub(super) fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result
             let empty = DispatchArgs { x: 0, y: 0, z: 1, count: 0 };
             rec.update(args, 0, bytemuck::cast_slice(&[empty, empty]));
             rec.barrier();
-            rec.begin_pass("mask.level1")?;
+            begin(rec, step)?;
             rec.dispatch(
                 &p.mask,
                 first()?,
-                bytemuck::bytes_of(&PostPush { param: s.sampling.mask_threshold, ..push }),
+                bytemuck::bytes_of(&PostPush { param: s.sampling.threshold().unwrap_or(0.0), ..push }),
                 screen,
             );
         }
@@ -92,16 +98,15 @@ pub(super) fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result
             let mut tp = trace_push(&level, 1, TRACE_SAMPLES, Rows::all(level.height), 0);
             tp.sample_count = samples;
             let args = t.args.as_ref().context("selective without dispatch arguments")?;
-            rec.begin_pass("trace.level1")?;
+            begin(rec, step)?;
             rec.dispatch_indirect(&p.trace, &t.levels[0].trace_set, bytemuck::bytes_of(&tp), args, 0);
         }
         Step::Combine => {
             let args = t.args.as_ref().context("selective without dispatch arguments")?;
-            rec.begin_pass("combine.level1")?;
+            begin(rec, step)?;
             rec.dispatch_indirect(&p.combine, second()?, bytemuck::bytes_of(&push), args, 16);
         }
         _ => anyhow::bail!("{step:?} is not a baseline's pass"),
     }
-    rec.end_pass();
     Ok(())
 }

@@ -1,0 +1,126 @@
+//! What a finished frame returns: its images and what it cost (counters per level, GPU time per
+//! pass).
+
+use super::pass::{pass_times, PassId, PassKind, PassTime};
+use crate::gpu::PassTiming;
+use crate::image_io::Rgba8Image;
+use crate::layout::Counters;
+use crate::sampling::CountedLevel;
+
+/// Counters and timing of one level.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct LevelStats {
+    pub level: u32,
+    pub width: u32,
+    pub height: u32,
+    pub samples: u64,
+    /// Samples whose rays were shot at this level (level 0: all).
+    pub traced: u64,
+    pub rays: u64,
+    /// GPU time of this level's passes (refinement with its decision, trace).
+    pub gpu_ms: f64,
+}
+
+/// What a frame cost.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct FrameStats {
+    /// The screen's size.
+    pub width: u32,
+    pub height: u32,
+    /// Total rays traced (primary, shadow, secondary), from GPU counters.
+    pub rays: u64,
+    /// Ray paths started (samples traced), from GPU counters.
+    pub samples_traced: u64,
+    /// Host time from recording the frame to having its results (with other frames in flight,
+    /// the latency of this one, not the loop's frame interval).
+    pub frame_ms: f64,
+    /// GPU time of each pass (strips of the same pass summed), from timestamps; empty when the
+    /// device has no timestamps (`gpu_timing` false).
+    pub passes: Vec<PassTime>,
+    pub gpu_timing: bool,
+    /// Coarsest first.
+    pub levels: Vec<LevelStats>,
+    /// GPU memory of the frame's sample stores (`sampling::memory`).
+    pub level_bytes: u64,
+}
+
+impl FrameStats {
+    /// Sum of every pass's GPU time.
+    pub fn gpu_ms(&self) -> f64 {
+        self.passes.iter().map(|p| p.gpu_ms).sum()
+    }
+
+    /// Sum of the trace passes' GPU time.
+    pub fn trace_ms(&self) -> f64 {
+        self.passes.iter().filter(|p| p.id.kind == PassKind::Trace).map(|p| p.gpu_ms).sum()
+    }
+}
+
+/// A rendered frame: the tone-mapped image, the linear radiance behind it, and its cost.
+pub struct Frame {
+    pub image: Rgba8Image,
+    /// Linear radiance per screen pixel (RGBA32F, A = 1).
+    pub hdr: Vec<[f32; 4]>,
+    pub stats: FrameStats,
+}
+
+/// What a submitted frame copies back to the host when it finishes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Readback {
+    /// The tone-mapped image.
+    pub display: bool,
+    /// The linear radiance.
+    pub radiance: bool,
+}
+
+impl Readback {
+    pub const NONE: Readback = Readback { display: false, radiance: false };
+    pub const DISPLAY: Readback = Readback { display: true, radiance: false };
+    pub const ALL: Readback = Readback { display: true, radiance: true };
+}
+
+/// A finished frame: its statistics and whatever it was asked to copy back.
+pub struct Finished {
+    pub stats: FrameStats,
+    pub image: Option<Rgba8Image>,
+    pub hdr: Option<Vec<[f32; 4]>>,
+}
+
+/// A frame's statistics from its levels' counters and its passes' timestamps (`timings`, one
+/// per pass of `passes` in order; empty without timestamps).
+pub(super) fn frame_stats(
+    levels: &[CountedLevel],
+    counters: &[Counters],
+    passes: &[PassId],
+    timings: &[PassTiming],
+    gpu_timing: bool,
+    frame_ms: f64,
+    level_bytes: u64,
+) -> FrameStats {
+    let ms: Vec<f64> = timings.iter().map(|t| t.gpu_ms).collect();
+    let passes = pass_times(passes, &ms);
+    let level_stats: Vec<LevelStats> = levels
+        .iter()
+        .enumerate()
+        .map(|(l, level)| LevelStats {
+            level: level.index,
+            width: level.width,
+            height: level.height,
+            samples: level.samples,
+            traced: u64::from(counters[l].samples),
+            rays: counters[l].rays(),
+            gpu_ms: passes.iter().filter(|p| p.id.level == Some(l as u32)).map(|p| p.gpu_ms).sum(),
+        })
+        .collect();
+    FrameStats {
+        width: 0,
+        height: 0,
+        rays: level_stats.iter().map(|l| l.rays).sum(),
+        samples_traced: level_stats.iter().map(|l| l.traced).sum(),
+        frame_ms,
+        passes,
+        gpu_timing,
+        levels: level_stats,
+        level_bytes,
+    }
+}

@@ -1,0 +1,252 @@
+//! The flat form of the sampling settings: one value for every parameter of every method. It is
+//! what the command line parses (each field is a flag), what the viewer's keys turn, and what
+//! JSON writes (`settings.frame.sampling`); [`SamplingParams::settings`] checks it and builds
+//! the typed [`SamplingSettings`], and `From<&SamplingSettings>` writes the typed form back with
+//! the defaults in the parameters its method does not read. Its errors name the flags.
+
+use super::scheme::{Adaptive, Grid, Scheme, Selective, Upscale};
+use super::{Coverage, Finest, Lattice, Method, Metric, Rule, SamplingSettings, TraceMode, Upscaler};
+use anyhow::{bail, Result};
+use clap::builder::{PossibleValuesParser, TypedValueParser};
+
+/// A clap parser for one of trisample's enums, from its list of values and their names: the
+/// spelling on the command line is each enum's `name()`, and the enums themselves know nothing
+/// of clap.
+pub fn named<T: Copy + Send + Sync + 'static>(
+    all: &'static [T],
+    name: fn(T) -> &'static str,
+) -> impl TypedValueParser<Value = T> {
+    PossibleValuesParser::new(all.iter().map(|&v| name(v)))
+        .map(move |s: String| *all.iter().find(|&&v| name(v) == s).expect("clap accepted only listed names"))
+}
+
+const A: Adaptive = Adaptive::DEFAULT;
+const U: Upscale = Upscale::DEFAULT;
+const SEL: Selective = Selective::DEFAULT;
+
+/// How a frame is sampled (the fields serialize in this order: a JSON contract).
+#[derive(clap::Args, Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SamplingParams {
+    /// Sampling method.
+    #[arg(long, value_parser = named(&Method::ALL, Method::name), default_value = Method::Classic.name())]
+    pub method: Method,
+    /// Supersampling factor S (power of two): the finest level has (W·S)×(H·S) samples.
+    #[arg(long, default_value_t = A.ss)]
+    pub ss: u32,
+    /// L: levels of quad / tri (level 0 traced in full; the coarsest grid may be 1x1).
+    #[arg(long, default_value_t = A.levels)]
+    pub levels: u32,
+    /// τ: refine where the contrast d >= τ (0 traces everything, inf nothing after level 0).
+    #[arg(long, default_value_t = A.threshold, allow_negative_numbers = true)]
+    pub threshold: f32,
+    /// Which coarse samples decide whether a fine sample is traced.
+    #[arg(long, value_parser = named(&Rule::ALL, Rule::name), default_value = A.rule.name())]
+    pub rule: Rule,
+    /// Pixel-centred levels, or nested ones whose coarse rays are reused.
+    #[arg(long, value_parser = named(&Lattice::ALL, Lattice::name), default_value = A.lattice.name())]
+    pub lattice: Lattice,
+    /// How refined levels find the samples to trace (compacted list + indirect dispatch, or a
+    /// thread per sample checking its flag).
+    #[arg(long, value_parser = named(&TraceMode::ALL, TraceMode::name), default_value = TraceMode::List.name())]
+    pub trace_mode: TraceMode,
+    /// A sub-pixel shift of every sample in screen pixels (not a flag: the reference sets it).
+    #[arg(skip)]
+    pub offset: [f32; 2],
+    /// Finest-level samples held in memory at once (the finest level is refined, traced and
+    /// resolved in strips of whole screen rows); 0: one screen's worth, W·H.
+    #[arg(long, default_value_t = 0)]
+    pub strip_samples: u64,
+    /// upscale: screen pixels per traced pixel along each axis (1 to 8; 1 is classic).
+    #[arg(long, default_value_t = U.scale)]
+    pub scale: f32,
+    /// upscale: bilinear, or edge (EASU edge-adaptive upsampling + RCAS sharpening).
+    #[arg(long, value_parser = named(&Upscaler::ALL, Upscaler::name), default_value = U.upscaler.name())]
+    pub upscaler: Upscaler,
+    /// upscale --upscaler edge: RCAS sharpening in stops, 0 (sharpest) to 2.
+    #[arg(long, default_value_t = U.sharpness)]
+    pub sharpness: f32,
+    /// selective: supersamples of each flagged pixel (4: rotated grid; 8 or 16: N-rooks).
+    #[arg(long, default_value_t = SEL.samples)]
+    pub selective_samples: u32,
+    /// selective: supersample the pixels whose contrast over their 8 neighbours is at least this
+    /// (0 all, inf none).
+    #[arg(long, default_value_t = SEL.mask_threshold, allow_negative_numbers = true)]
+    pub mask_threshold: f32,
+    /// quad: the finest level's pattern, the square lattice or the rotated grid (rgss; --ss 2).
+    /// Default: rgss for quad at --ss 2 (measured best), lattice otherwise.
+    #[arg(long, value_parser = named(&Finest::ALL, Finest::name))]
+    pub finest: Option<Finest>,
+    /// quad, tri: what decides refinement — colour contrast, geometric edges (object, normal,
+    /// depth), or both.
+    #[arg(long, value_parser = named(&Metric::ALL, Metric::name), default_value = A.metric.name())]
+    pub metric: Metric,
+    /// quad, tri: coverage for thin features — off, or thin (after each decision, every projected
+    /// triangle narrower than the level's spacing flags the samples within one spacing of it).
+    #[arg(long, value_parser = named(&Coverage::ALL, Coverage::name), default_value = A.coverage.name())]
+    pub coverage: Coverage,
+    /// Reuse across frames: jittered lattices, the previous frames reprojected by each pixel's
+    /// first-hit depth and blended in where they saw the same surface (classic, ssaa, rgss, quad,
+    /// tri).
+    #[arg(long)]
+    pub temporal: bool,
+    /// quad, tri: a temporally stable decision — a sample near one flagged on the frame before
+    /// stays flagged down to this share of τ (0: off; below 1).
+    #[arg(long, default_value_t = 0.0)]
+    pub hysteresis: f32,
+}
+
+impl Default for SamplingParams {
+    fn default() -> Self {
+        SamplingParams::from(&SamplingSettings::default())
+    }
+}
+
+impl From<&SamplingSettings> for SamplingParams {
+    /// The typed settings written flat: the parameters its method does not read take their
+    /// defaults.
+    fn from(s: &SamplingSettings) -> Self {
+        let a = s.adaptive().copied().unwrap_or(A);
+        let (u, sel) = match s.scheme {
+            Scheme::Upscale(u) => (u, SEL),
+            Scheme::Selective(sel) => (U, sel),
+            _ => (U, SEL),
+        };
+        let ss = match s.scheme {
+            Scheme::Ssaa { ss } => ss,
+            _ => a.ss,
+        };
+        SamplingParams {
+            method: s.method(),
+            ss,
+            levels: a.levels,
+            threshold: a.threshold,
+            rule: a.rule,
+            lattice: a.lattice,
+            trace_mode: s.trace_mode,
+            offset: s.offset,
+            strip_samples: s.strip_samples,
+            scale: u.scale,
+            upscaler: u.upscaler,
+            sharpness: u.sharpness,
+            selective_samples: sel.samples,
+            mask_threshold: sel.mask_threshold,
+            finest: Some(a.finest),
+            metric: a.metric,
+            coverage: a.coverage,
+            temporal: s.temporal,
+            hysteresis: s.hysteresis,
+        }
+    }
+}
+
+impl SamplingParams {
+    /// The finest pattern: the one given, else rgss for quad at S = 2 (measured best) and the
+    /// lattice otherwise.
+    pub fn finest(&self) -> Finest {
+        self.finest.unwrap_or_else(|| Finest::default_for(self.method, self.ss))
+    }
+
+    /// The typed settings, after every flag's value is checked (each flag is checked whatever the
+    /// method, so a mistyped value never passes silently) and the flags that belong to other
+    /// methods are refused.
+    pub fn settings(&self) -> Result<SamplingSettings> {
+        self.check_values()?;
+        self.check_combinations()?;
+        let scheme = match self.method {
+            Method::Classic => Scheme::Classic,
+            Method::Ssaa => Scheme::Ssaa { ss: self.ss },
+            Method::Rgss => Scheme::Rgss,
+            Method::Fxaa => Scheme::Fxaa,
+            Method::Checkerboard => Scheme::Checkerboard,
+            Method::Upscale => {
+                Scheme::Upscale(Upscale { scale: self.scale, upscaler: self.upscaler, sharpness: self.sharpness })
+            }
+            Method::Selective => {
+                Scheme::Selective(Selective { samples: self.selective_samples, mask_threshold: self.mask_threshold })
+            }
+            Method::Quad => Scheme::Adaptive(self.adaptive(Grid::Quad)),
+            Method::Tri => Scheme::Adaptive(self.adaptive(Grid::Tri)),
+        };
+        let s = SamplingSettings {
+            scheme,
+            temporal: self.temporal,
+            hysteresis: self.hysteresis,
+            trace_mode: self.trace_mode,
+            offset: self.offset,
+            strip_samples: self.strip_samples,
+        };
+        s.validate()?;
+        Ok(s)
+    }
+
+    fn adaptive(&self, grid: Grid) -> Adaptive {
+        Adaptive {
+            grid,
+            ss: self.ss,
+            levels: self.levels,
+            threshold: self.threshold,
+            rule: self.rule,
+            lattice: self.lattice,
+            finest: self.finest(),
+            metric: self.metric,
+            coverage: self.coverage,
+        }
+    }
+
+    fn check_values(&self) -> Result<()> {
+        if self.ss == 0 || !self.ss.is_power_of_two() || self.ss > 16 {
+            bail!("--ss {}: the supersampling factor must be a power of two from 1 to 16", self.ss);
+        }
+        if self.threshold.is_nan() || self.threshold < 0.0 {
+            bail!("--threshold {}: τ must be a number >= 0 (0 traces every sample, inf none)", self.threshold);
+        }
+        if self.levels == 0 {
+            bail!("--levels 0: at least one level is needed");
+        }
+        if !(self.scale.is_finite() && (1.0..=8.0).contains(&self.scale)) {
+            bail!("--scale {}: the upscale factor must be from 1 to 8", self.scale);
+        }
+        if !(self.sharpness.is_finite() && (0.0..=2.0).contains(&self.sharpness)) {
+            bail!("--sharpness {}: RCAS sharpness is in stops, from 0 (sharpest) to 2", self.sharpness);
+        }
+        if ![4, 8, 16].contains(&self.selective_samples) {
+            bail!("--selective-samples {}: 4 (rotated grid), 8 or 16 (N-rooks)", self.selective_samples);
+        }
+        if !(0.0..1.0).contains(&self.hysteresis) {
+            bail!(
+                "--hysteresis {}: the share of τ a recently refined sample stays refined down to, from 0 (off) \
+                 to below 1",
+                self.hysteresis
+            );
+        }
+        if self.mask_threshold.is_nan() || self.mask_threshold < 0.0 {
+            bail!("--mask-threshold {}: must be a number >= 0 (0 flags every pixel, inf none)", self.mask_threshold);
+        }
+        Ok(())
+    }
+
+    fn check_combinations(&self) -> Result<()> {
+        if self.finest() == Finest::Rgss && !(self.method == Method::Quad && self.ss == 2) {
+            bail!(
+                "--finest rgss with --method {} --ss {}: the rotated grid is 2×2 samples a pixel on the square \
+                 grid (--method quad --ss 2)",
+                self.method.name(),
+                self.ss
+            );
+        }
+        if self.coverage == Coverage::Thin && !self.method.is_adaptive() {
+            bail!(
+                "--coverage thin with --method {}: coverage flags the samples of the adaptive methods' levels \
+                 (--method quad or tri)",
+                self.method.name()
+            );
+        }
+        if self.temporal && !self.method.supports_temporal() {
+            bail!(
+                "--temporal with --method {}: reuse across frames is for classic, ssaa, rgss, quad and tri",
+                self.method.name()
+            );
+        }
+        Ok(())
+    }
+}
