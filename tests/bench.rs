@@ -184,6 +184,9 @@ fn bench_writes_json_csv_and_plots() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    // Field by field against docs/OUTPUT.md (timing.passes is keyed by pass name).
+    contract::check("results.json", &contract::json_paths(&v, &["runs[].timing.passes"]), true);
+    contract::check_csv("results.csv", &std::fs::read_to_string(out.join("results.csv")).unwrap());
     for key in [
         "device",
         "driver",

@@ -3,6 +3,9 @@
 
 use std::process::{Command, Output};
 
+#[path = "common/contract.rs"]
+mod contract;
+
 fn trisample(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_trisample")).args(args).output().expect("run trisample")
 }
@@ -67,6 +70,9 @@ fn render_json_has_the_contract_fields() {
     ] {
         assert!(v.get(key).is_some(), "missing '{key}' in {v}");
     }
+    // Field by field against docs/OUTPUT.md: a single frame writes every field but --path's and
+    // the budget's.
+    contract::check("render --json", &contract::json_paths(&v, &[]), false);
     assert_eq!(v["backend"], "bvh");
     assert_eq!(v["method"], "tri");
     let levels = v["levels"].as_array().unwrap();

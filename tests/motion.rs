@@ -220,6 +220,11 @@ fn render_path_writes_a_numbered_sequence() {
         ]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        // Every documented field, and with --path its own (the budget's absent).
+        let mut seen = contract::json_paths(&v, &[]);
+        contract::check_subset("render --json", &seen);
+        seen.retain(|p| !p.starts_with("path") && !p.starts_with("frames"));
+        contract::check("render --json", &seen, false);
         assert_eq!(v["path"]["frames"], 3);
         assert_eq!(v["validation_messages"], 0);
         let frames = v["frames"].as_array().unwrap();
@@ -410,6 +415,10 @@ fn bench_path_writes_every_file_and_field() {
     assert_eq!(runs[1]["ray_ratio_ssaa"], 1.0);
     assert_eq!(runs[2]["ray_ratio_rgss"], 1.0);
     let csv = std::fs::read_to_string(d.join("temporal.csv")).unwrap();
+    // Field by field against docs/OUTPUT.md (with --decision-churn: its optional fields too).
+    contract::check("temporal.json", &contract::json_paths(&v, &[]), true);
+    contract::check_csv("temporal.csv", &csv);
+    contract::check_csv("temporal_frames.csv", &std::fs::read_to_string(d.join("temporal_frames.csv")).unwrap());
     let lines: Vec<&str> = csv.lines().collect();
     let header = columns::<TemporalRow>();
     assert_eq!(lines[0], header.join(","));

@@ -441,6 +441,9 @@ fn bench_suite_writes_every_file_and_field() {
         }
     }
     let csv = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    // Field by field against docs/OUTPUT.md.
+    contract::check("summary.json", &contract::json_paths(&s, &[]), true);
+    contract::check_csv("summary.csv", &csv);
     let lines: Vec<&str> = csv.lines().collect();
     assert!(lines[0].starts_with("scene,curve,method,adaptive,pareto,pareto_rays,baseline,metric,tolerance"));
     assert_eq!(lines.len(), 1 + methods.len() * 2 * 9);

@@ -1,7 +1,7 @@
 //! `trisample render` and `trisample info`.
 
 use super::args::{FrameArgs, GpuArgs, PathArgs, SamplingArgs, DEFAULT_PATH_FRAMES};
-use super::render_json::{ExposureRecord, FrameRecord, PathFrameRecord, PathRecord};
+use super::render_json::{ExposureRecord, FrameRecord, LoadedJson, PathFrameRecord, PathRecord};
 use super::scene::SceneArgs;
 use crate::bench::budget::{choose, Choice, Goal};
 use crate::gpu::Gpu;
@@ -82,9 +82,20 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     settings.exposure = super::scene::choose_exposure(args.frame.exposure, &loaded.scene);
     let mut renderer = Renderer::new(&args.gpu.desc(), args.frame.backend, loaded.scene.clone())?;
     let budget = choose_budget(&mut renderer, &mut settings, args)?;
+    // What the file brought and how it was lit and exposed: in the JSON of a frame and of a path.
+    let loaded_json = LoadedJson {
+        ignored: loaded.ignored.clone(),
+        lighting: loaded.lighting.clone(),
+        exposure: ExposureRecord {
+            value: settings.exposure,
+            auto: args.frame.exposure.is_none(),
+            metered_lux: exposure.illuminance,
+            rig_lux: exposure.reference,
+        },
+    };
     let camera = renderer.scene().camera.clone();
     if let Some((path, frames)) = args.path.camera_path(&camera, |_| DEFAULT_PATH_FRAMES)? {
-        return render_path(&mut renderer, &settings, args, &path, frames, budget);
+        return render_path(&mut renderer, &settings, args, &path, frames, (budget, loaded_json));
     }
     let frame = match &args.sample_map {
         Some(path) => {
@@ -97,18 +108,8 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     crate::image_io::save_frame(&frame.image, &frame.hdr, &args.out)?;
     let validation = renderer.gpu().validation().count();
     if args.gpu.json {
-        let record = FrameRecord {
-            ignored: Some(loaded.ignored.clone()),
-            lighting: Some(loaded.lighting.clone()),
-            exposure: Some(ExposureRecord {
-                value: settings.exposure,
-                auto: args.frame.exposure.is_none(),
-                metered_lux: exposure.illuminance,
-                rig_lux: exposure.reference,
-            }),
-            budget,
-            ..FrameRecord::of(&renderer, &settings, &frame, validation)
-        };
+        let record = FrameRecord { budget, ..FrameRecord::of(&renderer, &settings, &frame, validation) }
+            .with_loaded(loaded_json);
         println!("{}", serde_json::to_string_pretty(&record)?);
     } else {
         if let Some(b) = &budget {
@@ -163,7 +164,7 @@ fn render_path(
     args: &RenderArgs,
     path: &crate::scene::path::CameraPath,
     frames: usize,
-    budget: Option<Choice>,
+    (budget, loaded): (Option<Choice>, LoadedJson),
 ) -> Result<()> {
     use crate::gpu::FRAMES_IN_FLIGHT;
     use crate::render::Readback;
@@ -245,7 +246,8 @@ fn render_path(
             path: Some(PathRecord { name: path.name(), frames }),
             frames: Some(records),
             ..FrameRecord::of(r, settings, &last, validation)
-        };
+        }
+        .with_loaded(loaded);
         println!("{}", serde_json::to_string_pretty(&record)?);
     }
     if args.gpu.validate && validation > 0 {

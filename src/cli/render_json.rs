@@ -43,7 +43,7 @@ pub struct FrameRecord {
     pub features: ShadingFeatures,
     pub validation_messages: u64,
     pub version: &'static str,
-    /// A single frame: what the file brought that was ignored, the lighting and the exposure.
+    /// What the file brought that was ignored, the lighting and the exposure.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ignored: Option<Vec<String>>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -68,7 +68,14 @@ fn threshold<S: serde::Serializer>(t: &f32, s: S) -> Result<S::Ok, S::Error> {
     }
 }
 
-/// The exposure a single frame used and how it was found.
+/// What the loaded scene brought: what was ignored, the lighting, the exposure.
+pub struct LoadedJson {
+    pub ignored: Vec<String>,
+    pub lighting: Lighting,
+    pub exposure: ExposureRecord,
+}
+
+/// The exposure the frames used and how it was found.
 #[derive(Serialize)]
 pub struct ExposureRecord {
     pub value: f32,
@@ -123,6 +130,11 @@ impl PathFrameRecord {
 }
 
 impl FrameRecord {
+    /// With what the loaded scene brought.
+    pub fn with_loaded(self, l: LoadedJson) -> FrameRecord {
+        FrameRecord { ignored: Some(l.ignored), lighting: Some(l.lighting), exposure: Some(l.exposure), ..self }
+    }
+
     /// The record of frame `f` rendered by `r` with `s` (the optional parts unset).
     pub fn of(r: &Renderer, s: &RenderSettings, f: &Frame, validation_messages: u64) -> FrameRecord {
         let p = SamplingParams::from(&s.sampling);

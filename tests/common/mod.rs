@@ -1,6 +1,8 @@
 //! Helpers shared by the GPU tests: small frames of the built-in scenes on either back-end.
 #![allow(dead_code)]
 
+pub mod contract;
+
 use trisample::gpu::GpuDesc;
 use trisample::image_io::Rgba8Image;
 use trisample::render::{BackendChoice, Frame, RenderSettings, Renderer};
