@@ -4,6 +4,7 @@
 use std::process::{Command, Output};
 
 #[path = "common/contract.rs"]
+#[allow(dead_code)] // cli.rs checks render --json only
 mod contract;
 
 fn trisample(args: &[&str]) -> Output {
