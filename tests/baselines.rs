@@ -1,4 +1,4 @@
-//! The methods users pick instead of supersampling (issue 12): fxaa, upscale (bilinear and edge),
+//! The methods users pick instead of supersampling: fxaa, upscale (bilinear and edge),
 //! checkerboard and selective supersampling, on both back-ends, with the limits that pin each one
 //! down.
 

@@ -1,4 +1,4 @@
-//! Coverage for thin features (issue 13, part 3; `--coverage thin`): the GPU pass flags what its
+//! Coverage for thin features (`--coverage thin`): the GPU pass flags what its
 //! host twin flags, it only ever adds flags, and on the thin-feature scene it misses fewer
 //! features than the decision alone.
 

@@ -1,4 +1,4 @@
-//! The lean frame (issue 10): memory that follows the screen (the documented `level_bytes`
+//! The lean frame: memory that follows the screen (the documented `level_bytes`
 //! formula, strips of the finest level that do not change the image), frames in flight that are
 //! deterministic and really overlap (finishing one does not wait for the next), a trace list
 //! longer than one indirect dispatch row of workgroups, and descriptor bindings that come from the

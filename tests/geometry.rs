@@ -1,4 +1,4 @@
-//! Geometry-aware decisions (issue 13, `--metric geometry|both`): the GPU decision pass against
+//! Geometry-aware decisions (`--metric geometry|both`): the GPU decision pass against
 //! its host twin (sampling/geometry.rs) and against the definition on hand-made hits, the hits
 //! refinement hands down to interpolated coarse samples, and a silhouette only geometry can see.
 

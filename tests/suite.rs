@@ -1,4 +1,4 @@
-//! The bench suite (issue 12): its scenes render on both back-ends and read back from their
+//! The bench suite: its scenes render on both back-ends and read back from their
 //! committed glTF files; the thin features are there in a high-rate render; `bench --suite`
 //! writes every file and field; missed features on a real frame, with the GPU edge mask checked
 //! against a host twin by materials.

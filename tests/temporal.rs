@@ -1,4 +1,4 @@
-//! Reuse across frames (issue 14, `--temporal`): a still camera converges toward the SSAA 8×8
+//! Reuse across frames (`--temporal`): a still camera converges toward the SSAA 8×8
 //! reference over the jittered lattices; the first frame after a reset is the frame alone (at its
 //! jitter); behind a moving edge the output is this frame's alone wherever the reprojection twin
 //! rejects history; a temporal path is deterministic and validation-clean on both back-ends; the
