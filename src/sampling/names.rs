@@ -151,20 +151,3 @@ fn finite_or_string<S: serde::Serializer>(v: &f32, s: S) -> Result<S::Ok, S::Err
         s.serialize_str(&threshold_name(*v))
     }
 }
-
-/// The CSV key columns, in order (every results CSV starts with them).
-pub const KEY_COLUMNS: [&str; 13] = [
-    "method",
-    "rule",
-    "lattice",
-    "levels",
-    "ss",
-    "threshold",
-    "scale",
-    "upscaler",
-    "selective_samples",
-    "finest",
-    "metric",
-    "coverage",
-    "temporal",
-];
