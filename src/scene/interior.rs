@@ -250,10 +250,56 @@ impl Builder {
     }
 }
 
+/// Half extents of the courtyard (walls at ±HX, ±HZ).
+const HX: f32 = 16.0;
+const HZ: f32 = 9.0;
+/// The upper gallery's floor height, and the walls' height.
+const STOREY: f32 = 5.0;
+const TOP: f32 = 11.0;
+/// Arcades at z = ±GALLERY.
+const GALLERY: f32 = 6.0;
+
 /// The interior (module docs).
 pub fn interior_scene() -> Scene {
+    // Columns, arch springings and lanterns share one row of x positions.
+    let xs: Vec<f32> = (0..9).map(|i| -14.0 + 3.5 * i as f32).collect();
+    let (planters, leaves) = planters_and_foliage();
+    let (shades, bronze, mut lights) = lanterns(&xs);
+    let sun_dir = Vec3::new(0.45, -0.75, 0.35).normalize();
+    lights.push(PunctualLight::directional(sun_dir, Vec3::new(1.0, 0.93, 0.82), 3.0));
+    let meshes = vec![
+        arcades(&xs).mesh("arcades", 2),
+        floor().mesh("floor", 0),
+        walls(),
+        banners(&xs).mesh("banners", 3),
+        leaves.mesh("foliage", 4),
+        planters.mesh("planters", 5),
+        shades.mesh("lantern_shades", 6),
+        bronze.mesh("lantern_rods", 7),
+    ];
+    let instances = (0..meshes.len() as u32).map(|mesh| Instance { mesh, transform: Mat4::IDENTITY }).collect();
+    Scene {
+        name: "interior".into(),
+        meshes,
+        instances,
+        materials: materials(),
+        camera: Camera {
+            eye: Vec3::new(-14.0, 2.0, 2.5),
+            target: Vec3::new(4.0, 3.5, -1.0),
+            up: Vec3::Y,
+            fov_y_deg: 60.0,
+        },
+        background: Vec3::new(0.35, 0.45, 0.65),
+        punctual_lights: lights,
+        textures: textures(),
+        sky: None,
+    }
+}
+
+/// The materials, by the index the meshes use; textures by their index in [`textures`].
+fn materials() -> Vec<Material> {
     let tex = |t: u32| Some(TextureRef::new(t));
-    let materials = vec![
+    vec![
         Material { base_color_texture: tex(0), ..Material::diffuse("stone_floor", Vec3::ONE) },
         Material { base_color_texture: tex(1), normal_texture: tex(2), ..Material::diffuse("brick", Vec3::ONE) },
         Material { base_color_texture: tex(3), ..Material::diffuse("marble", Vec3::ONE) },
@@ -266,34 +312,47 @@ pub fn interior_scene() -> Scene {
         Material::diffuse("planter", Vec3::new(0.35, 0.22, 0.14)),
         Material { emittance: Vec3::new(8.0, 6.0, 3.5), ..Material::diffuse("lantern_shade", Vec3::splat(0.9)) },
         Material { reflectance: 0.9, roughness: 0.35, ..Material::diffuse("bronze", Vec3::new(0.7, 0.45, 0.25)) },
-    ];
-    let (hx, hz) = (16.0f32, 9.0f32); // half extents of the courtyard (walls at ±hx, ±hz)
-    let (storey, top) = (5.0f32, 11.0f32);
-    let gallery = 6.0f32; // arcades at z = ±gallery
+    ]
+}
 
+/// The courtyard's stone floor and the upper galleries' slabs.
+fn floor() -> Builder {
     let mut floor = Builder::default();
-    floor.quad(Vec3::new(-hx, 0.0, hz), Vec3::X * 2.0 * hx, Vec3::NEG_Z * 2.0 * hz, 0.5);
+    floor.quad(Vec3::new(-HX, 0.0, HZ), Vec3::X * 2.0 * HX, Vec3::NEG_Z * 2.0 * HZ, 0.5);
     // Upper gallery floors (slabs) and their undersides.
     for s in [-1.0f32, 1.0] {
-        let (z0, z1) = if s > 0.0 { (gallery - 0.4, hz) } else { (-hz, -gallery + 0.4) };
-        floor.cuboid(Vec3::new(-hx, storey - 0.3, z0), Vec3::new(hx, storey, z1), 0.5);
+        let (z0, z1) = if s > 0.0 { (GALLERY - 0.4, HZ) } else { (-HZ, -GALLERY + 0.4) };
+        floor.cuboid(Vec3::new(-HX, STOREY - 0.3, z0), Vec3::new(HX, STOREY, z1), 0.5);
     }
+    floor
+}
+
+/// The four brick walls and the parapets, with tangents for the brick normal map.
+fn walls() -> Mesh {
     let mut walls = Builder::default();
-    walls.quad(Vec3::new(-hx, 0.0, -hz), Vec3::X * 2.0 * hx, Vec3::Y * top, 0.25); // back (+z facing)
-    walls.quad(Vec3::new(hx, 0.0, hz), Vec3::NEG_X * 2.0 * hx, Vec3::Y * top, 0.25); // front
-    walls.quad(Vec3::new(-hx, 0.0, hz), Vec3::NEG_Z * 2.0 * hz, Vec3::Y * top, 0.25); // left
-    walls.quad(Vec3::new(hx, 0.0, -hz), Vec3::Z * 2.0 * hz, Vec3::Y * top, 0.25); // right
-                                                                                  // Parapets above the arcades.
+    walls.quad(Vec3::new(-HX, 0.0, -HZ), Vec3::X * 2.0 * HX, Vec3::Y * TOP, 0.25); // back (+z facing)
+    walls.quad(Vec3::new(HX, 0.0, HZ), Vec3::NEG_X * 2.0 * HX, Vec3::Y * TOP, 0.25); // front
+    walls.quad(Vec3::new(-HX, 0.0, HZ), Vec3::NEG_Z * 2.0 * HZ, Vec3::Y * TOP, 0.25); // left
+    walls.quad(Vec3::new(HX, 0.0, -HZ), Vec3::Z * 2.0 * HZ, Vec3::Y * TOP, 0.25); // right
+
+    // Parapets above the arcades.
     for s in [-1.0f32, 1.0] {
-        let z = s * (gallery - 0.2);
-        walls.cuboid(Vec3::new(-hx, top - 1.2, z - 0.2), Vec3::new(hx, top - 0.4, z + 0.2), 0.25);
+        let z = s * (GALLERY - 0.2);
+        walls.cuboid(Vec3::new(-HX, TOP - 1.2, z - 0.2), Vec3::new(HX, TOP - 0.4, z + 0.2), 0.25);
     }
+    let mut walls = walls.mesh("walls", 1);
+    walls.tangents = generate_tangents(&walls, &walls.uvs.clone());
+    walls
+}
+
+/// Two storeys of arcades on each long side: columns on plinths and capitals at `xs`, arches
+/// between them.
+fn arcades(xs: &[f32]) -> Builder {
     let mut stone = Builder::default();
-    let xs: Vec<f32> = (0..9).map(|i| -14.0 + 3.5 * i as f32).collect();
     for s in [-1.0f32, 1.0] {
-        let z = s * gallery;
-        for (level, (y0, h)) in [(0.0f32, 2.6f32), (storey, 2.6)].into_iter().enumerate() {
-            for &x in &xs {
+        let z = s * GALLERY;
+        for (level, (y0, h)) in [(0.0f32, 2.6f32), (STOREY, 2.6)].into_iter().enumerate() {
+            for &x in xs {
                 stone.column(Vec3::new(x, y0 + 0.3, z), 0.3, h, 64, 52);
                 stone.cuboid(Vec3::new(x - 0.45, y0, z - 0.45), Vec3::new(x + 0.45, y0 + 0.3, z + 0.45), 1.0);
                 stone.cuboid(
@@ -309,11 +368,22 @@ pub fn interior_scene() -> Scene {
             let _ = level;
         }
     }
+    stone
+}
+
+/// A banner between each pair of columns, hanging from the parapets, alternating sides.
+fn banners(xs: &[f32]) -> Builder {
     let mut banners = Builder::default();
     for (k, &x) in xs.windows(2).map(|w| (w[0] + w[1]) * 0.5).collect::<Vec<_>>().iter().enumerate() {
-        let z = if k % 2 == 0 { gallery - 0.45 } else { -(gallery - 0.45) };
-        banners.banner(Vec3::new(x, top - 1.3, z), 1.2, 4.0, 32, 16);
+        let z = if k % 2 == 0 { GALLERY - 0.45 } else { -(GALLERY - 0.45) };
+        banners.banner(Vec3::new(x, TOP - 1.3, z), 1.2, 4.0, 32, 16);
     }
+    banners
+}
+
+/// Ten planters down the courtyard's middle and their foliage: alpha-masked leaf cards.
+/// Returns (planters, leaves).
+fn planters_and_foliage() -> (Builder, Builder) {
     let mut leaves = Builder::default();
     let mut planters = Builder::default();
     for i in 0..10 {
@@ -334,46 +404,22 @@ pub fn interior_scene() -> Scene {
     for uv in &mut leaves.uvs {
         *uv = uv.clamp(Vec2::ZERO, Vec2::ONE);
     }
+    (planters, leaves)
+}
+
+/// A lantern at every other column, in front of the arcades on alternating sides: an emissive
+/// shade on a bronze rod from the gallery above, and the point light inside it. Returns
+/// (shades, rods, lights).
+fn lanterns(xs: &[f32]) -> (Builder, Builder, Vec<PunctualLight>) {
     let mut shades = Builder::default();
     let mut bronze = Builder::default();
     let mut lights = Vec::new();
     for (k, &x) in xs.iter().step_by(2).enumerate() {
-        let z = if k % 2 == 0 { gallery + 1.2 } else { -(gallery + 1.2) };
+        let z = if k % 2 == 0 { GALLERY + 1.2 } else { -(GALLERY + 1.2) };
         let p = Vec3::new(x, 3.2, z);
         shades.cuboid(p - Vec3::splat(0.18), p + Vec3::splat(0.18), 1.0);
-        bronze.cuboid(p + Vec3::new(-0.03, 0.18, -0.03), Vec3::new(x + 0.03, storey - 0.3, z + 0.03), 1.0);
+        bronze.cuboid(p + Vec3::new(-0.03, 0.18, -0.03), Vec3::new(x + 0.03, STOREY - 0.3, z + 0.03), 1.0);
         lights.push(PunctualLight::point(p - Vec3::Y * 0.25, Vec3::new(1.0, 0.8, 0.55), 3.0));
     }
-    let sun_dir = Vec3::new(0.45, -0.75, 0.35).normalize();
-    lights.push(PunctualLight::directional(sun_dir, Vec3::new(1.0, 0.93, 0.82), 3.0));
-
-    let mut walls = walls.mesh("walls", 1);
-    walls.tangents = generate_tangents(&walls, &walls.uvs.clone());
-    let meshes = vec![
-        stone.mesh("arcades", 2),
-        floor.mesh("floor", 0),
-        walls,
-        banners.mesh("banners", 3),
-        leaves.mesh("foliage", 4),
-        planters.mesh("planters", 5),
-        shades.mesh("lantern_shades", 6),
-        bronze.mesh("lantern_rods", 7),
-    ];
-    let instances = (0..meshes.len() as u32).map(|mesh| Instance { mesh, transform: Mat4::IDENTITY }).collect();
-    Scene {
-        name: "interior".into(),
-        meshes,
-        instances,
-        materials,
-        camera: Camera {
-            eye: Vec3::new(-14.0, 2.0, 2.5),
-            target: Vec3::new(4.0, 3.5, -1.0),
-            up: Vec3::Y,
-            fov_y_deg: 60.0,
-        },
-        background: Vec3::new(0.35, 0.45, 0.65),
-        punctual_lights: lights,
-        textures: textures(),
-        sky: None,
-    }
+    (shades, bronze, lights)
 }

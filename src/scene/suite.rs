@@ -1,4 +1,4 @@
-//! The bench suite's scenes (issue 12): the Cornell box and the checkerboard, and three scenes
+//! The bench suite's scenes: the Cornell box and the checkerboard, and three scenes
 //! built to defeat adaptive sampling, each small enough to render on lavapipe at 512² in seconds.
 //!
 //! - [`thin_scene`] (`thin`): the Cornell box without its blocks, with dark wires (horizontal,

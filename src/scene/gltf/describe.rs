@@ -2,7 +2,7 @@
 //! loaded (an extension trisample cannot honour, broken binary data), so the user still learns
 //! what is in it, next to why it does not render.
 
-use super::data;
+use super::glb;
 use std::fmt;
 use std::path::Path;
 
@@ -51,7 +51,7 @@ pub fn describe_file(path: &Path) -> FileSummary {
         }
     };
     let expect_glb = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("glb"));
-    let json = match data::split_container(&bytes, expect_glb) {
+    let json = match glb::split_container(&bytes, expect_glb) {
         Ok(c) => c.json,
         Err(e) => {
             out.unreadable = Some(format!("{e:#}"));
