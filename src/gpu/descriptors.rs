@@ -6,7 +6,8 @@
 use super::accel::AccelStruct;
 use super::context::{Gpu, Shared};
 use super::pipeline::ComputePipeline;
-use super::resources::{Buffer, Image, Sampler};
+use super::resources::{Buffer, Image};
+use super::samplers::Sampler;
 use super::VkContext;
 use anyhow::{bail, Result};
 use ash::vk;

@@ -12,7 +12,9 @@ mod descriptors;
 mod pipeline;
 mod reflect;
 mod resources;
+mod samplers;
 mod swapchain;
+mod textures;
 mod validation;
 
 use ash::vk;
@@ -24,10 +26,8 @@ pub use descriptors::{Binding, DescriptorSet, SAMPLED_ARRAY_LEN};
 pub use gpu_allocator::MemoryLocation;
 pub use pipeline::{ComputePipeline, ComputePipelineDesc};
 pub use reflect::{reflect_bindings, ReflectedBinding};
-pub use resources::{
-    full_mip_chain, Buffer, BufferDesc, BufferUsage, Filter, Format, Image, ImageDesc, ImageUsage, Sampler,
-    SamplerInfo, Wrap,
-};
+pub use resources::{full_mip_chain, Buffer, BufferDesc, BufferUsage, Format, Image, ImageDesc, ImageUsage};
+pub use samplers::{Filter, Sampler, SamplerInfo, Wrap};
 pub use swapchain::{
     surface_instance_extensions, swapchain_device_extensions, PresentTarget, Presented, Swapchain, FRAMES_IN_FLIGHT,
 };

@@ -1,4 +1,5 @@
-//! Buffers and images with their memory, created from plain descriptions.
+//! Buffers and images with their memory, created from plain descriptions (samplers live in
+//! samplers.rs, texture arrays and their upload in textures.rs).
 
 use super::context::{Gpu, Shared};
 use super::VkContext;
@@ -174,18 +175,6 @@ pub fn full_mip_chain(width: u32, height: u32) -> u32 {
     32 - width.max(height).max(1).leading_zeros()
 }
 
-/// A sampler (see [`SamplerInfo`]).
-pub struct Sampler {
-    pub raw: vk::Sampler,
-    shared: Arc<Shared>,
-}
-
-impl Drop for Sampler {
-    fn drop(&mut self) {
-        unsafe { self.shared.device.destroy_sampler(self.raw, None) };
-    }
-}
-
 pub struct Image {
     pub raw: vk::Image,
     pub view: vk::ImageView,
@@ -314,7 +303,7 @@ impl Gpu {
     }
 
     /// An image of `layers` array layers seen through a view of `view_type`.
-    fn create_image_layers(
+    pub(super) fn create_image_layers(
         &self,
         desc: &ImageDesc,
         layers: u32,
@@ -324,6 +313,26 @@ impl Gpu {
         if desc.width == 0 || desc.height == 0 {
             bail!("image '{}': size {}x{} is empty", desc.name, desc.width, desc.height);
         }
+        let mut image = self.create_bound_image(desc, layers)?;
+        let view_info = vk::ImageViewCreateInfo::default()
+            .image(image.raw)
+            .view_type(view_type)
+            .format(desc.format.vk())
+            .subresource_range(layer_range(0, desc.mip_levels.max(1), layers.max(1)));
+        image.view = unsafe { self.device().create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
+        self.name(image.raw, desc.name);
+        self.name(image.view, &format!("{}.view", desc.name));
+        if !to_general {
+            return Ok(image); // a texture: create_texture sets its layouts
+        }
+        self.transition_to_general(image.raw, desc.mip_levels.max(1))?;
+        Ok(image)
+    }
+
+    /// The image of `desc` with `layers` array layers and its device-local memory bound, but no
+    /// view yet. From the allocation on, the returned `Image` owns image and memory, so a failure
+    /// after this (binding here, the view in the caller) frees both when it drops.
+    fn create_bound_image(&self, desc: &ImageDesc, layers: u32) -> Result<Image> {
         let dev = self.device();
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
@@ -347,7 +356,7 @@ impl Gpu {
             }
         };
         let (memory, offset) = unsafe { (allocation.memory(), allocation.offset()) };
-        let mut image = Image {
+        let image = Image {
             raw,
             view: vk::ImageView::null(),
             width: desc.width,
@@ -361,21 +370,16 @@ impl Gpu {
         unsafe { dev.bind_image_memory(raw, memory, offset) }
             .vk("vkBindImageMemory")
             .with_context(|| format!("image '{}' ({}x{})", desc.name, desc.width, desc.height))?;
-        let view_info = vk::ImageViewCreateInfo::default()
-            .image(raw)
-            .view_type(view_type)
-            .format(desc.format.vk())
-            .subresource_range(layer_range(0, desc.mip_levels.max(1), layers.max(1)));
-        image.view = unsafe { dev.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
-        self.name(raw, desc.name);
-        self.name(image.view, &format!("{}.view", desc.name));
-        if !to_general {
-            return Ok(image); // a texture: create_texture sets its layouts
-        }
+        Ok(image)
+    }
+
+    /// Moves all `mip_levels` of a new image from UNDEFINED to GENERAL, the one layout a storage
+    /// image keeps for its whole life: shaders and transfers may then read and write it alike.
+    fn transition_to_general(&self, raw: vk::Image, mip_levels: u32) -> Result<()> {
         self.one_shot("image layout", |dev, cmd| unsafe {
             let barrier = image_barrier(
                 raw,
-                mip_range(0, desc.mip_levels.max(1)),
+                mip_range(0, mip_levels),
                 (vk::ImageLayout::UNDEFINED, vk::ImageLayout::GENERAL),
                 vk::AccessFlags::empty(),
                 vk::AccessFlags::SHADER_READ
@@ -392,244 +396,7 @@ impl Gpu {
                 &[],
                 &[barrier],
             );
-        })?;
-        Ok(image)
-    }
-}
-
-impl Gpu {
-    /// A trilinear, REPEAT-wrapping sampler over all mip levels.
-    pub fn create_sampler(&self, name: &str) -> Result<Sampler> {
-        self.create_sampler_with(name, &SamplerInfo::default())
-    }
-
-    /// A sampler with the given wrap modes and filters (`mipmap: None` samples level 0 only).
-    pub fn create_sampler_with(&self, name: &str, s: &SamplerInfo) -> Result<Sampler> {
-        let info = vk::SamplerCreateInfo::default()
-            .mag_filter(s.mag.vk())
-            .min_filter(s.min.vk())
-            .mipmap_mode(s.mipmap.unwrap_or(Filter::Nearest).vk_mipmap())
-            .address_mode_u(s.wrap_u.vk())
-            .address_mode_v(s.wrap_v.vk())
-            .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-            .min_lod(0.0)
-            .max_lod(if s.mipmap.is_some() { vk::LOD_CLAMP_NONE } else { 0.0 });
-        let raw = unsafe { self.device().create_sampler(&info, None) }.vk("vkCreateSampler")?;
-        self.name(raw, name);
-        Ok(Sampler { raw, shared: self.shared.clone() })
-    }
-
-    /// A sampled 2D-array texture of `layers.len()` layers, each tightly packed RGBA8 texels
-    /// (rows top to bottom) of `width`×`height`, as sRGB (`srgb`) or linear UNORM, with its full
-    /// mip chain generated by successive linear blits, left in SHADER_READ_ONLY_OPTIMAL for
-    /// compute shaders.
-    pub fn create_texture_array(
-        &self,
-        name: &str,
-        width: u32,
-        height: u32,
-        layers: &[&[u8]],
-        srgb: bool,
-    ) -> Result<Image> {
-        let texel_bytes = width as usize * height as usize * 4;
-        if layers.is_empty() {
-            bail!("texture '{name}': no layers");
-        }
-        if let Some(k) = layers.iter().position(|l| l.len() != texel_bytes) {
-            bail!("texture '{name}': layer {k} has {} bytes for {width}x{height} RGBA8", layers[k].len());
-        }
-        let count = layers.len() as u32;
-        let levels = full_mip_chain(width, height);
-        let format = if srgb { Format::Rgba8Srgb } else { Format::Rgba8Unorm };
-        let image = self.create_image_layers(
-            &ImageDesc {
-                name,
-                width,
-                height,
-                format,
-                usage: ImageUsage::SAMPLED | ImageUsage::TRANSFER_SRC | ImageUsage::TRANSFER_DST,
-                mip_levels: levels,
-            },
-            count,
-            vk::ImageViewType::TYPE_2D_ARRAY,
-            false,
-        )?;
-        let staging_name = format!("{name}.staging");
-        let mut staging = self.create_buffer(&BufferDesc::new(
-            &staging_name,
-            (texel_bytes * layers.len()) as u64,
-            BufferUsage::TRANSFER_SRC,
-            MemoryLocation::CpuToGpu,
-        ))?;
-        let packed: Vec<u8> = layers.concat();
-        staging.write(&packed)?;
-        drop(packed);
-        let raw = image.raw;
-        self.one_shot("texture upload", |dev, cmd| unsafe {
-            let barrier =
-                |range, old, new, src_access, dst_access| image_barrier(raw, range, (old, new), src_access, dst_access);
-            let transfer = vk::PipelineStageFlags::TRANSFER;
-            // Every level UNDEFINED -> TRANSFER_DST.
-            dev.cmd_pipeline_barrier(
-                cmd,
-                vk::PipelineStageFlags::TOP_OF_PIPE,
-                transfer,
-                vk::DependencyFlags::empty(),
-                &[],
-                &[],
-                &[barrier(
-                    layer_range(0, levels, count),
-                    vk::ImageLayout::UNDEFINED,
-                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                    vk::AccessFlags::empty(),
-                    vk::AccessFlags::TRANSFER_WRITE,
-                )],
-            );
-            let subresource = |level| vk::ImageSubresourceLayers {
-                aspect_mask: vk::ImageAspectFlags::COLOR,
-                mip_level: level,
-                base_array_layer: 0,
-                layer_count: count,
-            };
-            let copy = vk::BufferImageCopy {
-                buffer_offset: 0,
-                buffer_row_length: 0,
-                buffer_image_height: 0,
-                image_subresource: subresource(0),
-                image_offset: vk::Offset3D::default(),
-                image_extent: vk::Extent3D { width, height, depth: 1 },
-            };
-            dev.cmd_copy_buffer_to_image(cmd, staging.raw, raw, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &[copy]);
-            let extent = |level: u32| vk::Offset3D {
-                x: (width >> level).max(1) as i32,
-                y: (height >> level).max(1) as i32,
-                z: 1,
-            };
-            for level in 1..levels {
-                // Level - 1 was just written: make it the blit's source.
-                dev.cmd_pipeline_barrier(
-                    cmd,
-                    transfer,
-                    transfer,
-                    vk::DependencyFlags::empty(),
-                    &[],
-                    &[],
-                    &[barrier(
-                        layer_range(level - 1, 1, count),
-                        vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                        vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                        vk::AccessFlags::TRANSFER_WRITE,
-                        vk::AccessFlags::TRANSFER_READ,
-                    )],
-                );
-                let blit = vk::ImageBlit {
-                    src_subresource: subresource(level - 1),
-                    src_offsets: [vk::Offset3D::default(), extent(level - 1)],
-                    dst_subresource: subresource(level),
-                    dst_offsets: [vk::Offset3D::default(), extent(level)],
-                };
-                dev.cmd_blit_image(
-                    cmd,
-                    raw,
-                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                    raw,
-                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                    &[blit],
-                    vk::Filter::LINEAR,
-                );
-            }
-            // Levels 0..levels-1 are TRANSFER_SRC (read by blits), the last TRANSFER_DST (written).
-            let mut to_read = vec![barrier(
-                layer_range(levels - 1, 1, count),
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-                vk::AccessFlags::TRANSFER_WRITE,
-                vk::AccessFlags::SHADER_READ,
-            )];
-            if levels > 1 {
-                to_read.push(barrier(
-                    layer_range(0, levels - 1, count),
-                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                    vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-                    vk::AccessFlags::TRANSFER_READ,
-                    vk::AccessFlags::SHADER_READ,
-                ));
-            }
-            dev.cmd_pipeline_barrier(
-                cmd,
-                transfer,
-                vk::PipelineStageFlags::COMPUTE_SHADER,
-                vk::DependencyFlags::empty(),
-                &[],
-                &[],
-                &to_read,
-            );
-        })?;
-        Ok(image)
-    }
-}
-
-/// How a sampler reads between texels and mip levels.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Filter {
-    Nearest,
-    Linear,
-}
-
-/// What a sampler does outside [0, 1].
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Wrap {
-    Repeat,
-    MirroredRepeat,
-    ClampToEdge,
-}
-
-impl Filter {
-    fn vk(self) -> vk::Filter {
-        match self {
-            Filter::Nearest => vk::Filter::NEAREST,
-            Filter::Linear => vk::Filter::LINEAR,
-        }
-    }
-
-    fn vk_mipmap(self) -> vk::SamplerMipmapMode {
-        match self {
-            Filter::Nearest => vk::SamplerMipmapMode::NEAREST,
-            Filter::Linear => vk::SamplerMipmapMode::LINEAR,
-        }
-    }
-}
-
-impl Wrap {
-    fn vk(self) -> vk::SamplerAddressMode {
-        match self {
-            Wrap::Repeat => vk::SamplerAddressMode::REPEAT,
-            Wrap::MirroredRepeat => vk::SamplerAddressMode::MIRRORED_REPEAT,
-            Wrap::ClampToEdge => vk::SamplerAddressMode::CLAMP_TO_EDGE,
-        }
-    }
-}
-
-/// What a sampler does (see [`Gpu::create_sampler_with`]); the default is REPEAT trilinear.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct SamplerInfo {
-    pub wrap_u: Wrap,
-    pub wrap_v: Wrap,
-    pub mag: Filter,
-    pub min: Filter,
-    /// Filtering between mip levels; None: level 0 only.
-    pub mipmap: Option<Filter>,
-}
-
-impl Default for SamplerInfo {
-    fn default() -> Self {
-        SamplerInfo {
-            wrap_u: Wrap::Repeat,
-            wrap_v: Wrap::Repeat,
-            mag: Filter::Linear,
-            min: Filter::Linear,
-            mipmap: Some(Filter::Linear),
-        }
+        })
     }
 }
 

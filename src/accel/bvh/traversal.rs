@@ -1,0 +1,150 @@
+//! The CPU twin of `bvh_traverse` in trace_bvh.glsl: closest-hit and any-hit queries of a [`Bvh`].
+
+use glam::{Vec2, Vec3};
+
+use super::{Bvh, Hit, ROBUST, STACK_SIZE};
+use crate::accel::watertight::{self, WatertightRay};
+use crate::layout::BvhNode;
+
+/// A ray prepared for traversal: the watertight shear plus the slab test's reciprocals.
+/// A "flat" axis has a zero (or subnormal) direction component: its reciprocal would be infinite
+/// and `0 * inf` a NaN, so its slab is instead all-or-nothing (the origin inside or not).
+pub(super) struct TraversalRay {
+    wt: WatertightRay,
+    inv: Vec3,
+    /// `f32::MAX` on flat axes, where the product is 0 and must not cap the far distance.
+    pad: Vec3,
+    flat: [bool; 3],
+    has_flat: bool,
+}
+
+impl TraversalRay {
+    pub(super) fn new(origin: Vec3, dir: Vec3) -> Self {
+        let flat = dir.to_array().map(|d| d.is_nan() || d.abs() < f32::MIN_POSITIVE);
+        let pick = |i: usize, yes: f32, no: f32| if flat[i] { yes } else { no };
+        Self {
+            wt: WatertightRay::new(origin, dir),
+            inv: Vec3::new(pick(0, 0.0, 1.0 / dir.x), pick(1, 0.0, 1.0 / dir.y), pick(2, 0.0, 1.0 / dir.z)),
+            pad: Vec3::new(pick(0, f32::MAX, 0.0), pick(1, f32::MAX, 0.0), pick(2, f32::MAX, 0.0)),
+            flat,
+            has_flat: flat.contains(&true),
+        }
+    }
+
+    /// Slab test against `node`'s box clipped to (0, tbest]: the entry distance on a hit.
+    pub(super) fn box_hit(&self, node: &BvhNode, tbest: f32) -> Option<f32> {
+        let o = self.wt.origin;
+        let (bmin, bmax) = (Vec3::from(node.bmin), Vec3::from(node.bmax));
+        let t0 = (bmin - o) * self.inv;
+        let t1 = (bmax - o) * self.inv;
+        let tlo = t0.min(t1);
+        let thi = t0.max(t1) + self.pad;
+        let tnear = tlo.x.max(tlo.y).max(tlo.z.max(0.0));
+        let tfar = thi.x.min(thi.y).min(thi.z.min(tbest));
+        if tnear > tfar * ROBUST {
+            return None;
+        }
+        if self.has_flat {
+            let gap = (bmin - o).max(o - bmax);
+            if (0..3).any(|i| self.flat[i] && gap[i] > 0.0) {
+                return None;
+            }
+        }
+        Some(tnear)
+    }
+}
+
+impl Bvh {
+    /// The closest hit with t in (0, tmax); `tris` must be the triangles the BVH was built from.
+    pub fn intersect(&self, tris: &[[Vec3; 3]], origin: Vec3, dir: Vec3, tmax: f32) -> Option<Hit> {
+        self.traverse(tris, origin, dir, tmax, false)
+    }
+
+    /// Whether any triangle is hit with t in (0, tmax).
+    pub fn occluded(&self, tris: &[[Vec3; 3]], origin: Vec3, dir: Vec3, tmax: f32) -> bool {
+        self.traverse(tris, origin, dir, tmax, true).is_some()
+    }
+
+    /// The traversal of trace_bvh.glsl (`bvh_traverse`), step for step: test both children of an
+    /// interior node, go to the nearer, push the farther with its entry distance; on a leaf or a
+    /// dead end pop the next entry not beyond the closest hit so far. `any_hit` returns the first.
+    fn traverse(&self, tris: &[[Vec3; 3]], origin: Vec3, dir: Vec3, tmax: f32, any_hit: bool) -> Option<Hit> {
+        if self.is_empty() {
+            return None;
+        }
+        let ray = TraversalRay::new(origin, dir);
+        ray.box_hit(&self.nodes[0], tmax)?;
+        let mut best: Option<Hit> = None;
+        let mut best_t = tmax;
+        let mut stack = [(0u32, 0.0f32); STACK_SIZE];
+        let mut sp = 0;
+        let mut current = 0usize;
+        while let Some(n) = self.nodes.get(current) {
+            if n.count == 0 {
+                let (l, r) = (current + 1, n.left_or_first as usize);
+                let hit_of = |i: usize| self.nodes.get(i).and_then(|c| ray.box_hit(c, best_t));
+                match (hit_of(l), hit_of(r)) {
+                    (Some(tl), Some(tr)) => {
+                        let (near, far, tfar) = if tl <= tr { (l, r, tr) } else { (r, l, tl) };
+                        // Built trees never fill the stack (depth <= MAX_DEPTH); the guard only
+                        // keeps a hand-made tree from overrunning it, as in the GLSL.
+                        if sp < STACK_SIZE {
+                            stack[sp] = (far as u32, tfar);
+                            sp += 1;
+                        }
+                        current = near;
+                        continue;
+                    }
+                    (Some(_), None) => {
+                        current = l;
+                        continue;
+                    }
+                    (None, Some(_)) => {
+                        current = r;
+                        continue;
+                    }
+                    (None, None) => {}
+                }
+            } else {
+                let first = n.left_or_first as usize;
+                for k in first..first + n.count as usize {
+                    let Some(&index) = self.order.get(k) else {
+                        continue;
+                    };
+                    let Some([p0, p1, p2]) = tris.get(index as usize) else {
+                        continue;
+                    };
+                    let Some((t, b1, b2)) = watertight::intersect(&ray.wt, *p0, *p1, *p2, tmax) else {
+                        continue;
+                    };
+                    let closer = match best {
+                        None => true,
+                        Some(h) => t < h.t || (t == h.t && index < h.triangle),
+                    };
+                    if closer {
+                        best_t = t;
+                        best = Some(Hit { t, triangle: index, bary: Vec2::new(b1, b2) });
+                        if any_hit {
+                            return best;
+                        }
+                    }
+                }
+            }
+            // Pop the next subtree that may still hold a closer hit.
+            let mut next = None;
+            while sp > 0 {
+                sp -= 1;
+                let (i, t) = stack[sp];
+                if t <= best_t * ROBUST {
+                    next = Some(i as usize);
+                    break;
+                }
+            }
+            match next {
+                Some(i) => current = i,
+                None => break,
+            }
+        }
+        best
+    }
+}
