@@ -220,6 +220,28 @@ where
     Ok(())
 }
 
+/// A panel's x range over the log10 values `xs`: padded 6% of their span each side, the span at
+/// least 0.01 (one run, or runs at one value).
+fn log_x_range(xs: &[f64]) -> std::ops::Range<f64> {
+    let lo = xs.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max).max(lo + 0.01);
+    let pad = 0.06 * (hi - lo);
+    lo - pad..hi + pad
+}
+
+/// A log-axis tick labelled with the value itself (`v` is its log10), to two significant digits:
+/// the ticks sit at round logarithms, not round values.
+fn log_value_label(v: &f64) -> String {
+    let t = 10f64.powf(*v);
+    if t >= 10.0 {
+        format!("{t:.0}")
+    } else if t >= 1.0 {
+        format!("{t:.1}")
+    } else {
+        format!("{t:.2}")
+    }
+}
+
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     runs: &[RunResult],
@@ -235,35 +257,21 @@ where
     let lx = |r: &RunResult| x.of(r).max(1e-6).log10();
     let xs: Vec<f64> = runs.iter().map(lx).collect();
     let ys: Vec<f64> = runs.iter().map(|r| r.flip_mean).collect();
-    let lo = xs.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max).max(lo + 0.01);
-    let pad = 0.06 * (hi - lo);
     let (y0, y1) = bounds(&ys);
     let mut chart = ChartBuilder::on(area)
         .caption(caption, ("sans-serif", 15))
         .margin(8)
         .x_label_area_size(32)
         .y_label_area_size(52)
-        .build_cartesian_2d(lo - pad..hi + pad, y0.max(0.0)..y1)
+        .build_cartesian_2d(log_x_range(&xs), y0.max(0.0)..y1)
         .map_err(err)?;
-    // Two significant digits: the ticks sit at round logarithms, not round values.
-    let value_label = |v: &f64| {
-        let t = 10f64.powf(*v);
-        if t >= 10.0 {
-            format!("{t:.0}")
-        } else if t >= 1.0 {
-            format!("{t:.1}")
-        } else {
-            format!("{t:.2}")
-        }
-    };
     chart
         .configure_mesh()
         .x_desc(x.label())
         .y_desc("FLIP mean")
         .x_labels(7)
         .y_labels(5)
-        .x_label_formatter(&value_label)
+        .x_label_formatter(&log_value_label)
         .label_style(("sans-serif", 11))
         .axis_desc_style(("sans-serif", 12))
         .draw()

@@ -142,7 +142,20 @@ pub struct PerfArgs {
 }
 
 pub fn bench(a: &BenchArgs) -> Result<()> {
-    use crate::bench::{output, run_bench, BenchSettings};
+    check_bench_flags(a)?;
+    a.timing.validate()?;
+    let settings = bench_settings(a)?;
+    if a.path.path.is_some() {
+        return temporal(a, &settings);
+    }
+    if a.suite {
+        return suite(a, &settings);
+    }
+    still(a, settings)
+}
+
+/// Refuses flag combinations the sweep cannot honour, before anything is loaded.
+fn check_bench_flags(a: &BenchArgs) -> Result<()> {
     if a.suite
         && (a.scene.scene.is_some()
             || a.scene.camera.is_some()
@@ -158,7 +171,11 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
     if a.thresholds.iter().any(|t| t.is_nan() || *t < 0.0) {
         anyhow::bail!("--thresholds {:?}: every τ must be >= 0 (inf allowed)", a.thresholds);
     }
-    a.timing.validate()?;
+    Ok(())
+}
+
+/// The sweep's settings from the flags, shared by the still, suite and temporal benches.
+fn bench_settings(a: &BenchArgs) -> Result<crate::bench::BenchSettings> {
     let baselines = baselines(a)?;
     // The flags the sweep shares, checked as `render` checks them; the frame keeps the parts
     // every configuration shares (trace mode, hysteresis; temporal asks for the twins).
@@ -173,7 +190,7 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
     };
     let frame = a.frame.settings(shared.settings()?);
     frame.validate()?;
-    let settings = BenchSettings {
+    Ok(crate::bench::BenchSettings {
         frame,
         frames: a.timing.frames,
         warmup: a.timing.warmup,
@@ -190,15 +207,14 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
         exposure_given: a.frame.exposure.is_some(),
         out_dir: a.out_dir.clone(),
         cache_dir: a.cache_dir.clone().unwrap_or_else(crate::bench::reference::default_cache_dir),
-    };
-    if a.path.path.is_some() {
-        return temporal(a, &settings);
-    }
-    if a.suite {
-        return suite(a, &settings);
-    }
+    })
+}
+
+/// The still bench on the one scene: the sweep, its report (JSON or tables), then the
+/// validation layer's verdict.
+fn still(a: &BenchArgs, mut settings: crate::bench::BenchSettings) -> Result<()> {
+    use crate::bench::run_bench;
     let scene = a.scene.load_scene()?;
-    let mut settings = settings;
     settings.frame.exposure = super::scene::choose_exposure(a.frame.exposure, &scene);
     let mut renderer = Renderer::new(&a.gpu.desc(), a.frame.backend, scene)?;
     let report = run_bench(&mut renderer, &settings, !a.quiet && !a.gpu.json)?;
@@ -206,26 +222,32 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
     if a.gpu.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        println!(
-            "{} ({}), back-end {}, {}x{}, {} frames after {} warm-up",
-            report.provenance.device,
-            report.provenance.driver,
-            report.provenance.backend,
-            a.frame.width,
-            a.frame.height,
-            a.timing.frames,
-            a.timing.warmup
-        );
-        print!("{}", output::floor_line(&report.reference_floor));
-        print!("{}", output::table(&report.runs));
-        println!("\nequal quality against ssaa S={}:", a.ss);
-        print!("{}", output::equal_quality_table(&report.equal_quality));
-        println!("wrote {}/results.json, results.csv, tradeoff.png/svg, tradeoff_psnr.png/svg", a.out_dir.display());
+        print_still_report(a, &report);
     }
     if a.gpu.validate && validation > 0 {
         anyhow::bail!("the validation layer reported {validation} message(s); see the log");
     }
     Ok(())
+}
+
+/// The still bench's report as tables, and where its files went.
+fn print_still_report(a: &BenchArgs, report: &crate::bench::BenchReport) {
+    use crate::bench::output;
+    println!(
+        "{} ({}), back-end {}, {}x{}, {} frames after {} warm-up",
+        report.provenance.device,
+        report.provenance.driver,
+        report.provenance.backend,
+        a.frame.width,
+        a.frame.height,
+        a.timing.frames,
+        a.timing.warmup
+    );
+    print!("{}", output::floor_line(&report.reference_floor));
+    print!("{}", output::table(&report.runs));
+    println!("\nequal quality against ssaa S={}:", a.ss);
+    print!("{}", output::equal_quality_table(&report.equal_quality));
+    println!("wrote {}/results.json, results.csv, tradeoff.png/svg, tradeoff_psnr.png/svg", a.out_dir.display());
 }
 
 /// `bench --path`: the temporal bench, on the scene or (with --suite) on every suite scene into

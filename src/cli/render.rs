@@ -166,78 +166,16 @@ fn render_path(
     frames: usize,
     (budget, loaded): (Option<Choice>, LoadedJson),
 ) -> Result<()> {
-    use crate::gpu::FRAMES_IN_FLIGHT;
-    use crate::render::Readback;
-    use crate::scene::path::numbered;
     let poses = path.poses(frames)?;
-    let mut records = Vec::with_capacity(frames);
-    let mut last: Option<Frame> = None;
-    let mut done = 0usize;
-    let mut keep = |k: usize, frame: Frame, records: &mut Vec<PathFrameRecord>| -> Result<()> {
-        let out = numbered(&args.out, k);
-        crate::image_io::save_frame(&frame.image, &frame.hdr, &out)?;
-        let st = &frame.stats;
-        let pixels = f64::from(st.width) * f64::from(st.height);
-        if !args.gpu.json {
-            println!(
-                "frame {k:4}: {} rays ({:.2} per pixel), GPU {:.2} ms, frame {:.2} ms -> {}",
-                st.rays,
-                st.rays as f64 / pixels,
-                st.gpu_ms(),
-                st.frame_ms,
-                out.display()
-            );
-        }
-        let pose = crate::bench::temporal::Pose::of(k, &poses[k]);
-        records.push(PathFrameRecord::of(k, out, &pose, st));
-        last = Some(frame);
-        Ok(())
-    };
+    let mut out = PathOutput { args, poses: &poses, records: Vec::with_capacity(frames), last: None };
     if !args.gpu.json {
-        if let Some(b) = &budget {
-            eprintln!("budget mode ({:?}): chose L={} τ={} for every frame", b.goal, b.levels, b.threshold);
-        }
-        eprintln!("device: {} ({}), back-end {}", r.gpu().info.name, r.gpu().info.driver, r.backend);
-        println!(
-            "path {}: {frames} frames of {}x{} {}",
-            path.name(),
-            settings.width,
-            settings.height,
-            settings.sampling.method().name()
-        );
+        print_path_header(r, settings, path, frames, budget.as_ref());
     }
-    if let Some(map_path) = &args.sample_map {
-        for (k, pose) in poses.iter().enumerate() {
-            r.set_camera(pose.clone());
-            let (frame, capture) = r.render_captured(settings)?;
-            crate::sampling::sample_map::render_map(&frame.image, &capture.level_states())
-                .save_png(&numbered(map_path, k))?;
-            keep(k, frame, &mut records)?;
-        }
-    } else {
-        let finish = |r: &mut Renderer| -> Result<Frame> {
-            let f = r.finish()?;
-            Ok(Frame {
-                image: f.image.context("a path frame's image")?,
-                hdr: f.hdr.context("a path frame's radiance")?,
-                stats: f.stats,
-            })
-        };
-        for pose in &poses {
-            if r.in_flight() >= FRAMES_IN_FLIGHT {
-                let f = finish(r)?;
-                keep(done, f, &mut records)?;
-                done += 1;
-            }
-            r.set_camera(pose.clone());
-            r.submit(settings, Readback::ALL)?;
-        }
-        while r.in_flight() > 0 {
-            let f = finish(r)?;
-            keep(done, f, &mut records)?;
-            done += 1;
-        }
+    match &args.sample_map {
+        Some(map_path) => render_path_captured(r, settings, map_path, &mut out)?,
+        None => render_path_in_flight(r, settings, &mut out)?,
     }
+    let PathOutput { records, last, .. } = out;
     let validation = r.gpu().validation().count();
     let last = last.context("a path of no frames")?;
     if args.gpu.json {
@@ -254,6 +192,111 @@ fn render_path(
         bail!("the validation layer reported {validation} message(s); see the log");
     }
     Ok(())
+}
+
+/// Where a path's frames go as they come back: each saved to its numbered file, reported, and
+/// recorded for the JSON; the last kept for the JSON's frame statistics.
+struct PathOutput<'a> {
+    args: &'a RenderArgs,
+    poses: &'a [crate::scene::Camera],
+    records: Vec<PathFrameRecord>,
+    last: Option<Frame>,
+}
+
+impl PathOutput<'_> {
+    fn keep(&mut self, k: usize, frame: Frame) -> Result<()> {
+        let args = self.args;
+        let out = crate::scene::path::numbered(&args.out, k);
+        crate::image_io::save_frame(&frame.image, &frame.hdr, &out)?;
+        let st = &frame.stats;
+        let pixels = f64::from(st.width) * f64::from(st.height);
+        if !args.gpu.json {
+            println!(
+                "frame {k:4}: {} rays ({:.2} per pixel), GPU {:.2} ms, frame {:.2} ms -> {}",
+                st.rays,
+                st.rays as f64 / pixels,
+                st.gpu_ms(),
+                st.frame_ms,
+                out.display()
+            );
+        }
+        let pose = crate::bench::temporal::Pose::of(k, &self.poses[k]);
+        self.records.push(PathFrameRecord::of(k, out, &pose, st));
+        self.last = Some(frame);
+        Ok(())
+    }
+}
+
+/// The text header of a path: the budget's choice, the device, what is rendered.
+fn print_path_header(
+    r: &Renderer,
+    settings: &RenderSettings,
+    path: &crate::scene::path::CameraPath,
+    frames: usize,
+    budget: Option<&Choice>,
+) {
+    if let Some(b) = budget {
+        eprintln!("budget mode ({:?}): chose L={} τ={} for every frame", b.goal, b.levels, b.threshold);
+    }
+    eprintln!("device: {} ({}), back-end {}", r.gpu().info.name, r.gpu().info.driver, r.backend);
+    println!(
+        "path {}: {frames} frames of {}x{} {}",
+        path.name(),
+        settings.width,
+        settings.height,
+        settings.sampling.method().name()
+    );
+}
+
+/// --sample-map: one captured frame at a time (a capture needs the frame alone on the GPU), its
+/// sample map beside it.
+fn render_path_captured(
+    r: &mut Renderer,
+    settings: &RenderSettings,
+    map_path: &std::path::Path,
+    out: &mut PathOutput,
+) -> Result<()> {
+    for (k, pose) in out.poses.iter().enumerate() {
+        r.set_camera(pose.clone());
+        let (frame, capture) = r.render_captured(settings)?;
+        crate::sampling::sample_map::render_map(&frame.image, &capture.level_states())
+            .save_png(&crate::scene::path::numbered(map_path, k))?;
+        out.keep(k, frame)?;
+    }
+    Ok(())
+}
+
+/// Up to FRAMES_IN_FLIGHT frames submitted ahead, each finished (in order) to make room for the
+/// next, the rest drained at the end.
+fn render_path_in_flight(r: &mut Renderer, settings: &RenderSettings, out: &mut PathOutput) -> Result<()> {
+    use crate::gpu::FRAMES_IN_FLIGHT;
+    use crate::render::Readback;
+    let mut done = 0usize;
+    for pose in out.poses {
+        if r.in_flight() >= FRAMES_IN_FLIGHT {
+            let f = finish_path_frame(r)?;
+            out.keep(done, f)?;
+            done += 1;
+        }
+        r.set_camera(pose.clone());
+        r.submit(settings, Readback::ALL)?;
+    }
+    while r.in_flight() > 0 {
+        let f = finish_path_frame(r)?;
+        out.keep(done, f)?;
+        done += 1;
+    }
+    Ok(())
+}
+
+/// The oldest frame in flight, with the image and radiance every path frame reads back.
+fn finish_path_frame(r: &mut Renderer) -> Result<Frame> {
+    let f = r.finish()?;
+    Ok(Frame {
+        image: f.image.context("a path frame's image")?,
+        hdr: f.hdr.context("a path frame's radiance")?,
+        stats: f.stats,
+    })
 }
 
 /// Budget mode: calibrate, then set the chosen L and τ into `settings`.

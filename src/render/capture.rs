@@ -190,12 +190,7 @@ impl Renderer {
         };
         let coarse = image("decide_check.coarse", Format::R32Uint)?;
         let coarse_geo = image("decide_check.geo", Format::Rg32Uint)?;
-        let mut geo_input = gpu.create_buffer(&BufferDesc::new(
-            "decide_check.geo_input",
-            n * 8,
-            BufferUsage::TRANSFER_SRC,
-            MemoryLocation::CpuToGpu,
-        ))?;
+        let mut geo_input = staging(gpu, "decide_check.geo_input", n * 8)?;
         geo_input.write(geo.unwrap_or(&vec![[MISS, 0]; n as usize]))?;
         let storage = |name: &str, bytes: u64| {
             let usage = BufferUsage::STORAGE | BufferUsage::TRANSFER_SRC | BufferUsage::TRANSFER_DST;
@@ -205,12 +200,7 @@ impl Renderer {
         // No finer level here (push.fine_blocks = 0): its block map is never written.
         let no_blocks = storage("decide_check.block_map", 16)?;
         let decisions = storage("decide_check.decisions", n * 8)?;
-        let mut input = gpu.create_buffer(&BufferDesc::new(
-            "decide_check.input",
-            n * 4,
-            BufferUsage::TRANSFER_SRC,
-            MemoryLocation::CpuToGpu,
-        ))?;
+        let mut input = staging(gpu, "decide_check.input", n * 4)?;
         input.write(&colors.iter().map(|c| pack_rgb9e5([c[0], c[1], c[2]])).collect::<Vec<u32>>())?;
         let out = readback(gpu, "decide_check.out", n * 8)?;
         let flags_out = readback(gpu, "decide_check.flags_out", flags.size)?;
@@ -251,16 +241,7 @@ impl Renderer {
         })?;
         let decided = decisions_of(&out.read::<[u32; 2]>()?[..n as usize]);
         // The flags the refinement reads agree with the recorded decisions.
-        let bits = flags_out.read::<u32>()?;
-        for j in 0..height {
-            for i in 0..width {
-                let k = (j * width + i) as usize;
-                ensure!(
-                    bits::traced(&bits, i, j, width) == decided[k].1,
-                    "flag bit of ({i}, {j}) disagrees with its decision"
-                );
-            }
-        }
+        check_flags_agree(&flags_out.read::<u32>()?, &decided, width, height)?;
         Ok(decided)
     }
 }
@@ -274,6 +255,25 @@ pub struct DecideInput<'a> {
     pub colors: &'a [[f32; 4]],
     pub geo: Option<&'a [PackedGeo]>,
     pub metric: Metric,
+}
+
+/// A host-written buffer that a pass's inputs are copied from.
+fn staging(gpu: &Gpu, name: &str, bytes: u64) -> Result<Buffer> {
+    gpu.create_buffer(&BufferDesc::new(name, bytes, BufferUsage::TRANSFER_SRC, MemoryLocation::CpuToGpu))
+}
+
+/// Fails at the first sample whose bit in the flag words `bits` is not its decision's flag.
+fn check_flags_agree(bits: &[u32], decided: &[(f32, bool)], width: u32, height: u32) -> Result<()> {
+    for j in 0..height {
+        for i in 0..width {
+            let k = (j * width + i) as usize;
+            ensure!(
+                bits::traced(bits, i, j, width) == decided[k].1,
+                "flag bit of ({i}, {j}) disagrees with its decision"
+            );
+        }
+    }
+    Ok(())
 }
 
 /// Every sample's bit of a level's flag words, row-major.

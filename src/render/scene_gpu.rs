@@ -14,8 +14,8 @@ use crate::layout::{
     ALPHA_MASK, ALPHA_OPAQUE, PUNCTUAL_DIRECTIONAL, PUNCTUAL_POINT,
 };
 use crate::scene::{
-    plan_textures, AlphaMode, Filter, PunctualKind, PunctualLight, SamplerDesc, Scene, TexturePlan, TextureRef,
-    TextureUse, WorldGeometry, Wrap, MAX_TEXTURE_GROUPS,
+    plan_textures, AlphaMode, Filter, Material, PunctualKind, PunctualLight, SamplerDesc, Scene, Sky, TexturePlan,
+    TextureRef, TextureUse, WorldGeometry, Wrap, MAX_TEXTURE_GROUPS,
 };
 use anyhow::{Context, Result};
 use glam::{Vec2, Vec3, Vec4};
@@ -136,82 +136,14 @@ fn tri_uv(uv: &[Vec2; 3]) -> GpuTriUv {
 }
 
 pub(crate) fn upload_scene(gpu: &Gpu, scene: &Scene, geo: WorldGeometry) -> Result<SceneBuffers> {
-    let triangles: Vec<GpuTriangle> =
-        geo.triangles.iter().map(|t| GpuTriangle { p0: v4(t[0], 0.0), p1: v4(t[1], 0.0), p2: v4(t[2], 0.0) }).collect();
-    let shading: Vec<GpuTriShading> = geo
-        .normals
-        .iter()
-        .zip(&geo.material)
-        .zip(&geo.flags)
-        .map(|((n, &m), &flags)| GpuTriShading {
-            n0: v4(n[0], f32::from_bits(m)),
-            n1: v4(n[1], f32::from_bits(flags)),
-            n2: v4(n[2], 0.0),
-        })
-        .collect();
+    let triangles = gpu_triangles(&geo);
+    let shading = gpu_shading(&geo);
     let plan = plan_textures(scene)?;
-    let materials: Vec<GpuMaterial> = scene
-        .materials
-        .iter()
-        .map(|m| {
-            let (alpha_mode, alpha_cutoff) = match m.alpha_mode {
-                AlphaMode::Opaque => (ALPHA_OPAQUE, 0.0),
-                AlphaMode::Mask { cutoff } => (ALPHA_MASK, cutoff),
-            };
-            GpuMaterial {
-                base_color: v4(m.base_color, m.alpha),
-                emittance: v4(m.emittance, 0.0),
-                roughness: m.roughness,
-                reflectance: m.reflectance,
-                transparency: m.transparency,
-                ior: m.ior,
-                alpha_mode,
-                alpha_cutoff,
-                normal_scale: m.normal_scale,
-                occlusion_strength: m.occlusion_strength,
-                base_color_tex: tex_ref(&plan, &m.base_color_texture, true),
-                metal_rough_tex: tex_ref(&plan, &m.metallic_roughness_texture, false),
-                normal_tex: tex_ref(&plan, &m.normal_texture, false),
-                occlusion_tex: tex_ref(&plan, &m.occlusion_texture, false),
-                emissive_tex: tex_ref(&plan, &m.emissive_texture, true),
-            }
-        })
-        .collect();
-    let mut lights: Vec<GpuLight> = geo
-        .lights
-        .iter()
-        .map(|l| GpuLight { triangle: l.triangle, area: l.area, cdf_start: l.cdf_start, cdf_end: l.cdf_end })
-        .collect();
-    let light_count = lights.len() as u32;
-    if lights.is_empty() {
-        lights.push(GpuLight::default()); // a buffer cannot be empty; light_count = 0 keeps it unread
-    }
-    let mut punctual: Vec<PunctualLightGpu> = scene.punctual_lights.iter().map(|l| punctual_gpu(l, &geo)).collect();
-    let punctual_count = punctual.len() as u32;
-    if punctual.is_empty() {
-        punctual.push(PunctualLightGpu::default()); // never read: punctual_count = 0
-    }
-    let sky = match &scene.sky {
-        Some(s) => SkyGpu {
-            zenith: v4(s.zenith, 0.0),
-            horizon: v4(s.horizon, 0.0),
-            ground: v4(s.ground, 0.0),
-            up: v4(s.up.normalize(), if s.visible { 2.0 } else { 1.0 }),
-        },
-        None => SkyGpu { up: [0.0, 1.0, 0.0, 0.0], ..Default::default() },
-    };
-    let mut textures = Vec::with_capacity(plan.groups.len());
-    for (g, group) in plan.groups.iter().enumerate() {
-        let layers: Vec<&[u8]> = group.layers.iter().map(|&t| scene.textures[t as usize].rgba8.as_slice()).collect();
-        let names: Vec<&str> = group.layers.iter().map(|&t| scene.textures[t as usize].name.as_str()).collect();
-        let name =
-            format!("scene.textures{g}.{}x{}{}", group.width, group.height, if group.srgb { ".srgb" } else { "" });
-        let image = gpu
-            .create_texture_array(&name, group.width, group.height, &layers, group.srgb)
-            .with_context(|| format!("textures {}", names.join(", ")))?;
-        let sampler = gpu.create_sampler_with(&format!("{name}.sampler"), &sampler_info(&group.sampler))?;
-        textures.push((image, sampler));
-    }
+    let materials: Vec<GpuMaterial> = scene.materials.iter().map(|m| gpu_material(&plan, m)).collect();
+    let (lights, light_count) = gpu_lights(&geo);
+    let (punctual, punctual_count) = gpu_punctual_lights(scene, &geo);
+    let sky = gpu_sky(scene.sky.as_ref());
+    let textures = upload_textures(gpu, scene, &plan)?;
     Ok(SceneBuffers {
         tri_uvs: per_triangle(gpu, "scene.tri_uvs", geo.uvs.iter().map(tri_uv).collect())?,
         tri_uvs1: per_triangle(gpu, "scene.tri_uvs1", geo.uvs1.iter().map(tri_uv).collect())?,
@@ -231,6 +163,106 @@ pub(crate) fn upload_scene(gpu: &Gpu, scene: &Scene, geo: WorldGeometry) -> Resu
         triangle_count: triangles.len() as u32,
         geo,
     })
+}
+
+/// The world triangles' positions, padded to vec4.
+fn gpu_triangles(geo: &WorldGeometry) -> Vec<GpuTriangle> {
+    geo.triangles.iter().map(|t| GpuTriangle { p0: v4(t[0], 0.0), p1: v4(t[1], 0.0), p2: v4(t[2], 0.0) }).collect()
+}
+
+/// Per-triangle shading data: the vertex normals, with the material index and the triangle's
+/// flags carried bit-for-bit in the spare w lanes.
+fn gpu_shading(geo: &WorldGeometry) -> Vec<GpuTriShading> {
+    geo.normals
+        .iter()
+        .zip(&geo.material)
+        .zip(&geo.flags)
+        .map(|((n, &m), &flags)| GpuTriShading {
+            n0: v4(n[0], f32::from_bits(m)),
+            n1: v4(n[1], f32::from_bits(flags)),
+            n2: v4(n[2], 0.0),
+        })
+        .collect()
+}
+
+/// A material as the shader reads it, its textures resolved to slots and layers of `plan`.
+fn gpu_material(plan: &TexturePlan, m: &Material) -> GpuMaterial {
+    let (alpha_mode, alpha_cutoff) = match m.alpha_mode {
+        AlphaMode::Opaque => (ALPHA_OPAQUE, 0.0),
+        AlphaMode::Mask { cutoff } => (ALPHA_MASK, cutoff),
+    };
+    GpuMaterial {
+        base_color: v4(m.base_color, m.alpha),
+        emittance: v4(m.emittance, 0.0),
+        roughness: m.roughness,
+        reflectance: m.reflectance,
+        transparency: m.transparency,
+        ior: m.ior,
+        alpha_mode,
+        alpha_cutoff,
+        normal_scale: m.normal_scale,
+        occlusion_strength: m.occlusion_strength,
+        base_color_tex: tex_ref(plan, &m.base_color_texture, true),
+        metal_rough_tex: tex_ref(plan, &m.metallic_roughness_texture, false),
+        normal_tex: tex_ref(plan, &m.normal_texture, false),
+        occlusion_tex: tex_ref(plan, &m.occlusion_texture, false),
+        emissive_tex: tex_ref(plan, &m.emissive_texture, true),
+    }
+}
+
+/// The area lights and their count (the buffer holds at least one element).
+fn gpu_lights(geo: &WorldGeometry) -> (Vec<GpuLight>, u32) {
+    let mut lights: Vec<GpuLight> = geo
+        .lights
+        .iter()
+        .map(|l| GpuLight { triangle: l.triangle, area: l.area, cdf_start: l.cdf_start, cdf_end: l.cdf_end })
+        .collect();
+    let light_count = lights.len() as u32;
+    if lights.is_empty() {
+        lights.push(GpuLight::default()); // a buffer cannot be empty; light_count = 0 keeps it unread
+    }
+    (lights, light_count)
+}
+
+/// The punctual lights and their count (the buffer holds at least one element).
+fn gpu_punctual_lights(scene: &Scene, geo: &WorldGeometry) -> (Vec<PunctualLightGpu>, u32) {
+    let mut punctual: Vec<PunctualLightGpu> = scene.punctual_lights.iter().map(|l| punctual_gpu(l, geo)).collect();
+    let punctual_count = punctual.len() as u32;
+    if punctual.is_empty() {
+        punctual.push(PunctualLightGpu::default()); // never read: punctual_count = 0
+    }
+    (punctual, punctual_count)
+}
+
+/// The sky block; without a sky, zero colours under a +y up.
+fn gpu_sky(sky: Option<&Sky>) -> SkyGpu {
+    match sky {
+        Some(s) => SkyGpu {
+            zenith: v4(s.zenith, 0.0),
+            horizon: v4(s.horizon, 0.0),
+            ground: v4(s.ground, 0.0),
+            up: v4(s.up.normalize(), if s.visible { 2.0 } else { 1.0 }),
+        },
+        None => SkyGpu { up: [0.0, 1.0, 0.0, 0.0], ..Default::default() },
+    }
+}
+
+/// One 2D-array image and sampler per texture group of `plan`, in group order (the slot the
+/// shader indexes).
+fn upload_textures(gpu: &Gpu, scene: &Scene, plan: &TexturePlan) -> Result<Vec<(Image, Sampler)>> {
+    let mut textures = Vec::with_capacity(plan.groups.len());
+    for (g, group) in plan.groups.iter().enumerate() {
+        let layers: Vec<&[u8]> = group.layers.iter().map(|&t| scene.textures[t as usize].rgba8.as_slice()).collect();
+        let names: Vec<&str> = group.layers.iter().map(|&t| scene.textures[t as usize].name.as_str()).collect();
+        let name =
+            format!("scene.textures{g}.{}x{}{}", group.width, group.height, if group.srgb { ".srgb" } else { "" });
+        let image = gpu
+            .create_texture_array(&name, group.width, group.height, &layers, group.srgb)
+            .with_context(|| format!("textures {}", names.join(", ")))?;
+        let sampler = gpu.create_sampler_with(&format!("{name}.sampler"), &sampler_info(&group.sampler))?;
+        textures.push((image, sampler));
+    }
+    Ok(textures)
 }
 
 /// A punctual light in the camera-relative coordinates of `geo` (positions through the same f64

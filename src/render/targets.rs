@@ -198,16 +198,7 @@ impl Targets {
             let lt = t.create_level(sh, level, l + 1 == n, capture)?;
             t.levels.push(lt);
         }
-        for l in 0..n - 1 {
-            let set = t.decide_set(sh, l)?;
-            t.levels[l].decide_set = Some(set);
-            let set = t.cover_set(sh, l)?;
-            t.levels[l].cover_set = Some(set);
-        }
-        for l in 1..n {
-            let set = t.refine_set(sh, l)?;
-            t.levels[l].refine_set = Some(set);
-        }
+        t.make_level_sets(sh)?;
         let screen =
             Screen { radiance: &t.radiance, display: &t.display, list: t.list.as_ref(), args: t.args.as_ref() };
         let mut post = std::mem::replace(&mut t.post, PostTargets::empty());
@@ -217,25 +208,48 @@ impl Targets {
             temporal.make_set(gpu, sh.pipelines, sh.frame_ubo, &t.radiance, &t.display)?;
         }
         if !t.plan.direct {
-            let strip = t.levels[n - 1].color.as_ref().expect("the finest level has a strip");
-            // A lazy finest level's untraced samples come from the coarser level.
-            let coarse = (n > 1).then(|| t.levels[n - 2].color.as_ref()).flatten();
-            let traced = t.levels[n - 1].traced.as_ref();
-            t.resolve_set = Some(gpu.create_descriptor_set(
-                "resolve",
-                &sh.pipelines.resolve,
-                &[
-                    ("fine_color", Binding::Image(strip)),
-                    ("screen_radiance", Binding::Image(&t.radiance)),
-                    ("screen_display", Binding::Image(&t.display)),
-                    ("coarse_color", Binding::Image(coarse.unwrap_or(&t._dummy_image))),
-                    ("Traced", Binding::Storage(traced.unwrap_or(&t._dummy_buffer))),
-                    ("SupportTable", Binding::Storage(t.support.as_ref().unwrap_or(&t._dummy_buffer))),
-                ],
-            )?);
+            t.resolve_set = Some(t.make_resolve_set(sh)?);
         }
         debug_assert_eq!(t.level_bytes, t.allocated_bytes(), "level_bytes formula vs what was allocated");
         Ok(t)
+    }
+
+    /// The sets that tie neighbouring levels together, once every level exists: decision and
+    /// coverage on each level a finer one is decided from, refinement on each finer one.
+    fn make_level_sets(&mut self, sh: &Shared) -> Result<()> {
+        let n = self.plan.levels.len();
+        for l in 0..n - 1 {
+            let set = self.decide_set(sh, l)?;
+            self.levels[l].decide_set = Some(set);
+            let set = self.cover_set(sh, l)?;
+            self.levels[l].cover_set = Some(set);
+        }
+        for l in 1..n {
+            let set = self.refine_set(sh, l)?;
+            self.levels[l].refine_set = Some(set);
+        }
+        Ok(())
+    }
+
+    /// The resolve's set: the finest level's strip onto the screen (frames with a strip).
+    fn make_resolve_set(&self, sh: &Shared) -> Result<DescriptorSet> {
+        let n = self.levels.len();
+        let strip = self.levels[n - 1].color.as_ref().expect("the finest level has a strip");
+        // A lazy finest level's untraced samples come from the coarser level.
+        let coarse = (n > 1).then(|| self.levels[n - 2].color.as_ref()).flatten();
+        let traced = self.levels[n - 1].traced.as_ref();
+        sh.gpu.create_descriptor_set(
+            "resolve",
+            &sh.pipelines.resolve,
+            &[
+                ("fine_color", Binding::Image(strip)),
+                ("screen_radiance", Binding::Image(&self.radiance)),
+                ("screen_display", Binding::Image(&self.display)),
+                ("coarse_color", Binding::Image(coarse.unwrap_or(&self._dummy_image))),
+                ("Traced", Binding::Storage(traced.unwrap_or(&self._dummy_buffer))),
+                ("SupportTable", Binding::Storage(self.support.as_ref().unwrap_or(&self._dummy_buffer))),
+            ],
+        )
     }
 
     /// The bytes of the sample stores as created (what `level_bytes` must equal).

@@ -277,6 +277,30 @@ pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<Frame
         return Ok(with_temporal(plan, s.temporal));
     }
     let n = levels.len();
+    let mut steps = coarse_level_steps(&levels, s);
+    let budget = if s.strip_samples == 0 { u64::from(width) * u64::from(height) } else { s.strip_samples };
+    let strip = strip_rows(&finest, ss, budget);
+    push_finest_strips(&mut steps, &finest, n, ss, strip);
+    let geometry = n > 1 && s.metric().uses_geometry();
+    let plan = FramePlan {
+        levels,
+        steps,
+        ss,
+        direct,
+        strip_rows: strip,
+        post: Post::None,
+        geometry,
+        temporal: false,
+        screen: [width, height],
+    };
+    Ok(with_temporal(plan, s.temporal))
+}
+
+/// The steps of every level above the finest: the coarsest traced whole, each level between
+/// decided from the one above it, refined and its marked samples traced, and the decision the
+/// finest level refines from (no steps with one level).
+fn coarse_level_steps(levels: &[Level], s: &SamplingSettings) -> Vec<Step> {
+    let n = levels.len();
     let mut steps = Vec::new();
     if n > 1 {
         steps.push(Step::TraceAll { level: 0, rows: Rows::all(levels[0].height) });
@@ -292,8 +316,12 @@ pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<Frame
         // The finest level's strips all refine from one decision on the level above it.
         push_decide(&mut steps, n - 2, deciding);
     }
-    let budget = if s.strip_samples == 0 { u64::from(width) * u64::from(height) } else { s.strip_samples };
-    let strip = strip_rows(&finest, ss, budget);
+    steps
+}
+
+/// The finest level (index n - 1) strip by strip, `strip` rows at a time: refined and traced
+/// (traced whole when it is the only level), then resolved onto the screen's matching rows.
+fn push_finest_strips(steps: &mut Vec<Step>, finest: &Level, n: usize, ss: u32, strip: u32) {
     let mut first = 0;
     while first < finest.height {
         let rows = Rows { first, count: strip.min(finest.height - first) };
@@ -306,19 +334,6 @@ pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<Frame
         steps.push(Step::Resolve { rows: Rows { first: first / ss, count: rows.count / ss } });
         first += rows.count;
     }
-    let geometry = n > 1 && s.metric().uses_geometry();
-    let plan = FramePlan {
-        levels,
-        steps,
-        ss,
-        direct,
-        strip_rows: strip,
-        post: Post::None,
-        geometry,
-        temporal: false,
-        screen: [width, height],
-    };
-    Ok(with_temporal(plan, s.temporal))
 }
 
 /// What a decided level's steps add to each frame beyond the decision itself.
