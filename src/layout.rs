@@ -280,23 +280,6 @@ pub struct GpuSupportClass {
     pub pad: [u32; 2],
 }
 
-impl GpuSupportClass {
-    pub fn of(c: &crate::sampling::lattice::SupportClass) -> GpuSupportClass {
-        let t = c.taps;
-        GpuSupportClass {
-            taps01: [t[0].0, t[0].1, t[1].0, t[1].1],
-            taps23: [t[2].0, t[2].1, t[3].0, t[3].1],
-            weights: c.weights,
-            parent: c.parent as i32,
-            has_coincident: c.coincident.is_some() as i32,
-            coincident: c.coincident.map_or([0, 0], |(i, j)| [i, j]),
-            row_taps: [c.row_taps[0].0, c.row_taps[0].1, c.row_taps[1].0, c.row_taps[1].1],
-            row_weights: c.row_weights,
-            pad: [0; 2],
-        }
-    }
-}
-
 /// Push constants of the temporal pass (`TemporalPush` in common.glsl).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]

@@ -308,6 +308,24 @@ pub fn coincident(fine: &Level, coarse: &Level, i: i32, j: i32) -> Option<Ij> {
     inside(ij, coarse.width, coarse.height).then_some(ij)
 }
 
+impl SupportClass {
+    /// The class as the refine and resolve passes read it (`GpuSupportClass` in common.glsl).
+    pub fn gpu(&self) -> crate::layout::GpuSupportClass {
+        let (c, t) = (self, self.taps);
+        crate::layout::GpuSupportClass {
+            taps01: [t[0].0, t[0].1, t[1].0, t[1].1],
+            taps23: [t[2].0, t[2].1, t[3].0, t[3].1],
+            weights: c.weights,
+            parent: c.parent as i32,
+            has_coincident: c.coincident.is_some() as i32,
+            coincident: c.coincident.map_or([0, 0], |(i, j)| [i, j]),
+            row_taps: [c.row_taps[0].0, c.row_taps[0].1, c.row_taps[1].0, c.row_taps[1].1],
+            row_weights: c.row_weights,
+            pad: [0; 2],
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -122,7 +122,7 @@ pub(super) fn supports(plan: &FramePlan) -> Supports {
     let mut reaches = Vec::with_capacity(plan.levels.len().saturating_sub(1));
     for w in plan.levels.windows(2) {
         let classes = support_table(&w[1], &w[0]);
-        table.extend(classes.iter().map(GpuSupportClass::of));
+        table.extend(classes.iter().map(|c| c.gpu()));
         reaches.push(reach(&classes));
     }
     Supports { table, reach: reaches }
