@@ -2,6 +2,7 @@
 
 use super::quality::{Criterion, EqualQuality};
 use super::RunResult;
+use crate::sampling::names::threshold_name;
 use anyhow::{Context, Result};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -29,7 +30,7 @@ pub fn table(runs: &[RunResult]) -> String {
         "method", "τ", "fps", "frame ms", "rays/px", "spp", "FLIP", "PSNR", "non-trace"
     );
     for r in runs {
-        let tau = if r.spec.method().sweeps_threshold() { num_short(r.spec.threshold()) } else { "-".into() };
+        let tau = if r.spec.method().sweeps_threshold() { threshold_name(r.spec.threshold()) } else { "-".into() };
         let _ = writeln!(
             out,
             "{:<22} {:>7} {:>8.2} {:>9.2} {:>8.2} {:>8.2} {:>8.4} {:>8.2} {:>8.1}%{}",
@@ -65,14 +66,6 @@ pub fn f32s_finite_or_string<S: serde::Serializer>(v: &[f32], s: S) -> Result<S:
         }
     }
     seq.end()
-}
-
-fn num_short(v: f32) -> String {
-    if v.is_finite() {
-        format!("{v}")
-    } else {
-        "inf".into()
-    }
 }
 
 /// The printed equal-quality rows. A row's τ, speedup and ray saving are a render's (the

@@ -24,7 +24,7 @@ pub struct FrameRecord {
     pub passes: Vec<PassTime>,
     pub method: &'static str,
     /// τ: a number, or "inf" (JSON has no infinity).
-    #[serde(serialize_with = "threshold")]
+    #[serde(serialize_with = "crate::sampling::names::threshold_json")]
     pub threshold: f32,
     pub rule: Rule,
     pub lattice: Lattice,
@@ -58,14 +58,6 @@ pub struct FrameRecord {
     pub path: Option<PathRecord>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub frames: Option<Vec<PathFrameRecord>>,
-}
-
-fn threshold<S: serde::Serializer>(t: &f32, s: S) -> Result<S::Ok, S::Error> {
-    if t.is_finite() {
-        s.serialize_f64(f64::from(*t))
-    } else {
-        s.serialize_str("inf")
-    }
 }
 
 /// What the loaded scene brought: what was ignored, the lighting, the exposure.

@@ -125,7 +125,7 @@ pub struct RunKey {
     pub levels: u32,
     pub ss: u32,
     /// τ for quad and tri; the mask threshold for selective; 0 for the others.
-    #[serde(serialize_with = "finite_or_string")]
+    #[serde(serialize_with = "threshold_json")]
     pub threshold: f32,
     /// upscale: the factor and the upscaler (null otherwise).
     pub scale: Option<f32>,
@@ -142,8 +142,8 @@ pub struct RunKey {
     pub coverage: Coverage,
 }
 
-/// JSON has no infinity: τ = ∞ is written as the string "inf".
-fn finite_or_string<S: serde::Serializer>(v: &f32, s: S) -> Result<S::Ok, S::Error> {
+/// JSON has no infinity: τ = ∞ is written as the string "inf" (results rows, `render --json`).
+pub fn threshold_json<S: serde::Serializer>(v: &f32, s: S) -> Result<S::Ok, S::Error> {
     // Widened as results.json has always written it (0.05 is 0.05000000074505806).
     if v.is_finite() {
         s.serialize_f64(f64::from(*v))

@@ -24,6 +24,7 @@ use super::reference::ReferenceFloor;
 use super::{csv, BenchSettings};
 use crate::image_io::Rgba8Image;
 use crate::render::{RenderSettings, Renderer};
+use crate::sampling::names::threshold_name;
 use crate::sampling::Method;
 use crate::scene::path::CameraPath;
 use anyhow::{Context, Result};
@@ -190,7 +191,7 @@ pub fn table(runs: &[TemporalRun]) -> String {
     );
     let db = |v: f64| if v.is_finite() { format!("{v:.2}") } else { "inf".into() };
     for r in runs {
-        let tau = if r.spec.method().is_adaptive() { num_short(r.spec.threshold()) } else { "-".into() };
+        let tau = if r.spec.method().is_adaptive() { threshold_name(r.spec.threshold()) } else { "-".into() };
         let _ = writeln!(
             out,
             "{:<22} {:>7} {:>8.3} {:>8.4} {:>8.4} {:>7} {:>7} {:>7} {:>9} {:>9}{}",
@@ -208,14 +209,6 @@ pub fn table(runs: &[TemporalRun]) -> String {
         );
     }
     out
-}
-
-fn num_short(v: f32) -> String {
-    if v.is_finite() {
-        format!("{v}")
-    } else {
-        "inf".into()
-    }
 }
 
 fn write_outputs(dir: &Path, report: &TemporalReport) -> Result<()> {
