@@ -427,7 +427,7 @@ fn devices_that_do_not_exist() {
 #[test]
 fn rayquery_on_a_device_without_it_is_refused() {
     use trisample::gpu::{Gpu, GpuDesc};
-    use trisample::render::BackendChoice;
+    use trisample::render::{BackendChoice, BackendReason};
     use trisample::shaders::Backend;
     let desc = GpuDesc { want_ray_query: false, ..Default::default() };
     let gpu = Gpu::new(&desc).expect("a Vulkan device");
@@ -438,8 +438,13 @@ fn rayquery_on_a_device_without_it_is_refused() {
             && err.contains("has no VK_KHR_ray_query + VK_KHR_acceleration_structure (try --backend bvh)"),
         "{err}"
     );
-    assert_eq!(BackendChoice::Auto.resolve(&gpu).unwrap(), Backend::Bvh);
-    assert_eq!(BackendChoice::Bvh.resolve(&gpu).unwrap(), Backend::Bvh);
+    let auto = BackendChoice::Auto.resolve(&gpu).unwrap();
+    assert_eq!(auto.backend, Backend::Bvh);
+    // lavapipe is a CPU device, which decides before the missing extensions do.
+    let why = if gpu.info.is_cpu() { BackendReason::CpuDevice } else { BackendReason::NoRayQuery };
+    assert_eq!(auto.reason, why);
+    let bvh = BackendChoice::Bvh.resolve(&gpu).unwrap();
+    assert_eq!((bvh.backend, bvh.reason), (Backend::Bvh, BackendReason::Requested));
 }
 
 /// VK_DRIVER_FILES as the test runs with it, else lavapipe's (for cases that hide the default

@@ -122,6 +122,41 @@ fn info_lists_the_device_and_back_end() {
     assert!(text.contains("ray query") && text.contains("back-end:"), "{text}");
 }
 
+/// `--backend auto` follows what the device is: the compute BVH on a CPU implementation such as
+/// lavapipe (whose ray queries are software and slower on real meshes), hardware ray queries on
+/// a GPU that has them, the BVH where they are missing. `info` and `render --json` agree and say
+/// why; on a GPU the same test checks the other branches.
+#[test]
+fn auto_backend_follows_the_device_and_says_why() {
+    let o = trisample(&["info", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let info: serde_json::Value = serde_json::from_slice(&o.stdout).expect("info --json is JSON");
+    let chosen = info["chosen"].as_u64().unwrap() as usize;
+    let dev = &info["devices"][chosen];
+    let (want, why) = match (dev["device_type"].as_str().unwrap(), dev["ray_query"].as_bool().unwrap()) {
+        ("CPU", _) => ("bvh", "CPU implementation: compute BVH is faster than its software ray queries"),
+        (_, true) => ("rayquery", "hardware ray queries"),
+        (_, false) => ("bvh", "no VK_KHR_ray_query + VK_KHR_acceleration_structure"),
+    };
+    assert_eq!((info["backend"].as_str(), info["backend_reason"].as_str()), (Some(want), Some(why)), "{info}");
+    let text = String::from_utf8_lossy(&trisample(&["info"]).stdout).into_owned();
+    assert!(text.contains(&format!("back-end: {want} ({why})")), "{text}");
+
+    let out = std::env::temp_dir().join(format!("trisample-auto-{}.png", std::process::id()));
+    let render = |extra: &[&str]| {
+        let mut args = vec!["render", "--width", "16", "--height", "16", "--json", "--out", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let o = trisample(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    let v = render(&[]);
+    assert_eq!((v["backend"].as_str(), v["backend_reason"].as_str()), (Some(want), Some(why)), "{v}");
+    let v = render(&["--backend", "bvh"]);
+    assert_eq!((v["backend"].as_str(), v["backend_reason"].as_str()), (Some("bvh"), Some("requested")), "{v}");
+    std::fs::remove_file(&out).ok();
+}
+
 #[test]
 fn exr_output_holds_the_linear_radiance() {
     let dir = std::env::temp_dir().join(format!("trisample-exr-{}", std::process::id()));

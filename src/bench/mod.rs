@@ -285,6 +285,7 @@ pub struct Provenance {
     pub driver: String,
     pub vulkan_version: String,
     pub backend: String,
+    pub backend_reason: String,
     pub version: String,
     pub git_revision: String,
 }
@@ -298,6 +299,7 @@ impl Provenance {
             driver: dev.driver.clone(),
             vulkan_version: dev.api_version.clone(),
             backend: r.backend.name().to_string(),
+            backend_reason: r.backend_reason.name().to_string(),
             version: env!("CARGO_PKG_VERSION").to_string(),
             git_revision: env!("TRISAMPLE_GIT_REV").to_string(),
         }

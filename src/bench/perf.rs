@@ -15,6 +15,7 @@ use std::fmt::Write as _;
 pub struct PerfRow {
     pub what: String,
     pub backend: String,
+    pub backend_reason: String,
     pub triangles: usize,
     pub build_ms: f64,
     pub frame_ms: f64,
@@ -32,6 +33,7 @@ fn row(what: &str, r: &mut Renderer, s: &RenderSettings, warmup: usize, frames: 
     Ok(PerfRow {
         what: what.to_string(),
         backend: r.backend.name().to_string(),
+        backend_reason: r.backend_reason.name().to_string(),
         triangles: r.accel_stats.triangles,
         build_ms: r.accel_stats.build_ms,
         frame_ms: timing.frame_ms.median,

@@ -300,6 +300,7 @@ mod tests {
                 driver: "drv".into(),
                 vulkan_version: "1.3".into(),
                 backend: "bvh".into(),
+                backend_reason: "requested".into(),
                 version: "0".into(),
                 git_revision: "x".into(),
             },

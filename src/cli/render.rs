@@ -5,7 +5,7 @@ use super::render_json::{ExposureRecord, FrameRecord, LoadedJson, PathFrameRecor
 use super::scene::SceneArgs;
 use crate::bench::budget::{choose, Choice, Goal};
 use crate::gpu::Gpu;
-use crate::render::{Frame, RenderSettings, Renderer};
+use crate::render::{BackendChoice, Frame, RenderSettings, Renderer};
 use crate::scene::auto_exposure;
 use anyhow::{bail, Context, Result};
 use clap::Args;
@@ -51,9 +51,12 @@ impl RenderArgs {
 pub fn info(args: &GpuArgs) -> Result<()> {
     let devices = Gpu::list_devices()?;
     let chosen = Gpu::new(&args.desc())?;
-    let backend = if chosen.ray_query { "rayquery" } else { "bvh" };
+    let pick = BackendChoice::Auto.resolve(&chosen)?;
+    let (backend, reason) = (pick.backend.name(), pick.reason.name());
     if args.json {
-        let v = serde_json::json!({ "devices": devices, "chosen": chosen.info.index, "backend": backend });
+        let v = serde_json::json!({
+            "devices": devices, "chosen": chosen.info.index, "backend": backend, "backend_reason": reason,
+        });
         println!("{}", serde_json::to_string_pretty(&v)?);
         return Ok(());
     }
@@ -69,7 +72,7 @@ pub fn info(args: &GpuArgs) -> Result<()> {
             yes(d.timestamps)
         );
     }
-    println!("chosen: [{}] {}, back-end: {backend}", chosen.info.index, chosen.info.name);
+    println!("chosen: [{}] {}, back-end: {backend} ({reason})", chosen.info.index, chosen.info.name);
     Ok(())
 }
 

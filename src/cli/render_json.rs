@@ -16,6 +16,8 @@ pub struct FrameRecord {
     pub device: String,
     pub driver: String,
     pub backend: &'static str,
+    /// Why that back-end (`BackendReason::name`).
+    pub backend_reason: &'static str,
     pub width: u32,
     pub height: u32,
     pub rays: u64,
@@ -134,6 +136,7 @@ impl FrameRecord {
             device: r.gpu().info.name.clone(),
             driver: r.gpu().info.driver.clone(),
             backend: r.backend.name(),
+            backend_reason: r.backend_reason.name(),
             width: s.width,
             height: s.height,
             rays: f.stats.rays,

@@ -61,6 +61,13 @@ pub struct DeviceInfo {
     pub timestamps: bool,
 }
 
+impl DeviceInfo {
+    /// A CPU implementation of Vulkan (lavapipe, SwiftShader): `VK_PHYSICAL_DEVICE_TYPE_CPU`.
+    pub fn is_cpu(&self) -> bool {
+        self.device_type == format!("{:?}", vk::PhysicalDeviceType::CPU)
+    }
+}
+
 /// The device limits trisample sizes its work against, read once at open.
 #[derive(Clone, Copy, Debug, serde::Serialize)]
 pub struct DeviceLimits {

@@ -23,7 +23,7 @@ pub mod temporal;
 
 pub use capture::{Capture, DecideInput, LevelCapture};
 pub use pass::{PassId, PassKind, PassTime};
-pub use settings::{BackendChoice, RenderSettings};
+pub use settings::{BackendChoice, BackendPick, BackendReason, RenderSettings};
 pub use stats::{Finished, Frame, FrameStats, LevelStats, Readback};
 
 use crate::accel::{AccelStats, SceneAccel};
@@ -67,6 +67,8 @@ pub struct Renderer {
     scene_buffers: SceneBuffers,
     scene: Scene,
     pub backend: Backend,
+    /// Why `backend` (JSON `backend_reason`).
+    pub backend_reason: BackendReason,
     /// What the pipelines were specialised to.
     pub features: ShadingFeatures,
     // Last: everything above frees into this device.
@@ -91,8 +93,8 @@ impl Renderer {
         scene.validate()?;
         let used = ShadingFeatures::of(&scene);
         let features = features.union(&used);
-        let gpu = Gpu::new(&GpuDesc { want_ray_query: choice != BackendChoice::Bvh, ..gpu_desc.clone() })?;
-        let backend = choice.resolve(&gpu)?;
+        let gpu = Gpu::new(&GpuDesc { want_ray_query: choice.wants_ray_query(), ..gpu_desc.clone() })?;
+        let BackendPick { backend, reason: backend_reason } = choice.resolve(&gpu)?;
         let geo = WorldGeometry::from_scene(&scene);
         let scene_buffers = upload_scene(&gpu, &scene, geo)?;
         let (accel, accel_stats) = SceneAccel::build(&gpu, backend, &scene, &scene_buffers.geo)?;
@@ -127,6 +129,7 @@ impl Renderer {
             scene_buffers,
             scene,
             backend,
+            backend_reason,
             features,
             gpu,
         })

@@ -8,11 +8,46 @@ use anyhow::{bail, Result};
 /// Which trace back-end to use.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum BackendChoice {
-    /// Ray query when the device has VK_KHR_ray_query + VK_KHR_acceleration_structure, else bvh.
+    /// Hardware ray queries on a GPU that has them; the compute BVH on a CPU implementation
+    /// (lavapipe) and on devices without VK_KHR_ray_query (see `BackendReason`).
     #[default]
     Auto,
     RayQuery,
     Bvh,
+}
+
+/// Why a frame traces with the back-end it does: `info` prints it and every JSON carries it
+/// as `backend_reason`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BackendReason {
+    /// `--backend rayquery` or `--backend bvh`.
+    Requested,
+    /// `auto` on a GPU with ray queries.
+    HardwareRayQuery,
+    /// `auto` on a CPU implementation: its ray queries are software, and the compute BVH traces
+    /// real meshes 3.6-4x faster there (docs/performance/backends.md).
+    CpuDevice,
+    /// `auto` on a device without VK_KHR_ray_query + VK_KHR_acceleration_structure.
+    NoRayQuery,
+}
+
+impl BackendReason {
+    /// The JSON form (`backend_reason`).
+    pub fn name(self) -> &'static str {
+        match self {
+            BackendReason::Requested => "requested",
+            BackendReason::HardwareRayQuery => "hardware ray queries",
+            BackendReason::CpuDevice => "CPU implementation: compute BVH is faster than its software ray queries",
+            BackendReason::NoRayQuery => "no VK_KHR_ray_query + VK_KHR_acceleration_structure",
+        }
+    }
+}
+
+/// The back-end a choice resolved to on a device, and why.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BackendPick {
+    pub backend: Backend,
+    pub reason: BackendReason,
 }
 
 impl BackendChoice {
@@ -26,16 +61,24 @@ impl BackendChoice {
         }
     }
 
-    pub fn resolve(self, gpu: &Gpu) -> Result<Backend> {
-        Ok(match self {
-            BackendChoice::Bvh => Backend::Bvh,
+    /// Whether the device should be opened with the ray-query extensions: whenever they might
+    /// be used, so that a viewer can switch to them and `auto` can weigh them.
+    pub fn wants_ray_query(self) -> bool {
+        self != BackendChoice::Bvh
+    }
+
+    pub fn resolve(self, gpu: &Gpu) -> Result<BackendPick> {
+        let pick = |backend, reason| Ok(BackendPick { backend, reason });
+        match self {
+            BackendChoice::Bvh => pick(Backend::Bvh, BackendReason::Requested),
             BackendChoice::RayQuery if !gpu.ray_query => {
                 bail!("--backend rayquery: device '{}' has no VK_KHR_ray_query + VK_KHR_acceleration_structure (try --backend bvh)", gpu.info.name)
             }
-            BackendChoice::RayQuery => Backend::RayQuery,
-            BackendChoice::Auto if gpu.ray_query => Backend::RayQuery,
-            BackendChoice::Auto => Backend::Bvh,
-        })
+            BackendChoice::RayQuery => pick(Backend::RayQuery, BackendReason::Requested),
+            BackendChoice::Auto if gpu.info.is_cpu() => pick(Backend::Bvh, BackendReason::CpuDevice),
+            BackendChoice::Auto if gpu.ray_query => pick(Backend::RayQuery, BackendReason::HardwareRayQuery),
+            BackendChoice::Auto => pick(Backend::Bvh, BackendReason::NoRayQuery),
+        }
     }
 }
 
