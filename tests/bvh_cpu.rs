@@ -452,10 +452,23 @@ fn sah_cost(bvh: &Bvh) -> f64 {
 fn bench_build_1m_random_triangles() {
     let mut rng = Rng(6);
     let tris = random_triangles(&mut rng, 1_000_000, 100.0, 0.5);
-    let start = Instant::now();
-    let bvh = bvh::build(&tris);
-    let took = start.elapsed();
-    println!("1M triangles: build {took:?}, {} nodes, depth {}", bvh.nodes.len(), bvh.depth());
+    // One thread and every core, alternating, best of three each: the ratio is what travels.
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let (mut t_one, mut t_all) = (Duration::MAX, Duration::MAX);
+    let mut bvh = Bvh::default();
+    for _ in 0..3 {
+        let start = Instant::now();
+        let single = one.install(|| bvh::build(&tris));
+        t_one = t_one.min(start.elapsed());
+        let start = Instant::now();
+        bvh = bvh::build(&tris);
+        t_all = t_all.min(start.elapsed());
+        assert_eq!(single, bvh, "the parallel build is the one-thread tree");
+    }
+    let cores = rayon::current_num_threads();
+    let speedup = t_one.as_secs_f64() / t_all.as_secs_f64();
+    println!("1M triangles: build {t_all:?} on {cores} threads, {t_one:?} on one ({speedup:.2}x)");
+    println!("{} nodes, depth {}", bvh.nodes.len(), bvh.depth());
     check_invariants(&bvh, &tris);
     println!("SAH cost {:.1}", sah_cost(&bvh));
     let rays = random_rays(&mut rng, 200_000, 100.0);

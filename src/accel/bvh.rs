@@ -201,6 +201,28 @@ mod tests {
         assert_eq!(inside.box_hit(&n, 1.0), None);
     }
 
+    /// The parallel build splits the same primitives in the same order as one thread does, so
+    /// the tree is the same whatever the threshold (and so whatever the core count).
+    #[test]
+    fn parallel_build_is_the_sequential_tree() {
+        let mut s = 7u32;
+        let mut u = || {
+            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (s >> 8) as f32 / (1 << 24) as f32
+        };
+        let tris: Vec<[Vec3; 3]> = (0..5000)
+            .map(|_| {
+                let c = Vec3::new(u(), u(), u()) * 10.0;
+                [c, c + Vec3::new(u(), u(), 0.0) * 0.3, c + Vec3::new(0.0, u(), u()) * 0.3]
+            })
+            .collect();
+        let one_thread = super::sah::build_with_limits(&tris, MAX_DEPTH, usize::MAX);
+        for parallel_min in [2, 64, 1000] {
+            assert_eq!(super::sah::build_with_limits(&tris, MAX_DEPTH, parallel_min), one_thread, "{parallel_min}");
+        }
+        assert_eq!(build(&tris), one_thread);
+    }
+
     #[test]
     fn median_levels_counts_halvings() {
         assert_eq!(median_levels(1), 0);

@@ -1,5 +1,7 @@
 //! The binned-SAH build: the [`Bvh`] of a triangle list, laid out depth first, with median splits
-//! wherever SAH would take a path past the depth cap.
+//! wherever SAH would take a path past the depth cap. Large subtrees build their two children on
+//! separate cores (rayon); the tree is the same as on one thread (measured: 1.84x on 2 cores at
+//! 1M triangles, docs/performance/backends.md).
 
 use glam::{Vec3, Vec3A};
 
@@ -270,10 +272,22 @@ pub fn build(tris: &[[Vec3; 3]]) -> Bvh {
     build_with_max_depth(tris, MAX_DEPTH)
 }
 
+/// Subtrees of at least this many primitives split on one thread and build their two children
+/// in parallel (`rayon::join`); below it a split's work is too small to be worth sharing, and the
+/// subtree is built by one thread. The tree does not depend on it: every split sees the same
+/// primitives in the same order as on one thread.
+const PARALLEL_MIN: usize = 16 * 1024;
+
 /// [`build`] with a tighter depth cap, clamped to what halving needs (`1 + log2(n / 4)` rounded
 /// up) and to [`MAX_DEPTH`]. Where SAH would exceed the cap, nodes are split at the centroid
 /// median instead: each such level halves the count, which keeps every path within the cap.
 pub fn build_with_max_depth(tris: &[[Vec3; 3]], max_depth: usize) -> Bvh {
+    build_with_limits(tris, max_depth, PARALLEL_MIN)
+}
+
+/// [`build_with_max_depth`], splitting subtrees of `parallel_min` or more primitives in parallel
+/// (the tests build the same tree with every threshold).
+pub(super) fn build_with_limits(tris: &[[Vec3; 3]], max_depth: usize, parallel_min: usize) -> Bvh {
     let max_depth = max_depth.min(MAX_DEPTH).max(1 + median_levels(tris.len()));
     if tris.is_empty() {
         return Bvh::empty();
@@ -286,9 +300,56 @@ pub fn build_with_max_depth(tris: &[[Vec3; 3]], max_depth: usize) -> Bvh {
             index: i as u32,
         })
         .collect();
+    let bounds = Bounds::of(&prims);
+    let root = Task { start: 0, end: tris.len(), depth: 1, bounds, parent: None };
+    let nodes = subtree(&mut prims, 0, root, &Limits { max_depth, parallel_min });
+    Bvh { nodes, order: prims.iter().map(|p| p.index).collect() }
+}
+
+/// What bounds a build: the depth cap and the size from which subtrees are split in parallel.
+struct Limits {
+    max_depth: usize,
+    parallel_min: usize,
+}
+
+/// The nodes of the subtree over `prims` (which begin at `offset` in BVH order), depth first with
+/// its root at 0: interior nodes name their right child by its index in the returned list.
+fn subtree(prims: &mut [PrimRef], offset: usize, task: Task, limits: &Limits) -> Vec<BvhNode> {
+    if prims.len() < limits.parallel_min.max(2) {
+        return sequential(prims, offset, task, limits.max_depth);
+    }
+    let Some(split) = choose_split(prims, &task, limits.max_depth) else {
+        return vec![node(task.bounds.boxed, offset as u32, prims.len() as u32)];
+    };
+    let (l, r) = prims.split_at_mut(split.mid);
+    let child = |bounds| Task { start: 0, end: 0, depth: task.depth + 1, bounds, parent: None };
+    let (left, right) = rayon::join(
+        || subtree(l, offset, Task { end: split.mid, ..child(split.left) }, limits),
+        || subtree(r, offset + split.mid, Task { end: r.len(), ..child(split.right) }, limits),
+    );
+    let mut nodes = Vec::with_capacity(1 + left.len() + right.len());
+    nodes.push(node(task.bounds.boxed, (1 + left.len()) as u32, 0));
+    append_shifted(&mut nodes, left);
+    append_shifted(&mut nodes, right);
+    nodes
+}
+
+/// Appends a subtree's nodes, moving its interior nodes' right-child indices to where it lands.
+fn append_shifted(out: &mut Vec<BvhNode>, sub: Vec<BvhNode>) {
+    let base = out.len() as u32;
+    out.extend(sub.into_iter().map(|mut n| {
+        if n.count == 0 {
+            n.left_or_first += base;
+        }
+        n
+    }));
+}
+
+/// [`subtree`] on one thread, with an explicit stack: the left child is popped first, so it lands
+/// right after its parent.
+fn sequential(prims: &mut [PrimRef], offset: usize, root: Task, max_depth: usize) -> Vec<BvhNode> {
     let mut nodes: Vec<BvhNode> = Vec::with_capacity(2 * prims.len() - 1);
-    // Depth first, left child popped first: it lands right after its parent.
-    let mut stack = vec![Task { start: 0, end: prims.len(), depth: 1, bounds: Bounds::of(&prims), parent: None }];
+    let mut stack = vec![root];
     while let Some(task) = stack.pop() {
         let index = nodes.len();
         if let Some(parent) = task.parent {
@@ -298,7 +359,7 @@ pub fn build_with_max_depth(tris: &[[Vec3; 3]], max_depth: usize) -> Bvh {
         match choose_split(range, &task, max_depth) {
             None => {
                 let count = (task.end - task.start) as u32;
-                nodes.push(node(task.bounds.boxed, task.start as u32, count));
+                nodes.push(node(task.bounds.boxed, (offset + task.start) as u32, count));
             }
             Some(split) => {
                 nodes.push(node(task.bounds.boxed, 0, 0));
@@ -320,5 +381,5 @@ pub fn build_with_max_depth(tris: &[[Vec3; 3]], max_depth: usize) -> Bvh {
             }
         }
     }
-    Bvh { nodes, order: prims.iter().map(|p| p.index).collect() }
+    nodes
 }
