@@ -132,6 +132,11 @@ struct Counters {
     uint rays_hi;
     uint samples;
     uint paths;
+    // Only with COUNT_TRAVERSAL (trace_api.glsl), 64-bit as two words like the rays.
+    uint node_visits_lo;
+    uint node_visits_hi;
+    uint triangle_tests_lo;
+    uint triangle_tests_hi;
 };
 
 // Push constants of a trace pass over one sample level (see sampling/levels.rs).

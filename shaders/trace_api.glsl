@@ -41,4 +41,13 @@ struct Hit {
 layout(constant_id = 7) const bool FEATURE_ALPHA_MASK = true;
 bool alpha_pass(uint triangle, vec2 bary);
 
+// Traversal statistics (specialisation constant 11): the node visits and triangle tests of this
+// invocation's rays, which add_counters (counters.glsl) sums into the level's Counters slot. Off
+// except in the pipelines `perf` builds to report them (Renderer::counting_traversal), so timed
+// frames never pay for the adds. The ray-query back-end cannot see inside the driver's traversal
+// and leaves both at 0.
+layout(constant_id = 11) const bool COUNT_TRAVERSAL = false;
+uint g_node_visits = 0u;
+uint g_triangle_tests = 0u;
+
 #endif

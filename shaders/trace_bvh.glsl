@@ -134,6 +134,7 @@ Hit bvh_traverse(vec3 origin, vec3 dir, float tmax, bool any_hit) {
     uint node = 0u;
     while (true) {
         BvhNode n = bvh_nodes[node];
+        if (COUNT_TRAVERSAL) g_node_visits++;
         if (n.count == 0u) {
             // Interior: test both children, go to the nearer, stack the farther.
             uint l = node + 1u;
@@ -160,6 +161,7 @@ Hit bvh_traverse(vec3 origin, vec3 dir, float tmax, bool any_hit) {
         } else {
             for (uint k = n.left_or_first; k < n.left_or_first + n.count; k++) {
                 Triangle tri = bvh_tris[k];
+                if (COUNT_TRAVERSAL) g_triangle_tests++;
                 vec3 tb;
                 if (!bvh_triangle(r, tri.p0.xyz, tri.p1.xyz, tri.p2.xyz, tmax, tb)) continue;
                 uint id = floatBitsToUint(tri.p0.w);

@@ -172,11 +172,24 @@ pub struct Counters {
     pub rays_hi: u32,
     pub samples: u32,
     pub paths: u32,
+    /// Only with traversal counting (`Renderer::counting_traversal`), compute BVH only.
+    pub node_visits_lo: u32,
+    pub node_visits_hi: u32,
+    pub triangle_tests_lo: u32,
+    pub triangle_tests_hi: u32,
 }
 
 impl Counters {
     pub fn rays(&self) -> u64 {
         (u64::from(self.rays_hi) << 32) | u64::from(self.rays_lo)
+    }
+
+    pub fn node_visits(&self) -> u64 {
+        (u64::from(self.node_visits_hi) << 32) | u64::from(self.node_visits_lo)
+    }
+
+    pub fn triangle_tests(&self) -> u64 {
+        (u64::from(self.triangle_tests_hi) << 32) | u64::from(self.triangle_tests_lo)
     }
 }
 

@@ -7,7 +7,7 @@ mod common;
 use common::*;
 use glam::Vec3;
 use trisample::accel::{bvh, watertight};
-use trisample::render::{BackendChoice, RenderSettings};
+use trisample::render::{BackendChoice, RenderSettings, Renderer};
 use trisample::scene::{cornell_box, heavy_scene, Scene, WorldGeometry};
 
 /// The camera ray through a screen position, as camera.glsl builds it (camera-relative).
@@ -65,4 +65,49 @@ fn gpu_bvh_first_hits_match_the_cpu_twin_on_the_cornell_box() {
 #[test]
 fn gpu_bvh_first_hits_match_the_cpu_twin_on_a_heavy_scene() {
     check(heavy_scene(20_000), 32, 32);
+}
+
+/// The shader's traversal counts (COUNT_TRAVERSAL) against the CPU twin's, over the primary rays
+/// of a frame with no shadow or secondary rays, and the SAH cost the renderer reports against
+/// the tree's.
+fn check_counts(scene: Scene, w: u32, h: u32) {
+    let geo = WorldGeometry::from_scene(&scene);
+    let tree = bvh::build(&geo.triangles);
+    let desc = trisample::gpu::GpuDesc { validate: true, ..Default::default() };
+    let mut r = Checked(Renderer::counting_traversal(&desc, BackendChoice::Bvh, scene.clone()).unwrap());
+    assert_eq!(r.accel_stats.sah_cost, Some(tree.sah_cost()));
+    let s = RenderSettings { width: w, height: h, light_samples: 0, bounces: 0, ..RenderSettings::default() };
+    let f = r.render(&s).unwrap();
+    assert_eq!(f.stats.rays, u64::from(w * h), "primary rays only");
+    let gpu = f.stats.traversal.expect("a counting renderer on the BVH reports its traversal");
+    let mut cpu = bvh::Visits::default();
+    for y in 0..h {
+        for x in 0..w {
+            let (o, d) = camera_ray(&scene, &geo, w, h, x as f32 + 0.5, y as f32 + 0.5);
+            tree.intersect_counting(&geo.triangles, o, d, 1e30, &mut cpu);
+        }
+    }
+    // The same traversal on both sides, but the host's camera basis rounds differently (see
+    // `check`), so a ray grazing a box edge may enter it on one side only: a handful of visits
+    // in thousands. 0.5 % of the total is far above that and far below any real difference (a
+    // traversal that skipped ordering or culling would visit 20 % more or more). Measured: equal
+    // to the visit on both scenes.
+    let close = |g: u64, c: u64| (g as f64 - c as f64).abs() <= 0.005 * c as f64;
+    assert!(close(gpu.node_visits, cpu.nodes), "node visits: GPU {}, CPU {}", gpu.node_visits, cpu.nodes);
+    assert!(
+        close(gpu.triangle_tests, cpu.triangles),
+        "triangle tests: GPU {}, CPU {}",
+        gpu.triangle_tests,
+        cpu.triangles
+    );
+    assert!(cpu.nodes >= u64::from(w * h), "at least the root per ray");
+    // The timed renderer does not count.
+    let mut plain = renderer(BackendChoice::Bvh, scene);
+    assert_eq!(plain.render(&s).unwrap().stats.traversal, None);
+}
+
+#[test]
+fn gpu_traversal_counts_match_the_cpu_twin() {
+    check_counts(cornell_box(), 40, 40);
+    check_counts(heavy_scene(20_000), 32, 32);
 }

@@ -138,7 +138,12 @@ fn host_structs_match_glsl() {
     check_layout!(r, "Light", GpuLight, [triangle, area, cdf_start, cdf_end]);
     check_layout!(r, "BvhNode", BvhNode, [bmin, left_or_first, bmax, count]);
     check_layout!(r, "PunctualLightGpu", PunctualLightGpu, [vector, kind, intensity, range]);
-    check_layout!(r, "Counters", Counters, [rays_lo, rays_hi, samples, paths]);
+    check_layout!(
+        r,
+        "Counters",
+        Counters,
+        [rays_lo, rays_hi, samples, paths, node_visits_lo, node_visits_hi, triangle_tests_lo, triangle_tests_hi]
+    );
     check_layout!(
         r,
         "TracePush",

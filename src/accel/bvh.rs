@@ -31,6 +31,7 @@ use crate::layout::{BvhNode, GpuTriangle};
 use sah::Aabb;
 
 pub use sah::{build, build_with_max_depth};
+pub use traversal::Visits;
 
 /// Longest root-to-leaf path, counted in nodes (a lone root leaf has depth 1).
 pub const MAX_DEPTH: usize = 64;
@@ -98,6 +99,26 @@ impl Bvh {
             }
         }
         deepest
+    }
+
+    /// The tree's surface-area-heuristic cost: the expected node visits plus triangle tests of a
+    /// ray that crosses the root's box, each node weighted by its box's area over the root's
+    /// (a visit and a test both cost 1, as in the build). 0 for the empty scene or a flat root.
+    pub fn sah_cost(&self) -> f64 {
+        let area = |n: &BvhNode| {
+            let d = (Vec3::from(n.bmax) - Vec3::from(n.bmin)).as_dvec3();
+            if d.min_element() < 0.0 {
+                0.0
+            } else {
+                d.x * d.y + d.y * d.z + d.z * d.x
+            }
+        };
+        let root = self.nodes.first().filter(|_| !self.is_empty()).map_or(0.0, area);
+        if root <= 0.0 {
+            return 0.0;
+        }
+        let weight = |n: &BvhNode| if n.count == 0 { 1.0 } else { f64::from(n.count) };
+        self.nodes.iter().map(|n| area(n) * weight(n)).sum::<f64>() / root
     }
 
     /// The triangles in BVH order for the GPU, with the original index's bits in `p0[3]`.

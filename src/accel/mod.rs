@@ -15,7 +15,7 @@ use std::time::Instant;
 /// A scene's acceleration structure on the GPU, for one back-end.
 pub enum SceneAccel {
     RayQuery { _blases: Vec<AccelStruct>, tlas: AccelStruct },
-    Bvh { nodes: Buffer, triangles: Buffer, depth: usize, node_count: usize },
+    Bvh { nodes: Buffer, triangles: Buffer, depth: usize, node_count: usize, sah_cost: f64 },
 }
 
 /// How long the build took and how big it is.
@@ -24,6 +24,9 @@ pub struct AccelStats {
     pub build_ms: f64,
     pub triangles: usize,
     pub nodes: usize,
+    /// The BVH's SAH cost (`Bvh::sah_cost`); null on the ray-query back-end, whose tree the
+    /// driver builds out of sight.
+    pub sah_cost: Option<f64>,
 }
 
 impl SceneAccel {
@@ -33,11 +36,12 @@ impl SceneAccel {
             Backend::RayQuery => build_rayquery(gpu, scene, geo)?,
             Backend::Bvh => build_bvh(gpu, geo)?,
         };
-        let nodes = match &accel {
-            SceneAccel::Bvh { node_count, .. } => *node_count,
-            SceneAccel::RayQuery { .. } => 0,
+        let (nodes, sah_cost) = match &accel {
+            SceneAccel::Bvh { node_count, sah_cost, .. } => (*node_count, Some(*sah_cost)),
+            SceneAccel::RayQuery { .. } => (0, None),
         };
-        let stats = AccelStats { build_ms: start.elapsed().as_secs_f64() * 1e3, triangles: geo.triangles.len(), nodes };
+        let build_ms = start.elapsed().as_secs_f64() * 1e3;
+        let stats = AccelStats { build_ms, triangles: geo.triangles.len(), nodes, sah_cost };
         Ok((accel, stats))
     }
 
@@ -61,7 +65,8 @@ fn build_bvh(gpu: &Gpu, geo: &WorldGeometry) -> Result<SceneAccel> {
     let tris = tree.gpu_triangles_flagged(&geo.triangles, &geo.flags);
     let triangles =
         gpu.create_buffer_with_data(&BufferDesc::new("bvh.triangles", 0, usage, MemoryLocation::GpuOnly), &tris)?;
-    Ok(SceneAccel::Bvh { nodes, triangles, depth: tree.depth(), node_count: tree.nodes.len() })
+    let (depth, node_count, sah_cost) = (tree.depth(), tree.nodes.len(), tree.sah_cost());
+    Ok(SceneAccel::Bvh { nodes, triangles, depth, node_count, sah_cost })
 }
 
 fn build_rayquery(gpu: &Gpu, scene: &Scene, geo: &WorldGeometry) -> Result<SceneAccel> {

@@ -6,7 +6,8 @@ use super::timing::{time_frames, Timing};
 use crate::gpu::GpuDesc;
 use crate::render::{BackendChoice, RenderSettings, Renderer};
 use crate::sampling::{Method, SamplingParams, TraceMode};
-use crate::scene::{cornell_box, heavy_scene, ShadingFeatures};
+use crate::scene::{cornell_box, heavy_scene, Scene, ShadingFeatures};
+use crate::shaders::Backend;
 use anyhow::Result;
 use std::fmt::Write as _;
 
@@ -25,6 +26,12 @@ pub struct PerfRow {
     /// Rays per second of trace-pass GPU time.
     pub mrays_per_s: f64,
     pub timing: Timing,
+    /// The BVH's SAH cost (null on the ray-query back-end).
+    pub sah_cost: Option<f64>,
+    /// Per ray of one more frame from a renderer that counts them (never a timed one);
+    /// `perf backends` and `perf scaling` only, null on the ray-query back-end.
+    pub node_visits_per_ray: Option<f64>,
+    pub triangle_tests_per_ray: Option<f64>,
 }
 
 fn row(what: &str, r: &mut Renderer, s: &RenderSettings, warmup: usize, frames: usize) -> Result<PerfRow> {
@@ -42,17 +49,45 @@ fn row(what: &str, r: &mut Renderer, s: &RenderSettings, warmup: usize, frames: 
         rays: frame.stats.rays,
         mrays_per_s: if trace_ms > 0.0 { frame.stats.rays as f64 / trace_ms / 1e3 } else { 0.0 },
         timing,
+        sah_cost: r.accel_stats.sah_cost,
+        node_visits_per_ray: None,
+        triangle_tests_per_ray: None,
     })
+}
+
+/// A timed row, with the traversal counted in a separate, untimed frame of a counting renderer
+/// on the compute BVH (the counting adds work to every traversal step).
+fn counted_row(what: &str, desc: &GpuDesc, choice: BackendChoice, scene: &Scene, p: &RowParams) -> Result<PerfRow> {
+    let mut row = {
+        let mut r = Renderer::new(desc, choice, scene.clone())?;
+        row(what, &mut r, p.settings, p.warmup, p.frames)?
+    };
+    if row.backend == Backend::Bvh.name() {
+        let mut r = Renderer::counting_traversal(desc, choice, scene.clone())?;
+        let f = r.render(p.settings)?;
+        if let Some(t) = f.stats.traversal {
+            let (visits, tests) = t.per_ray(f.stats.rays);
+            (row.node_visits_per_ray, row.triangle_tests_per_ray) = (Some(visits), Some(tests));
+        }
+    }
+    Ok(row)
+}
+
+/// What every timed row of a table shares.
+struct RowParams<'a> {
+    settings: &'a RenderSettings,
+    warmup: usize,
+    frames: usize,
 }
 
 /// Classic frames of the Cornell box on each back-end.
 pub fn backends(desc: &GpuDesc, s: &RenderSettings, warmup: usize, frames: usize) -> Result<Vec<PerfRow>> {
-    let mut rows = Vec::new();
-    for b in [BackendChoice::RayQuery, BackendChoice::Bvh] {
-        let mut r = Renderer::new(desc, b, cornell_box())?;
-        rows.push(row("cornell classic", &mut r, s, warmup, frames)?);
-    }
-    Ok(rows)
+    let p = RowParams { settings: s, warmup, frames };
+    let scene = cornell_box();
+    [BackendChoice::RayQuery, BackendChoice::Bvh]
+        .map(|b| counted_row("cornell classic", desc, b, &scene, &p))
+        .into_iter()
+        .collect()
 }
 
 /// Build time and trace rate against triangle count, both back-ends.
@@ -63,12 +98,12 @@ pub fn scaling(
     warmup: usize,
     frames: usize,
 ) -> Result<Vec<PerfRow>> {
+    let p = RowParams { settings: s, warmup, frames };
     let mut rows = Vec::new();
     for &n in counts {
         let scene = heavy_scene(n);
         for b in [BackendChoice::RayQuery, BackendChoice::Bvh] {
-            let mut r = Renderer::new(desc, b, scene.clone())?;
-            rows.push(row(&format!("heavy {n}"), &mut r, s, warmup, frames)?);
+            rows.push(counted_row(&format!("heavy {n}"), desc, b, &scene, &p)?);
         }
     }
     Ok(rows)
@@ -113,14 +148,25 @@ pub fn table(rows: &[PerfRow]) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "{:<26} {:>9} {:>9} {:>10} {:>9} {:>9} {:>10} {:>9}",
-        "what", "backend", "tris", "build ms", "frame ms", "gpu ms", "trace ms", "Mrays/s"
+        "{:<26} {:>9} {:>9} {:>10} {:>9} {:>9} {:>10} {:>9} {:>8} {:>8} {:>8}",
+        "what", "backend", "tris", "build ms", "frame ms", "gpu ms", "trace ms", "Mrays/s", "SAH", "nodes/r", "tris/r"
     );
+    let opt = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |v| format!("{v:.1}"));
     for r in rows {
         let _ = writeln!(
             out,
-            "{:<26} {:>9} {:>9} {:>10.1} {:>9.2} {:>9.2} {:>10.2} {:>9.2}",
-            r.what, r.backend, r.triangles, r.build_ms, r.frame_ms, r.gpu_ms, r.trace_ms, r.mrays_per_s
+            "{:<26} {:>9} {:>9} {:>10.1} {:>9.2} {:>9.2} {:>10.2} {:>9.2} {:>8} {:>8} {:>8}",
+            r.what,
+            r.backend,
+            r.triangles,
+            r.build_ms,
+            r.frame_ms,
+            r.gpu_ms,
+            r.trace_ms,
+            r.mrays_per_s,
+            opt(r.sah_cost),
+            opt(r.node_visits_per_ray),
+            opt(r.triangle_tests_per_ray)
         );
     }
     out

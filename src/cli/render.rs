@@ -58,7 +58,7 @@ pub fn info(args: &GpuArgs) -> Result<()> {
             "devices": devices, "chosen": chosen.info.index, "backend": backend, "backend_reason": reason,
         });
         println!("{}", serde_json::to_string_pretty(&v)?);
-        return Ok(());
+        return validation_verdict(args, &chosen);
     }
     let yes = |b: bool| if b { "yes" } else { "no" };
     for d in &devices {
@@ -73,6 +73,15 @@ pub fn info(args: &GpuArgs) -> Result<()> {
         );
     }
     println!("chosen: [{}] {}, back-end: {backend} ({reason})", chosen.info.index, chosen.info.name);
+    validation_verdict(args, &chosen)
+}
+
+/// With --validate, `info` fails like the other commands when the layer said anything.
+fn validation_verdict(args: &GpuArgs, gpu: &Gpu) -> Result<()> {
+    let messages = gpu.validation().count();
+    if args.validate && messages > 0 {
+        bail!("the validation layer reported {messages} message(s); see the log");
+    }
     Ok(())
 }
 

@@ -40,6 +40,10 @@ pub struct GpuDesc {
     pub device: DeviceSelector,
     /// Enable VK_LAYER_KHRONOS_validation with synchronization validation.
     pub validate: bool,
+    /// With `validate`: make one deliberately invalid call once the device is open, so that a
+    /// run shows the validation layer is loaded and its messages are counted (and fail the
+    /// command). The CLI sets it from TRISAMPLE_VALIDATION_SELF_TEST=1.
+    pub validation_self_test: bool,
     /// Enable the ray-query extensions when the device has them.
     pub want_ray_query: bool,
     /// Extra instance extensions, e.g. a window surface's (`surface_instance_extensions`).
@@ -153,6 +157,9 @@ impl Gpu {
     }
 
     pub fn new(desc: &GpuDesc) -> Result<Gpu> {
+        if desc.validation_self_test && !desc.validate {
+            bail!("the validation self-test (TRISAMPLE_VALIDATION_SELF_TEST) needs --validate: without the layer nothing would count its message");
+        }
         let entry = load_entry()?;
         let validation = Arc::new(ValidationLog::default());
         let instance = create_instance(&entry, desc.validate, Some(&validation), &desc.instance_extensions)?;
@@ -200,7 +207,11 @@ impl Gpu {
             validation,
             lost: Default::default(),
         });
-        Gpu::finish(shared, info, queue_family, ray_query)
+        let gpu = Gpu::finish(shared, info, queue_family, ray_query)?;
+        if desc.validation_self_test {
+            crate::gpu::validation::provoke(&gpu.shared.device);
+        }
+        Ok(gpu)
     }
 
     fn finish(shared: Arc<Shared>, info: DeviceInfo, queue_family: u32, ray_query: bool) -> Result<Gpu> {

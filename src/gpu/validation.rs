@@ -32,6 +32,17 @@ impl ValidationLog {
     }
 }
 
+/// One deliberately invalid call: a buffer with no usage flags, which the layer reports
+/// (VUID-VkBufferCreateInfo-usage-requiredbitmask, or its maintenance5 form) and refuses to
+/// pass to the driver, so nothing is created. Without the layer a driver may create it, and it
+/// is destroyed at once.
+pub(crate) fn provoke(device: &ash::Device) {
+    let info = vk::BufferCreateInfo::default().size(16).usage(vk::BufferUsageFlags::empty());
+    if let Ok(buffer) = unsafe { device.create_buffer(&info, None) } {
+        unsafe { device.destroy_buffer(buffer, None) };
+    }
+}
+
 pub(crate) fn messenger_info(log: &ValidationLog) -> vk::DebugUtilsMessengerCreateInfoEXT<'static> {
     vk::DebugUtilsMessengerCreateInfoEXT::default()
         .message_severity(

@@ -24,7 +24,7 @@ pub mod temporal;
 pub use capture::{Capture, DecideInput, LevelCapture};
 pub use pass::{PassId, PassKind, PassTime};
 pub use settings::{BackendChoice, BackendPick, BackendReason, RenderSettings};
-pub use stats::{Finished, Frame, FrameStats, LevelStats, Readback};
+pub use stats::{Finished, Frame, FrameStats, LevelStats, Readback, TraversalCounts};
 
 use crate::accel::{AccelStats, SceneAccel};
 use crate::gpu::{Buffer, BufferDesc, BufferUsage, Gpu, GpuDesc, MemoryLocation, PresentTarget};
@@ -71,6 +71,8 @@ pub struct Renderer {
     pub backend_reason: BackendReason,
     /// What the pipelines were specialised to.
     pub features: ShadingFeatures,
+    /// The trace passes count node visits and triangle tests (compute BVH only).
+    count_traversal: bool,
     // Last: everything above frees into this device.
     gpu: Gpu,
 }
@@ -90,6 +92,24 @@ impl Renderer {
         scene: Scene,
         features: ShadingFeatures,
     ) -> Result<Renderer> {
+        Renderer::open(gpu_desc, choice, scene, features, false)
+    }
+
+    /// A renderer whose trace passes also count node visits and triangle tests
+    /// (`FrameStats::traversal`, compute BVH only). The counting costs time: report its counts,
+    /// never its timings.
+    pub fn counting_traversal(gpu_desc: &GpuDesc, choice: BackendChoice, scene: Scene) -> Result<Renderer> {
+        let features = ShadingFeatures::of(&scene);
+        Renderer::open(gpu_desc, choice, scene, features, true)
+    }
+
+    fn open(
+        gpu_desc: &GpuDesc,
+        choice: BackendChoice,
+        scene: Scene,
+        features: ShadingFeatures,
+        count_traversal: bool,
+    ) -> Result<Renderer> {
         scene.validate()?;
         let used = ShadingFeatures::of(&scene);
         let features = features.union(&used);
@@ -99,7 +119,7 @@ impl Renderer {
         let scene_buffers = upload_scene(&gpu, &scene, geo)?;
         let (accel, accel_stats) = SceneAccel::build(&gpu, backend, &scene, &scene_buffers.geo)?;
         let object_keys = objects::upload_object_keys(&gpu, &scene_buffers.geo)?;
-        let pipelines = Pipelines::new(&gpu, backend, &features)?;
+        let pipelines = Pipelines::new(&gpu, backend, &features, count_traversal)?;
         let frame_ubo = gpu.create_buffer(&BufferDesc::new(
             "frame.uniforms",
             std::mem::size_of::<FrameUniforms>() as u64,
@@ -130,6 +150,7 @@ impl Renderer {
             scene,
             backend,
             backend_reason,
+            count_traversal: count_traversal && backend == Backend::Bvh,
             features,
             gpu,
         })
@@ -224,6 +245,7 @@ impl Renderer {
             level_bytes: 0,
             start: Instant::now(),
             temporal: false,
+            count_traversal: false,
         };
         self.queue.push(index, job);
         Ok(())
@@ -293,6 +315,7 @@ impl Renderer {
             level_bytes: targets.level_bytes,
             start,
             temporal: targets.plan.temporal,
+            count_traversal: self.count_traversal,
         };
         self.queue.push(index, job);
         self.flags_remembered = targets.plan.remembered_levels().next().is_some();

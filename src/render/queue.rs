@@ -3,7 +3,7 @@
 //! to be finished. Frames finish in the order they were submitted.
 
 use super::pass::PassId;
-use super::stats::{frame_stats, Finished, Readback};
+use super::stats::{frame_stats, Finished, Readback, TraversalCounts};
 use super::RenderSettings;
 use crate::gpu::{Buffer, BufferDesc, BufferUsage, FrameSlot, Gpu, MemoryLocation, FRAMES_IN_FLIGHT};
 use crate::image_io::Rgba8Image;
@@ -38,6 +38,8 @@ pub(super) struct Job {
     pub start: Instant,
     /// The radiance read back is temporal history: alpha holds its frame count.
     pub temporal: bool,
+    /// The counters hold node visits and triangle tests (`FrameStats::traversal`).
+    pub count_traversal: bool,
 }
 
 fn host_buffer(gpu: &Gpu, name: &str, bytes: u64) -> Result<Buffer> {
@@ -157,6 +159,9 @@ impl FrameQueue {
         let mut stats =
             frame_stats(&job.levels, &counters, &job.passes, &timings, gpu.has_timestamps(), frame_ms, job.level_bytes);
         (stats.width, stats.height) = (job.width, job.height);
+        if job.count_traversal {
+            stats.traversal = Some(TraversalCounts::of(&counters));
+        }
         Ok(Finished { stats, image, hdr })
     }
 

@@ -42,6 +42,35 @@ pub struct FrameStats {
     pub levels: Vec<LevelStats>,
     /// GPU memory of the frame's sample stores (`sampling::memory`).
     pub level_bytes: u64,
+    /// Node visits and triangle tests, from a renderer that counts them
+    /// (`Renderer::counting_traversal`) on the compute BVH; absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub traversal: Option<TraversalCounts>,
+}
+
+/// What the compute BVH's traversal did over a frame's rays (primary, shadow and secondary).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct TraversalCounts {
+    /// Nodes fetched, interior and leaf.
+    pub node_visits: u64,
+    /// Ray/triangle tests in the leaves.
+    pub triangle_tests: u64,
+}
+
+impl TraversalCounts {
+    /// The sums over every level's counters.
+    pub(super) fn of(counters: &[Counters]) -> TraversalCounts {
+        TraversalCounts {
+            node_visits: counters.iter().map(Counters::node_visits).sum(),
+            triangle_tests: counters.iter().map(Counters::triangle_tests).sum(),
+        }
+    }
+
+    /// Per ray of `rays` (0 when there were none).
+    pub fn per_ray(&self, rays: u64) -> (f64, f64) {
+        let n = rays.max(1) as f64;
+        (self.node_visits as f64 / n, self.triangle_tests as f64 / n)
+    }
 }
 
 impl FrameStats {
@@ -122,5 +151,6 @@ pub(super) fn frame_stats(
         gpu_timing,
         levels: level_stats,
         level_bytes,
+        traversal: None,
     }
 }

@@ -10,10 +10,37 @@ use trisample::scene::{cornell_box, Scene};
 
 pub const BACKENDS: [BackendChoice; 2] = [BackendChoice::RayQuery, BackendChoice::Bvh];
 
-/// A renderer with the validation layer on, so every test also checks for messages.
-pub fn renderer(backend: BackendChoice, scene: Scene) -> Renderer {
+/// A renderer with the validation layer on. It checks for messages when it goes out of scope
+/// (`Checked`), so every GPU test that renders through it checks the count, whether or not it
+/// also asserts midway.
+pub fn renderer(backend: BackendChoice, scene: Scene) -> Checked {
     let desc = GpuDesc { validate: true, ..Default::default() };
-    Renderer::new(&desc, backend, scene).expect("renderer")
+    Checked(Renderer::new(&desc, backend, scene).expect("renderer"))
+}
+
+/// A renderer that asserts, when dropped, that the validation layer said nothing.
+pub struct Checked(pub Renderer);
+
+impl std::ops::Deref for Checked {
+    type Target = Renderer;
+    fn deref(&self) -> &Renderer {
+        &self.0
+    }
+}
+
+impl std::ops::DerefMut for Checked {
+    fn deref_mut(&mut self) -> &mut Renderer {
+        &mut self.0
+    }
+}
+
+impl Drop for Checked {
+    fn drop(&mut self) {
+        // A test already failing keeps its own message (a second panic would abort).
+        if !std::thread::panicking() {
+            assert_no_validation_messages(&self.0);
+        }
+    }
 }
 
 /// A small Cornell box frame: small enough for lavapipe on 2 cores, big enough to see regions.

@@ -54,21 +54,49 @@ impl TraversalRay {
     }
 }
 
+/// What a traversal did, counted as trace_bvh.glsl counts it with COUNT_TRAVERSAL: a node visit
+/// per node fetched (interior or leaf, the root included), a triangle test per leaf triangle.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Visits {
+    pub nodes: u64,
+    pub triangles: u64,
+}
+
 impl Bvh {
     /// The closest hit with t in (0, tmax); `tris` must be the triangles the BVH was built from.
     pub fn intersect(&self, tris: &[[Vec3; 3]], origin: Vec3, dir: Vec3, tmax: f32) -> Option<Hit> {
-        self.traverse(tris, origin, dir, tmax, false)
+        self.traverse(tris, origin, dir, tmax, false, &mut Visits::default())
+    }
+
+    /// [`Bvh::intersect`], adding what the traversal did to `visits`.
+    pub fn intersect_counting(
+        &self,
+        tris: &[[Vec3; 3]],
+        origin: Vec3,
+        dir: Vec3,
+        tmax: f32,
+        visits: &mut Visits,
+    ) -> Option<Hit> {
+        self.traverse(tris, origin, dir, tmax, false, visits)
     }
 
     /// Whether any triangle is hit with t in (0, tmax).
     pub fn occluded(&self, tris: &[[Vec3; 3]], origin: Vec3, dir: Vec3, tmax: f32) -> bool {
-        self.traverse(tris, origin, dir, tmax, true).is_some()
+        self.traverse(tris, origin, dir, tmax, true, &mut Visits::default()).is_some()
     }
 
     /// The traversal of trace_bvh.glsl (`bvh_traverse`), step for step: test both children of an
     /// interior node, go to the nearer, push the farther with its entry distance; on a leaf or a
     /// dead end pop the next entry not beyond the closest hit so far. `any_hit` returns the first.
-    fn traverse(&self, tris: &[[Vec3; 3]], origin: Vec3, dir: Vec3, tmax: f32, any_hit: bool) -> Option<Hit> {
+    fn traverse(
+        &self,
+        tris: &[[Vec3; 3]],
+        origin: Vec3,
+        dir: Vec3,
+        tmax: f32,
+        any_hit: bool,
+        visits: &mut Visits,
+    ) -> Option<Hit> {
         if self.is_empty() {
             return None;
         }
@@ -80,6 +108,7 @@ impl Bvh {
         let mut sp = 0;
         let mut current = 0usize;
         while let Some(n) = self.nodes.get(current) {
+            visits.nodes += 1;
             if n.count == 0 {
                 let (l, r) = (current + 1, n.left_or_first as usize);
                 let hit_of = |i: usize| self.nodes.get(i).and_then(|c| ray.box_hit(c, best_t));
@@ -108,6 +137,7 @@ impl Bvh {
             } else {
                 let first = n.left_or_first as usize;
                 for k in first..first + n.count as usize {
+                    visits.triangles += 1;
                     let Some(&index) = self.order.get(k) else {
                         continue;
                     };
