@@ -167,11 +167,14 @@ impl Gpu {
         let waits: Vec<vk::Semaphore> = present.iter().map(|p| p.acquired).collect();
         let stages = vec![vk::PipelineStageFlags::TRANSFER; waits.len()];
         let signals: Vec<vk::Semaphore> = present.iter().map(|p| p.rendered).collect();
-        let submit = vk::SubmitInfo::default()
-            .command_buffers(&cmds)
-            .wait_semaphores(&waits)
-            .wait_dst_stage_mask(&stages)
-            .signal_semaphores(&signals);
+        // Empty arrays stay null: a pointer with a count of 0 is valid but best practices flags it.
+        let mut submit = vk::SubmitInfo::default().command_buffers(&cmds);
+        if !waits.is_empty() {
+            submit = submit.wait_semaphores(&waits).wait_dst_stage_mask(&stages);
+        }
+        if !signals.is_empty() {
+            submit = submit.signal_semaphores(&signals);
+        }
         unsafe { dev.queue_submit(self.queue, &[submit], slot.fence) }.vk("vkQueueSubmit")?;
         slot.pending = true;
         Ok(())
@@ -424,11 +427,7 @@ impl Recorder<'_> {
     /// Moves a GENERAL image to `layout` for a transfer (or back), ordering it after earlier
     /// compute and transfer work on it and before later work.
     fn transition(&mut self, image: &Image, (from, to): (vk::ImageLayout, vk::ImageLayout)) {
-        let access = vk::AccessFlags::SHADER_READ
-            | vk::AccessFlags::SHADER_WRITE
-            | vk::AccessFlags::TRANSFER_READ
-            | vk::AccessFlags::TRANSFER_WRITE;
-        let b = image_barrier(image.raw, color_range(), (from, to), access, access);
+        let b = image_barrier(image.raw, color_range(), (from, to), layout_access(from), layout_access(to));
         let stages = vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::TRANSFER;
         unsafe {
             self.dev().cmd_pipeline_barrier(self.cmd(), stages, stages, vk::DependencyFlags::empty(), &[], &[], &[b])
@@ -565,4 +564,19 @@ impl Recorder<'_> {
 fn gpu_timeout() -> std::time::Duration {
     let secs = std::env::var("TRISAMPLE_GPU_TIMEOUT_S").ok().and_then(|v| v.parse::<u64>().ok()).unwrap_or(600);
     std::time::Duration::from_secs(secs.max(1))
+}
+
+/// The accesses an image in `layout` may see here: a transfer layout only its transfer, GENERAL
+/// (the storage images' layout) shader and transfer reads and writes.
+fn layout_access(layout: vk::ImageLayout) -> vk::AccessFlags {
+    match layout {
+        vk::ImageLayout::TRANSFER_SRC_OPTIMAL => vk::AccessFlags::TRANSFER_READ,
+        vk::ImageLayout::TRANSFER_DST_OPTIMAL => vk::AccessFlags::TRANSFER_WRITE,
+        _ => {
+            vk::AccessFlags::SHADER_READ
+                | vk::AccessFlags::SHADER_WRITE
+                | vk::AccessFlags::TRANSFER_READ
+                | vk::AccessFlags::TRANSFER_WRITE
+        }
+    }
 }

@@ -63,6 +63,10 @@ pub struct DeviceInfo {
     /// VK_KHR_ray_query + VK_KHR_acceleration_structure with their features.
     pub ray_query: bool,
     pub timestamps: bool,
+    /// Invocations a subgroup (lavapipe: 8, or 4 with LP_NATIVE_VECTOR_WIDTH=128; NVIDIA 32,
+    /// AMD 32 or 64). Nothing may depend on it: the compaction passes' ballots are checked
+    /// under two sizes (tests/subgroups.rs).
+    pub subgroup_size: u32,
 }
 
 impl DeviceInfo {
@@ -381,7 +385,8 @@ fn probe_all(instance: &ash::Instance) -> Result<Vec<DeviceInfo>> {
 
 fn probe(instance: &ash::Instance, index: usize, p: vk::PhysicalDevice) -> DeviceInfo {
     let mut driver = vk::PhysicalDeviceDriverProperties::default();
-    let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
+    let mut subgroup = vk::PhysicalDeviceSubgroupProperties::default();
+    let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver).push_next(&mut subgroup);
     unsafe { instance.get_physical_device_properties2(p, &mut props2) };
     let props = props2.properties;
     let v = props.api_version;
@@ -396,6 +401,7 @@ fn probe(instance: &ash::Instance, index: usize, p: vk::PhysicalDevice) -> Devic
         api_version: format!("{}.{}.{}", vk::api_version_major(v), vk::api_version_minor(v), vk::api_version_patch(v)),
         ray_query: supports_ray_query(instance, p),
         timestamps: props.limits.timestamp_compute_and_graphics == vk::TRUE,
+        subgroup_size: subgroup.subgroup_size,
     }
 }
 
