@@ -191,3 +191,27 @@ fn exr_output_holds_the_linear_radiance() {
     assert!(!o.status.success() && stderr(&o).contains("only .png"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `perf backends --json`: a row per back-end with the reason `auto` would give nothing to (both
+/// are requested), and on the compute BVH its SAH cost and traversal counts per ray, which the
+/// ray-query back-end cannot know.
+#[test]
+fn perf_backends_reports_traversal_counts_on_the_bvh() {
+    let o = trisample(&["perf", "backends", "--width", "16", "--height", "16", "--frames", "1", "--warmup", "0", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows: Vec<serde_json::Value> = serde_json::from_slice(&o.stdout).expect("an array of rows");
+    assert_eq!(rows.len(), 2, "{rows:?}");
+    for row in &rows {
+        assert_eq!(row["backend_reason"], "requested", "{row}");
+        let counted = ["sah_cost", "node_visits_per_ray", "triangle_tests_per_ray"].map(|k| row[k].as_f64());
+        match row["backend"].as_str() {
+            Some("bvh") => {
+                let [sah, visits, tests] = counted.map(|v| v.expect("a number on the BVH"));
+                // Every ray fetches at least the root; the Cornell box's 32 triangles bound the rest.
+                assert!(sah >= 1.0 && visits >= 1.0 && tests > 0.0 && tests <= 32.0, "{row}");
+            }
+            Some("rayquery") => assert_eq!(counted, [None, None, None], "{row}"),
+            other => panic!("unexpected back-end {other:?}"),
+        }
+    }
+}
