@@ -197,7 +197,8 @@ fn exr_output_holds_the_linear_radiance() {
 /// ray-query back-end cannot know.
 #[test]
 fn perf_backends_reports_traversal_counts_on_the_bvh() {
-    let o = trisample(&["perf", "backends", "--width", "16", "--height", "16", "--frames", "1", "--warmup", "0", "--json"]);
+    let o =
+        trisample(&["perf", "backends", "--width", "16", "--height", "16", "--frames", "1", "--warmup", "0", "--json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let rows: Vec<serde_json::Value> = serde_json::from_slice(&o.stdout).expect("an array of rows");
     assert_eq!(rows.len(), 2, "{rows:?}");

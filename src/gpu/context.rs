@@ -44,6 +44,10 @@ pub struct GpuDesc {
     /// run shows the validation layer is loaded and its messages are counted (and fail the
     /// command). The CLI sets it from TRISAMPLE_VALIDATION_SELF_TEST=1.
     pub validation_self_test: bool,
+    /// Treat GPU-only memory as a discrete GPU does, as not host-visible: mapping a GPU-only
+    /// buffer fails even where (as on lavapipe and integrated GPUs) its memory could be mapped.
+    /// Also set by TRISAMPLE_DISCRETE_MEMORY=1, which scripts/test uses to rerun the frame tests.
+    pub discrete_memory: bool,
     /// Enable the ray-query extensions when the device has them.
     pub want_ray_query: bool,
     /// Extra instance extensions, e.g. a window surface's (`surface_instance_extensions`).
@@ -51,6 +55,9 @@ pub struct GpuDesc {
     /// Extra device extensions, e.g. VK_KHR_swapchain; opening fails naming any the device lacks.
     pub device_extensions: Vec<&'static CStr>,
 }
+
+/// The environment variable that sets `GpuDesc::discrete_memory` for every device opened.
+pub const DISCRETE_MEMORY_ENV: &str = "TRISAMPLE_DISCRETE_MEMORY";
 
 /// What a physical device is and can do.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -103,6 +110,8 @@ pub(crate) struct Shared {
     pub validation: Arc<ValidationLog>,
     /// Set when the device hung or was lost: teardown must not wait for it.
     lost: std::sync::atomic::AtomicBool,
+    /// GPU-only memory is treated as a discrete GPU's: never mapped (`GpuDesc::discrete_memory`).
+    pub discrete_memory: bool,
 }
 
 impl Shared {
@@ -210,6 +219,7 @@ impl Gpu {
             debug_instance,
             validation,
             lost: Default::default(),
+            discrete_memory: desc.discrete_memory || std::env::var_os(DISCRETE_MEMORY_ENV).is_some_and(|v| v == "1"),
         });
         let gpu = Gpu::finish(shared, info, queue_family, ray_query)?;
         if desc.validation_self_test {

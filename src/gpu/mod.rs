@@ -21,7 +21,7 @@ use ash::vk;
 
 pub use accel::{AccelStruct, BlasDesc, TlasDesc, TlasInstance};
 pub use commands::{FrameSlot, PassTiming, Recorder};
-pub use context::{DeviceInfo, DeviceLimits, DeviceSelector, Gpu, GpuDesc};
+pub use context::{DeviceInfo, DeviceLimits, DeviceSelector, Gpu, GpuDesc, DISCRETE_MEMORY_ENV};
 pub use descriptors::{Binding, DescriptorSet, SAMPLED_ARRAY_LEN};
 pub use gpu_allocator::MemoryLocation;
 pub use pipeline::{ComputePipeline, ComputePipelineDesc};

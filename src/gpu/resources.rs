@@ -117,13 +117,24 @@ pub struct Buffer {
     /// The device address, when created with SHADER_DEVICE_ADDRESS usage.
     pub address: u64,
     pub name: String,
+    location: MemoryLocation,
     allocation: Option<Allocation>,
     shared: Arc<Shared>,
 }
 
 impl Buffer {
+    /// Refuses to map GPU-only memory when the device is treated as discrete, where it could
+    /// not be mapped at all.
+    fn check_mappable(&self) -> Result<()> {
+        if self.shared.discrete_memory && self.location == MemoryLocation::GpuOnly {
+            bail!("buffer '{}' is GPU-only: a discrete GPU cannot map it (copy through a staging buffer)", self.name);
+        }
+        Ok(())
+    }
+
     /// Copies `data` into a host-visible buffer.
     pub fn write<T: bytemuck::Pod>(&mut self, data: &[T]) -> Result<()> {
+        self.check_mappable()?;
         let bytes: &[u8] = bytemuck::cast_slice(data);
         let name = self.name.clone();
         let slice = self
@@ -140,6 +151,7 @@ impl Buffer {
 
     /// Reads a host-visible buffer as a vector of `T` (the whole buffer).
     pub fn read<T: bytemuck::Pod>(&self) -> Result<Vec<T>> {
+        self.check_mappable()?;
         let slice = self
             .allocation
             .as_ref()
@@ -252,6 +264,7 @@ impl Gpu {
             size: desc.size,
             address: 0,
             name: desc.name.to_string(),
+            location: desc.location,
             allocation: None,
             shared: self.shared.clone(),
         };

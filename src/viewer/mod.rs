@@ -238,6 +238,7 @@ impl<'a> App<'a> {
             device: self.config.device.clone(),
             validate: self.config.validate,
             validation_self_test: false,
+            discrete_memory: false,
             want_ray_query: true,
             instance_extensions: surface_instance_extensions(display)?,
             device_extensions: swapchain_device_extensions(),
