@@ -56,6 +56,10 @@ pub struct GpuDesc {
     pub device_extensions: Vec<&'static CStr>,
 }
 
+/// With `--validate`: `1` adds GPU-assisted validation (shaders instrumented to check their
+/// buffer and image accesses on the GPU; slow to compile, so a test runs it on a few frames).
+pub const GPU_ASSISTED_ENV: &str = "TRISAMPLE_GPU_ASSISTED";
+
 /// The environment variable that sets `GpuDesc::discrete_memory` for every device opened.
 pub const DISCRETE_MEMORY_ENV: &str = "TRISAMPLE_DISCRETE_MEMORY";
 
@@ -372,7 +376,10 @@ fn create_instance(
         }
     }
     let exts: Vec<*const i8> = names.iter().map(|n| n.as_ptr()).collect();
-    let enables = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
+    let mut enables = vec![vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
+    if std::env::var_os(GPU_ASSISTED_ENV).is_some_and(|v| v == "1") {
+        enables.push(vk::ValidationFeatureEnableEXT::GPU_ASSISTED);
+    }
     let mut features = vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
     let mut messenger = log.map(|l| messenger_info(l));
     let mut info = vk::InstanceCreateInfo::default()
