@@ -57,3 +57,38 @@ pub const MASK: &[u8] = spirv!("mask");
 pub const COMBINE: &[u8] = spirv!("combine");
 pub const REFINE: &[u8] = spirv!("refine");
 pub const TEMPORAL: &[u8] = spirv!("temporal");
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gpu::reflect_local_size;
+
+    /// Every shader's workgroup fits what Vulkan guarantees every device (128 x 128 x 64, 128
+    /// invocations), so none depends on a larger limit than lavapipe's; `Gpu` also checks each
+    /// pipeline against its own device.
+    #[test]
+    fn every_workgroup_fits_the_guaranteed_limits() {
+        let mut shaders: Vec<(&str, &[u8])> = vec![
+            ("resolve", RESOLVE),
+            ("layout_probe", LAYOUT_PROBE),
+            ("decide", DECIDE),
+            ("cover", COVER),
+            ("fxaa", FXAA),
+            ("upscale", UPSCALE),
+            ("sharpen", SHARPEN),
+            ("reconstruct", RECONSTRUCT),
+            ("mask", MASK),
+            ("combine", COMBINE),
+            ("refine", REFINE),
+            ("temporal", TEMPORAL),
+        ];
+        for b in [Backend::RayQuery, Backend::Bvh] {
+            shaders.push(("level_trace", level_trace(b)));
+            shaders.push(("edge_ids", edge_ids(b)));
+        }
+        for (name, spirv) in shaders {
+            let [x, y, z] = reflect_local_size(spirv).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert!(x <= 128 && y <= 128 && z <= 64 && x * y * z <= 128 && x * y * z >= 1, "{name}: {x}x{y}x{z}");
+        }
+    }
+}

@@ -698,3 +698,30 @@ fn fuzz_seeds_pass_the_pipeline() {
         let _ = pipeline_no_panic(&name, &bytes, true);
     }
 }
+
+/// A shader whose workgroup exceeds the device's limits is refused at pipeline creation, naming
+/// the pipeline, its size and the device's limit (the resolve shader with its LocalSize patched
+/// to 4096 x 1 x 1, past every device's invocation limit that lavapipe or a GPU has).
+#[test]
+fn a_workgroup_beyond_the_device_limits_is_a_clear_error() {
+    use trisample::gpu::{ComputePipelineDesc, Gpu, GpuDesc};
+    let mut words: Vec<u32> = bytemuck::pod_collect_to_vec(trisample::shaders::RESOLVE);
+    let mut i = 5;
+    let mut patched = false;
+    while i < words.len() {
+        let (count, op) = ((words[i] >> 16) as usize, words[i] & 0xffff);
+        // OpExecutionMode (16) %main LocalSize (17) x y z
+        if op == 16 && words[i + 2] == 17 {
+            words[i + 3..i + 6].copy_from_slice(&[4096, 1, 1]);
+            patched = true;
+        }
+        i += count;
+    }
+    assert!(patched, "the resolve shader has a literal LocalSize");
+    let gpu = Gpu::new(&GpuDesc { validate: true, ..Default::default() }).unwrap();
+    let spirv: &[u8] = bytemuck::cast_slice(&words);
+    let desc = ComputePipelineDesc { name: "resolve.too_wide", spirv, push_constant_size: 0, specialization: &[] };
+    let err = gpu.create_compute_pipeline(&desc).err().expect("refused").to_string();
+    assert!(err.contains("pipeline 'resolve.too_wide': workgroup 4096x1x1 (4096 invocations) exceeds device"), "{err}");
+    assert_eq!(gpu.validation().count(), 0, "refused before Vulkan saw it: {:#?}", gpu.validation().messages());
+}

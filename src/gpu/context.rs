@@ -94,6 +94,9 @@ pub struct DeviceLimits {
     pub max_storage_buffer_range: u64,
     pub max_memory_allocation_size: u64,
     pub max_compute_work_group_count: [u32; 3],
+    /// The largest workgroup, per axis and in invocations (Vulkan guarantees 128×128×64 and 128).
+    pub max_compute_work_group_size: [u32; 3],
+    pub max_compute_work_group_invocations: u32,
     /// Valid bits of the compute queue's timestamps; 0: no per-pass GPU timing.
     pub timestamp_valid_bits: u32,
     /// The compute queue can also do graphics (and so blits).
@@ -246,6 +249,8 @@ impl Gpu {
             max_storage_buffer_range: u64::from(props.limits.max_storage_buffer_range),
             max_memory_allocation_size: maintenance3.max_memory_allocation_size,
             max_compute_work_group_count: props.limits.max_compute_work_group_count,
+            max_compute_work_group_size: props.limits.max_compute_work_group_size,
+            max_compute_work_group_invocations: props.limits.max_compute_work_group_invocations,
             timestamp_valid_bits: bits,
             queue_graphics: family.queue_flags.contains(vk::QueueFlags::GRAPHICS),
         };

@@ -25,7 +25,7 @@ pub use context::{DeviceInfo, DeviceLimits, DeviceSelector, Gpu, GpuDesc, DISCRE
 pub use descriptors::{Binding, DescriptorSet, SAMPLED_ARRAY_LEN};
 pub use gpu_allocator::MemoryLocation;
 pub use pipeline::{ComputePipeline, ComputePipelineDesc};
-pub use reflect::{reflect_bindings, ReflectedBinding};
+pub use reflect::{reflect_bindings, reflect_local_size, ReflectedBinding};
 pub use resources::{full_mip_chain, Buffer, BufferDesc, BufferUsage, Format, Image, ImageDesc, ImageUsage};
 pub use samplers::{Filter, Sampler, SamplerInfo, Wrap};
 pub use swapchain::{

@@ -2,7 +2,7 @@
 //! constants and specialisation.
 
 use super::context::{Gpu, Shared};
-use super::reflect::{reflect_bindings, ReflectedBinding};
+use super::reflect::{reflect_bindings, reflect_local_size, ReflectedBinding};
 use super::VkContext;
 use anyhow::{bail, Result};
 use ash::vk;
@@ -48,11 +48,28 @@ impl Drop for ComputePipeline {
 }
 
 impl Gpu {
+    /// The shader's workgroup fits this device: a clear error here rather than a failed or
+    /// undefined dispatch on a device with smaller limits than the one it was written on.
+    fn check_workgroup(&self, desc: &ComputePipelineDesc) -> Result<()> {
+        let size = reflect_local_size(desc.spirv).map_err(|e| anyhow::anyhow!("pipeline '{}': {e:#}", desc.name))?;
+        let (max, max_total) =
+            (self.limits.max_compute_work_group_size, self.limits.max_compute_work_group_invocations);
+        let total: u64 = size.iter().map(|&s| u64::from(s)).product();
+        if size.iter().zip(max).any(|(&s, m)| s > m) || total > u64::from(max_total) {
+            bail!(
+                "pipeline '{}': workgroup {}x{}x{} ({total} invocations) exceeds device '{}' (at most {}x{}x{}, {max_total} invocations)",
+                desc.name, size[0], size[1], size[2], self.info.name, max[0], max[1], max[2]
+            );
+        }
+        Ok(())
+    }
+
     pub fn create_compute_pipeline(&self, desc: &ComputePipelineDesc) -> Result<ComputePipeline> {
         if !desc.spirv.len().is_multiple_of(4) || desc.spirv.is_empty() {
             bail!("pipeline '{}': SPIR-V is not a whole number of words", desc.name);
         }
         let dev = self.device();
+        self.check_workgroup(desc)?;
         let bindings = reflect_bindings(desc.spirv).map_err(|e| anyhow::anyhow!("pipeline '{}': {e:#}", desc.name))?;
         let layout_bindings: Vec<_> = bindings
             .iter()

@@ -18,6 +18,8 @@ pub struct ReflectedBinding {
 }
 
 const OP_NAME: u32 = 5;
+const OP_EXECUTION_MODE: u32 = 16;
+const EXECUTION_MODE_LOCAL_SIZE: u32 = 17;
 const OP_TYPE_IMAGE: u32 = 25;
 const OP_TYPE_SAMPLED_IMAGE: u32 = 27;
 const OP_TYPE_ARRAY: u32 = 28;
@@ -58,6 +60,8 @@ struct Module {
     constants: HashMap<u32, u32>,
     /// (pointer type, variable id, storage class)
     variables: Vec<(u32, u32, u32)>,
+    /// The entry point's workgroup size (OpExecutionMode LocalSize).
+    local_size: Option<[u32; 3]>,
 }
 
 fn parse(spirv: &[u8]) -> Result<Module> {
@@ -100,6 +104,9 @@ fn parse(spirv: &[u8]) -> Result<Module> {
                 m.constants.insert(ins[2], ins[3]);
             }
             OP_VARIABLE if count >= 4 => m.variables.push((ins[1], ins[2], ins[3])),
+            OP_EXECUTION_MODE if count >= 6 && ins[2] == EXECUTION_MODE_LOCAL_SIZE => {
+                m.local_size = Some([ins[3], ins[4], ins[5]]);
+            }
             _ => {}
         }
         i += count;
@@ -146,6 +153,14 @@ impl Module {
             return None;
         };
         Some((kind, count, ty))
+    }
+}
+
+/// A compute shader's workgroup size, from its `layout(local_size_x = …)`.
+pub fn reflect_local_size(spirv: &[u8]) -> Result<[u32; 3]> {
+    match parse(spirv)?.local_size {
+        Some(size) => Ok(size),
+        None => bail!("no literal workgroup size (OpExecutionMode LocalSize) in the SPIR-V"),
     }
 }
 
