@@ -116,15 +116,26 @@ struct PunctualLightGpu {
 #define PUNCTUAL_POINT       0u
 #define PUNCTUAL_DIRECTIONAL 1u
 
-// A node of the flattened CPU-built BVH, depth-first order: an interior node's left child is the
-// next node and `left_or_first` is the right child; a leaf (count > 0) holds triangles
-// [left_or_first, left_or_first + count) of the BVH-ordered triangle array.
-struct BvhNode {
-    vec3 bmin;
-    uint left_or_first;
-    vec3 bmax;
-    uint count;
+// A node of the 4-wide BVH the compute back-end traverses (src/accel/bvh/wide.rs), its child
+// boxes compressed (src/accel/bvh/quantize.rs): per axis a grid origin and step 2^(e - 127), e in
+// byte a of scale_exp, and child k's planes in byte k of q_lo[a] and q_hi[a] (w unused).
+struct BvhWideNode {
+    vec3 origin;
+    uint scale_exp;
+    uvec4 q_lo;
+    uvec4 q_hi;
+    uvec4 child;
 };
+
+// A wide node's child word: BVH_WIDE_EMPTY (an unused slot); with BVH_WIDE_LEAF set, a leaf of
+// ((word >> BVH_WIDE_COUNT_SHIFT) & 15) + 1 triangles from BVH-order index
+// (word & BVH_WIDE_FIRST_MASK); otherwise the index of a wide node. Node 0 is the root.
+#define BVH_WIDE_EMPTY       0xffffffffu
+#define BVH_WIDE_LEAF        0x80000000u
+#define BVH_WIDE_COUNT_SHIFT 27u
+#define BVH_WIDE_FIRST_MASK  0x07ffffffu
+// Traversal stack entries: 3 children pushed per wide level, at most 32 wide levels.
+#define BVH_WIDE_STACK       96
 
 // GPU counters of one level (or one pass); 64-bit ray count kept as two words.
 struct Counters {

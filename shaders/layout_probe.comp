@@ -11,7 +11,6 @@ layout(std430, set = 0, binding = 1) buffer MaterialProbe { Material material_pr
 layout(std430, set = 0, binding = 2) buffer TriangleProbe { Triangle triangle_probe[]; };
 layout(std430, set = 0, binding = 3) buffer ShadingProbe { TriShading shading_probe[]; };
 layout(std430, set = 0, binding = 4) buffer LightProbe { Light light_probe[]; };
-layout(std430, set = 0, binding = 5) buffer NodeProbe { BvhNode node_probe[]; };
 layout(std430, set = 0, binding = 6) buffer CounterProbe { Counters counter_probe[]; };
 layout(std430, set = 0, binding = 7) buffer TracePushProbe { TracePush trace_push_probe[]; };
 layout(std430, set = 0, binding = 9) buffer ResolvePushProbe { ResolvePush resolve_push_probe[]; };
@@ -27,13 +26,14 @@ layout(std430, set = 0, binding = 18) buffer TriVec4Probe { TriVec4 tri_vec4_pro
 layout(std430, set = 0, binding = 19) buffer SkyProbe { SkyGpu sky_probe[]; };
 layout(std430, set = 0, binding = 20) buffer TemporalProbe { TemporalPush temporal_probe[]; };
 layout(std430, set = 0, binding = 21) buffer CoverProbe { CoverPush cover_probe[]; };
+layout(std430, set = 0, binding = 5) buffer WideProbe { BvhWideNode wide_probe[]; };
 
 void main() {
     // Touch every block so none is optimised away.
     material_probe[0].ior = frame_probe[1].exposure + triangle_probe[0].p2.w + shading_probe[0].n2.w
-        + light_probe[0].cdf_end + node_probe[0].bmax.z + float(counter_probe[0].paths)
+        + light_probe[0].cdf_end + float(counter_probe[0].paths)
         + float(trace_push_probe[0].mode) + float(args_probe[0].count) + float(refine_probe[0].table_base) + float(support_probe[0].coincident.y) + float(post_probe[0].bgra) + decide_probe[0].origin.y + float(resolve_push_probe[0].write_radiance)
         + punctual_probe[0].range + tri_uv_probe[0].uv2_pad.w + material_probe[1].emissive_tex.lod_bias
         + tex_ref_probe[0].lod_bias + tri_vec4_probe[0].v2.w + sky_probe[0].up.w + float(temporal_probe[0].pad1)
-        + float(cover_probe[0].fine_blocks.y);
+        + float(cover_probe[0].fine_blocks.y) + wide_probe[0].origin.z + float(wide_probe[0].child.w);
 }

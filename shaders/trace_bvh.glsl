@@ -1,32 +1,31 @@
 // The BVH back-end of the trace interface (trace_api.glsl) for the compute path: a stack
-// traversal of the CPU-built BVH with the watertight ray/triangle test.
+// traversal of the CPU-built 4-wide BVH with the watertight ray/triangle test.
 //
-// Include after common.glsl and trace_api.glsl. It binds set 0, BINDING_BVH_NODES (the nodes of
-// src/accel/bvh.rs, depth first) and BINDING_BVH_TRIS (the triangles in BVH order, p0.w holding
-// the original index's bits, p1.w the TRI_MASKED flag's). Every step here mirrors src/accel/bvh.rs (`Bvh::traverse`,
-// `TraversalRay::box_hit`) and src/accel/watertight.rs (`WatertightRay::new`, `intersect`), so
-// that the CPU twin predicts the GPU to float rounding. The one deliberate difference: the
-// watertight test has no double-precision re-evaluation of an edge function that is exactly 0
-// (doubles are slow or absent on GPUs). A ray through an edge then counts for both triangles
-// instead of for the side the exact sign picks; it is watertight either way, and only which of
-// two equal-t triangles wins can differ from the CPU.
+// Include after common.glsl and trace_api.glsl. It binds set 0, BINDING_BVH_NODES (the wide nodes
+// of src/accel/bvh/wide.rs, encoding at BvhWideNode in common.glsl) and BINDING_BVH_TRIS (the
+// triangles in BVH order, p0.w holding the original index's bits, p1.w the TRI_MASKED flag's).
+// Every step here mirrors src/accel/bvh/wide.rs (`WideBvh::traverse`), src/accel/bvh/traversal.rs
+// (`TraversalRay::slab`) and src/accel/watertight.rs (`WatertightRay::new`, `intersect`), so that
+// the CPU twin predicts the GPU to float rounding, node visits included. The one deliberate
+// difference: the watertight test has no double-precision re-evaluation of an edge function that
+// is exactly 0 (doubles are slow or absent on GPUs). A ray through an edge then counts for both
+// triangles instead of for the side the exact sign picks; it is watertight either way, and only
+// which of two equal-t triangles wins can differ from the CPU.
 //
-// Encoding (see BvhNode in common.glsl): count == 0 is an interior node, left child = index + 1,
-// right child = left_or_first; count > 0 is a leaf of triangles [left_or_first, +count). The
-// empty scene is a single node with count == 0 and left_or_first == 0 (no right child can be
-// node 0); the host still binds a non-empty triangle buffer (one dummy triangle) in that case.
-// The build caps root-to-leaf paths at 64 nodes, so at most 63 entries are ever stacked.
+// The empty scene is a root whose four slots are empty; the host still binds a non-empty
+// triangle buffer (one dummy triangle) then. A wide node pushes at most three children and a path
+// has at most 32 wide interior nodes (the binary tree's depth cap, halved), so the stack of
+// BVH_WIDE_STACK entries never overflows for a built tree.
 #ifndef TRISAMPLE_TRACE_BVH_GLSL
 #define TRISAMPLE_TRACE_BVH_GLSL
 
 layout(std430, set = 0, binding = BINDING_BVH_NODES) readonly buffer BvhNodes {
-    BvhNode bvh_nodes[];
+    BvhWideNode bvh_nodes[];
 };
 layout(std430, set = 0, binding = BINDING_BVH_TRIS) readonly buffer BvhTris {
     Triangle bvh_tris[];
 };
 
-#define BVH_STACK_SIZE 64
 // 1 + 5 ulps: widens the far distance over the rounding of the slab distances, of the reciprocal
 // (2.5 ulp on Vulkan) and of the triangle's t (Ize, "Robust BVH Ray Traversal", JCGT 2013).
 const float BVH_ROBUST = 1.0000006;
@@ -73,20 +72,50 @@ BvhRay bvh_make_ray(vec3 org, vec3 dir) {
     return r;
 }
 
-// Slab test of a node's box clipped to (0, tbest]; tnear receives the entry distance.
-bool bvh_box(BvhRay r, vec3 bmin, vec3 bmax, float tbest, out float tnear) {
-    vec3 t0 = (bmin - r.org) * r.inv;
-    vec3 t1 = (bmax - r.org) * r.inv;
-    vec3 tlo = min(t0, t1);
-    vec3 thi = max(t0, t1) + r.pad;
-    tnear = max(max(tlo.x, tlo.y), max(tlo.z, 0.0));
-    float tfar = min(min(thi.x, thi.y), min(thi.z, tbest));
-    if (tnear > tfar * BVH_ROBUST) return false;
+// The four decoded planes of one axis and side, child k's from byte k of q: origin + q * step,
+// `precise` so that no multiply-add fuses them (quantize.rs checks the planes in exactly this
+// arithmetic, which keeps every decoded box around its child's exact one).
+vec4 bvh_planes(float origin, uint q, float step) {
+    precise vec4 p = origin + vec4((uvec4(q) >> uvec4(0u, 8u, 16u, 24u)) & 255u) * step;
+    return p;
+}
+
+// Slab tests of a wide node's four child boxes clipped to (0, tbest], one component per child
+// (the four-at-once form of TraversalRay::slab): tnear receives the entry distances, and a
+// component of the result is true where that child is hit (never for an empty slot).
+bvec4 bvh_children(BvhRay r, BvhWideNode n, float tbest, out vec4 tnear) {
+    uvec3 e = (uvec3(n.scale_exp) >> uvec3(0u, 8u, 16u)) & 255u;
+    vec3 s = uintBitsToFloat(e << 23u);
+    vec4 lo_x = bvh_planes(n.origin.x, n.q_lo.x, s.x);
+    vec4 lo_y = bvh_planes(n.origin.y, n.q_lo.y, s.y);
+    vec4 lo_z = bvh_planes(n.origin.z, n.q_lo.z, s.z);
+    vec4 hi_x = bvh_planes(n.origin.x, n.q_hi.x, s.x);
+    vec4 hi_y = bvh_planes(n.origin.y, n.q_hi.y, s.y);
+    vec4 hi_z = bvh_planes(n.origin.z, n.q_hi.z, s.z);
+    vec4 x0 = (lo_x - r.org.x) * r.inv.x;
+    vec4 x1 = (hi_x - r.org.x) * r.inv.x;
+    vec4 y0 = (lo_y - r.org.y) * r.inv.y;
+    vec4 y1 = (hi_y - r.org.y) * r.inv.y;
+    vec4 z0 = (lo_z - r.org.z) * r.inv.z;
+    vec4 z1 = (hi_z - r.org.z) * r.inv.z;
+    tnear = max(max(min(x0, x1), min(y0, y1)), max(min(z0, z1), vec4(0.0)));
+    vec4 tfar = min(min(max(x0, x1) + r.pad.x, max(y0, y1) + r.pad.y), min(max(z0, z1) + r.pad.z, vec4(tbest)));
+    uvec4 hit = uvec4(not(greaterThan(tnear, tfar * BVH_ROBUST))) & uvec4(notEqual(n.child, uvec4(BVH_WIDE_EMPTY)));
     if (r.has_flat) {
-        vec3 gap = max(bmin - r.org, r.org - bmax);
-        if (any(mix(bvec3(false), greaterThan(gap, vec3(0.0)), r.flat_axis))) return false;
+        // On a flat axis the slab is all-or-nothing: out where the origin lies outside it.
+        uvec4 out_x = uvec4(greaterThan(max(lo_x - r.org.x, r.org.x - hi_x), vec4(0.0))) * uint(r.flat_axis.x);
+        uvec4 out_y = uvec4(greaterThan(max(lo_y - r.org.y, r.org.y - hi_y), vec4(0.0))) * uint(r.flat_axis.y);
+        uvec4 out_z = uvec4(greaterThan(max(lo_z - r.org.z, r.org.z - hi_z), vec4(0.0))) * uint(r.flat_axis.z);
+        hit &= uvec4(1u) - (out_x | out_y | out_z);
     }
-    return true;
+    return bvec4(hit);
+}
+
+// Sorts two keys in place, the lesser first.
+void bvh_order(inout uint a, inout uint b) {
+    uint lo = min(a, b);
+    b = max(a, b);
+    a = lo;
 }
 
 // Watertight ray/triangle test (Woop, Benthin, Wald, JCGT 2013), both-sided. On a hit with t in
@@ -119,47 +148,48 @@ bool bvh_triangle(BvhRay r, vec3 p0, vec3 p1, vec3 p2, float tmax, out vec3 tb) 
     return true;
 }
 
+// Pushes a child word and its entry distance (a macro: a function would copy the arrays). Never
+// overflows for a built tree; the guard only keeps a malformed one from writing past the stack.
+#define BVH_PUSH(e, t) if (sp < uint(BVH_WIDE_STACK)) { stack_entry[sp] = (e); stack_t[sp] = (t); sp++; }
+
 // Closest hit (least t, then least original index, so the answer does not depend on the visiting
 // order) or, with any_hit, the first hit found. A miss has triangle NO_HIT and t = tmax.
 Hit bvh_traverse(vec3 origin, vec3 dir, float tmax, bool any_hit) {
     Hit hit = Hit(tmax, NO_HIT, vec2(0.0));
-    if (bvh_nodes[0].count == 0u && bvh_nodes[0].left_or_first == 0u) return hit;  // empty scene
     BvhRay r = bvh_make_ray(origin, dir);
-    float troot;
-    if (!bvh_box(r, bvh_nodes[0].bmin, bvh_nodes[0].bmax, tmax, troot)) return hit;
-
-    uint stack_node[BVH_STACK_SIZE];
-    float stack_t[BVH_STACK_SIZE];
+    uint stack_entry[BVH_WIDE_STACK];
+    float stack_t[BVH_WIDE_STACK];
     uint sp = 0u;
-    uint node = 0u;
+    uint entry = 0u;  // the root
     while (true) {
-        BvhNode n = bvh_nodes[node];
-        if (COUNT_TRAVERSAL) g_node_visits++;
-        if (n.count == 0u) {
-            // Interior: test both children, go to the nearer, stack the farther.
-            uint l = node + 1u;
-            uint rr = n.left_or_first;
-            float tl, tr;
-            bool hl = bvh_box(r, bvh_nodes[l].bmin, bvh_nodes[l].bmax, hit.t, tl);
-            bool hr = bvh_box(r, bvh_nodes[rr].bmin, bvh_nodes[rr].bmax, hit.t, tr);
-            if (hl && hr) {
-                bool left_first = tl <= tr;
-                // Never overflows for a built tree (depth <= 64); the guard only keeps a
-                // malformed one from writing past the stack.
-                if (sp < uint(BVH_STACK_SIZE)) {
-                    stack_node[sp] = left_first ? rr : l;
-                    stack_t[sp] = left_first ? tr : tl;
-                    sp++;
-                }
-                node = left_first ? l : rr;
-                continue;
-            }
-            if (hl || hr) {
-                node = hl ? l : rr;
+        if ((entry & BVH_WIDE_LEAF) == 0u) {
+            BvhWideNode n = bvh_nodes[entry];
+            if (COUNT_TRAVERSAL) g_node_visits++;
+            vec4 tnear;
+            bvec4 h = bvh_children(r, n, hit.t, tnear);
+            // Keys: the entry distance's bits (monotonic for t >= 0, -0 read as 0) with the slot in
+            // the two low bits, so they are distinct and sort nearest first; a miss sorts last.
+            uvec4 bits = mix(uvec4(0u), floatBitsToUint(tnear), greaterThan(tnear, vec4(0.0)));
+            uvec4 keys = mix(uvec4(BVH_WIDE_EMPTY), (bits & ~3u) | uvec4(0u, 1u, 2u, 3u), h);
+            bvh_order(keys.x, keys.y);
+            bvh_order(keys.z, keys.w);
+            bvh_order(keys.x, keys.z);
+            bvh_order(keys.y, keys.w);
+            bvh_order(keys.y, keys.z);
+            uint m = uint(h.x) + uint(h.y) + uint(h.z) + uint(h.w);
+            if (m > 0u) {
+                // Go to the nearest, stack the others farthest first. Never overflows for a built
+                // tree; the guard only keeps a malformed one from writing past the stack.
+                if (m > 3u) BVH_PUSH(n.child[keys.w & 3u], tnear[keys.w & 3u]);
+                if (m > 2u) BVH_PUSH(n.child[keys.z & 3u], tnear[keys.z & 3u]);
+                if (m > 1u) BVH_PUSH(n.child[keys.y & 3u], tnear[keys.y & 3u]);
+                entry = n.child[keys.x & 3u];
                 continue;
             }
         } else {
-            for (uint k = n.left_or_first; k < n.left_or_first + n.count; k++) {
+            uint first = entry & BVH_WIDE_FIRST_MASK;
+            uint end = first + ((entry >> BVH_WIDE_COUNT_SHIFT) & 15u) + 1u;
+            for (uint k = first; k < end; k++) {
                 Triangle tri = bvh_tris[k];
                 if (COUNT_TRAVERSAL) g_triangle_tests++;
                 vec3 tb;
@@ -179,7 +209,7 @@ Hit bvh_traverse(vec3 origin, vec3 dir, float tmax, bool any_hit) {
         while (sp > 0u) {
             sp--;
             if (stack_t[sp] <= hit.t * BVH_ROBUST) {
-                node = stack_node[sp];
+                entry = stack_entry[sp];
                 found = true;
                 break;
             }

@@ -154,14 +154,21 @@ pub struct PunctualLightGpu {
     pub range: f32,
 }
 
-/// A flattened BVH node (see `BvhNode` in common.glsl for the encoding).
+/// A node of the 4-wide BVH the compute back-end traverses (`BvhWideNode` in common.glsl;
+/// encoding in src/accel/bvh/wide.rs, box compression in src/accel/bvh/quantize.rs).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct BvhNode {
-    pub bmin: [f32; 3],
-    pub left_or_first: u32,
-    pub bmax: [f32; 3],
-    pub count: u32,
+pub struct BvhWideNode {
+    /// Per axis, the least child plane: the origin of the 8-bit grid.
+    pub origin: [f32; 3],
+    /// Per axis (byte 0: x), the grid step's biased f32 exponent: the step is 2^(byte - 127).
+    pub scale_exp: u32,
+    /// Per axis (x, y, z; w unused), child k's lower plane in byte k, in steps from the origin.
+    pub q_lo: [u32; 4],
+    /// The same for the upper planes.
+    pub q_hi: [u32; 4],
+    /// The children's words.
+    pub child: [u32; 4],
 }
 
 /// Counters of one pass, written with atomics on the GPU.

@@ -4,8 +4,9 @@
 use std::time::{Duration, Instant};
 
 use glam::Vec3;
-use trisample::accel::bvh::{self, Bvh, Hit, MAX_DEPTH, MAX_LEAF, MAX_LEAF_COINCIDENT};
+use trisample::accel::bvh::{self, Bvh, Hit, WideBvh, MAX_DEPTH, MAX_LEAF, MAX_LEAF_COINCIDENT};
 use trisample::accel::watertight;
+use trisample::layout;
 
 /// SplitMix64: small, seeded, good enough for test geometry.
 struct Rng(u64);
@@ -92,8 +93,11 @@ fn same_hit(a: Option<Hit>, b: Option<Hit>) -> bool {
     }
 }
 
-/// Checks BVH == brute force and occluded == intersect for every ray; returns the hit count.
+/// Checks BVH == brute force and occluded == intersect for every ray, on the binary tree and on
+/// its 4-wide collapse (the tree the shader traverses); returns the hit count.
 fn check_rays(bvh: &Bvh, tris: &[[Vec3; 3]], rays: &[Ray]) -> usize {
+    let wide = bvh.wide();
+    check_wide(&wide, bvh, tris);
     let mut hits = 0;
     for (i, r) in rays.iter().enumerate() {
         let reference = watertight::brute_force(tris, r.origin, r.dir, r.tmax);
@@ -107,12 +111,33 @@ fn check_rays(bvh: &Bvh, tris: &[[Vec3; 3]], rays: &[Ray]) -> usize {
         );
         let occluded = bvh.occluded(tris, r.origin, r.dir, r.tmax);
         assert_eq!(occluded, got.is_some(), "ray {i}: occluded disagrees");
+        let wide_hit = wide.intersect(tris, r.origin, r.dir, r.tmax);
+        assert!(same_hit(wide_hit, reference), "ray {i}: wide {wide_hit:?} != brute force {reference:?}");
+        assert_eq!(wide.occluded(tris, r.origin, r.dir, r.tmax), got.is_some(), "ray {i}: wide occluded disagrees");
         hits += usize::from(got.is_some());
     }
     hits
 }
 
-fn node_box(n: &trisample::layout::BvhNode) -> (Vec3, Vec3) {
+/// The wide tree's shape: the binary tree's triangle order, every triangle in exactly one leaf,
+/// and a depth within what the traversal stack was sized for.
+fn check_wide(wide: &WideBvh, bvh: &Bvh, tris: &[[Vec3; 3]]) {
+    assert_eq!(wide.order, bvh.order);
+    let mut seen = vec![0u32; tris.len()];
+    for n in &wide.nodes {
+        for &w in n.child.iter().filter(|&&w| w != layout::BVH_WIDE_EMPTY && w & layout::BVH_WIDE_LEAF != 0) {
+            let first = (w & layout::BVH_WIDE_FIRST_MASK) as usize;
+            let count = ((w >> layout::BVH_WIDE_COUNT_SHIFT) & 15) as usize + 1;
+            for k in first..first + count {
+                seen[wide.order[k] as usize] += 1;
+            }
+        }
+    }
+    assert!(seen.iter().all(|&c| c == 1), "a triangle in no leaf or in two");
+    assert!(wide.depth() <= MAX_DEPTH / 2 + 1, "wide depth {} for binary {}", wide.depth(), bvh.depth());
+}
+
+fn node_box(n: &bvh::BvhNode) -> (Vec3, Vec3) {
     (Vec3::from(n.bmin), Vec3::from(n.bmax))
 }
 
@@ -437,7 +462,7 @@ fn tight_depth_cap_forces_median_splits_and_stays_correct() {
 
 /// The tree's SAH cost (traversal 1, intersection 1) relative to its root box.
 fn sah_cost(bvh: &Bvh) -> f64 {
-    let area = |n: &trisample::layout::BvhNode| {
+    let area = |n: &bvh::BvhNode| {
         let (lo, hi) = node_box(n);
         let d = (hi - lo).as_dvec3();
         d.x * d.y + d.y * d.z + d.z * d.x
@@ -475,4 +500,22 @@ fn bench_build_1m_random_triangles() {
     let start = Instant::now();
     let hits = rays.iter().filter(|r| bvh.intersect(&tris, r.origin, r.dir, r.tmax).is_some()).count();
     println!("200k rays: {:?}, {hits} hits", start.elapsed());
+    // The 4-wide collapse the shader traverses: its cost in the build, and on the same rays.
+    let mut t_wide = Duration::MAX;
+    let mut wide = WideBvh::default();
+    for _ in 0..3 {
+        let start = Instant::now();
+        wide = bvh.wide();
+        t_wide = t_wide.min(start.elapsed());
+    }
+    println!(
+        "4-wide collapse: {t_wide:?}, {} nodes, depth {}, cost {:.1}",
+        wide.nodes.len(),
+        wide.depth(),
+        wide.sah_cost()
+    );
+    let start = Instant::now();
+    let wide_hits = rays.iter().filter(|r| wide.intersect(&tris, r.origin, r.dir, r.tmax).is_some()).count();
+    println!("200k rays on the 4-wide tree: {:?}", start.elapsed());
+    assert_eq!(wide_hits, hits);
 }

@@ -1,6 +1,7 @@
 //! The compute-shader BVH traversal against its CPU twin: the first hit of every primary ray of a
 //! frame (distance per pixel, from the level's hit texture) on the GPU equals what
-//! `accel::bvh::Bvh::intersect` finds on the host for the same ray, and both equal brute force.
+//! `accel::bvh::WideBvh::intersect` (the 4-wide tree the shader traverses) finds on the host for
+//! the same ray, and both equal brute force; so do the traversal counts.
 
 mod common;
 
@@ -25,7 +26,7 @@ fn camera_ray(scene: &Scene, geo: &WorldGeometry, w: u32, h: u32, x: f32, y: f32
 
 fn check(scene: Scene, w: u32, h: u32) {
     let geo = WorldGeometry::from_scene(&scene);
-    let tree = bvh::build(&geo.triangles);
+    let tree = bvh::build(&geo.triangles).wide();
     let mut r = renderer(BackendChoice::Bvh, scene.clone());
     let s = RenderSettings { width: w, height: h, light_samples: 0, ..RenderSettings::default() };
     let (_, cap) = r.render_captured(&s).unwrap();
@@ -72,10 +73,12 @@ fn gpu_bvh_first_hits_match_the_cpu_twin_on_a_heavy_scene() {
 /// the tree's.
 fn check_counts(scene: Scene, w: u32, h: u32) {
     let geo = WorldGeometry::from_scene(&scene);
-    let tree = bvh::build(&geo.triangles);
+    let binary = bvh::build(&geo.triangles);
+    let tree = binary.wide();
     let desc = trisample::gpu::GpuDesc { validate: true, ..Default::default() };
     let mut r = Checked(Renderer::counting_traversal(&desc, BackendChoice::Bvh, scene.clone()).unwrap());
-    assert_eq!(r.accel_stats.sah_cost, Some(tree.sah_cost()));
+    assert_eq!(r.accel_stats.sah_cost, Some(binary.sah_cost()));
+    assert_eq!(r.accel_stats.wide_sah_cost, Some(tree.sah_cost()));
     let s = RenderSettings { width: w, height: h, light_samples: 0, bounces: 0, ..RenderSettings::default() };
     let f = r.render(&s).unwrap();
     assert_eq!(f.stats.rays, u64::from(w * h), "primary rays only");

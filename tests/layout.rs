@@ -136,7 +136,7 @@ fn host_structs_match_glsl() {
     check_layout!(r, "Triangle", GpuTriangle, [p0, p1, p2]);
     check_layout!(r, "TriShading", GpuTriShading, [n0, n1, n2]);
     check_layout!(r, "Light", GpuLight, [triangle, area, cdf_start, cdf_end]);
-    check_layout!(r, "BvhNode", BvhNode, [bmin, left_or_first, bmax, count]);
+    check_layout!(r, "BvhWideNode", BvhWideNode, [origin, scale_exp, q_lo, q_hi, child]);
     check_layout!(r, "PunctualLightGpu", PunctualLightGpu, [vector, kind, intensity, range]);
     check_layout!(
         r,
@@ -243,8 +243,8 @@ fn host_structs_match_glsl() {
 #[test]
 fn reflection_sees_a_wrong_offset() {
     // The reader itself must be able to fail: a vec3 followed by a float packs into 16 bytes, so
-    // BvhNode.left_or_first is at 12, not at the 16 a naive "vec3 = 16 bytes" reading would give.
+    // BvhWideNode.scale_exp is at 12, not at the 16 a naive "vec3 = 16 bytes" reading would give.
     let r = reflect(trisample::shaders::LAYOUT_PROBE);
-    assert_eq!(r.offsets["BvhNode"]["left_or_first"], 12);
+    assert_eq!(r.offsets["BvhWideNode"]["scale_exp"], 12);
     assert_ne!(r.offsets["FrameUniforms"]["screen"], 0);
 }

@@ -4,7 +4,10 @@
 //! The build is `sah`, the traversal twin `traversal`; this file holds what both share: the
 //! flattened node layout the GPU reads and its triangles in BVH order.
 //!
-//! Encoding (see `BvhNode` in common.glsl): an interior node (`count == 0`) has its left child at
+//! The GPU does not read this tree: it traverses its 4-wide, compressed collapse (`wide`,
+//! `quantize`), whose leaves keep this tree's triangle order.
+//!
+//! Encoding ([`BvhNode`]): an interior node (`count == 0`) has its left child at
 //! the next index and its right child at `left_or_first`; a leaf (`count > 0`) holds triangles
 //! `[left_or_first, left_or_first + count)` of BVH order. A right child always lies after its
 //! parent, so `left_or_first == 0` never names a real child: the empty scene is the single node
@@ -22,16 +25,19 @@
 //! Range: the edge functions multiply two coordinates relative to the ray origin, so those must
 //! stay well below ~1e19 or the f32 products overflow and the triangle is missed.
 
+mod quantize;
 mod sah;
 mod traversal;
+mod wide;
 
 use glam::{Vec2, Vec3};
 
-use crate::layout::{BvhNode, GpuTriangle};
+use crate::layout::GpuTriangle;
 use sah::Aabb;
 
 pub use sah::{build, build_with_max_depth};
 pub use traversal::Visits;
+pub use wide::{WideBvh, WIDTH};
 
 /// Longest root-to-leaf path, counted in nodes (a lone root leaf has depth 1).
 pub const MAX_DEPTH: usize = 64;
@@ -62,6 +68,15 @@ pub struct Hit {
 pub struct Bvh {
     pub nodes: Vec<BvhNode>,
     pub order: Vec<u32>,
+}
+
+/// A node of the binary tree, depth first (encoding in the module comment).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BvhNode {
+    pub bmin: [f32; 3],
+    pub left_or_first: u32,
+    pub bmax: [f32; 3],
+    pub count: u32,
 }
 
 /// A node in the flattened layout (encoding above).

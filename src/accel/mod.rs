@@ -1,5 +1,6 @@
 //! The two trace back-ends behind one interface: `rayquery` (BLAS per mesh + TLAS, traced with
-//! `rayQueryEXT`) and `bvh` (CPU-built binned-SAH BVH traversed in the compute shader).
+//! `rayQueryEXT`) and `bvh` (CPU-built binned-SAH BVH, collapsed to 4 wide and traversed in the
+//! compute shader).
 
 pub mod bvh;
 pub mod watertight;
@@ -15,7 +16,7 @@ use std::time::Instant;
 /// A scene's acceleration structure on the GPU, for one back-end.
 pub enum SceneAccel {
     RayQuery { _blases: Vec<AccelStruct>, tlas: AccelStruct },
-    Bvh { nodes: Buffer, triangles: Buffer, depth: usize, node_count: usize, sah_cost: f64 },
+    Bvh { nodes: Buffer, triangles: Buffer, depth: usize, tree: TreeStats },
 }
 
 /// How long the build took and how big it is.
@@ -24,9 +25,23 @@ pub struct AccelStats {
     pub build_ms: f64,
     pub triangles: usize,
     pub nodes: usize,
-    /// The BVH's SAH cost (`Bvh::sah_cost`); null on the ray-query back-end, whose tree the
-    /// driver builds out of sight.
+    /// The binary BVH's SAH cost (`Bvh::sah_cost`); null on the ray-query back-end, whose tree
+    /// the driver builds out of sight.
     pub sah_cost: Option<f64>,
+    /// Nodes of the 4-wide tree the shader traverses (0 on the ray-query back-end).
+    pub wide_nodes: usize,
+    /// The 4-wide tree's cost in the same terms (`WideBvh::sah_cost`: a visit per wide node);
+    /// null on the ray-query back-end.
+    pub wide_sah_cost: Option<f64>,
+}
+
+/// The sizes and costs of the compute back-end's trees.
+#[derive(Clone, Copy, Debug)]
+pub struct TreeStats {
+    pub nodes: usize,
+    pub sah_cost: f64,
+    pub wide_nodes: usize,
+    pub wide_sah_cost: f64,
 }
 
 impl SceneAccel {
@@ -36,12 +51,21 @@ impl SceneAccel {
             Backend::RayQuery => build_rayquery(gpu, scene, geo)?,
             Backend::Bvh => build_bvh(gpu, geo)?,
         };
-        let (nodes, sah_cost) = match &accel {
-            SceneAccel::Bvh { node_count, sah_cost, .. } => (*node_count, Some(*sah_cost)),
-            SceneAccel::RayQuery { .. } => (0, None),
-        };
         let build_ms = start.elapsed().as_secs_f64() * 1e3;
-        let stats = AccelStats { build_ms, triangles: geo.triangles.len(), nodes, sah_cost };
+        let triangles = geo.triangles.len();
+        let stats = match &accel {
+            SceneAccel::Bvh { tree: t, .. } => AccelStats {
+                build_ms,
+                triangles,
+                nodes: t.nodes,
+                sah_cost: Some(t.sah_cost),
+                wide_nodes: t.wide_nodes,
+                wide_sah_cost: Some(t.wide_sah_cost),
+            },
+            SceneAccel::RayQuery { .. } => {
+                AccelStats { build_ms, triangles, nodes: 0, sah_cost: None, wide_nodes: 0, wide_sah_cost: None }
+            }
+        };
         Ok((accel, stats))
     }
 
@@ -59,14 +83,20 @@ impl SceneAccel {
 
 fn build_bvh(gpu: &Gpu, geo: &WorldGeometry) -> Result<SceneAccel> {
     let tree = bvh::build(&geo.triangles);
+    let wide = tree.wide();
     let usage = BufferUsage::STORAGE;
     let nodes =
-        gpu.create_buffer_with_data(&BufferDesc::new("bvh.nodes", 0, usage, MemoryLocation::GpuOnly), &tree.nodes)?;
+        gpu.create_buffer_with_data(&BufferDesc::new("bvh.nodes", 0, usage, MemoryLocation::GpuOnly), &wide.nodes)?;
     let tris = tree.gpu_triangles_flagged(&geo.triangles, &geo.flags);
     let triangles =
         gpu.create_buffer_with_data(&BufferDesc::new("bvh.triangles", 0, usage, MemoryLocation::GpuOnly), &tris)?;
-    let (depth, node_count, sah_cost) = (tree.depth(), tree.nodes.len(), tree.sah_cost());
-    Ok(SceneAccel::Bvh { nodes, triangles, depth, node_count, sah_cost })
+    let stats = TreeStats {
+        nodes: tree.nodes.len(),
+        sah_cost: tree.sah_cost(),
+        wide_nodes: wide.nodes.len(),
+        wide_sah_cost: wide.sah_cost(),
+    };
+    Ok(SceneAccel::Bvh { nodes, triangles, depth: tree.depth(), tree: stats })
 }
 
 fn build_rayquery(gpu: &Gpu, scene: &Scene, geo: &WorldGeometry) -> Result<SceneAccel> {

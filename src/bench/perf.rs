@@ -28,6 +28,8 @@ pub struct PerfRow {
     pub timing: Timing,
     /// The BVH's SAH cost (null on the ray-query back-end).
     pub sah_cost: Option<f64>,
+    /// The 4-wide tree's, a visit per wide node (null on the ray-query back-end).
+    pub wide_sah_cost: Option<f64>,
     /// Per ray of one more frame from a renderer that counts them (never a timed one);
     /// `perf backends` and `perf scaling` only, null on the ray-query back-end.
     pub node_visits_per_ray: Option<f64>,
@@ -50,6 +52,7 @@ fn row(what: &str, r: &mut Renderer, s: &RenderSettings, warmup: usize, frames: 
         mrays_per_s: if trace_ms > 0.0 { frame.stats.rays as f64 / trace_ms / 1e3 } else { 0.0 },
         timing,
         sah_cost: r.accel_stats.sah_cost,
+        wide_sah_cost: r.accel_stats.wide_sah_cost,
         node_visits_per_ray: None,
         triangle_tests_per_ray: None,
     })
@@ -148,14 +151,25 @@ pub fn table(rows: &[PerfRow]) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "{:<26} {:>9} {:>9} {:>10} {:>9} {:>9} {:>10} {:>9} {:>8} {:>8} {:>8}",
-        "what", "backend", "tris", "build ms", "frame ms", "gpu ms", "trace ms", "Mrays/s", "SAH", "nodes/r", "tris/r"
+        "{:<26} {:>9} {:>9} {:>10} {:>9} {:>9} {:>10} {:>9} {:>8} {:>8} {:>8} {:>8}",
+        "what",
+        "backend",
+        "tris",
+        "build ms",
+        "frame ms",
+        "gpu ms",
+        "trace ms",
+        "Mrays/s",
+        "SAH",
+        "SAH 4w",
+        "nodes/r",
+        "tris/r"
     );
     let opt = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |v| format!("{v:.1}"));
     for r in rows {
         let _ = writeln!(
             out,
-            "{:<26} {:>9} {:>9} {:>10.1} {:>9.2} {:>9.2} {:>10.2} {:>9.2} {:>8} {:>8} {:>8}",
+            "{:<26} {:>9} {:>9} {:>10.1} {:>9.2} {:>9.2} {:>10.2} {:>9.2} {:>8} {:>8} {:>8} {:>8}",
             r.what,
             r.backend,
             r.triangles,
@@ -165,6 +179,7 @@ pub fn table(rows: &[PerfRow]) -> String {
             r.trace_ms,
             r.mrays_per_s,
             opt(r.sah_cost),
+            opt(r.wide_sah_cost),
             opt(r.node_visits_per_ray),
             opt(r.triangle_tests_per_ray)
         );

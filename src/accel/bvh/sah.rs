@@ -5,8 +5,7 @@
 
 use glam::{Vec3, Vec3A};
 
-use super::{node, Bvh, MAX_DEPTH, MAX_LEAF, MAX_LEAF_COINCIDENT};
-use crate::layout::BvhNode;
+use super::{node, Bvh, BvhNode, MAX_DEPTH, MAX_LEAF, MAX_LEAF_COINCIDENT};
 
 const BINS: usize = 16;
 const COST_TRAVERSAL: f32 = 1.0;

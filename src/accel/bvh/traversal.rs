@@ -1,10 +1,11 @@
-//! The CPU twin of `bvh_traverse` in trace_bvh.glsl: closest-hit and any-hit queries of a [`Bvh`].
+//! Closest-hit and any-hit queries of the binary [`Bvh`] (the shader traverses its 4-wide
+//! collapse, `wide.rs`), and what both traversals share: the prepared ray and the leaf test.
 
 use glam::{Vec2, Vec3};
 
+use super::BvhNode;
 use super::{Bvh, Hit, ROBUST, STACK_SIZE};
 use crate::accel::watertight::{self, WatertightRay};
-use crate::layout::BvhNode;
 
 /// A ray prepared for traversal: the watertight shear plus the slab test's reciprocals.
 /// A "flat" axis has a zero (or subnormal) direction component: its reciprocal would be infinite
@@ -33,8 +34,13 @@ impl TraversalRay {
 
     /// Slab test against `node`'s box clipped to (0, tbest]: the entry distance on a hit.
     pub(super) fn box_hit(&self, node: &BvhNode, tbest: f32) -> Option<f32> {
+        self.slab(Vec3::from(node.bmin), Vec3::from(node.bmax), tbest)
+    }
+
+    /// Slab test against the box (bmin, bmax) clipped to (0, tbest] (`bvh_box` and the wide
+    /// node's four-at-once form in trace_bvh.glsl): the entry distance on a hit.
+    pub(super) fn slab(&self, bmin: Vec3, bmax: Vec3, tbest: f32) -> Option<f32> {
         let o = self.wt.origin;
-        let (bmin, bmax) = (Vec3::from(node.bmin), Vec3::from(node.bmax));
         let t0 = (bmin - o) * self.inv;
         let t1 = (bmax - o) * self.inv;
         let tlo = t0.min(t1);
@@ -52,6 +58,52 @@ impl TraversalRay {
         }
         Some(tnear)
     }
+}
+
+/// The closest hit so far and its t (tmax before the first).
+pub(super) struct Best {
+    pub(super) hit: Option<Hit>,
+    pub(super) t: f32,
+}
+
+/// Tests the triangles `range` of BVH order (original indices in `order`) against the ray and
+/// keeps the closest, by (t, original index) so that the visiting order does not matter. True
+/// when `any_hit` and a hit was found: the caller returns at once.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn test_leaf(
+    order: &[u32],
+    tris: &[[Vec3; 3]],
+    ray: &TraversalRay,
+    range: std::ops::Range<usize>,
+    tmax: f32,
+    any_hit: bool,
+    best: &mut Best,
+    visits: &mut Visits,
+) -> bool {
+    for k in range {
+        visits.triangles += 1;
+        let Some(&index) = order.get(k) else {
+            continue;
+        };
+        let Some([p0, p1, p2]) = tris.get(index as usize) else {
+            continue;
+        };
+        let Some((t, b1, b2)) = watertight::intersect(&ray.wt, *p0, *p1, *p2, tmax) else {
+            continue;
+        };
+        let closer = match best.hit {
+            None => true,
+            Some(h) => t < h.t || (t == h.t && index < h.triangle),
+        };
+        if closer {
+            best.t = t;
+            best.hit = Some(Hit { t, triangle: index, bary: Vec2::new(b1, b2) });
+            if any_hit {
+                return true;
+            }
+        }
+    }
+    false
 }
 
 /// What a traversal did, counted as trace_bvh.glsl counts it with COUNT_TRAVERSAL: a node visit
@@ -85,8 +137,7 @@ impl Bvh {
         self.traverse(tris, origin, dir, tmax, true, &mut Visits::default()).is_some()
     }
 
-    /// The traversal of trace_bvh.glsl (`bvh_traverse`), step for step: test both children of an
-    /// interior node, go to the nearer, push the farther with its entry distance; on a leaf or a
+    /// The binary traversal: test both children of an interior node, go to the nearer, push the farther with its entry distance; on a leaf or a
     /// dead end pop the next entry not beyond the closest hit so far. `any_hit` returns the first.
     fn traverse(
         &self,
@@ -102,8 +153,7 @@ impl Bvh {
         }
         let ray = TraversalRay::new(origin, dir);
         ray.box_hit(&self.nodes[0], tmax)?;
-        let mut best: Option<Hit> = None;
-        let mut best_t = tmax;
+        let mut best = Best { hit: None, t: tmax };
         let mut stack = [(0u32, 0.0f32); STACK_SIZE];
         let mut sp = 0;
         let mut current = 0usize;
@@ -111,7 +161,7 @@ impl Bvh {
             visits.nodes += 1;
             if n.count == 0 {
                 let (l, r) = (current + 1, n.left_or_first as usize);
-                let hit_of = |i: usize| self.nodes.get(i).and_then(|c| ray.box_hit(c, best_t));
+                let hit_of = |i: usize| self.nodes.get(i).and_then(|c| ray.box_hit(c, best.t));
                 match (hit_of(l), hit_of(r)) {
                     (Some(tl), Some(tr)) => {
                         let (near, far, tfar) = if tl <= tr { (l, r, tr) } else { (r, l, tl) };
@@ -136,28 +186,9 @@ impl Bvh {
                 }
             } else {
                 let first = n.left_or_first as usize;
-                for k in first..first + n.count as usize {
-                    visits.triangles += 1;
-                    let Some(&index) = self.order.get(k) else {
-                        continue;
-                    };
-                    let Some([p0, p1, p2]) = tris.get(index as usize) else {
-                        continue;
-                    };
-                    let Some((t, b1, b2)) = watertight::intersect(&ray.wt, *p0, *p1, *p2, tmax) else {
-                        continue;
-                    };
-                    let closer = match best {
-                        None => true,
-                        Some(h) => t < h.t || (t == h.t && index < h.triangle),
-                    };
-                    if closer {
-                        best_t = t;
-                        best = Some(Hit { t, triangle: index, bary: Vec2::new(b1, b2) });
-                        if any_hit {
-                            return best;
-                        }
-                    }
+                if test_leaf(&self.order, tris, &ray, first..first + n.count as usize, tmax, any_hit, &mut best, visits)
+                {
+                    return best.hit;
                 }
             }
             // Pop the next subtree that may still hold a closer hit.
@@ -165,7 +196,7 @@ impl Bvh {
             while sp > 0 {
                 sp -= 1;
                 let (i, t) = stack[sp];
-                if t <= best_t * ROBUST {
+                if t <= best.t * ROBUST {
                     next = Some(i as usize);
                     break;
                 }
@@ -175,6 +206,6 @@ impl Bvh {
                 None => break,
             }
         }
-        best
+        best.hit
     }
 }
