@@ -151,6 +151,9 @@ bool bvh_triangle(BvhRay r, vec3 p0, vec3 p1, vec3 p2, float tmax, out vec3 tb) 
 // Pushes a child word and its entry distance (a macro: a function would copy the arrays). Never
 // overflows for a built tree; the guard only keeps a malformed one from writing past the stack.
 #define BVH_PUSH(e, t) if (sp < uint(BVH_WIDE_STACK)) { stack_entry[sp] = (e); stack_t[sp] = (t); sp++; }
+// Pops the next entry that may still hold a closer hit into `entry`; `found` says whether there
+// was one (a macro for the same reason).
+#define BVH_POP(found) found = false; while (sp > 0u) { sp--; if (stack_t[sp] <= hit.t * BVH_ROBUST) { entry = stack_entry[sp]; found = true; break; } }
 
 // Closest hit (least t, then least original index, so the answer does not depend on the visiting
 // order) or, with any_hit, the first hit found. A miss has triangle NO_HIT and t = tmax.
@@ -162,7 +165,10 @@ Hit bvh_traverse(vec3 origin, vec3 dir, float tmax, bool any_hit) {
     uint sp = 0u;
     uint entry = 0u;  // the root
     while (true) {
-        if ((entry & BVH_WIDE_LEAF) == 0u) {
+        // Wide nodes until this ray stands at a leaf ("while-while", Aila and Laine 2009): the
+        // rays of a SIMD group then test their leaves' triangles together.
+        bool alive = true;
+        while (alive && (entry & BVH_WIDE_LEAF) == 0u) {
             BvhWideNode n = bvh_nodes[entry];
             if (COUNT_TRAVERSAL) g_node_visits++;
             vec4 tnear;
@@ -178,43 +184,35 @@ Hit bvh_traverse(vec3 origin, vec3 dir, float tmax, bool any_hit) {
             bvh_order(keys.y, keys.z);
             uint m = uint(h.x) + uint(h.y) + uint(h.z) + uint(h.w);
             if (m > 0u) {
-                // Go to the nearest, stack the others farthest first. Never overflows for a built
-                // tree; the guard only keeps a malformed one from writing past the stack.
+                // Go to the nearest, stack the others farthest first.
                 if (m > 3u) BVH_PUSH(n.child[keys.w & 3u], tnear[keys.w & 3u]);
                 if (m > 2u) BVH_PUSH(n.child[keys.z & 3u], tnear[keys.z & 3u]);
                 if (m > 1u) BVH_PUSH(n.child[keys.y & 3u], tnear[keys.y & 3u]);
                 entry = n.child[keys.x & 3u];
                 continue;
             }
-        } else {
-            uint first = entry & BVH_WIDE_FIRST_MASK;
-            uint end = first + ((entry >> BVH_WIDE_COUNT_SHIFT) & 15u) + 1u;
-            for (uint k = first; k < end; k++) {
-                Triangle tri = bvh_tris[k];
-                if (COUNT_TRAVERSAL) g_triangle_tests++;
-                vec3 tb;
-                if (!bvh_triangle(r, tri.p0.xyz, tri.p1.xyz, tri.p2.xyz, tmax, tb)) continue;
-                uint id = floatBitsToUint(tri.p0.w);
-                if (!(hit.triangle == NO_HIT || tb.x < hit.t || (tb.x == hit.t && id < hit.triangle))) continue;
-                // The leaf test of alpha masks: a masked triangle counts only where it is opaque.
-                if (FEATURE_ALPHA_MASK && (floatBitsToUint(tri.p1.w) & TRI_MASKED) != 0u && !alpha_pass(id, tb.yz)) {
-                    continue;
-                }
-                hit = Hit(tb.x, id, tb.yz);
-                if (any_hit) return hit;
-            }
+            BVH_POP(alive);
         }
-        // Pop the next subtree that may still hold a closer hit.
-        bool found = false;
-        while (sp > 0u) {
-            sp--;
-            if (stack_t[sp] <= hit.t * BVH_ROBUST) {
-                entry = stack_entry[sp];
-                found = true;
-                break;
+        if (!alive) break;
+        uint first = entry & BVH_WIDE_FIRST_MASK;
+        uint end = first + ((entry >> BVH_WIDE_COUNT_SHIFT) & 15u) + 1u;
+        for (uint k = first; k < end; k++) {
+            Triangle tri = bvh_tris[k];
+            if (COUNT_TRAVERSAL) g_triangle_tests++;
+            vec3 tb;
+            if (!bvh_triangle(r, tri.p0.xyz, tri.p1.xyz, tri.p2.xyz, tmax, tb)) continue;
+            uint id = floatBitsToUint(tri.p0.w);
+            if (!(hit.triangle == NO_HIT || tb.x < hit.t || (tb.x == hit.t && id < hit.triangle))) continue;
+            // The leaf test of alpha masks: a masked triangle counts only where it is opaque.
+            if (FEATURE_ALPHA_MASK && (floatBitsToUint(tri.p1.w) & TRI_MASKED) != 0u && !alpha_pass(id, tb.yz)) {
+                continue;
             }
+            hit = Hit(tb.x, id, tb.yz);
+            if (any_hit) return hit;
         }
-        if (!found) break;
+        bool more;
+        BVH_POP(more);
+        if (!more) break;
     }
     return hit;
 }
