@@ -1,11 +1,13 @@
 //! The 4-wide BVH the compute shader traverses (`bvh_traverse` in trace_bvh.glsl), collapsed
 //! from the binary SAH tree, and its CPU twin.
 //!
-//! Why wide: every step of a binary traversal fetches a node, tests two boxes and usually pushes
-//! or pops the stack; a 4-wide node tests its four children's boxes from one 128-byte fetch, so
-//! a ray takes about half the steps for the same boxes tested (Wald et al., "Getting Rid of
-//! Packets", 2008; Ylitie et al., "Efficient Incoherent Ray Traversal on GPUs Through Compressed
-//! Wide BVHs", HPG 2017). Numbers: docs/performance/backends.md.
+//! Why wide: every step of a binary traversal fetches two child boxes, tests them and usually
+//! pushes or pops the stack; a 4-wide node tests its four children's boxes from one 64-byte fetch
+//! (boxes compressed to bytes, `quantize.rs`), so a ray takes about half the steps and fetches
+//! half the words (Wald et al., "Getting Rid of Packets", 2008; Ylitie et al., "Efficient
+//! Incoherent Ray Traversal on GPUs Through Compressed Wide BVHs", HPG 2017). Measured: 1.3-2x
+//! the binary tree's trace rate on meshes of 10 k-1 M triangles, 0.9x on the 32-triangle Cornell
+//! box (docs/performance/backends.md).
 //!
 //! Collapse: a wide node stands for a binary interior node, and its children are that node's
 //! grandchildren (a child that is a leaf stays itself). Each wide level so takes two binary
@@ -214,7 +216,9 @@ impl WideBvh {
 
     /// `bvh_traverse` of trace_bvh.glsl, step for step: at a wide node test the four boxes, sort
     /// the hits by key, go to the nearest and push the others farthest first; at a leaf test its
-    /// triangles; then pop the next entry not beyond the closest hit so far.
+    /// triangles; then pop the next entry not beyond the closest hit so far. (The shader nests
+    /// the node steps in a loop of their own, which changes how a SIMD group waits, not the steps
+    /// a ray takes.)
     fn traverse(
         &self,
         tris: &[[Vec3; 3]],
