@@ -174,7 +174,8 @@ Hit bvh_traverse(vec3 origin, vec3 dir, float tmax, bool any_hit) {
             vec4 tnear;
             bvec4 h = bvh_children(r, n, hit.t, tnear);
             // Keys: the entry distance's bits (monotonic for t >= 0, -0 read as 0) with the slot in
-            // the two low bits, so they are distinct and sort nearest first; a miss sorts last.
+            // the two low bits, so they are distinct and sort nearest first (within 3 ulps: by slot);
+            // a miss sorts last.
             uvec4 bits = mix(uvec4(0u), floatBitsToUint(tnear), greaterThan(tnear, vec4(0.0)));
             uvec4 keys = mix(uvec4(BVH_WIDE_EMPTY), (bits & ~3u) | uvec4(0u, 1u, 2u, 3u), h);
             bvh_order(keys.x, keys.y);

@@ -134,7 +134,8 @@ fn check_wide(wide: &WideBvh, bvh: &Bvh, tris: &[[Vec3; 3]]) {
         }
     }
     assert!(seen.iter().all(|&c| c == 1), "a triangle in no leaf or in two");
-    assert!(wide.depth() <= MAX_DEPTH / 2 + 1, "wide depth {} for binary {}", wide.depth(), bvh.depth());
+    // Wide interior nodes stand at binary depths 1, 3, 5, ...: at most MAX_DEPTH / 2 on a path.
+    assert!(wide.depth() <= MAX_DEPTH / 2, "wide depth {} for binary {}", wide.depth(), bvh.depth());
 }
 
 fn node_box(n: &bvh::BvhNode) -> (Vec3, Vec3) {

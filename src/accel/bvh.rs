@@ -11,12 +11,13 @@
 //! the next index and its right child at `left_or_first`; a leaf (`count > 0`) holds triangles
 //! `[left_or_first, left_or_first + count)` of BVH order. A right child always lies after its
 //! parent, so `left_or_first == 0` never names a real child: the empty scene is the single node
-//! `count == 0, left_or_first == 0` with an inverted (empty) box, and both traversals test for
-//! exactly that before anything else.
+//! `count == 0, left_or_first == 0` with an inverted (empty) box, and the binary traversal tests
+//! for exactly that before anything else (the wide tree encodes it as a root of empty slots).
 //!
 //! Depth: the build keeps every root-to-leaf path at most [`MAX_DEPTH`] nodes long (falling back
-//! to median splits where SAH would go deeper), so the traversal stack of [`STACK_SIZE`] entries,
-//! which holds at most one entry per interior ancestor, never overflows.
+//! to median splits where SAH would go deeper), so the binary traversal's stack of [`STACK_SIZE`]
+//! entries, which holds at most one entry per interior ancestor, never overflows (the wide
+//! traversal's bound: `wide::STACK_SIZE`).
 //!
 //! Ties: the closest hit is the least (t, original triangle index). That rule does not depend on
 //! the visiting order, so the BVH and the brute-force twin agree on shared edges too (and the GPU
@@ -41,7 +42,7 @@ pub use wide::{WideBvh, WIDTH};
 
 /// Longest root-to-leaf path, counted in nodes (a lone root leaf has depth 1).
 pub const MAX_DEPTH: usize = 64;
-/// Traversal stack entries, `BVH_STACK_SIZE` in trace_bvh.glsl.
+/// The binary traversal's stack entries (the shader's wide traversal has `wide::STACK_SIZE`).
 pub const STACK_SIZE: usize = 64;
 /// The triangle index of a miss (`NO_HIT` in trace_api.glsl).
 pub const NO_HIT: u32 = u32::MAX;

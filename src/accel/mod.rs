@@ -16,7 +16,7 @@ use std::time::Instant;
 /// A scene's acceleration structure on the GPU, for one back-end.
 pub enum SceneAccel {
     RayQuery { _blases: Vec<AccelStruct>, tlas: AccelStruct },
-    Bvh { nodes: Buffer, triangles: Buffer, depth: usize, tree: TreeStats },
+    Bvh { nodes: Buffer, triangles: Buffer, tree: TreeStats },
 }
 
 /// How long the build took and how big it is.
@@ -96,7 +96,7 @@ fn build_bvh(gpu: &Gpu, geo: &WorldGeometry) -> Result<SceneAccel> {
         wide_nodes: wide.nodes.len(),
         wide_sah_cost: wide.sah_cost(),
     };
-    Ok(SceneAccel::Bvh { nodes, triangles, depth: tree.depth(), tree: stats })
+    Ok(SceneAccel::Bvh { nodes, triangles, tree: stats })
 }
 
 fn build_rayquery(gpu: &Gpu, scene: &Scene, geo: &WorldGeometry) -> Result<SceneAccel> {

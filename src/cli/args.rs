@@ -26,13 +26,7 @@ pub struct GpuArgs {
 
 impl GpuArgs {
     pub fn desc(&self) -> GpuDesc {
-        GpuDesc {
-            device: self.device.clone(),
-            validate: self.validate,
-            validation_self_test: std::env::var_os("TRISAMPLE_VALIDATION_SELF_TEST").is_some_and(|v| v == "1"),
-            want_ray_query: true,
-            ..Default::default()
-        }
+        GpuDesc { device: self.device.clone(), validate: self.validate, want_ray_query: true, ..Default::default() }
     }
 }
 

@@ -42,7 +42,7 @@ pub struct GpuDesc {
     pub validate: bool,
     /// With `validate`: make one deliberately invalid call once the device is open, so that a
     /// run shows the validation layer is loaded and its messages are counted (and fail the
-    /// command). The CLI sets it from TRISAMPLE_VALIDATION_SELF_TEST=1.
+    /// command). Also set by TRISAMPLE_VALIDATION_SELF_TEST=1, for every command and the viewer.
     pub validation_self_test: bool,
     /// Treat GPU-only memory as a discrete GPU does, as not host-visible: mapping a GPU-only
     /// buffer fails even where (as on lavapipe and integrated GPUs) its memory could be mapped.
@@ -62,6 +62,13 @@ pub const GPU_ASSISTED_ENV: &str = "TRISAMPLE_GPU_ASSISTED";
 
 /// The environment variable that sets `GpuDesc::discrete_memory` for every device opened.
 pub const DISCRETE_MEMORY_ENV: &str = "TRISAMPLE_DISCRETE_MEMORY";
+/// `1` sets `GpuDesc::validation_self_test` for every device opened (commands and viewer alike).
+pub const VALIDATION_SELF_TEST_ENV: &str = "TRISAMPLE_VALIDATION_SELF_TEST";
+
+/// Whether the environment variable `name` is set to `1`, the one spelling these switches take.
+fn env_flag(name: &str) -> bool {
+    std::env::var_os(name).is_some_and(|v| v == "1")
+}
 
 /// What a physical device is and can do.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -177,8 +184,9 @@ impl Gpu {
     }
 
     pub fn new(desc: &GpuDesc) -> Result<Gpu> {
-        if desc.validation_self_test && !desc.validate {
-            bail!("the validation self-test (TRISAMPLE_VALIDATION_SELF_TEST) needs --validate: without the layer nothing would count its message");
+        let self_test = desc.validation_self_test || env_flag(VALIDATION_SELF_TEST_ENV);
+        if self_test && !desc.validate {
+            bail!("the validation self-test ({VALIDATION_SELF_TEST_ENV}) needs --validate: without the layer nothing would count its message");
         }
         let entry = load_entry()?;
         let validation = Arc::new(ValidationLog::default());
@@ -226,10 +234,10 @@ impl Gpu {
             debug_instance,
             validation,
             lost: Default::default(),
-            discrete_memory: desc.discrete_memory || std::env::var_os(DISCRETE_MEMORY_ENV).is_some_and(|v| v == "1"),
+            discrete_memory: desc.discrete_memory || env_flag(DISCRETE_MEMORY_ENV),
         });
         let gpu = Gpu::finish(shared, info, queue_family, ray_query)?;
-        if desc.validation_self_test {
+        if self_test {
             crate::gpu::validation::provoke(&gpu.shared.device);
         }
         Ok(gpu)
@@ -382,7 +390,7 @@ fn create_instance(
     }
     let exts: Vec<*const i8> = names.iter().map(|n| n.as_ptr()).collect();
     let mut enables = vec![vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
-    if std::env::var_os(GPU_ASSISTED_ENV).is_some_and(|v| v == "1") {
+    if env_flag(GPU_ASSISTED_ENV) {
         enables.push(vk::ValidationFeatureEnableEXT::GPU_ASSISTED);
     }
     let mut features = vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);

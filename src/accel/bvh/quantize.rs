@@ -70,7 +70,8 @@ fn step_byte(origin: f32, top: f32) -> u32 {
     byte
 }
 
-/// The largest q with a decoded plane at or below `v` (0 decodes to the origin, the least plane).
+/// A q with a decoded plane at or below `v`: the exact ratio's floor, lowered while rounding
+/// puts its plane above `v` (0 decodes to the origin, the least plane).
 fn round_down(origin: f32, v: f32, s: f32, inv: f64) -> u32 {
     // A cast truncates, which is the floor of a non-negative ratio (f64::floor is a libm call
     // on the baseline x86-64 target, and the collapse makes 24 of these a node).
@@ -81,7 +82,8 @@ fn round_down(origin: f32, v: f32, s: f32, inv: f64) -> u32 {
     q
 }
 
-/// The least q with a decoded plane at or above `v` (255 reaches the node's top, `step_byte`).
+/// A q with a decoded plane at or above `v`: the exact ratio's ceiling, raised while rounding
+/// puts its plane below `v` (255 reaches the node's top, `step_byte`).
 fn round_up(origin: f32, v: f32, s: f32, inv: f64) -> u32 {
     let x = ((f64::from(v) - f64::from(origin)) * inv).clamp(0.0, 255.0);
     let mut q = x as u32;

@@ -37,8 +37,8 @@ impl TraversalRay {
         self.slab(Vec3::from(node.bmin), Vec3::from(node.bmax), tbest)
     }
 
-    /// Slab test against the box (bmin, bmax) clipped to (0, tbest] (`bvh_box` and the wide
-    /// node's four-at-once form in trace_bvh.glsl): the entry distance on a hit.
+    /// Slab test against the box (bmin, bmax) clipped to (0, tbest] (`bvh_children` in
+    /// trace_bvh.glsl does four at once, for a wide node): the entry distance on a hit.
     pub(super) fn slab(&self, bmin: Vec3, bmax: Vec3, tbest: f32) -> Option<f32> {
         let o = self.wt.origin;
         let t0 = (bmin - o) * self.inv;
@@ -106,8 +106,10 @@ pub(super) fn test_leaf(
     false
 }
 
-/// What a traversal did, counted as trace_bvh.glsl counts it with COUNT_TRAVERSAL: a node visit
-/// per node fetched (interior or leaf, the root included), a triangle test per leaf triangle.
+/// What a traversal did: a node visit per node fetched and a triangle test per leaf triangle.
+/// The wide traversal counts as trace_bvh.glsl does with COUNT_TRAVERSAL, a visit per wide node
+/// (leaves are child words, never fetched as nodes); the binary one a visit per node, interior or
+/// leaf, the root included. So a binary count includes its leaves and a wide one does not.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Visits {
     pub nodes: u64,

@@ -171,7 +171,8 @@ fn leaf_range(word: u32) -> std::ops::Range<usize> {
 }
 
 /// The stack key of a hit child: its entry distance's bits (monotonic for t >= 0; -0 as 0) with
-/// the slot in the two low bits, so keys are distinct and sort nearest first, ties by slot.
+/// the slot in the two low bits, so keys are distinct and sort nearest first; distances within
+/// 3 ulps of each other (ties included) go by slot.
 fn key(t: f32, slot: usize) -> u32 {
     let bits = if t > 0.0 { t.to_bits() } else { 0 };
     (bits & !3) | slot as u32
@@ -248,6 +249,7 @@ impl WideBvh {
                     for &(_, k) in rest.iter().rev() {
                         // Built trees never fill it (STACK_SIZE's bound); the guard keeps a
                         // hand-made tree from overrunning it, as in the GLSL.
+                        debug_assert!(sp < STACK_SIZE, "a built tree overflowed the traversal stack");
                         if sp < STACK_SIZE {
                             stack[sp] = (n.child[k], hits[k].unwrap_or(0.0));
                             sp += 1;
