@@ -16,7 +16,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-use trisample::accel::bvh;
+use trisample::accel::bvh::{self, Traverse};
 use trisample::scene::*;
 
 /// Longer than any case takes (the slowest, which open a device, take about a second on

@@ -4,7 +4,7 @@
 use std::time::{Duration, Instant};
 
 use glam::Vec3;
-use trisample::accel::bvh::{self, Bvh, Hit, WideBvh, MAX_DEPTH, MAX_LEAF, MAX_LEAF_COINCIDENT};
+use trisample::accel::bvh::{self, Bvh, Hit, Traverse, WideBvh, MAX_DEPTH, MAX_LEAF, MAX_LEAF_COINCIDENT};
 use trisample::accel::watertight;
 use trisample::layout;
 

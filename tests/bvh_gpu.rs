@@ -7,6 +7,7 @@ mod common;
 
 use common::*;
 use glam::Vec3;
+use trisample::accel::bvh::Traverse;
 use trisample::accel::{bvh, watertight};
 use trisample::render::{BackendChoice, RenderSettings, Renderer};
 use trisample::scene::{cornell_box, heavy_scene, Scene, WorldGeometry};

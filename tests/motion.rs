@@ -840,6 +840,7 @@ fn reference_images_are_cached_per_pose() {
 /// Screen motion of every pixel of frame 1 of a path at 512² (host only: first hits from the CPU
 /// BVH twin, reprojected by the twin): (median, largest) over the pixels that hit.
 fn path_motion(scene: &Scene, spec: &str) -> (f64, f64) {
+    use trisample::accel::bvh::Traverse;
     let (w, h) = (512u32, 512u32);
     let geo = trisample::scene::WorldGeometry::from_scene(scene);
     let bvh = trisample::accel::bvh::build(&geo.triangles);

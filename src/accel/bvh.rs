@@ -37,7 +37,7 @@ use crate::layout::GpuTriangle;
 use sah::Aabb;
 
 pub use sah::{build, build_with_max_depth};
-pub use traversal::Visits;
+pub use traversal::{Traverse, Visits};
 pub use wide::{WideBvh, WIDTH};
 
 /// Longest root-to-leaf path, counted in nodes (a lone root leaf has depth 1).

@@ -116,14 +116,27 @@ pub struct Visits {
     pub triangles: u64,
 }
 
-impl Bvh {
-    /// The closest hit with t in (0, tmax); `tris` must be the triangles the BVH was built from.
-    pub fn intersect(&self, tris: &[[Vec3; 3]], origin: Vec3, dir: Vec3, tmax: f32) -> Option<Hit> {
+/// The ray queries both trees answer, each from its one traversal.
+pub trait Traverse {
+    /// The closest hit with t in (0, tmax) (with `any_hit`, the first found), adding what the
+    /// traversal did to `visits`; `tris` must be the triangles the tree was built from.
+    fn traverse(
+        &self,
+        tris: &[[Vec3; 3]],
+        origin: Vec3,
+        dir: Vec3,
+        tmax: f32,
+        any_hit: bool,
+        visits: &mut Visits,
+    ) -> Option<Hit>;
+
+    /// The closest hit with t in (0, tmax).
+    fn intersect(&self, tris: &[[Vec3; 3]], origin: Vec3, dir: Vec3, tmax: f32) -> Option<Hit> {
         self.traverse(tris, origin, dir, tmax, false, &mut Visits::default())
     }
 
-    /// [`Bvh::intersect`], adding what the traversal did to `visits`.
-    pub fn intersect_counting(
+    /// [`Traverse::intersect`], adding what the traversal did to `visits`.
+    fn intersect_counting(
         &self,
         tris: &[[Vec3; 3]],
         origin: Vec3,
@@ -135,12 +148,15 @@ impl Bvh {
     }
 
     /// Whether any triangle is hit with t in (0, tmax).
-    pub fn occluded(&self, tris: &[[Vec3; 3]], origin: Vec3, dir: Vec3, tmax: f32) -> bool {
+    fn occluded(&self, tris: &[[Vec3; 3]], origin: Vec3, dir: Vec3, tmax: f32) -> bool {
         self.traverse(tris, origin, dir, tmax, true, &mut Visits::default()).is_some()
     }
+}
 
-    /// The binary traversal: test both children of an interior node, go to the nearer, push the farther with its entry distance; on a leaf or a
-    /// dead end pop the next entry not beyond the closest hit so far. `any_hit` returns the first.
+impl Traverse for Bvh {
+    /// The binary traversal: test both children of an interior node, go to the nearer, push the
+    /// farther with its entry distance; on a leaf or a dead end pop the next entry not beyond the
+    /// closest hit so far.
     fn traverse(
         &self,
         tris: &[[Vec3; 3]],

@@ -22,7 +22,7 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 use super::quantize::{child_box, quantize};
-use super::traversal::{test_leaf, Best, TraversalRay};
+use super::traversal::{test_leaf, Best, TraversalRay, Traverse};
 use super::{Bvh, BvhNode, Hit, Visits, MAX_DEPTH, ROBUST};
 use crate::layout::{
     BvhWideNode, BVH_WIDE_COUNT_SHIFT, BVH_WIDE_EMPTY, BVH_WIDE_FIRST_MASK, BVH_WIDE_LEAF, BVH_WIDE_STACK,
@@ -179,30 +179,6 @@ fn key(t: f32, slot: usize) -> u32 {
 }
 
 impl WideBvh {
-    /// The closest hit with t in (0, tmax); `tris` must be the triangles the tree was built from.
-    pub fn intersect(&self, tris: &[[Vec3; 3]], origin: Vec3, dir: Vec3, tmax: f32) -> Option<Hit> {
-        self.traverse(tris, origin, dir, tmax, false, &mut Visits::default())
-    }
-
-    /// [`WideBvh::intersect`], adding what the traversal did to `visits` (one node visit per wide
-    /// node fetched, one triangle test per leaf triangle), as the shader counts with
-    /// COUNT_TRAVERSAL.
-    pub fn intersect_counting(
-        &self,
-        tris: &[[Vec3; 3]],
-        origin: Vec3,
-        dir: Vec3,
-        tmax: f32,
-        visits: &mut Visits,
-    ) -> Option<Hit> {
-        self.traverse(tris, origin, dir, tmax, false, visits)
-    }
-
-    /// Whether any triangle is hit with t in (0, tmax).
-    pub fn occluded(&self, tris: &[[Vec3; 3]], origin: Vec3, dir: Vec3, tmax: f32) -> bool {
-        self.traverse(tris, origin, dir, tmax, true, &mut Visits::default()).is_some()
-    }
-
     /// Wide nodes on the longest root-to-leaf path (the root alone: 1).
     pub fn depth(&self) -> usize {
         let mut deepest = 0;
@@ -215,6 +191,51 @@ impl WideBvh {
         deepest
     }
 
+    /// The expected wide-node visits plus triangle tests of a ray that crosses the root's box,
+    /// each weighted by its box's area over the root's (the wide analogue of [`Bvh::sah_cost`]).
+    pub fn sah_cost(&self) -> f64 {
+        let area = |lo: [f32; 3], hi: [f32; 3]| {
+            let d = (Vec3::from(hi) - Vec3::from(lo)).as_dvec3();
+            if d.min_element() < 0.0 {
+                0.0
+            } else {
+                d.x * d.y + d.y * d.z + d.z * d.x
+            }
+        };
+        let slots = |n: &BvhWideNode| {
+            let n = *n;
+            (0..WIDTH).filter(move |&k| n.child[k] != BVH_WIDE_EMPTY).map(move |k| {
+                let (lo, hi) = child_box(&n, k);
+                (lo, hi, n.child[k])
+            })
+        };
+        let bounds = |n: &BvhWideNode| {
+            slots(n).fold(([f32::MAX; 3], [-f32::MAX; 3]), |(lo, hi), (l, h, _)| {
+                (Vec3::from(lo).min(l.into()).to_array(), Vec3::from(hi).max(h.into()).to_array())
+            })
+        };
+        let root = self.nodes.first().map_or(0.0, |n| {
+            let (lo, hi) = bounds(n);
+            area(lo, hi)
+        });
+        if root <= 0.0 {
+            return 0.0;
+        }
+        let mut total = 0.0;
+        for n in &self.nodes {
+            let (lo, hi) = bounds(n);
+            total += area(lo, hi);
+            for (l, h, w) in slots(n).filter(|s| s.2 & BVH_WIDE_LEAF != 0) {
+                total += area(l, h) * leaf_range(w).len() as f64;
+            }
+        }
+        total / root
+    }
+}
+
+/// Counts as the shader does with COUNT_TRAVERSAL: a visit per wide node fetched, a test per leaf
+/// triangle.
+impl Traverse for WideBvh {
     /// `bvh_traverse` of trace_bvh.glsl, step for step: at a wide node test the four boxes, sort
     /// the hits by key, go to the nearest and push the others farthest first; at a leaf test its
     /// triangles; then pop the next entry not beyond the closest hit so far. (The shader nests
@@ -274,47 +295,6 @@ impl WideBvh {
                 None => return best.hit,
             }
         }
-    }
-
-    /// The expected wide-node visits plus triangle tests of a ray that crosses the root's box,
-    /// each weighted by its box's area over the root's (the wide analogue of [`Bvh::sah_cost`]).
-    pub fn sah_cost(&self) -> f64 {
-        let area = |lo: [f32; 3], hi: [f32; 3]| {
-            let d = (Vec3::from(hi) - Vec3::from(lo)).as_dvec3();
-            if d.min_element() < 0.0 {
-                0.0
-            } else {
-                d.x * d.y + d.y * d.z + d.z * d.x
-            }
-        };
-        let slots = |n: &BvhWideNode| {
-            let n = *n;
-            (0..WIDTH).filter(move |&k| n.child[k] != BVH_WIDE_EMPTY).map(move |k| {
-                let (lo, hi) = child_box(&n, k);
-                (lo, hi, n.child[k])
-            })
-        };
-        let bounds = |n: &BvhWideNode| {
-            slots(n).fold(([f32::MAX; 3], [-f32::MAX; 3]), |(lo, hi), (l, h, _)| {
-                (Vec3::from(lo).min(l.into()).to_array(), Vec3::from(hi).max(h.into()).to_array())
-            })
-        };
-        let root = self.nodes.first().map_or(0.0, |n| {
-            let (lo, hi) = bounds(n);
-            area(lo, hi)
-        });
-        if root <= 0.0 {
-            return 0.0;
-        }
-        let mut total = 0.0;
-        for n in &self.nodes {
-            let (lo, hi) = bounds(n);
-            total += area(lo, hi);
-            for (l, h, w) in slots(n).filter(|s| s.2 & BVH_WIDE_LEAF != 0) {
-                total += area(l, h) * leaf_range(w).len() as f64;
-            }
-        }
-        total / root
     }
 }
 
