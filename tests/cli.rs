@@ -192,6 +192,29 @@ fn exr_output_holds_the_linear_radiance() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `perf backends --scene FILE` measures that file (rows named after it, its triangle count) and
+/// only `backends` takes a scene.
+#[test]
+fn perf_backends_measures_a_given_scene() {
+    let dir = std::env::temp_dir().join(format!("trisample-perf-scene-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("mesh.glb");
+    let f = file.to_str().unwrap();
+    assert!(trisample(&["generate", "heavy", "--triangles", "3000", "--out", f]).status.success());
+    let args = ["--scene", f, "--width", "16", "--height", "16", "--frames", "1", "--warmup", "0", "--json"];
+    let o = trisample(&[&["perf", "backends"][..], &args[..]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows: Vec<serde_json::Value> = serde_json::from_slice(&o.stdout).expect("an array of rows");
+    assert_eq!(rows.len(), 2, "{rows:?}");
+    for row in &rows {
+        assert_eq!(row["what"], "mesh.glb classic", "{row}");
+        assert!(row["triangles"].as_u64().unwrap() >= 3000, "not the Cornell box: {row}");
+    }
+    let o = trisample(&[&["perf", "scaling"][..], &args[..]].concat());
+    assert!(!o.status.success() && stderr(&o).contains("only `perf backends` takes a scene"), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// `perf backends --json`: a row per back-end with the reason `auto` would give nothing to (both
 /// are requested), and on the compute BVH its SAH cost and traversal counts per ray, which the
 /// ray-query back-end cannot know.

@@ -83,14 +83,18 @@ struct RowParams<'a> {
     frames: usize,
 }
 
-/// Classic frames of the Cornell box on each back-end.
-pub fn backends(desc: &GpuDesc, s: &RenderSettings, warmup: usize, frames: usize) -> Result<Vec<PerfRow>> {
+/// Classic frames on each back-end of `scene` (what the rows call it, and the scene), else of the
+/// Cornell box.
+pub fn backends(
+    desc: &GpuDesc,
+    s: &RenderSettings,
+    scene: Option<(String, Scene)>,
+    warmup: usize,
+    frames: usize,
+) -> Result<Vec<PerfRow>> {
     let p = RowParams { settings: s, warmup, frames };
-    let scene = cornell_box();
-    [BackendChoice::RayQuery, BackendChoice::Bvh]
-        .map(|b| counted_row("cornell classic", desc, b, &scene, &p))
-        .into_iter()
-        .collect()
+    let (what, scene) = scene.unwrap_or_else(|| ("cornell classic".to_string(), cornell_box()));
+    [BackendChoice::RayQuery, BackendChoice::Bvh].map(|b| counted_row(&what, desc, b, &scene, &p)).into_iter().collect()
 }
 
 /// Build time and trace rate against triangle count, both back-ends.

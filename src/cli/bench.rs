@@ -139,6 +139,10 @@ pub struct PerfArgs {
     pub thresholds: Vec<f32>,
     #[arg(long, default_value_t = 3)]
     pub levels: u32,
+    /// For `backends`: a glTF scene (.gltf or .glb) instead of the Cornell box, with its camera
+    /// and the default lights choice (`render --scene`'s).
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
 }
 
 pub fn bench(a: &BenchArgs) -> Result<()> {
@@ -369,9 +373,20 @@ pub fn perf(a: &PerfArgs) -> Result<()> {
     let s = a.frame.settings(params.settings()?);
     s.validate()?;
     let desc = a.gpu.desc();
+    if a.scene.is_some() && a.what != PerfWhat::Backends {
+        anyhow::bail!("--scene: only `perf backends` takes a scene; the others measure built-in scenes");
+    }
+    let scene = match &a.scene {
+        Some(path) => {
+            let label = path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into());
+            let args = SceneArgs { scene: Some(path.clone()), ..SceneArgs::default() };
+            Some((format!("{label} classic"), args.load_scene()?))
+        }
+        None => None,
+    };
     let rows = match a.what {
         PerfWhat::Overhead => return overhead(a, &s, &params),
-        PerfWhat::Backends => perf::backends(&desc, &s, a.timing.warmup, a.timing.frames)?,
+        PerfWhat::Backends => perf::backends(&desc, &s, scene, a.timing.warmup, a.timing.frames)?,
         PerfWhat::Scaling => perf::scaling(&desc, &s, &a.triangles, a.timing.warmup, a.timing.frames)?,
         PerfWhat::Specialise => perf::specialise(&desc, &s, a.timing.warmup, a.timing.frames)?,
         PerfWhat::Compaction => perf::compaction(&desc, &s, &params, &a.thresholds, a.timing.warmup, a.timing.frames)?,
