@@ -80,6 +80,17 @@ pub struct BvhNode {
     pub count: u32,
 }
 
+/// Half the surface area of the box (lo, hi) in f64, 0 for an empty (inverted) one: the weight of
+/// a node in both trees' SAH costs.
+fn half_area(lo: [f32; 3], hi: [f32; 3]) -> f64 {
+    let d = (Vec3::from(hi) - Vec3::from(lo)).as_dvec3();
+    if d.min_element() < 0.0 {
+        0.0
+    } else {
+        d.x * d.y + d.y * d.z + d.z * d.x
+    }
+}
+
 /// A node in the flattened layout (encoding above).
 fn node(bounds: Aabb, left_or_first: u32, count: u32) -> BvhNode {
     BvhNode { bmin: bounds.min.to_array(), left_or_first, bmax: bounds.max.to_array(), count }
@@ -121,14 +132,7 @@ impl Bvh {
     /// ray that crosses the root's box, each node weighted by its box's area over the root's
     /// (a visit and a test both cost 1, as in the build). 0 for the empty scene or a flat root.
     pub fn sah_cost(&self) -> f64 {
-        let area = |n: &BvhNode| {
-            let d = (Vec3::from(n.bmax) - Vec3::from(n.bmin)).as_dvec3();
-            if d.min_element() < 0.0 {
-                0.0
-            } else {
-                d.x * d.y + d.y * d.z + d.z * d.x
-            }
-        };
+        let area = |n: &BvhNode| half_area(n.bmin, n.bmax);
         let root = self.nodes.first().filter(|_| !self.is_empty()).map_or(0.0, area);
         if root <= 0.0 {
             return 0.0;

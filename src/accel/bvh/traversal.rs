@@ -60,6 +60,19 @@ impl TraversalRay {
     }
 }
 
+/// Pops the stack's entries (word, entry distance) until one may still hold a hit closer than
+/// `best_t`, and returns its word; None once the stack is empty.
+pub(super) fn pop_closer(stack: &[(u32, f32)], sp: &mut usize, best_t: f32) -> Option<u32> {
+    while *sp > 0 {
+        *sp -= 1;
+        let (word, t) = stack[*sp];
+        if t <= best_t * ROBUST {
+            return Some(word);
+        }
+    }
+    None
+}
+
 /// The closest hit so far and its t (tmax before the first).
 pub(super) struct Best {
     pub(super) hit: Option<Hit>,
@@ -209,18 +222,8 @@ impl Traverse for Bvh {
                     return best.hit;
                 }
             }
-            // Pop the next subtree that may still hold a closer hit.
-            let mut next = None;
-            while sp > 0 {
-                sp -= 1;
-                let (i, t) = stack[sp];
-                if t <= best.t * ROBUST {
-                    next = Some(i as usize);
-                    break;
-                }
-            }
-            match next {
-                Some(i) => current = i,
+            match pop_closer(&stack, &mut sp, best.t) {
+                Some(i) => current = i as usize,
                 None => break,
             }
         }

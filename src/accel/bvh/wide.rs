@@ -22,8 +22,9 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 use super::quantize::{child_box, quantize};
+use super::traversal::pop_closer;
 use super::traversal::{test_leaf, Best, TraversalRay, Traverse};
-use super::{Bvh, BvhNode, Hit, Visits, MAX_DEPTH, ROBUST};
+use super::{half_area, Bvh, BvhNode, Hit, Visits, MAX_DEPTH};
 use crate::layout::{
     BvhWideNode, BVH_WIDE_COUNT_SHIFT, BVH_WIDE_EMPTY, BVH_WIDE_FIRST_MASK, BVH_WIDE_LEAF, BVH_WIDE_STACK,
 };
@@ -91,11 +92,13 @@ impl Bvh {
         let mut slots = [([0.0; 3], [0.0; 3], 0); WIDTH];
         let mut len = 0;
         for c in self.children(i) {
-            let grand = [c + 1, self.nodes[c].left_or_first as usize];
-            let take = if self.nodes[c].count == 0 { &grand[..] } else { &[c][..] };
-            for &g in take {
+            let mut take = |g: usize| {
                 slots[len] = self.slot(g);
                 len += 1;
+            };
+            match self.nodes[c].count {
+                0 => self.children(c).for_each(&mut take),
+                _ => take(c),
             }
         }
         (slots, len)
@@ -194,14 +197,6 @@ impl WideBvh {
     /// The expected wide-node visits plus triangle tests of a ray that crosses the root's box,
     /// each weighted by its box's area over the root's (the wide analogue of [`Bvh::sah_cost`]).
     pub fn sah_cost(&self) -> f64 {
-        let area = |lo: [f32; 3], hi: [f32; 3]| {
-            let d = (Vec3::from(hi) - Vec3::from(lo)).as_dvec3();
-            if d.min_element() < 0.0 {
-                0.0
-            } else {
-                d.x * d.y + d.y * d.z + d.z * d.x
-            }
-        };
         let slots = |n: &BvhWideNode| {
             let n = *n;
             (0..WIDTH).filter(move |&k| n.child[k] != BVH_WIDE_EMPTY).map(move |k| {
@@ -216,7 +211,7 @@ impl WideBvh {
         };
         let root = self.nodes.first().map_or(0.0, |n| {
             let (lo, hi) = bounds(n);
-            area(lo, hi)
+            half_area(lo, hi)
         });
         if root <= 0.0 {
             return 0.0;
@@ -224,9 +219,9 @@ impl WideBvh {
         let mut total = 0.0;
         for n in &self.nodes {
             let (lo, hi) = bounds(n);
-            total += area(lo, hi);
+            total += half_area(lo, hi);
             for (l, h, w) in slots(n).filter(|s| s.2 & BVH_WIDE_LEAF != 0) {
-                total += area(l, h) * leaf_range(w).len() as f64;
+                total += half_area(l, h) * leaf_range(w).len() as f64;
             }
         }
         total / root
@@ -263,10 +258,12 @@ impl Traverse for WideBvh {
             } else if let Some(n) = self.nodes.get(entry as usize) {
                 visits.nodes += 1;
                 let hits = child_hits(&ray, n, best.t);
-                let mut keys: Vec<(u32, usize)> =
-                    hits.iter().enumerate().filter_map(|(k, t)| t.map(|t| (key(t, k), k))).collect();
+                // A miss keys as u32::MAX and sorts last, as in the GLSL's sorting network.
+                let mut keys: [(u32, usize); WIDTH] =
+                    std::array::from_fn(|k| (hits[k].map_or(u32::MAX, |t| key(t, k)), k));
                 keys.sort_unstable();
-                if let Some((&(_, nearest), rest)) = keys.split_first() {
+                let hit_count = hits.iter().flatten().count();
+                if let Some((&(_, nearest), rest)) = keys[..hit_count].split_first() {
                     for &(_, k) in rest.iter().rev() {
                         // Built trees never fill it (STACK_SIZE's bound); the guard keeps a
                         // hand-made tree from overrunning it, as in the GLSL.
@@ -280,17 +277,7 @@ impl Traverse for WideBvh {
                     continue;
                 }
             }
-            // Pop the next subtree that may still hold a closer hit.
-            let next = loop {
-                if sp == 0 {
-                    break None;
-                }
-                sp -= 1;
-                if stack[sp].1 <= best.t * ROBUST {
-                    break Some(stack[sp].0);
-                }
-            };
-            match next {
+            match pop_closer(&stack, &mut sp, best.t) {
                 Some(e) => entry = e,
                 None => return best.hit,
             }
