@@ -45,18 +45,7 @@ pub fn edge_ids(backend: Backend) -> &'static [u8] {
     }
 }
 
-pub const RESOLVE: &[u8] = spirv!("resolve");
-pub const LAYOUT_PROBE: &[u8] = spirv!("layout_probe");
-pub const DECIDE: &[u8] = spirv!("decide");
-pub const COVER: &[u8] = spirv!("cover");
-pub const FXAA: &[u8] = spirv!("fxaa");
-pub const UPSCALE: &[u8] = spirv!("upscale");
-pub const SHARPEN: &[u8] = spirv!("sharpen");
-pub const RECONSTRUCT: &[u8] = spirv!("reconstruct");
-pub const MASK: &[u8] = spirv!("mask");
-pub const COMBINE: &[u8] = spirv!("combine");
-pub const REFINE: &[u8] = spirv!("refine");
-pub const TEMPORAL: &[u8] = spirv!("temporal");
+include!(concat!(env!("OUT_DIR"), "/shader_modules.rs"));
 
 #[cfg(test)]
 mod tests {
@@ -68,25 +57,8 @@ mod tests {
     /// pipeline against its own device.
     #[test]
     fn every_workgroup_fits_the_guaranteed_limits() {
-        let mut shaders: Vec<(&str, &[u8])> = vec![
-            ("resolve", RESOLVE),
-            ("layout_probe", LAYOUT_PROBE),
-            ("decide", DECIDE),
-            ("cover", COVER),
-            ("fxaa", FXAA),
-            ("upscale", UPSCALE),
-            ("sharpen", SHARPEN),
-            ("reconstruct", RECONSTRUCT),
-            ("mask", MASK),
-            ("combine", COMBINE),
-            ("refine", REFINE),
-            ("temporal", TEMPORAL),
-        ];
-        for b in [Backend::RayQuery, Backend::Bvh] {
-            shaders.push(("level_trace", level_trace(b)));
-            shaders.push(("edge_ids", edge_ids(b)));
-        }
-        for (name, spirv) in shaders {
+        assert!(ALL.len() >= 16, "build.rs compiled only {} modules", ALL.len());
+        for &(name, spirv) in ALL {
             let [x, y, z] = reflect_local_size(spirv).unwrap_or_else(|e| panic!("{name}: {e}"));
             assert!(x <= 128 && y <= 128 && z <= 64 && x * y * z <= 128 && x * y * z >= 1, "{name}: {x}x{y}x{z}");
         }

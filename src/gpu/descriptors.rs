@@ -18,6 +18,7 @@ use std::sync::Arc;
 pub const SAMPLED_ARRAY_LEN: u32 = 16;
 
 /// What one binding of a set points at.
+#[derive(Clone, Copy)]
 pub enum Binding<'a> {
     Uniform(&'a Buffer),
     Storage(&'a Buffer),

@@ -206,7 +206,7 @@ impl Renderer {
         let flags_out = readback(gpu, "decide_check.flags_out", flags.size)?;
         let set = gpu.create_descriptor_set(
             "decide_check",
-            &self.pipelines.decide,
+            self.pipelines.get(super::PassKind::Decide)?,
             &[
                 ("coarse_color", Binding::Image(&coarse)),
                 ("Flags", Binding::Storage(&flags)),
@@ -232,7 +232,12 @@ impl Renderer {
             rec.copy_buffer_to_image(&geo_input, &coarse_geo);
             rec.fill(&flags, 0);
             rec.barrier();
-            rec.dispatch(&self.pipelines.decide, &set, bytemuck::bytes_of(&push), groups(width, height));
+            rec.dispatch(
+                self.pipelines.get(super::PassKind::Decide)?,
+                &set,
+                bytemuck::bytes_of(&push),
+                groups(width, height),
+            );
             rec.barrier();
             rec.copy_buffer(&decisions, &out, n * 8);
             rec.copy_buffer(&flags, &flags_out, flags.size);

@@ -76,7 +76,7 @@ impl Renderer {
             name: &format!("edge_ids.{}", self.backend),
             spirv: shaders::edge_ids(self.backend),
             push_constant_size: 16,
-            specialization: &super::pipelines::shading_constants(&self.features, false),
+            specialization: &super::passes::shading_constants(&self.features, false),
         })?;
         Ok(EdgePass { pipeline })
     }

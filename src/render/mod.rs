@@ -16,6 +16,7 @@ mod pipelines;
 mod post_targets;
 mod queue;
 mod scene_gpu;
+mod sets;
 mod settings;
 mod stats;
 mod targets;
@@ -119,7 +120,12 @@ impl Renderer {
         let scene_buffers = upload_scene(&gpu, &scene, geo)?;
         let (accel, accel_stats) = SceneAccel::build(&gpu, backend, &scene, &scene_buffers.geo)?;
         let object_keys = objects::upload_object_keys(&gpu, &scene_buffers.geo)?;
-        let pipelines = Pipelines::new(&gpu, backend, &features, count_traversal)?;
+        let pipelines = passes::pipelines(&pipelines::PipelineContext {
+            gpu: &gpu,
+            backend,
+            features: &features,
+            count_traversal,
+        })?;
         let frame_ubo = gpu.create_buffer(&BufferDesc::new(
             "frame.uniforms",
             std::mem::size_of::<FrameUniforms>() as u64,

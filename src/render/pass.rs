@@ -29,7 +29,26 @@ pub enum PassKind {
 }
 
 impl PassKind {
-    fn name(self) -> &'static str {
+    /// Every kind.
+    pub const ALL: [PassKind; 15] = [
+        PassKind::Trace,
+        PassKind::Decide,
+        PassKind::Cover,
+        PassKind::Refine,
+        PassKind::Remember,
+        PassKind::Resolve,
+        PassKind::PixelHits,
+        PassKind::HistoryCheck,
+        PassKind::Temporal,
+        PassKind::Fxaa,
+        PassKind::Upscale,
+        PassKind::Sharpen,
+        PassKind::Reconstruct,
+        PassKind::Mask,
+        PassKind::Combine,
+    ];
+
+    pub(crate) fn name(self) -> &'static str {
         match self {
             PassKind::Trace => "trace",
             PassKind::Decide => "decide",
@@ -142,6 +161,33 @@ mod tests {
         assert_eq!(PassId::of(Step::HistoryCheck).name(), "temporal.check");
         assert_eq!(PassId::of(Step::TraceSamples).name(), "trace.level1");
         assert_eq!(PassId::of(Step::Mask).name(), "mask.level1");
+    }
+
+    /// `PassKind::ALL` holds every kind once: the match is exhaustive, so a new kind fails to
+    /// compile here until it has a place in the list.
+    #[test]
+    fn all_lists_every_kind_in_order() {
+        use PassKind as K;
+        let place = |k: PassKind| match k {
+            K::Trace => 0,
+            K::Decide => 1,
+            K::Cover => 2,
+            K::Refine => 3,
+            K::Remember => 4,
+            K::Resolve => 5,
+            K::PixelHits => 6,
+            K::HistoryCheck => 7,
+            K::Temporal => 8,
+            K::Fxaa => 9,
+            K::Upscale => 10,
+            K::Sharpen => 11,
+            K::Reconstruct => 12,
+            K::Mask => 13,
+            K::Combine => 14,
+        };
+        for (i, &k) in PassKind::ALL.iter().enumerate() {
+            assert_eq!(place(k), i, "{k:?}");
+        }
     }
 
     #[test]

@@ -2,16 +2,18 @@
 //! `sampling/memory.rs` counts them: the screen's radiance and display images; a packed colour
 //! image per level above the finest; the finest level's strip; traced bits per refined level; one
 //! trace list and its dispatch arguments shared by every refinement; and the descriptor sets that
-//! bind them. Capture targets (tests, sample maps) add per-level decision and first-hit buffers.
+//! bind them, each made by its pass's module (`passes::sets`). Capture targets (tests, sample
+//! maps) add per-level decision and first-hit buffers.
 
+use super::passes;
 use super::pipelines::Pipelines;
-use super::post_targets::{PostTargets, Screen};
+use super::post_targets::PostTargets;
 use super::scene_gpu::SceneBuffers;
+use super::sets::Sets;
 use super::temporal::TemporalTargets;
 use crate::accel::SceneAccel;
 use crate::gpu::{
-    Binding, Buffer, BufferDesc, BufferUsage, DescriptorSet, DeviceLimits, Format, Gpu, Image, ImageDesc, ImageUsage,
-    MemoryLocation,
+    Buffer, BufferDesc, BufferUsage, DeviceLimits, Format, Gpu, Image, ImageDesc, ImageUsage, MemoryLocation,
 };
 use crate::layout::GpuSupportClass;
 use crate::sampling::lattice::SUPPORT_CLASSES;
@@ -32,11 +34,6 @@ pub(crate) struct LevelTargets {
     pub block_bits: Option<Buffer>,
     /// Hysteresis: the flags of the frame before (levels the plan remembers).
     pub flags_before: Option<Buffer>,
-    pub trace_set: DescriptorSet,
-    pub decide_set: Option<DescriptorSet>,
-    /// Coverage for thin features: the scene's triangles and this level's flags.
-    pub cover_set: Option<DescriptorSet>,
-    pub refine_set: Option<DescriptorSet>,
     /// Captures: (contrast bits, flag) of every sample, for levels a finer one is decided from.
     pub decisions: Option<Buffer>,
     /// Captures: first-hit data of every traced sample.
@@ -58,27 +55,28 @@ pub(crate) struct Targets {
     pub support: Option<Buffer>,
     /// The baselines' own images, buffers and sets.
     pub post: PostTargets,
-    /// Temporal reuse's images and set.
+    /// Temporal reuse's images.
     pub temporal: Option<TemporalTargets>,
-    pub resolve_set: Option<DescriptorSet>,
+    /// Every pass's descriptor sets for this shape.
+    pub sets: Sets,
     /// Bytes of every sample store (`sampling::memory::level_bytes`).
     pub level_bytes: u64,
     /// The finest level keeps only its traced samples; the resolve computes the others from the
     /// coarser level (frames with one: all but captures, which read the whole level back).
     pub lazy_finest: bool,
-    /// Bound where a pass has nothing to bind (never read or written there).
-    _dummy_buffer: Buffer,
-    _dummy_image: Image,
-    _dummy_geo: Image,
-    _dummy_hits: Image,
+    pub unused: Unused,
 }
 
-/// What one level's trace pass writes besides the screen.
-struct TraceOutputs<'a> {
-    color: Option<&'a Image>,
-    traced: Option<&'a Buffer>,
-    hits: Option<&'a Buffer>,
-    geo: Option<&'a Image>,
+/// Bound where a pass has nothing to bind (never read or written there), one of each kind of
+/// binding the passes declare.
+pub(crate) struct Unused {
+    pub buffer: Buffer,
+    /// R32UI.
+    pub image: Image,
+    /// RG32UI, as a level's first hits.
+    pub geo: Image,
+    /// RGBA32UI, as the pixel hits.
+    pub hits: Image,
 }
 
 /// The shared per-frame resources a trace set binds besides the level's own.
@@ -158,10 +156,12 @@ impl Targets {
     pub fn new(sh: &Shared, width: u32, height: u32, plan: FramePlan, capture: bool) -> Result<Targets> {
         let gpu = sh.gpu;
         check_limits(&plan, width, height, &gpu.limits)?;
-        let dummy_buffer = storage_buffer(gpu, "frame.unused", 16)?;
-        let dummy_image = storage_image(gpu, "frame.unused_image", 1, 1, Format::R32Uint)?;
-        let dummy_geo = storage_image(gpu, "frame.unused_geo", 1, 1, Format::Rg32Uint)?;
-        let dummy_hits = storage_image(gpu, "frame.unused_hits", 1, 1, Format::Rgba32Uint)?;
+        let unused = Unused {
+            buffer: storage_buffer(gpu, "frame.unused", 16)?,
+            image: storage_image(gpu, "frame.unused_image", 1, 1, Format::R32Uint)?,
+            geo: storage_image(gpu, "frame.unused_geo", 1, 1, Format::Rg32Uint)?,
+            hits: storage_image(gpu, "frame.unused_hits", 1, 1, Format::Rgba32Uint)?,
+        };
         let radiance = storage_image(gpu, "screen.radiance", width, height, Format::Rgba32Float)?;
         let display = storage_image(gpu, "screen.display", width, height, Format::R32Uint)?;
         let entries = memory::list_entries(&plan);
@@ -184,72 +184,20 @@ impl Targets {
             support,
             post,
             temporal,
-            resolve_set: None,
+            sets: Sets::default(),
             level_bytes: memory::level_bytes(&plan, width, height),
             lazy_finest: !capture && plan.lazy_finest(),
             plan,
-            _dummy_buffer: dummy_buffer,
-            _dummy_image: dummy_image,
-            _dummy_geo: dummy_geo,
-            _dummy_hits: dummy_hits,
+            unused,
         };
         let n = t.plan.levels.len();
         for (l, level) in t.plan.levels.clone().iter().enumerate() {
-            let lt = t.create_level(sh, level, l + 1 == n, capture)?;
+            let lt = t.create_level(gpu, level, l + 1 == n, capture)?;
             t.levels.push(lt);
         }
-        t.make_level_sets(sh)?;
-        let screen =
-            Screen { radiance: &t.radiance, display: &t.display, list: t.list.as_ref(), args: t.args.as_ref() };
-        let mut post = std::mem::replace(&mut t.post, PostTargets::empty());
-        post.make_sets(gpu, sh.pipelines, &t.plan, &screen)?;
-        t.post = post;
-        if let Some(temporal) = t.temporal.as_mut() {
-            temporal.make_set(gpu, sh.pipelines, sh.frame_ubo, &t.radiance, &t.display)?;
-        }
-        if !t.plan.direct {
-            t.resolve_set = Some(t.make_resolve_set(sh)?);
-        }
+        t.sets = passes::sets(sh, &t)?;
         debug_assert_eq!(t.level_bytes, t.allocated_bytes(), "level_bytes formula vs what was allocated");
         Ok(t)
-    }
-
-    /// The sets that tie neighbouring levels together, once every level exists: decision and
-    /// coverage on each level a finer one is decided from, refinement on each finer one.
-    fn make_level_sets(&mut self, sh: &Shared) -> Result<()> {
-        let n = self.plan.levels.len();
-        for l in 0..n - 1 {
-            let set = self.decide_set(sh, l)?;
-            self.levels[l].decide_set = Some(set);
-            let set = self.cover_set(sh, l)?;
-            self.levels[l].cover_set = Some(set);
-        }
-        for l in 1..n {
-            let set = self.refine_set(sh, l)?;
-            self.levels[l].refine_set = Some(set);
-        }
-        Ok(())
-    }
-
-    /// The resolve's set: the finest level's strip onto the screen (frames with a strip).
-    fn make_resolve_set(&self, sh: &Shared) -> Result<DescriptorSet> {
-        let n = self.levels.len();
-        let strip = self.levels[n - 1].color.as_ref().expect("the finest level has a strip");
-        // A lazy finest level's untraced samples come from the coarser level.
-        let coarse = (n > 1).then(|| self.levels[n - 2].color.as_ref()).flatten();
-        let traced = self.levels[n - 1].traced.as_ref();
-        sh.gpu.create_descriptor_set(
-            "resolve",
-            &sh.pipelines.resolve,
-            &[
-                ("fine_color", Binding::Image(strip)),
-                ("screen_radiance", Binding::Image(&self.radiance)),
-                ("screen_display", Binding::Image(&self.display)),
-                ("coarse_color", Binding::Image(coarse.unwrap_or(&self._dummy_image))),
-                ("Traced", Binding::Storage(traced.unwrap_or(&self._dummy_buffer))),
-                ("SupportTable", Binding::Storage(self.support.as_ref().unwrap_or(&self._dummy_buffer))),
-            ],
-        )
     }
 
     /// The bytes of the sample stores as created (what `level_bytes` must equal).
@@ -265,8 +213,7 @@ impl Targets {
         bytes + self.list.as_ref().map_or(0, |b| b.size) + self.args.as_ref().map_or(0, |b| b.size) + self.post.bytes()
     }
 
-    fn create_level(&self, sh: &Shared, level: &Level, finest: bool, capture: bool) -> Result<LevelTargets> {
-        let gpu = sh.gpu;
+    fn create_level(&self, gpu: &Gpu, level: &Level, finest: bool, capture: bool) -> Result<LevelTargets> {
         let l = level.index;
         let samples = level.samples();
         let color = match (finest, self.plan.direct) {
@@ -300,104 +247,6 @@ impl Targets {
         let geo = (self.plan.geometry && !finest)
             .then(|| storage_image(gpu, &format!("level{l}.geo"), level.width, level.height, Format::Rg32Uint))
             .transpose()?;
-        let outputs =
-            TraceOutputs { color: color.as_ref(), traced: traced.as_ref(), hits: hits.as_ref(), geo: geo.as_ref() };
-        let trace_set = self.trace_set(sh, l, &outputs)?;
-        Ok(LevelTargets {
-            color,
-            traced,
-            flags,
-            block_bits,
-            flags_before,
-            trace_set,
-            decide_set: None,
-            cover_set: None,
-            refine_set: None,
-            decisions,
-            hits,
-            geo,
-        })
-    }
-
-    fn trace_set(&self, sh: &Shared, l: u32, out: &TraceOutputs) -> Result<DescriptorSet> {
-        let dummy = &self._dummy_buffer;
-        let textures = sh.scene.texture_slots();
-        let mut bindings = sh.scene.bindings(&textures);
-        bindings.extend(sh.accel.bindings());
-        let screen = Screen { radiance: &self.radiance, display: &self.display, list: None, args: None };
-        let (out_radiance, out_display) = self.post.trace_outputs(&screen);
-        bindings.extend([
-            ("FrameBlock", Binding::Uniform(sh.frame_ubo)),
-            ("CounterBlock", Binding::Storage(sh.counters)),
-            ("level_color", Binding::Image(out.color.unwrap_or(&self._dummy_image))),
-            ("level_geo", Binding::Image(out.geo.unwrap_or(&self._dummy_geo))),
-            ("ObjectKeys", Binding::Storage(sh.object_keys)),
-            ("pixel_hits", Binding::Image(self.temporal.as_ref().map_or(&self._dummy_hits, |t| &t.hits_now))),
-            ("screen_radiance", Binding::Image(out_radiance)),
-            ("screen_display", Binding::Image(out_display)),
-            ("Samples", Binding::Storage(self.post.samples.as_ref().unwrap_or(dummy))),
-            ("List", Binding::Storage(self.list.as_ref().unwrap_or(dummy))),
-            ("Args", Binding::Storage(self.args.as_ref().unwrap_or(dummy))),
-            ("Traced", Binding::Storage(out.traced.unwrap_or(dummy))),
-            ("Hits", Binding::Storage(out.hits.unwrap_or(dummy))),
-        ]);
-        sh.gpu.create_descriptor_set(&format!("level{l}.trace"), &sh.pipelines.trace, &bindings)
-    }
-
-    fn decide_set(&self, sh: &Shared, l: usize) -> Result<DescriptorSet> {
-        let lt = &self.levels[l];
-        sh.gpu.create_descriptor_set(
-            &format!("level{l}.decide"),
-            &sh.pipelines.decide,
-            &[
-                ("coarse_color", Binding::Image(lt.color.as_ref().expect("a decided level has a colour image"))),
-                ("Flags", Binding::Storage(lt.flags.as_ref().expect("a decided level has flags"))),
-                ("Decisions", Binding::Storage(lt.decisions.as_ref().unwrap_or(&self._dummy_buffer))),
-                ("coarse_geo", Binding::Image(lt.geo.as_ref().unwrap_or(&self._dummy_geo))),
-                ("history_frames", Binding::Image(self.temporal.as_ref().map_or(&self._dummy_image, |t| &t.frames))),
-                ("FlagsBefore", Binding::Storage(lt.flags_before.as_ref().unwrap_or(&self._dummy_buffer))),
-                ("BlockBits", Binding::Storage(lt.block_bits.as_ref().expect("a decided level has a block map"))),
-            ],
-        )
-    }
-
-    /// Made for every decided level (a descriptor set, no memory), so `--coverage` needs no
-    /// targets of its own and does not change a frame's shape.
-    fn cover_set(&self, sh: &Shared, l: usize) -> Result<DescriptorSet> {
-        let flags = self.levels[l].flags.as_ref().expect("a decided level has flags");
-        let blocks = self.levels[l].block_bits.as_ref().expect("a decided level has a block map");
-        sh.gpu.create_descriptor_set(
-            &format!("level{l}.cover"),
-            &sh.pipelines.cover,
-            &[
-                ("FrameBlock", Binding::Uniform(sh.frame_ubo)),
-                ("Triangles", Binding::Storage(&sh.scene.triangles)),
-                ("Flags", Binding::Storage(flags)),
-                ("BlockBits", Binding::Storage(blocks)),
-            ],
-        )
-    }
-
-    fn refine_set(&self, sh: &Shared, l: usize) -> Result<DescriptorSet> {
-        let (coarse, fine) = (&self.levels[l - 1], &self.levels[l]);
-        fn need<'b>(b: Option<&'b Buffer>, l: usize, what: &str) -> Result<&'b Buffer> {
-            b.ok_or_else(|| anyhow::anyhow!("level {l}: a refined level without its {what}"))
-        }
-        sh.gpu.create_descriptor_set(
-            &format!("level{l}.refine"),
-            &sh.pipelines.refine,
-            &[
-                ("coarse_color", Binding::Image(coarse.color.as_ref().expect("a coarse level has a colour image"))),
-                ("fine_color", Binding::Image(fine.color.as_ref().expect("a refined level has a colour image"))),
-                ("Flags", Binding::Storage(need(coarse.flags.as_ref(), l, "coarse level's flags")?)),
-                ("Traced", Binding::Storage(need(fine.traced.as_ref(), l, "traced bits")?)),
-                ("List", Binding::Storage(need(self.list.as_ref(), l, "trace list")?)),
-                ("Args", Binding::Storage(need(self.args.as_ref(), l, "dispatch arguments")?)),
-                ("SupportTable", Binding::Storage(need(self.support.as_ref(), l, "support table")?)),
-                ("coarse_geo", Binding::Image(coarse.geo.as_ref().unwrap_or(&self._dummy_geo))),
-                ("fine_geo", Binding::Image(fine.geo.as_ref().unwrap_or(&self._dummy_geo))),
-                ("BlockBits", Binding::Storage(need(coarse.block_bits.as_ref(), l, "coarse level's block map")?)),
-            ],
-        )
+        Ok(LevelTargets { color, traced, flags, block_bits, flags_before, decisions, hits, geo })
     }
 }

@@ -4,9 +4,8 @@
 //! hits, and history before and after this frame's blend. The previous frame's images are copies
 //! made at the end of each frame, so every frame binds the same sets.
 
-use super::pipelines::Pipelines;
-use crate::gpu::{Binding, Buffer, DescriptorSet, Format, Gpu, Image, Recorder};
-use crate::layout::{FrameUniforms, TemporalPush, TEMPORAL_BLEND, TEMPORAL_CHECK};
+use crate::gpu::{Format, Image, Recorder};
+use crate::layout::{FrameUniforms, TemporalPush};
 use anyhow::Result;
 
 /// History is a running mean over at most this many frames: the 4×4 jitter cycle's length, so a
@@ -55,16 +54,15 @@ pub fn push(history: &History, width: u32, height: u32, exposure: f32, bgra: boo
     }
 }
 
-/// The temporal pass's images and set.
+/// The temporal pass's images (its set is `passes/temporal.rs`').
 pub(crate) struct TemporalTargets {
     pub hits_now: Image,
-    hits_before: Image,
-    history_now: Image,
+    pub hits_before: Image,
+    pub history_now: Image,
     /// After the frame: its result (what a radiance read-back copies, count in alpha).
     pub history_before: Image,
     /// Frames of history each pixel keeps this frame, 0 where rejected (the decisions read it).
     pub frames: Image,
-    set: Option<DescriptorSet>,
 }
 
 impl TemporalTargets {
@@ -75,36 +73,9 @@ impl TemporalTargets {
             history_now: image("temporal.history_now", width, height, Format::Rgba32Float)?,
             history_before: image("temporal.history_before", width, height, Format::Rgba32Float)?,
             frames: image("temporal.history_frames", width, height, Format::R32Uint)?,
-            set: None,
         })
     }
 
-    pub fn make_set(
-        &mut self,
-        gpu: &Gpu,
-        p: &Pipelines,
-        frame_ubo: &Buffer,
-        radiance: &Image,
-        display: &Image,
-    ) -> Result<()> {
-        self.set = Some(gpu.create_descriptor_set(
-            "temporal",
-            &p.temporal,
-            &[
-                ("FrameBlock", Binding::Uniform(frame_ubo)),
-                ("screen_radiance", Binding::Image(radiance)),
-                ("screen_display", Binding::Image(display)),
-                ("hits_now", Binding::Image(&self.hits_now)),
-                ("hits_before", Binding::Image(&self.hits_before)),
-                ("history_before", Binding::Image(&self.history_before)),
-                ("history_now", Binding::Image(&self.history_now)),
-                ("history_frames", Binding::Image(&self.frames)),
-            ],
-        )?);
-        Ok(())
-    }
-
-    /// Bytes of the five images (`sampling::memory`: W·H·68).
     pub fn bytes(&self) -> u64 {
         [&self.hits_now, &self.hits_before, &self.history_now, &self.history_before, &self.frames]
             .iter()
@@ -113,23 +84,10 @@ impl TemporalTargets {
     }
 
     /// Which pixels keep history, for the decisions (after the pixel hits).
-    pub fn record_check(&self, rec: &mut Recorder, p: &Pipelines, push: &TemporalPush) -> Result<()> {
-        self.dispatch(rec, p, &TemporalPush { mode: TEMPORAL_CHECK, ..*push })
-    }
-
-    /// The blend, then this frame's hits and result become the next frame's "before".
-    pub fn record(&self, rec: &mut Recorder, p: &Pipelines, push: &TemporalPush) -> Result<()> {
-        self.dispatch(rec, p, &TemporalPush { mode: TEMPORAL_BLEND, ..*push })?;
+    /// This frame's pixel hits and history become the next frame's (after the blend).
+    pub fn keep(&self, rec: &mut Recorder) {
         rec.copy_image(&self.hits_now, &self.hits_before);
         rec.copy_image(&self.history_now, &self.history_before);
-        Ok(())
-    }
-
-    fn dispatch(&self, rec: &mut Recorder, p: &Pipelines, push: &TemporalPush) -> Result<()> {
-        let set = self.set.as_ref().ok_or_else(|| anyhow::anyhow!("temporal set not made"))?;
-        rec.dispatch(&p.temporal, set, bytemuck::bytes_of(push), super::groups(push.screen[0], push.screen[1]));
-        rec.barrier();
-        Ok(())
     }
 }
 

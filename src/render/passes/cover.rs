@@ -1,15 +1,49 @@
 //! The coverage pass (`cover.comp`, `--coverage thin`): after a level's decision, every projected
-//! triangle narrower than the level's spacing flags the samples around it.
+//! triangle narrower than the level's spacing flags the samples around it. Its sets are made for
+//! every decided level (a descriptor set, no memory), so coverage needs no targets of its own and
+//! does not change a frame's shape.
 
-use super::{begin, block_map_of, max_groups_x, FrameContext};
-use crate::gpu::Recorder;
+use super::{begin, block_map_of, max_groups_x, not_mine, FrameContext, PassModule};
+use crate::gpu::{Binding, Recorder};
 use crate::layout::CoverPush;
+use crate::render::pass::PassKind;
+use crate::render::pipelines::{PipelineContext, PipelineEntry};
+use crate::render::sets::{SetKey, Sets};
+use crate::render::targets::{Shared, Targets};
 use crate::sampling::Step;
+use crate::shaders;
 use anyhow::{Context, Result};
 
-pub(super) fn record(rec: &mut Recorder, f: &FrameContext, step: Step, level: usize) -> Result<()> {
-    let (p, t) = (f.pipelines, f.targets);
-    let lv = &t.plan.levels[level];
+pub(super) const MODULE: PassModule = PassModule { kinds: &[PassKind::Cover], pipelines, sets, record };
+
+fn pipelines(ctx: &PipelineContext) -> Vec<PipelineEntry> {
+    vec![ctx.create::<CoverPush>(PassKind::Cover, "cover", shaders::COVER, &[])]
+}
+
+fn sets(sh: &Shared, t: &Targets, sets: &mut Sets) -> Result<()> {
+    let pipeline = sh.pipelines.get(PassKind::Cover)?;
+    let decided = t.levels.len() - 1;
+    for (l, lt) in t.levels[..decided].iter().enumerate() {
+        let flags = lt.flags.as_ref().context("a decided level without its flags")?;
+        let blocks = lt.block_bits.as_ref().context("a decided level without its block map")?;
+        let set = sh.gpu.create_descriptor_set(
+            &format!("level{l}.cover"),
+            pipeline,
+            &[
+                ("FrameBlock", Binding::Uniform(sh.frame_ubo)),
+                ("Triangles", Binding::Storage(&sh.scene.triangles)),
+                ("Flags", Binding::Storage(flags)),
+                ("BlockBits", Binding::Storage(blocks)),
+            ],
+        )?;
+        sets.add(SetKey::at(PassKind::Cover, l), set)?;
+    }
+    Ok(())
+}
+
+fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
+    let Step::Cover { level } = step else { return not_mine("coverage", step) };
+    let lv = &f.targets.plan.levels[level];
     let (reach, fine_blocks) = block_map_of(f, level);
     let push = CoverPush {
         dims: [lv.width, lv.height],
@@ -20,16 +54,16 @@ pub(super) fn record(rec: &mut Recorder, f: &FrameContext, step: Step, level: us
         fine_blocks,
         ..Default::default()
     };
-    let set = t.levels[level].cover_set.as_ref().context("cover set")?;
+    let (pipeline, set) = (f.pipeline(PassKind::Cover)?, f.set(PassKind::Cover, level)?);
     begin(rec, step)?;
     let groups = triangle_groups(f.triangle_count, max_groups_x(rec));
-    rec.dispatch(&p.cover, set, bytemuck::bytes_of(&push), groups);
+    rec.dispatch(pipeline, set, bytemuck::bytes_of(&push), groups);
     Ok(())
 }
 
 /// Workgroups of 64 for one invocation a triangle: along x up to the device's limit, then rows of
 /// them (cover.comp numbers them row-major), so millions of triangles stay one dispatch.
-pub(in crate::render) fn triangle_groups(triangles: u32, max_x: u32) -> [u32; 3] {
+fn triangle_groups(triangles: u32, max_x: u32) -> [u32; 3] {
     let groups = triangles.div_ceil(64).max(1);
     let x = groups.min(max_x);
     [x, groups.div_ceil(x), 1]

@@ -1,8 +1,10 @@
 //! Recording a frame: its uniforms and counters reset, then each step of the plan as one timed
 //! pass (`pass.rs` names it) followed by a barrier. Each kind of pass has its module here, which
-//! assembles its push constants from the plan and the settings and records its dispatch:
+//! owns everything of it but its shader and its place in the plan: its pipelines, the descriptor
+//! sets it binds for a frame's shape, its push constants and its dispatch. The modules are
 //! trace, decide (with the remembered flags), cover, refine, resolve, temporal, and the
-//! baselines' passes (post).
+//! baselines' passes (post); `MODULES` lists them, and a step is recorded by the module that
+//! claims its kind.
 
 mod cover;
 mod decide;
@@ -13,16 +15,52 @@ mod temporal;
 mod trace;
 
 pub(crate) use decide::metric_code;
+pub(crate) use trace::shading_constants;
 
-use super::pass::PassId;
-use super::pipelines::Pipelines;
-use super::targets::Targets;
+use super::pass::{PassId, PassKind};
+use super::pipelines::{PipelineContext, PipelineEntry, Pipelines};
+use super::sets::{SetKey, Sets};
+use super::targets::{Shared, Targets};
 use super::RenderSettings;
-use crate::gpu::{Buffer, Recorder};
+use crate::gpu::{Buffer, ComputePipeline, DescriptorSet, Recorder};
 use crate::layout::{FrameUniforms, GpuSupportClass, TemporalPush};
 use crate::sampling::lattice::{reach, support_table, SUPPORT_CLASSES};
 use crate::sampling::{bits, FramePlan, Step};
-use anyhow::Result;
+use anyhow::{Context, Result};
+
+/// A kind of pass as its module provides it: the kinds of pass it records, the pipelines it
+/// records with (made once per renderer), the descriptor sets it binds for a frame's shape (made
+/// with the frame's targets) and the recording of a step of one of its kinds.
+pub(super) struct PassModule {
+    pub kinds: &'static [PassKind],
+    pub pipelines: fn(&PipelineContext) -> Vec<PipelineEntry>,
+    pub sets: fn(&Shared, &Targets, &mut Sets) -> Result<()>,
+    pub record: fn(&mut Recorder, &FrameContext, Step) -> Result<()>,
+}
+
+/// Every pass module. Each kind of pass is claimed by exactly one (a test checks it).
+const MODULES: [PassModule; 7] =
+    [trace::MODULE, decide::MODULE, cover::MODULE, refine::MODULE, resolve::MODULE, temporal::MODULE, post::MODULE];
+
+/// Every module's pipelines.
+pub(super) fn pipelines(ctx: &PipelineContext) -> Result<Pipelines> {
+    let entries: Result<Vec<_>> = MODULES.iter().flat_map(|m| (m.pipelines)(ctx)).collect();
+    Pipelines::new(entries?)
+}
+
+/// Every module's descriptor sets for the frame shape of `targets` (whose resources all exist).
+pub(super) fn sets(shared: &Shared, targets: &Targets) -> Result<Sets> {
+    let mut sets = Sets::default();
+    for m in &MODULES {
+        (m.sets)(shared, targets, &mut sets)?;
+    }
+    Ok(sets)
+}
+
+fn module_of(kind: PassKind) -> Result<&'static PassModule> {
+    let found = MODULES.iter().find(|m| m.kinds.contains(&kind));
+    found.with_context(|| format!("no pass module records the {kind:?} pass"))
+}
 
 /// What recording a frame reads.
 pub(super) struct FrameContext<'a> {
@@ -77,24 +115,16 @@ pub(super) fn record_frame(
 /// One step's pass, opened (after any commands the pass needs before its timing starts) by the
 /// module that records it.
 fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
-    match step {
-        Step::TraceAll { level, rows } => trace::all(rec, f, step, level, rows),
-        Step::TraceMarked { level, rows } => trace::marked(rec, f, step, level, rows),
-        Step::PixelHits => trace::pixel_hits(rec, f, step),
-        Step::Decide { level } => decide::decide(rec, f, step, level),
-        Step::Remember { level } => decide::remember(rec, f, step, level),
-        Step::Cover { level } => cover::record(rec, f, step, level),
-        Step::Refine { level, rows } => refine::record(rec, f, step, level, rows),
-        Step::Resolve { rows } => resolve::record(rec, f, step, rows),
-        Step::HistoryCheck | Step::Temporal => temporal::record(rec, f, step),
-        Step::Fxaa
-        | Step::Upscale
-        | Step::Sharpen
-        | Step::TraceCheckerboard
-        | Step::Reconstruct
-        | Step::Mask
-        | Step::TraceSamples
-        | Step::Combine => post::record(rec, f, step),
+    (module_of(PassId::of(step).kind)?.record)(rec, f, step)
+}
+
+impl<'a> FrameContext<'a> {
+    fn pipeline(&self, kind: PassKind) -> Result<&'a ComputePipeline> {
+        self.pipelines.get(kind)
+    }
+
+    fn set(&self, kind: PassKind, level: usize) -> Result<&'a DescriptorSet> {
+        self.targets.sets.get(SetKey::at(kind, level))
     }
 }
 
@@ -136,4 +166,26 @@ fn max_groups_x(rec: &Recorder) -> u32 {
 /// Workgroups of 8×8 over a w×h grid.
 pub(crate) fn groups(w: u32, h: u32) -> [u32; 3] {
     [w.div_ceil(8), h.div_ceil(8), 1]
+}
+
+/// A step a module was given that is not one of its kinds (a bug in `MODULES` or `PassId::of`).
+fn not_mine(module: &str, step: Step) -> Result<()> {
+    anyhow::bail!("{step:?} is not a {module} pass")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each kind of pass is recorded by exactly one module, so no step is recorded twice or
+    /// falls through.
+    #[test]
+    fn every_pass_kind_has_exactly_one_module() {
+        for kind in PassKind::ALL {
+            let claims = MODULES.iter().filter(|m| m.kinds.contains(&kind)).count();
+            assert_eq!(claims, 1, "{kind:?} is claimed by {claims} modules");
+        }
+        let claimed: usize = MODULES.iter().map(|m| m.kinds.len()).sum();
+        assert_eq!(claimed, PassKind::ALL.len(), "a module claims a kind twice");
+    }
 }

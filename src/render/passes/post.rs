@@ -1,41 +1,125 @@
-//! Recording the passes of the baselines: fxaa, upscale (+ sharpen), checkerboard,
-//! selective supersampling. Each is compute in the same frame as the paper's methods, timed per
-//! pass, its rays counted like any trace.
+//! The passes of the baselines: fxaa, upscale (+ sharpen), checkerboard's reconstruction,
+//! selective supersampling's mask and combine (their traces are the trace module's). Each is
+//! compute in the same frame as the paper's methods, timed per pass, its rays counted like any
+//! trace. Their images are `render/post_targets.rs`'; their pipelines and sets are here.
 
-use super::trace::push as trace_push;
-use super::{begin, groups, max_groups_x, FrameContext};
-use crate::gpu::{Buffer, DescriptorSet, Recorder};
-use crate::layout::{DispatchArgs, PostPush, OUTPUT_SCREEN, TRACE_CHECKER, TRACE_SAMPLES};
-use crate::sampling::{Post, Rows, Scheme, Step, Upscale};
+use super::{begin, groups, max_groups_x, not_mine, FrameContext, PassModule};
+use crate::gpu::{Binding, Buffer, Recorder};
+use crate::layout::{DispatchArgs, PostPush};
+use crate::render::pass::PassKind;
+use crate::render::pipelines::{PipelineContext, PipelineEntry};
+use crate::render::sets::{SetKey, Sets};
+use crate::render::targets::{Shared, Targets};
+use crate::sampling::{Post, Scheme, Step, Upscale};
+use crate::shaders;
 use anyhow::{Context, Result};
 
-/// How the level-0 trace of a baseline writes its outputs: (BGRA display bytes, radiance too).
-/// fxaa and upscale trace into images their own pass reads (R, G, B order, radiance always);
-/// the others write the screen.
-pub(in crate::render) fn trace_output_flags(f: &FrameContext) -> (bool, bool) {
-    match f.targets.plan.post {
-        Post::Fxaa | Post::Upscale { .. } => (false, true),
-        Post::Checkerboard => (f.bgra, true),
-        Post::None | Post::Selective { .. } => (f.bgra, f.radiance),
-    }
+use PassKind as K;
+
+pub(super) const MODULE: PassModule = PassModule {
+    kinds: &[K::Fxaa, K::Upscale, K::Sharpen, K::Reconstruct, K::Mask, K::Combine],
+    pipelines,
+    sets,
+    record,
+};
+
+fn pipelines(ctx: &PipelineContext) -> Vec<PipelineEntry> {
+    [
+        (K::Fxaa, "fxaa", shaders::FXAA),
+        (K::Upscale, "upscale", shaders::UPSCALE),
+        (K::Sharpen, "sharpen", shaders::SHARPEN),
+        (K::Reconstruct, "reconstruct", shaders::RECONSTRUCT),
+        (K::Mask, "mask", shaders::MASK),
+        (K::Combine, "combine", shaders::COMBINE),
+    ]
+    .into_iter()
+    .map(|(kind, name, spirv)| ctx.create::<PostPush>(kind, name, spirv, &[]))
+    .collect()
 }
 
-pub(super) fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
+/// The sets of the frame's baseline, if it is one.
+fn sets(sh: &Shared, t: &Targets, sets: &mut Sets) -> Result<()> {
+    let img = Binding::Image;
+    let (radiance, display) = (img(&t.radiance), img(&t.display));
+    let mut add = |kind: PassKind, bindings: &[(&str, Binding)]| -> Result<()> {
+        let set = sh.gpu.create_descriptor_set(kind.name(), sh.pipelines.get(kind)?, bindings)?;
+        sets.add(SetKey::whole(kind), set)
+    };
+    let pre = || t.post.pre.as_ref().context("fxaa/upscale without its traced frame");
+    match t.plan.post {
+        Post::None => {}
+        Post::Fxaa => {
+            let (r, d) = pre()?;
+            add(
+                K::Fxaa,
+                &[
+                    ("pre_radiance", img(r)),
+                    ("pre_display", img(d)),
+                    ("screen_radiance", radiance),
+                    ("screen_display", display),
+                ],
+            )?;
+        }
+        Post::Upscale { edge } => {
+            let (r, d) = pre()?;
+            let easu = || t.post.easu.as_ref().context("the edge upscaler without EASU's image");
+            let out = if edge { easu()? } else { &t.display };
+            add(
+                K::Upscale,
+                &[
+                    ("pre_radiance", img(r)),
+                    ("pre_display", img(d)),
+                    ("screen_radiance", radiance),
+                    ("out_display", img(out)),
+                ],
+            )?;
+            if edge {
+                add(K::Sharpen, &[("in_display", img(out)), ("screen_display", display)])?;
+            }
+        }
+        Post::Checkerboard => add(K::Reconstruct, &[("screen_radiance", radiance), ("screen_display", display)])?,
+        Post::Selective { .. } => {
+            let list = Binding::Storage(t.list.as_ref().context("selective without its list")?);
+            let args = Binding::Storage(t.args.as_ref().context("selective without its dispatch arguments")?);
+            let samples = t.post.samples.as_ref().context("selective without its supersamples")?;
+            add(K::Mask, &[("screen_display", display), ("List", list), ("Args", args)])?;
+            let samples = Binding::Storage(samples);
+            add(
+                K::Combine,
+                &[
+                    ("screen_radiance", radiance),
+                    ("screen_display", display),
+                    ("List", list),
+                    ("Args", args),
+                    ("Samples", samples),
+                ],
+            )?;
+        }
+    }
+    Ok(())
+}
+
+fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
     let push = base_push(rec, f);
     match step {
-        Step::Fxaa => fxaa(rec, f, &push),
-        Step::Upscale => upscale(rec, f, &push),
-        Step::Sharpen => sharpen(rec, f, &push),
-        Step::TraceCheckerboard => trace_checkerboard(rec, f),
-        Step::Reconstruct => reconstruct(rec, f, &push),
+        Step::Fxaa => screen_pass(rec, f, step, K::Fxaa, &push),
+        Step::Upscale => {
+            let edge = matches!(f.targets.plan.post, Post::Upscale { edge: true });
+            screen_pass(rec, f, step, K::Upscale, &PostPush { mode: edge as u32, ..push })
+        }
+        Step::Sharpen => {
+            let push = PostPush { param: upscale_params(f).sharpness, ..push };
+            screen_pass(rec, f, step, K::Sharpen, &push)
+        }
+        // It reads the traced radiance whether or not the frame reads it back.
+        Step::Reconstruct => screen_pass(rec, f, step, K::Reconstruct, &PostPush { write_radiance: 1, ..push }),
         Step::Mask => mask(rec, f, &push),
-        Step::TraceSamples => trace_samples(rec, f),
         Step::Combine => combine(rec, f, &push),
-        _ => anyhow::bail!("{step:?} is not a baseline's pass"),
+        _ => not_mine("baseline", step),
     }
 }
 
-/// Selective supersampling's samples a flagged pixel (1 for the other baselines).
+/// The number of supersamples a selective pixel takes (1 for the other baselines).
 fn selective_samples(f: &FrameContext) -> u32 {
     match f.targets.plan.post {
         Post::Selective { samples } => samples,
@@ -43,7 +127,6 @@ fn selective_samples(f: &FrameContext) -> u32 {
     }
 }
 
-/// The upscaler's factor and sharpness (unused by the other post passes).
 fn upscale_params(f: &FrameContext) -> Upscale {
     match f.settings.sampling.scheme {
         Scheme::Upscale(u) => u,
@@ -51,7 +134,6 @@ fn upscale_params(f: &FrameContext) -> Upscale {
     }
 }
 
-/// The push constants every post pass starts from; each step overrides what is its own.
 fn base_push(rec: &Recorder, f: &FrameContext) -> PostPush {
     let s = f.settings;
     let level = f.targets.plan.levels[0];
@@ -69,91 +151,32 @@ fn base_push(rec: &Recorder, f: &FrameContext) -> PostPush {
     }
 }
 
-fn first_set<'a>(f: &FrameContext<'a>) -> Result<&'a DescriptorSet> {
-    f.targets.post.first.as_ref().context("the baseline's descriptor set")
+/// A pass with one invocation a screen pixel.
+fn screen_pass(rec: &mut Recorder, f: &FrameContext, step: Step, kind: PassKind, push: &PostPush) -> Result<()> {
+    let (pipeline, set) = (f.pipeline(kind)?, f.set(kind, 0)?);
+    begin(rec, step)?;
+    rec.dispatch(pipeline, set, bytemuck::bytes_of(push), groups(f.settings.width, f.settings.height));
+    Ok(())
 }
 
-fn second_set<'a>(f: &FrameContext<'a>) -> Result<&'a DescriptorSet> {
-    f.targets.post.second.as_ref().context("the baseline's second descriptor set")
-}
-
-/// The post passes that run per screen pixel.
-fn screen_groups(f: &FrameContext) -> [u32; 3] {
-    groups(f.settings.width, f.settings.height)
-}
-
-/// Selective's dispatch arguments: the mask's pixel list sizes the trace and the combine.
 fn selective_args<'a>(f: &FrameContext<'a>) -> Result<&'a Buffer> {
     f.targets.args.as_ref().context("selective without dispatch arguments")
 }
 
-fn fxaa(rec: &mut Recorder, f: &FrameContext, push: &PostPush) -> Result<()> {
-    begin(rec, Step::Fxaa)?;
-    rec.dispatch(&f.pipelines.fxaa, first_set(f)?, bytemuck::bytes_of(push), screen_groups(f));
-    Ok(())
-}
-
-fn upscale(rec: &mut Recorder, f: &FrameContext, push: &PostPush) -> Result<()> {
-    let edge = matches!(f.targets.plan.post, Post::Upscale { edge: true });
-    begin(rec, Step::Upscale)?;
-    let push = PostPush { mode: edge as u32, ..*push };
-    rec.dispatch(&f.pipelines.upscale, first_set(f)?, bytemuck::bytes_of(&push), screen_groups(f));
-    Ok(())
-}
-
-fn sharpen(rec: &mut Recorder, f: &FrameContext, push: &PostPush) -> Result<()> {
-    begin(rec, Step::Sharpen)?;
-    let push = PostPush { param: upscale_params(f).sharpness, ..*push };
-    rec.dispatch(&f.pipelines.sharpen, second_set(f)?, bytemuck::bytes_of(&push), screen_groups(f));
-    Ok(())
-}
-
-fn trace_checkerboard(rec: &mut Recorder, f: &FrameContext) -> Result<()> {
-    let level = f.targets.plan.levels[0];
-    let mut tp = trace_push(&level, 0, TRACE_CHECKER, Rows::all(level.height), 0);
-    tp.output_kind = OUTPUT_SCREEN;
-    (tp.bgra, tp.write_radiance) = {
-        let (b, r) = trace_output_flags(f);
-        (b as u32, r as u32)
-    };
-    begin(rec, Step::TraceCheckerboard)?;
-    let set = &f.targets.levels[0].trace_set;
-    rec.dispatch(&f.pipelines.trace, set, bytemuck::bytes_of(&tp), groups(level.width, level.height));
-    Ok(())
-}
-
-fn reconstruct(rec: &mut Recorder, f: &FrameContext, push: &PostPush) -> Result<()> {
-    begin(rec, Step::Reconstruct)?;
-    // It reads the traced radiance whether or not the frame reads it back.
-    let push = PostPush { write_radiance: 1, ..*push };
-    rec.dispatch(&f.pipelines.reconstruct, first_set(f)?, bytemuck::bytes_of(&push), screen_groups(f));
-    Ok(())
-}
-
+/// selective: the list starts empty (the clear is not part of the pass's time).
 fn mask(rec: &mut Recorder, f: &FrameContext, push: &PostPush) -> Result<()> {
     let args = selective_args(f)?;
     let empty = DispatchArgs { x: 0, y: 0, z: 1, count: 0 };
     rec.update(args, 0, bytemuck::cast_slice(&[empty, empty]));
     rec.barrier();
-    begin(rec, Step::Mask)?;
     let push = PostPush { param: f.settings.sampling.threshold().unwrap_or(0.0), ..*push };
-    rec.dispatch(&f.pipelines.mask, first_set(f)?, bytemuck::bytes_of(&push), screen_groups(f));
-    Ok(())
-}
-
-fn trace_samples(rec: &mut Recorder, f: &FrameContext) -> Result<()> {
-    let level = f.targets.plan.levels[0];
-    let mut tp = trace_push(&level, 1, TRACE_SAMPLES, Rows::all(level.height), 0);
-    tp.sample_count = selective_samples(f);
-    let args = selective_args(f)?;
-    begin(rec, Step::TraceSamples)?;
-    rec.dispatch_indirect(&f.pipelines.trace, &f.targets.levels[0].trace_set, bytemuck::bytes_of(&tp), args, 0);
-    Ok(())
+    screen_pass(rec, f, Step::Mask, K::Mask, &push)
 }
 
 fn combine(rec: &mut Recorder, f: &FrameContext, push: &PostPush) -> Result<()> {
     let args = selective_args(f)?;
+    let (pipeline, set) = (f.pipeline(K::Combine)?, f.set(K::Combine, 0)?);
     begin(rec, Step::Combine)?;
-    rec.dispatch_indirect(&f.pipelines.combine, second_set(f)?, bytemuck::bytes_of(push), args, 16);
+    rec.dispatch_indirect(pipeline, set, bytemuck::bytes_of(push), args, 16);
     Ok(())
 }

@@ -1,16 +1,60 @@
 //! The refinement pass (`refine.comp`): each fine sample of a strip is reused from the coarser
 //! level, marked for tracing (appended to the compacted list), or interpolated from its support,
-//! by the decision rule.
+//! by the decision rule. One set for each refined level, binding it and the level above it.
 
-use super::{begin, groups, max_groups_x, FrameContext};
-use crate::gpu::Recorder;
+use super::{begin, groups, max_groups_x, not_mine, FrameContext, PassModule};
+use crate::gpu::{Binding, DescriptorSet, Recorder};
 use crate::layout::{DispatchArgs, RefinePush, RULE_PARENT, RULE_SUPPORT};
+use crate::render::pass::PassKind;
+use crate::render::pipelines::{PipelineContext, PipelineEntry};
+use crate::render::sets::{SetKey, Sets};
+use crate::render::targets::{LevelTargets, Shared, Targets};
 use crate::sampling::lattice::SUPPORT_CLASSES;
-use crate::sampling::{Lattice, Rows, Rule, Step};
+use crate::sampling::{Lattice, Rule, Step};
+use crate::shaders;
 use anyhow::{Context, Result};
 
-pub(super) fn record(rec: &mut Recorder, f: &FrameContext, step: Step, level: usize, rows: Rows) -> Result<()> {
-    let (p, t, s) = (f.pipelines, f.targets, f.settings);
+pub(super) const MODULE: PassModule = PassModule { kinds: &[PassKind::Refine], pipelines, sets, record };
+
+fn pipelines(ctx: &PipelineContext) -> Vec<PipelineEntry> {
+    vec![ctx.create::<RefinePush>(PassKind::Refine, "refine", shaders::REFINE, &[])]
+}
+
+fn sets(sh: &Shared, t: &Targets, sets: &mut Sets) -> Result<()> {
+    for l in 1..t.levels.len() {
+        let set = refine_set(sh, t, &t.levels[l - 1], &t.levels[l], l)?;
+        sets.add(SetKey::at(PassKind::Refine, l), set)?;
+    }
+    Ok(())
+}
+
+fn refine_set(sh: &Shared, t: &Targets, coarse: &LevelTargets, fine: &LevelTargets, l: usize) -> Result<DescriptorSet> {
+    fn need<'b, T>(b: Option<&'b T>, l: usize, what: &str) -> Result<&'b T> {
+        b.with_context(|| format!("level {l}: a refined level without its {what}"))
+    }
+    let unused_geo = &t.unused.geo;
+    let storage = Binding::Storage;
+    sh.gpu.create_descriptor_set(
+        &format!("level{l}.refine"),
+        sh.pipelines.get(PassKind::Refine)?,
+        &[
+            ("coarse_color", Binding::Image(need(coarse.color.as_ref(), l, "coarse level's colour")?)),
+            ("fine_color", Binding::Image(need(fine.color.as_ref(), l, "colour")?)),
+            ("Flags", storage(need(coarse.flags.as_ref(), l, "coarse level's flags")?)),
+            ("Traced", storage(need(fine.traced.as_ref(), l, "traced bits")?)),
+            ("List", storage(need(t.list.as_ref(), l, "trace list")?)),
+            ("Args", storage(need(t.args.as_ref(), l, "dispatch arguments")?)),
+            ("SupportTable", storage(need(t.support.as_ref(), l, "support table")?)),
+            ("coarse_geo", Binding::Image(coarse.geo.as_ref().unwrap_or(unused_geo))),
+            ("fine_geo", Binding::Image(fine.geo.as_ref().unwrap_or(unused_geo))),
+            ("BlockBits", storage(need(coarse.block_bits.as_ref(), l, "coarse level's block map")?)),
+        ],
+    )
+}
+
+fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
+    let Step::Refine { level, rows } = step else { return not_mine("refinement", step) };
+    let (t, s) = (f.targets, f.settings);
     let plan = &t.plan;
     let finest = plan.levels.len() - 1;
     // The list starts empty; the clear is not part of the pass's time.
@@ -40,8 +84,8 @@ pub(super) fn record(rec: &mut Recorder, f: &FrameContext, step: Step, level: us
         fine_geo: t.levels[level].geo.is_some() as u32,
         lazy: (t.lazy_finest && level == finest) as u32,
     };
-    let set = t.levels[level].refine_set.as_ref().context("refine set")?;
+    let (pipeline, set) = (f.pipeline(PassKind::Refine)?, f.set(PassKind::Refine, level)?);
     begin(rec, step)?;
-    rec.dispatch(&p.refine, set, bytemuck::bytes_of(&push), groups(fine.width, rows.count));
+    rec.dispatch(pipeline, set, bytemuck::bytes_of(&push), groups(fine.width, rows.count));
     Ok(())
 }

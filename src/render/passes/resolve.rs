@@ -1,16 +1,53 @@
 //! The resolve pass (`resolve.comp`): a strip of the finest level to the screen's rows (tri rows
 //! mapped back to the square grid), tone-mapped, with the lazy finest level interpolated as it
-//! is read.
+//! is read. One set, in frames with a strip.
 
-use super::{begin, groups, FrameContext};
-use crate::gpu::Recorder;
+use super::{begin, groups, not_mine, FrameContext, PassModule};
+use crate::gpu::{Binding, Recorder};
 use crate::layout::ResolvePush;
+use crate::render::pass::PassKind;
+use crate::render::pipelines::{PipelineContext, PipelineEntry};
+use crate::render::sets::{SetKey, Sets};
+use crate::render::targets::{Shared, Targets};
 use crate::sampling::lattice::SUPPORT_CLASSES;
-use crate::sampling::{Lattice, Rows, Step};
+use crate::sampling::{Lattice, Step};
+use crate::shaders;
 use anyhow::{Context, Result};
 
-pub(super) fn record(rec: &mut Recorder, f: &FrameContext, step: Step, rows: Rows) -> Result<()> {
-    let (p, t, s) = (f.pipelines, f.targets, f.settings);
+pub(super) const MODULE: PassModule = PassModule { kinds: &[PassKind::Resolve], pipelines, sets, record };
+
+fn pipelines(ctx: &PipelineContext) -> Vec<PipelineEntry> {
+    vec![ctx.create::<ResolvePush>(PassKind::Resolve, "resolve", shaders::RESOLVE, &[])]
+}
+
+/// The finest level's strip onto the screen.
+fn sets(sh: &Shared, t: &Targets, sets: &mut Sets) -> Result<()> {
+    if t.plan.direct {
+        return Ok(());
+    }
+    let (n, unused) = (t.levels.len(), &t.unused);
+    let strip = t.levels[n - 1].color.as_ref().context("the finest level without its strip")?;
+    // A lazy finest level's untraced samples come from the coarser level.
+    let coarse = (n > 1).then(|| t.levels[n - 2].color.as_ref()).flatten();
+    let traced = t.levels[n - 1].traced.as_ref();
+    let set = sh.gpu.create_descriptor_set(
+        "resolve",
+        sh.pipelines.get(PassKind::Resolve)?,
+        &[
+            ("fine_color", Binding::Image(strip)),
+            ("screen_radiance", Binding::Image(&t.radiance)),
+            ("screen_display", Binding::Image(&t.display)),
+            ("coarse_color", Binding::Image(coarse.unwrap_or(&unused.image))),
+            ("Traced", Binding::Storage(traced.unwrap_or(&unused.buffer))),
+            ("SupportTable", Binding::Storage(t.support.as_ref().unwrap_or(&unused.buffer))),
+        ],
+    )?;
+    sets.add(SetKey::whole(PassKind::Resolve), set)
+}
+
+fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
+    let Step::Resolve { rows } = step else { return not_mine("resolve", step) };
+    let (t, s) = (f.targets, f.settings);
     let plan = &t.plan;
     let finest = plan.levels.len() - 1;
     let fine = plan.finest();
@@ -31,8 +68,8 @@ pub(super) fn record(rec: &mut Recorder, f: &FrameContext, step: Step, rows: Row
         table_base: (finest * SUPPORT_CLASSES) as u32,
         pad0: 0,
     };
-    let set = t.resolve_set.as_ref().context("resolve set")?;
+    let (pipeline, set) = (f.pipeline(PassKind::Resolve)?, f.set(PassKind::Resolve, 0)?);
     begin(rec, step)?;
-    rec.dispatch(&p.resolve, set, bytemuck::bytes_of(&push), groups(s.width, rows.count));
+    rec.dispatch(pipeline, set, bytemuck::bytes_of(&push), groups(s.width, rows.count));
     Ok(())
 }
