@@ -112,6 +112,36 @@ fn impossible_values_are_clear_errors() {
     assert_clear_error(&with(&["--device", "no-such-gpu"]), "no device name contains it");
     assert_clear_error(&with(&["--device", "7"]), "--device 7");
     assert_clear_error(&with(&["--method", "bogus"]), "invalid value");
+    assert_clear_error(&with(&["--view", "traced", "--method", "ssaa"]), "needs a frame that refines");
+    assert_clear_error(&with(&["--view", "traced", "--sample-map", "/tmp/m.png"]), "cannot be used with");
+    assert_clear_error(
+        &["render", "--view", "traced", "--method", "tri", "--out", "/tmp/trisample-never-written.exr"],
+        "write a .png",
+    );
+}
+
+/// `render --view traced` writes the debug view, names its pass and keeps the frame's counts.
+#[test]
+fn render_view_traced_writes_the_view_and_names_its_pass() {
+    let dir = std::env::temp_dir().join(format!("trisample-view-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = |view: &str, name: &str| -> serde_json::Value {
+        let out = dir.join(name);
+        let args = ["render", "--backend", "bvh", "--method", "tri", "--width", "32", "--height", "24", "--json"];
+        let o = trisample(&[&args[..], &["--view", view, "--out", out.to_str().unwrap()]].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(out.exists(), "no {name}");
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let (image, view) = (run("image", "image.png"), run("traced", "traced.png"));
+    let names = |j: &serde_json::Value| -> Vec<String> {
+        j["passes"].as_array().unwrap().iter().map(|p| p["name"].as_str().unwrap().to_string()).collect()
+    };
+    assert_eq!(names(&view).last().map(String::as_str), Some("view.traced"));
+    assert_eq!(names(&view)[..names(&view).len() - 1], names(&image)[..]);
+    assert_eq!(view["rays"], image["rays"], "the view traced rays");
+    assert_ne!(std::fs::read(dir.join("image.png")).unwrap(), std::fs::read(dir.join("traced.png")).unwrap());
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! means the same everywhere.
 
 use crate::gpu::{DeviceSelector, GpuDesc};
-use crate::render::{BackendChoice, RenderSettings};
+use crate::render::{BackendChoice, RenderSettings, View};
 use crate::sampling::SamplingSettings;
 use clap::Args;
 
@@ -62,6 +62,7 @@ impl FrameArgs {
             light_samples: self.light_samples,
             exposure: self.exposure.unwrap_or(1.0),
             sampling,
+            view: View::Image,
         }
     }
 }

@@ -5,7 +5,7 @@ use super::render_json::{ExposureRecord, FrameRecord, LoadedJson, PathFrameRecor
 use super::scene::SceneArgs;
 use crate::bench::budget::{choose, Choice, Goal};
 use crate::gpu::Gpu;
-use crate::render::{BackendChoice, Frame, RenderSettings, Renderer};
+use crate::render::{BackendChoice, Frame, RenderSettings, Renderer, View};
 use crate::scene::auto_exposure;
 use anyhow::{bail, Context, Result};
 use clap::Args;
@@ -24,6 +24,10 @@ pub struct RenderArgs {
     /// Write the sample map: the image tinted by the finest level that shot rays at each pixel.
     #[arg(long)]
     pub sample_map: Option<PathBuf>,
+    /// What the PNG shows: the image, or (traced, a debug pass on the GPU; quad and tri) the
+    /// image in grey tinted red by the share of each pixel's finest-level samples traced.
+    #[arg(long, value_enum, default_value_t = View::Image, conflicts_with_all = ["sample_map", "budget_ms", "max_error"])]
+    pub view: View,
     /// Budget mode: choose τ and L (quad/tri) for the most accurate frame within this many ms.
     #[arg(long, conflicts_with = "max_error")]
     pub budget_ms: Option<f64>,
@@ -44,8 +48,16 @@ pub struct RenderArgs {
 
 impl RenderArgs {
     pub fn settings(&self) -> Result<RenderSettings> {
-        Ok(self.frame.settings(self.sampling.settings()?))
+        let hdr = self.out.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr"));
+        if self.view != View::Image && hdr {
+            bail!("--view {}: the view is drawn on the display image, and an .exr holds the linear radiance; write a .png", view_name(self.view));
+        }
+        Ok(RenderSettings { view: self.view, ..self.frame.settings(self.sampling.settings()?) })
     }
+}
+
+fn view_name(view: View) -> String {
+    clap::ValueEnum::to_possible_value(&view).map_or_else(|| format!("{view:?}"), |v| v.get_name().to_string())
 }
 
 pub fn info(args: &GpuArgs) -> Result<()> {

@@ -24,7 +24,7 @@ pub mod temporal;
 
 pub use capture::{Capture, DecideInput, LevelCapture};
 pub use pass::{PassId, PassKind, PassTime};
-pub use settings::{BackendChoice, BackendPick, BackendReason, RenderSettings};
+pub use settings::{BackendChoice, BackendPick, BackendReason, RenderSettings, View};
 pub use stats::{Finished, Frame, FrameStats, LevelStats, Readback, TraversalCounts};
 
 use crate::accel::{AccelStats, SceneAccel};
@@ -402,7 +402,10 @@ impl Renderer {
 
     /// Makes the targets of this frame's shape; true when they are new.
     fn prepare_targets(&mut self, settings: &RenderSettings, capture: bool) -> Result<bool> {
-        let plan = plan_frame(settings.width, settings.height, &settings.sampling)?;
+        let mut plan = plan_frame(settings.width, settings.height, &settings.sampling)?;
+        if settings.view == View::Traced {
+            plan.show_traced()?;
+        }
         let shape_matches = |old: &RenderSettings, old_capture: bool| {
             old.width == settings.width
                 && old.height == settings.height

@@ -26,11 +26,13 @@ pub enum PassKind {
     Reconstruct,
     Mask,
     Combine,
+    /// A debug view of the finished frame.
+    ShowTraced,
 }
 
 impl PassKind {
     /// Every kind.
-    pub const ALL: [PassKind; 15] = [
+    pub const ALL: [PassKind; 16] = [
         PassKind::Trace,
         PassKind::Decide,
         PassKind::Cover,
@@ -46,6 +48,7 @@ impl PassKind {
         PassKind::Reconstruct,
         PassKind::Mask,
         PassKind::Combine,
+        PassKind::ShowTraced,
     ];
 
     pub(crate) fn name(self) -> &'static str {
@@ -65,6 +68,7 @@ impl PassKind {
             PassKind::Reconstruct => "reconstruct",
             PassKind::Mask => "mask",
             PassKind::Combine => "combine",
+            PassKind::ShowTraced => "view.traced",
         }
     }
 }
@@ -109,6 +113,7 @@ impl PassId {
             Step::Mask => PassId::at(K::Mask, 1),
             Step::TraceSamples => PassId::at(K::Trace, 1),
             Step::Combine => PassId::at(K::Combine, 1),
+            Step::ShowTraced => PassId::whole(K::ShowTraced),
         }
     }
 
@@ -184,6 +189,7 @@ mod tests {
             K::Reconstruct => 12,
             K::Mask => 13,
             K::Combine => 14,
+            K::ShowTraced => 15,
         };
         for (i, &k) in PassKind::ALL.iter().enumerate() {
             assert_eq!(place(k), i, "{k:?}");

@@ -93,6 +93,21 @@ pub struct RenderSettings {
     pub light_samples: u32,
     pub exposure: f32,
     pub sampling: SamplingSettings,
+    /// What the display image shows (not in the JSON: a debug view is not a setting a run is
+    /// measured under).
+    #[serde(skip)]
+    pub view: View,
+}
+
+/// What a frame's display image shows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum View {
+    /// The rendered image.
+    #[default]
+    Image,
+    /// Debug: the image in grey, tinted red by the share of each pixel's finest-level samples
+    /// traced this frame (frames that refine).
+    Traced,
 }
 
 impl Default for RenderSettings {
@@ -104,6 +119,7 @@ impl Default for RenderSettings {
             light_samples: 8,
             exposure: 1.0,
             sampling: SamplingSettings::default(),
+            view: View::Image,
         }
     }
 }

@@ -10,7 +10,7 @@
 
 use super::levels::{plan_levels, with_rgss_finest, Level, Pattern};
 use super::{Coverage, Finest, Grid, Lattice, SamplingSettings, Scheme, Upscaler};
-use anyhow::Result;
+use anyhow::{bail, Result};
 
 /// Rows [first, first + count) of a level, or of the screen.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -68,6 +68,9 @@ pub enum Step {
     Remember { level: usize },
     /// temporal: the previous frames' result reprojected, tested and blended with this frame's.
     Temporal,
+    /// A debug view, last (`View::Traced`): each pixel of the finished frame tinted by the share of
+    /// its finest-level samples traced this frame.
+    ShowTraced,
 }
 
 /// What a baseline method does after its one level (`Post::None` for the paper's methods).
@@ -171,6 +174,16 @@ impl FramePlan {
     /// (a capture reads the whole level back).
     pub fn lazy_finest(&self) -> bool {
         !self.direct && self.levels.len() > 1
+    }
+
+    /// Ends the frame with the traced-samples view (`Step::ShowTraced`): frames that refine only,
+    /// since the view reads the finest level's traced bits.
+    pub fn show_traced(&mut self) -> Result<()> {
+        if self.levels.len() < 2 {
+            bail!("the traced-samples view needs a frame that refines (quad or tri with two levels or more)");
+        }
+        self.steps.push(Step::ShowTraced);
+        Ok(())
     }
 
     /// Timed passes of the frame (the size of its timestamp pool).

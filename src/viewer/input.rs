@@ -195,6 +195,7 @@ impl ViewState {
             light_samples: self.light_samples,
             exposure: self.exposure,
             sampling,
+            view: crate::render::View::Image,
         }
     }
 

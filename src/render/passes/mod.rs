@@ -13,6 +13,7 @@ mod refine;
 mod resolve;
 mod temporal;
 mod trace;
+mod view;
 
 pub(crate) use decide::metric_code;
 pub(crate) use trace::shading_constants;
@@ -39,8 +40,16 @@ pub(super) struct PassModule {
 }
 
 /// Every pass module. Each kind of pass is claimed by exactly one (a test checks it).
-const MODULES: [PassModule; 7] =
-    [trace::MODULE, decide::MODULE, cover::MODULE, refine::MODULE, resolve::MODULE, temporal::MODULE, post::MODULE];
+const MODULES: &[PassModule] = &[
+    trace::MODULE,
+    decide::MODULE,
+    cover::MODULE,
+    refine::MODULE,
+    resolve::MODULE,
+    temporal::MODULE,
+    post::MODULE,
+    view::MODULE,
+];
 
 /// Every module's pipelines.
 pub(super) fn pipelines(ctx: &PipelineContext) -> Result<Pipelines> {
@@ -51,7 +60,7 @@ pub(super) fn pipelines(ctx: &PipelineContext) -> Result<Pipelines> {
 /// Every module's descriptor sets for the frame shape of `targets` (whose resources all exist).
 pub(super) fn sets(shared: &Shared, targets: &Targets) -> Result<Sets> {
     let mut sets = Sets::default();
-    for m in &MODULES {
+    for m in MODULES {
         (m.sets)(shared, targets, &mut sets)?;
     }
     Ok(sets)
