@@ -12,6 +12,7 @@ pub mod gpu;
 pub mod image_io;
 pub mod layout;
 pub mod metrics;
+pub mod oracles;
 pub mod render;
 pub mod sampling;
 pub mod scene;

@@ -7,8 +7,8 @@ mod common;
 use common::{assert_no_validation_messages, renderer, small_settings, BACKENDS};
 use trisample::bench::reference::reference_image;
 use trisample::metrics::{compare_with_map, missed_features};
+use trisample::oracles::cover::flag_slivers;
 use trisample::render::{BackendChoice, RenderSettings, Renderer};
-use trisample::sampling::coverage::flag_slivers;
 use trisample::sampling::{bits, Coverage, Method, SamplingParams};
 use trisample::scene::suite::thin_scene;
 

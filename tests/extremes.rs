@@ -13,8 +13,12 @@ use common::*;
 use glam::{Mat4, Vec3};
 use std::time::{Duration, Instant};
 use trisample::layout::{STATE_INTERPOLATED, STATE_REUSED, STATE_TRACED};
+use trisample::oracles::{
+    decide,
+    refine::{self, Fate},
+    resolve,
+};
 use trisample::render::{BackendChoice, Capture, Frame, RenderSettings, Renderer};
-use trisample::sampling::host::{self, Fate};
 use trisample::sampling::levels::max_levels;
 use trisample::sampling::{Lattice, Method, SamplingParams, SamplingSettings};
 use trisample::scene::{cornell_box, Camera, Instance, Material, Mesh, Scene};
@@ -146,7 +150,7 @@ fn check_against_host(frame: &Frame, cap: &Capture, s: &RenderSettings, what: &s
     for l in 1..cap.levels.len() {
         let (coarse, fine) = (&cap.levels[l - 1], &cap.levels[l]);
         let gpu_decision = coarse.decision.as_ref().expect("decided level");
-        let host_decision = host::decide(&coarse.level, &coarse.color, sampling.threshold);
+        let host_decision = decide::decide(&coarse.level, &coarse.color, sampling.threshold);
         for (k, (g, h)) in gpu_decision.iter().zip(&host_decision).enumerate() {
             assert!(g.0.is_finite(), "{what} level {}: contrast {} of sample {k}", l - 1, g.0);
             assert!((g.0 - h.0).abs() <= 1e-5, "{what} level {}: contrast of {k}: gpu {} host {}", l - 1, g.0, h.0);
@@ -155,8 +159,8 @@ fn check_against_host(frame: &Frame, cap: &Capture, s: &RenderSettings, what: &s
             }
         }
         let flags: Vec<bool> = gpu_decision.iter().map(|d| d.1).collect();
-        let fates = host::refine(&fine.level, &coarse.level, &flags, sampling.rule, sampling.lattice);
-        let interpolated = host::interpolate(&fine.level, &coarse.level, &coarse.color, sampling.lattice);
+        let fates = refine::refine(&fine.level, &coarse.level, &flags, sampling.rule, sampling.lattice);
+        let interpolated = refine::interpolate(&fine.level, &coarse.level, &coarse.color, sampling.lattice);
         for (k, fate) in fates.iter().enumerate() {
             let (state, gpu, hst) = (fine.state[k], fine.color[k], interpolated[k]);
             match fate {
@@ -180,7 +184,8 @@ fn check_against_host(frame: &Frame, cap: &Capture, s: &RenderSettings, what: &s
         assert_eq!(frame.stats.levels[l].traced, traced, "{what} level {l}: counters vs states");
     }
     let finest = cap.levels.last().unwrap();
-    let screen = host::resolve(&finest.level, &finest.color, s.width, s.height, s.sampling.effective_ss(), s.exposure);
+    let screen =
+        resolve::resolve(&finest.level, &finest.color, s.width, s.height, s.sampling.effective_ss(), s.exposure);
     for (k, (g, h)) in frame.hdr.iter().zip(&screen).enumerate() {
         for c in 0..3 {
             assert!((g[c] - h[c]).abs() <= 1e-5 * (1.0 + h[c].abs()), "{what}: resolved pixel {k}: {g:?} vs {h:?}");

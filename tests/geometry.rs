@@ -6,9 +6,13 @@ mod common;
 
 use common::*;
 use glam::{Mat4, Vec3};
+use trisample::oracles::geometry;
+use trisample::oracles::{
+    decide,
+    refine::{self, Fate},
+};
 use trisample::render::{DecideInput, RenderSettings};
-use trisample::sampling::geometry::{self, PackedGeo, MISS};
-use trisample::sampling::host::{self, Fate};
+use trisample::sampling::geometry::{PackedGeo, MISS};
 use trisample::sampling::lattice::support;
 use trisample::sampling::{plan_levels, Lattice, Method, Metric, Rule, SamplingParams};
 use trisample::scene::{cornell_box, Camera, Instance, Material, Mesh, Scene};
@@ -58,7 +62,7 @@ fn gpu_geometric_edges_follow_their_definition_and_the_host_twin() {
         for metric in [Metric::Colour, Metric::Geometry, Metric::Both] {
             let input = DecideInput { tri, width: w, height: h, colors: &colors, geo: Some(&geo), metric };
             let gpu = r.gpu_decide(&input, 0.5).unwrap();
-            let twin = host::decide_with(&level, &colors, Some(&geo), metric, 0.5);
+            let twin = decide::decide_with(&level, &colors, Some(&geo), metric, 0.5);
             // Integer and correctly rounded arithmetic on both sides: exactly equal.
             assert_eq!(gpu, twin, "tri={tri} {metric:?}");
             // Which columns are flagged in a middle row: each marked column and its neighbours on
@@ -180,7 +184,7 @@ fn gpu_decisions_and_handed_down_hits_match_the_host_twin() {
                         let lc = &cap.levels[l];
                         let geo = lc.geo.as_ref().expect("a decided level keeps its hits");
                         let gpu = lc.decision.as_ref().expect("decided");
-                        let twin = host::decide_with(&lc.level, &lc.color, Some(geo), metric, 0.05);
+                        let twin = decide::decide_with(&lc.level, &lc.color, Some(geo), metric, 0.05);
                         for (k, (g, t)) in gpu.iter().zip(&twin).enumerate() {
                             // Colour contrast: the GPU's tone curve may round 1e-5 away; geometry
                             // is exact, so a flag may differ only where colour sits at τ.
@@ -195,7 +199,7 @@ fn gpu_decisions_and_handed_down_hits_match_the_host_twin() {
                     let (coarse, fine) = (&cap.levels[0], &cap.levels[1]);
                     let (cgeo, fgeo) = (coarse.geo.as_ref().unwrap(), fine.geo.as_ref().unwrap());
                     let flags: Vec<bool> = coarse.decision.as_ref().unwrap().iter().map(|d| d.1).collect();
-                    let fates = host::refine(&fine.level, &coarse.level, &flags, Rule::Support, lattice);
+                    let fates = refine::refine(&fine.level, &coarse.level, &flags, Rule::Support, lattice);
                     let mut handed = 0;
                     for j in 0..fine.level.height as i32 {
                         for i in 0..fine.level.width as i32 {

@@ -13,12 +13,12 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use trisample::bench::csv::{columns, TemporalFrameRow, TemporalRow};
 use trisample::bench::temporal::render_sequence;
+use trisample::oracles::temporal::{
+    pixel_centre, reproject, reproject_sample, History, HistoryTest, Pinhole, Rejection, Surfaces,
+};
 use trisample::render::{BackendChoice, RenderSettings};
 use trisample::sampling::{Method, SamplingParams};
 use trisample::scene::path::CameraPath;
-use trisample::scene::reproject::{
-    pixel_centre, reproject, reproject_sample, History, HistoryTest, Pinhole, Rejection, Surfaces,
-};
 use trisample::scene::{cornell_box, Camera, Scene};
 
 fn tri(s: &RenderSettings) -> RenderSettings {

@@ -7,8 +7,12 @@ mod common;
 use common::*;
 use glam::{Mat4, Vec3};
 use trisample::layout::STATE_TRACED;
+use trisample::oracles::{
+    decide,
+    refine::{self, Fate},
+    resolve,
+};
 use trisample::render::{Capture, DecideInput, RenderSettings};
-use trisample::sampling::host::{self, Fate};
 use trisample::sampling::lattice::coincident;
 use trisample::sampling::{plan_frame, sample_map, Finest, Lattice, Method, Metric, Rule, SamplingParams, TraceMode};
 use trisample::scene::{cornell_box, Camera, Instance, Material, Mesh, Scene};
@@ -145,9 +149,9 @@ fn tau_infinite_shoots_nothing_after_level_0_and_equals_level_0_interpolated_up(
             // Host: level 0 (as the GPU traced it) interpolated up level by level, resolved.
             let mut color = cap.levels[0].color.clone();
             for w in cap.levels.windows(2) {
-                color = host::interpolate(&w[1].level, &w[0].level, &color, lattice);
+                color = refine::interpolate(&w[1].level, &w[0].level, &color, lattice);
             }
-            let screen = host::resolve(&cap.levels[2].level, &color, W, H, 2, s.exposure);
+            let screen = resolve::resolve(&cap.levels[2].level, &color, W, H, 2, s.exposure);
             // Same formulas in the same order; only fused multiply-adds on the GPU may round
             // differently: a relative 1e-5 covers that on radiances of order 1.
             for (p, (g, h)) in frame.hdr.iter().zip(&screen).enumerate() {
@@ -180,7 +184,7 @@ fn check_capture_against_host(cap: &Capture, s: &RenderSettings, what: &str) {
     for l in 1..cap.levels.len() {
         let (coarse, fine) = (&cap.levels[l - 1], &cap.levels[l]);
         let gpu_decision = coarse.decision.as_ref().expect("decided level");
-        let host_decision = host::decide(&coarse.level, &coarse.color, sampling.threshold);
+        let host_decision = decide::decide(&coarse.level, &coarse.color, sampling.threshold);
         for (k, (g, h)) in gpu_decision.iter().zip(&host_decision).enumerate() {
             assert!(
                 (g.0 - h.0).abs() <= 1e-5,
@@ -194,7 +198,7 @@ fn check_capture_against_host(cap: &Capture, s: &RenderSettings, what: &str) {
             }
         }
         let flags: Vec<bool> = gpu_decision.iter().map(|d| d.1).collect();
-        let fates = host::refine(&fine.level, &coarse.level, &flags, sampling.rule, sampling.lattice);
+        let fates = refine::refine(&fine.level, &coarse.level, &flags, sampling.rule, sampling.lattice);
         for (k, (fate, &state)) in fates.iter().zip(&fine.state).enumerate() {
             let expect = match fate {
                 Fate::Interpolated => trisample::layout::STATE_INTERPOLATED,
@@ -280,7 +284,7 @@ fn gpu_decision_pass_matches_host_contrast_on_random_textures() {
             let level = trisample::sampling::plan_levels(w, h, 1, 1, tri, Lattice::Centred).unwrap()[0];
             // The GPU decides on the colours as a level image stores them.
             let stored: Vec<[f32; 4]> = colors.iter().map(|&c| trisample::sampling::pack::quantize(c)).collect();
-            let hostd = host::decide(&level, &stored, tau);
+            let hostd = decide::decide(&level, &stored, tau);
             for (k, (g, hd)) in gpu.iter().zip(&hostd).enumerate() {
                 assert!((g.0 - hd.0).abs() <= 1e-5, "{w}x{h} tri={tri} sample {k}: gpu {} host {}", g.0, hd.0);
                 if (hd.0 - tau).abs() > 1e-5 {

@@ -14,11 +14,11 @@ use trisample::bench::reference::reference_image;
 use trisample::bench::temporal::render_sequence;
 use trisample::image_io::Rgba8Image;
 use trisample::metrics::compare;
+use trisample::oracles::temporal::{History, HistoryTest, Surfaces};
 use trisample::render::temporal::jitter;
 use trisample::render::{BackendChoice, RenderSettings, Renderer};
 use trisample::sampling::{Lattice, Method, SamplingParams, SamplingSettings, Scheme};
 use trisample::scene::path::CameraPath;
-use trisample::scene::reproject::{History, HistoryTest, Surfaces};
 
 use trisample::scene::{cornell_box, Camera, PunctualLight};
 

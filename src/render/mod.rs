@@ -31,7 +31,7 @@ use crate::accel::{AccelStats, SceneAccel};
 use crate::gpu::{Buffer, BufferDesc, BufferUsage, Gpu, GpuDesc, MemoryLocation, PresentTarget};
 use crate::image_io::Rgba8Image;
 use crate::layout::*;
-use crate::sampling::coverage::ScreenCamera;
+use crate::oracles::cover::ScreenCamera;
 use crate::sampling::plan_frame;
 use crate::scene::{Scene, ShadingFeatures, WorldGeometry};
 use crate::shaders::Backend;
@@ -355,7 +355,7 @@ impl Renderer {
     }
 
     /// The camera the coverage pass projects with at `s`'s screen (the frame's uniforms), for
-    /// its host twin `sampling::coverage::flag_slivers`.
+    /// its host twin `oracles::cover::flag_slivers`.
     pub fn screen_camera(&self, s: &RenderSettings) -> ScreenCamera {
         let u = self.frame_uniforms(s);
         let v3 = |v: [f32; 4]| Vec3::new(v[0], v[1], v[2]);

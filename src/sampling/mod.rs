@@ -3,9 +3,7 @@
 //! The GPU passes live in shaders/; this module says what they compute, free of Vulkan.
 
 pub mod bits;
-pub mod coverage;
 pub mod geometry;
-pub mod host;
 pub mod lattice;
 pub mod levels;
 pub mod memory;
@@ -124,7 +122,7 @@ impl Finest {
 
 /// What the decision pass reads (docs/ALGORITHM.md §2 allows hit data in the metric): the
 /// colour contrast alone; geometric edges alone (another object or material, a normal more than
-/// 25° off, a depth step: `geometry.rs`), each counting as contrast 1; or both.
+/// 25° off, a depth step: `oracles/geometry.rs`), each counting as contrast 1; or both.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Metric {
@@ -153,7 +151,7 @@ impl Metric {
 /// Coverage for thin features : a feature thinner than a level's spacing can
 /// fall between its samples, so no decision ever sees it. `Thin` adds, after each decision, a
 /// pass over the scene's triangles that flags the samples within one spacing of every projected
-/// sliver (a triangle narrower than the spacing: `coverage.rs`), so their finer samples are
+/// sliver (a triangle narrower than the spacing: shaders/cover.comp), so their finer samples are
 /// traced.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]

@@ -14,7 +14,6 @@ mod info;
 mod interior;
 mod lights;
 pub mod path;
-pub mod reproject;
 mod rig;
 pub mod suite;
 mod tangents;

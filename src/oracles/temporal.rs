@@ -27,7 +27,7 @@
 //! then be fetched with any filter around the reprojected position; that, clamping and ageing
 //! history out ("stale") are the GPU pass's to choose.
 
-use super::Camera;
+use crate::scene::Camera;
 use glam::{DVec2, DVec3, Vec3};
 
 /// The renderer's pinhole camera at a screen size, in f64.

@@ -23,7 +23,7 @@
 //! widens (> 0) or narrows (< 0) both thresholds, so a test can check
 //! `flag_slivers(−ε) ⊆ GPU ⊆ flag_slivers(+ε)` whatever the GPU's float rounding.
 
-use super::{bits, lattice, Level};
+use crate::sampling::{bits, lattice, Level};
 use glam::{Vec2, Vec3};
 
 /// The frame camera as the GPU sees it (FrameUniforms: camera-relative eye, unit forward, right

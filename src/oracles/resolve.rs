@@ -1,0 +1,38 @@
+//! Host twin of shaders/resolve.comp: the finest level to the screen's linear radiance.
+
+use crate::sampling::Level;
+
+/// The finest level to the screen's linear radiance: tri rows mapped to the square grid (odd rows
+/// average the two samples either side, one-sided at the left edge), then an S×S box in a fixed
+/// order, then the exposure divided out.
+pub fn resolve(fine: &Level, color: &[[f32; 4]], width: u32, height: u32, ss: u32, exposure: f32) -> Vec<[f32; 3]> {
+    let square = |i: u32, j: u32| -> [f32; 3] {
+        let c = color[(j * fine.width + i) as usize];
+        if !fine.is_tri() || j.is_multiple_of(2) || i == 0 {
+            return [c[0], c[1], c[2]];
+        }
+        let l = color[(j * fine.width + i - 1) as usize];
+        [0.5 * (l[0] + c[0]), 0.5 * (l[1] + c[1]), 0.5 * (l[2] + c[2])]
+    };
+    let mut out = Vec::with_capacity((width * height) as usize);
+    for y in 0..height {
+        for x in 0..width {
+            let mut sum = [0.0f32; 3];
+            let mut n = 0u32;
+            for b in 0..ss {
+                for a in 0..ss {
+                    let (i, j) = (x * ss + a, y * ss + b);
+                    if i < fine.width && j < fine.height {
+                        let s = square(i, j);
+                        for k in 0..3 {
+                            sum[k] += s[k];
+                        }
+                        n += 1;
+                    }
+                }
+            }
+            out.push(sum.map(|v| v / n.max(1) as f32 / exposure));
+        }
+    }
+    out
+}
