@@ -90,10 +90,59 @@ fn a_light_less_file_gets_the_default_rig_and_a_framing_camera() {
     let scene = loaded.scene;
     assert_eq!(auto_exposure(&scene).exposure, 1.0, "the rig is metered at exposure 1");
     let (w, h) = (64, 48);
-    let frames = render_both(&scene, &settings(w, h), "rig", 0.97);
-    let img = &frames[0].image;
-    let mean: f64 = img.pixels.iter().map(|&p| lum(p)).sum::<f64>() / img.pixels.len() as f64;
-    assert!(mean > 60.0, "a light-less file renders lit, mean luminance {mean}");
+    let s = settings(w, h);
+    let frames = render_both(&scene, &s, "rig", 0.97);
+    // The framing camera (scene/gltf/camera.rs), in closed form: it looks down from azimuth 30°
+    // and elevation 20°; the floor (8×8) makes this a ground-plane scene, so the central 0.6 of
+    // its width is fitted and the view raised until that part's nearest corner sits on the
+    // bottom margin (5 %): the lowest of those corners is at ndc y = −0.95 and all are in view.
+    let c = &scene.camera;
+    let (az, el) = (30f32.to_radians(), 20f32.to_radians());
+    let along = Vec3::new(-az.sin() * el.cos(), -el.sin(), -az.cos() * el.cos());
+    assert!(((c.target - c.eye).normalize() - along).length() < 1e-5, "framing from {} to {}", c.eye, c.target);
+    let ndc = |p: Vec3| {
+        let (x, y) = screen_position(&scene, w, h, p);
+        (2.0 * x / w as f32 - 1.0, 1.0 - 2.0 * y / h as f32)
+    };
+    let fitted: Vec<(f32, f32)> = (0..8)
+        .map(|i| {
+            Vec3::new(if i & 1 == 0 { -2.4 } else { 2.4 }, (i >> 1 & 1) as f32, if i & 4 == 0 { -2.4 } else { 2.4 })
+        })
+        .map(ndc)
+        .collect();
+    let lowest = fitted.iter().map(|p| p.1).fold(f32::MAX, f32::min);
+    assert!((lowest + 0.95).abs() < 1e-4, "the fitted floor's nearest corner at ndc y {lowest}");
+    assert!(fitted.iter().all(|&(x, y)| x.abs() <= 1.0 && y.abs() <= 1.0), "{fitted:?}");
+    // So the cube, the scene's only object above the floor, is wholly in view and not a speck.
+    let corners: Vec<(f32, f32)> = (0..8)
+        .map(|i| {
+            Vec3::new(if i & 1 == 0 { -0.5 } else { 0.5 }, (i >> 1 & 1) as f32, if i & 4 == 0 { -0.5 } else { 0.5 })
+        })
+        .map(ndc)
+        .collect();
+    assert!(corners.iter().all(|&(x, y)| x.abs() < 1.0 && y.abs() < 1.0), "{corners:?}");
+    let tall =
+        corners.iter().map(|p| p.1).fold(f32::MIN, f32::max) - corners.iter().map(|p| p.1).fold(f32::MAX, f32::min);
+    assert!(tall > 0.3, "the cube spans {tall} of the frame's 2 in ndc");
+    // The cube's top faces up, unoccluded: the rig's closed form for its albedo, on both back-ends.
+    let (x, y) = common::project(&scene, w, h, Vec3::new(0.0, 1.0, 0.0));
+    let want = common::rig_radiance_facing_up(Vec3::new(0.8, 0.3, 0.2), s.light_samples);
+    for f in &frames {
+        common::assert_radiance(f, x, y, want, "the cube's top under the rig");
+    }
+}
+
+/// Where a world point lands on the screen, in pixels (unclamped; common::project's model).
+fn screen_position(scene: &Scene, width: u32, height: u32, p: Vec3) -> (f32, f32) {
+    let c = &scene.camera;
+    let forward = (c.target - c.eye).normalize();
+    let right = forward.cross(c.up).normalize();
+    let up = right.cross(forward);
+    let tan_half = (c.fov_y_deg.to_radians() * 0.5).tan();
+    let d = p - c.eye;
+    let z = d.dot(forward);
+    let ndc = (d.dot(right) / (z * tan_half * width as f32 / height as f32), d.dot(up) / (z * tan_half));
+    ((ndc.0 + 1.0) * 0.5 * width as f32, (1.0 - ndc.1) * 0.5 * height as f32)
 }
 
 fn load(path: &std::path::Path) -> Loaded {

@@ -14,7 +14,7 @@ mod info;
 mod interior;
 mod lights;
 pub mod path;
-mod rig;
+pub mod rig;
 pub mod suite;
 mod tangents;
 mod textures;

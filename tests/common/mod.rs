@@ -229,3 +229,33 @@ pub fn floor_and_block() -> Scene {
         sky: None,
     }
 }
+
+/// The radiance of an unoccluded diffuse surface facing up under the default rig, in closed
+/// form from the rig's constants: albedo/π × (the key light's irradiance at its 45° elevation,
+/// E·sin 45°, plus the sky's through the shader's `light_samples` directions). Those directions
+/// are uniform in height (y_k = 1 − (k + ½)/N, weight 2π/N each), so for the rig's
+/// azimuth-symmetric sky the sum is a midpoint rule of 2π ∫ L(y)·y dy, exact whatever their
+/// azimuths. Facing up, the ground's hemisphere adds nothing.
+pub fn rig_radiance_facing_up(albedo: glam::Vec3, light_samples: u32) -> glam::Vec3 {
+    use trisample::scene::rig::{KEY_COLOR, KEY_ELEVATION_DEG, KEY_IRRADIANCE, SKY_HORIZON, SKY_ZENITH};
+    let n = light_samples as f32;
+    let sky: glam::Vec3 = (0..light_samples)
+        .map(|k| {
+            let y = 1.0 - (k as f32 + 0.5) / n;
+            (SKY_HORIZON + (SKY_ZENITH - SKY_HORIZON) * y.sqrt()) * y * (2.0 * std::f32::consts::PI / n)
+        })
+        .sum();
+    let key = KEY_COLOR * KEY_IRRADIANCE * KEY_ELEVATION_DEG.to_radians().sin();
+    albedo / std::f32::consts::PI * (key + sky)
+}
+
+/// Rendered linear radiance at pixel (x, y) against a closed form: relative 2·10⁻⁴, the f32
+/// rounding of a few dozen operations (the shader's sums and direction normalisations) with room
+/// to spare; a wrong term (a missing light, the ground on the wrong side, occlusion ignored)
+/// moves it by percents.
+pub fn assert_radiance(frame: &Frame, x: u32, y: u32, want: glam::Vec3, what: &str) {
+    let w = frame.image.width;
+    let got = glam::Vec3::from_slice(&frame.hdr[(y * w + x) as usize][..3]);
+    let err = (got - want).abs().max_element() / want.max_element();
+    assert!(err < 2e-4, "{what} at ({x}, {y}): {got} rendered, {want} in closed form");
+}
