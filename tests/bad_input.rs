@@ -306,10 +306,12 @@ fn malformed_scene_files_are_clear_errors_in_render_and_scene_info() {
         let mut needles = case.needles.clone();
         let shown = path.display().to_string();
         needles.push(&shown); // the message starts with the file
-        let start = Instant::now();
         assert_fails(&["scene-info", s(&path)], 1, &needles);
-        assert_fails(&["render", "--backend", "bvh", "--scene", s(&path), "--out", s(&out)], 1, &needles);
-        assert!(start.elapsed() < Duration::from_secs(5), "{}: rejected before any GPU work", case.name);
+        // Rejected before any GPU work: with no Vulkan driver to be found, the file's error is
+        // still the one reported (opening a device first would fail with "no device" instead).
+        let no_driver = [("VK_DRIVER_FILES", Some("/nonexistent/icd.json")), ("VK_ICD_FILENAMES", None)];
+        let render = ["render", "--backend", "bvh", "--scene", s(&path), "--out", s(&out)];
+        assert_fails_env(&render, &no_driver, 1, &needles);
         assert!(!out.exists(), "{}: no image written", case.name);
     }
     // The unbroken file loads, so the cases above fail for what they break.

@@ -233,19 +233,33 @@ fn frames_in_flight_are_deterministic_and_validation_clean() {
 
 /// Finishing frame N does not wait for frame N + 1: reading a frame's timestamps waited for the
 /// whole queue on lavapipe (its `vkGetQueryPoolResults`), so with two in flight the host saw each
-/// frame one frame late. Frame N + 1 here takes a classic 512² frame's ~0.25 s on two cores after
-/// frame N ends, against the microseconds `finish` needs to read back frame N's memory, so it is
-/// still running when `finish` returns unless `finish` waited for it.
+/// frame one frame late. Frame N + 1 is held back on the GPU by a host gate, so it has not run
+/// when `finish` returns frame N, however fast the device, unless `finish` waited for it, which
+/// means waiting for the gate: a watchdog opens it after 20 s, so that failure ends as a failed
+/// assertion (frame N + 1 no longer running), not a hang.
 #[test]
 fn finishing_a_frame_does_not_wait_for_the_next() {
-    let mut r = renderer(BackendChoice::RayQuery, cornell_box());
-    let s = RenderSettings { width: 512, height: 512, ..Default::default() };
+    let mut r = renderer(BackendChoice::Bvh, cornell_box());
+    let s = RenderSettings { width: 64, height: 64, ..Default::default() };
     r.render(&s).unwrap();
+    let gate = std::sync::Arc::new(r.gpu().create_host_gate("test.next_frame_gate").unwrap());
+    let (done, wait) = std::sync::mpsc::channel::<()>();
+    let watchdog = {
+        let gate = gate.clone();
+        std::thread::spawn(move || {
+            if wait.recv_timeout(std::time::Duration::from_secs(20)).is_err() {
+                gate.open().unwrap();
+            }
+        })
+    };
     r.submit(&s, Readback::NONE).unwrap();
-    r.submit(&s, Readback::NONE).unwrap();
+    r.submit_gated(&s, Readback::NONE, &gate).unwrap();
     let first = r.finish().unwrap();
     assert!(first.stats.gpu_ms() > 0.0, "the first frame's timestamps were read");
     assert_eq!(r.running().unwrap(), 1, "finish waited for the frame after the one it returned");
+    done.send(()).unwrap();
+    watchdog.join().unwrap();
+    gate.open().unwrap();
     let second = r.finish().unwrap();
     assert_eq!(second.stats.rays, first.stats.rays);
     assert_eq!(r.running().unwrap(), 0);

@@ -9,6 +9,7 @@
 
 use super::context::{Gpu, Shared};
 use super::descriptors::DescriptorSet;
+use super::gate::HostGate;
 use super::pipeline::ComputePipeline;
 use super::resources::{color_range, image_barrier, Buffer, BufferDesc, BufferUsage, Image};
 use super::swapchain::PresentTarget;
@@ -152,7 +153,17 @@ impl Gpu {
 
     /// Submits a recorded frame without waiting for it. With `present`, the submission waits for
     /// the swapchain image to be acquired and signals that it may be presented.
-    pub fn submit_frame(&self, mut rec: Recorder<'_>, present: Option<&PresentTarget>) -> Result<()> {
+    pub fn submit_frame(&self, rec: Recorder<'_>, present: Option<&PresentTarget>) -> Result<()> {
+        self.submit_frame_gated(rec, present, None)
+    }
+
+    /// `submit_frame`, the frame's commands held back until `gate` opens.
+    pub fn submit_frame_gated(
+        &self,
+        mut rec: Recorder<'_>,
+        present: Option<&PresentTarget>,
+        gate: Option<&HostGate>,
+    ) -> Result<()> {
         if rec.open {
             bail!("pass '{}' was begun but not ended", rec.slot.passes.last().cloned().unwrap_or_default());
         }
@@ -164,13 +175,24 @@ impl Gpu {
             dev.reset_fences(&[slot.fence]).vk("vkResetFences")?;
         }
         let cmds = [slot.cmd];
-        let waits: Vec<vk::Semaphore> = present.iter().map(|p| p.acquired).collect();
-        let stages = vec![vk::PipelineStageFlags::TRANSFER; waits.len()];
+        let mut waits: Vec<vk::Semaphore> = present.iter().map(|p| p.acquired).collect();
+        let mut stages = vec![vk::PipelineStageFlags::TRANSFER; waits.len()];
+        // A binary semaphore's value is ignored; the gate's is the one it opens at.
+        let mut values = vec![0u64; waits.len()];
+        if let Some(g) = gate {
+            waits.push(g.semaphore);
+            stages.push(vk::PipelineStageFlags::ALL_COMMANDS);
+            values.push(super::gate::OPEN);
+        }
         let signals: Vec<vk::Semaphore> = present.iter().map(|p| p.rendered).collect();
+        let mut timeline = vk::TimelineSemaphoreSubmitInfo::default().wait_semaphore_values(&values);
         // Empty arrays stay null: a pointer with a count of 0 is valid but best practices flags it.
         let mut submit = vk::SubmitInfo::default().command_buffers(&cmds);
         if !waits.is_empty() {
             submit = submit.wait_semaphores(&waits).wait_dst_stage_mask(&stages);
+        }
+        if gate.is_some() {
+            submit = submit.push_next(&mut timeline);
         }
         if !signals.is_empty() {
             submit = submit.signal_semaphores(&signals);

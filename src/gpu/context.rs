@@ -515,7 +515,9 @@ fn open_device(_entry: &ash::Entry, instance: &ash::Instance, desc: &GpuDesc) ->
         }
     }
     let ext_names: Vec<*const i8> = names.iter().map(|n| n.as_ptr()).collect();
-    let mut v12 = vk::PhysicalDeviceVulkan12Features::default().buffer_device_address(ray_query);
+    // Timeline semaphores (core in Vulkan 1.2, required of every 1.2 device): `HostGate`.
+    let mut v12 =
+        vk::PhysicalDeviceVulkan12Features::default().buffer_device_address(ray_query).timeline_semaphore(true);
     let mut asf = vk::PhysicalDeviceAccelerationStructureFeaturesKHR::default().acceleration_structure(true);
     let mut rq = vk::PhysicalDeviceRayQueryFeaturesKHR::default().ray_query(true);
     let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut v12);

@@ -83,7 +83,7 @@ impl Renderer {
         // The finest level as one strip, so it is whole after the frame.
         let mut s = settings.clone();
         s.sampling.strip_samples = u64::MAX;
-        self.submit_with(&s, Readback::ALL, None, true)?;
+        self.submit_with(&s, Readback::ALL, None, true, None)?;
         let f = self.finish()?;
         let frame = Frame {
             image: f.image.context("display read-back")?,

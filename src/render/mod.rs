@@ -28,7 +28,7 @@ pub use settings::{BackendChoice, BackendPick, BackendReason, RenderSettings, Vi
 pub use stats::{Finished, Frame, FrameStats, LevelStats, Readback, TraversalCounts};
 
 use crate::accel::{AccelStats, SceneAccel};
-use crate::gpu::{Buffer, BufferDesc, BufferUsage, Gpu, GpuDesc, MemoryLocation, PresentTarget};
+use crate::gpu::{Buffer, BufferDesc, BufferUsage, Gpu, GpuDesc, HostGate, MemoryLocation, PresentTarget};
 use crate::image_io::Rgba8Image;
 use crate::layout::*;
 use crate::oracles::cover::ScreenCamera;
@@ -195,7 +195,13 @@ impl Renderer {
 
     /// Records and submits a frame without waiting for it (at most `FRAMES_IN_FLIGHT` at once).
     pub fn submit(&mut self, settings: &RenderSettings, readback: Readback) -> Result<()> {
-        self.submit_with(settings, readback, None, false)
+        self.submit_with(settings, readback, None, false, None)
+    }
+
+    /// `submit`, the frame held back on the GPU until `gate` opens: lets a test order frames by
+    /// what has run rather than by how long it takes.
+    pub fn submit_gated(&mut self, settings: &RenderSettings, readback: Readback, gate: &HostGate) -> Result<()> {
+        self.submit_with(settings, readback, None, false, Some(gate))
     }
 
     /// Submits a frame that ends by copying its display image into an acquired swapchain image.
@@ -205,7 +211,7 @@ impl Renderer {
         target: &PresentTarget,
         readback: Readback,
     ) -> Result<()> {
-        self.submit_with(settings, readback, Some(target), false)
+        self.submit_with(settings, readback, Some(target), false, None)
     }
 
     /// Presents an image drawn on the host (the viewer's sample-map overlay): uploaded into the
@@ -263,6 +269,7 @@ impl Renderer {
         readback: Readback,
         present: Option<&PresentTarget>,
         capture: bool,
+        gate: Option<&HostGate>,
     ) -> Result<()> {
         settings.validate()?;
         self.queue.check_room()?;
@@ -310,7 +317,7 @@ impl Renderer {
             rec.copy_to_present(&targets.display, target)?;
         }
         rec.barrier_to_host();
-        self.gpu.submit_frame(rec, present)?;
+        self.gpu.submit_frame_gated(rec, present, gate)?;
         let job = Job {
             levels: targets.plan.counted_levels(),
             passes: targets.plan.steps.iter().map(|&step| PassId::of(step)).collect(),
