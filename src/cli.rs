@@ -3,6 +3,7 @@
 
 mod args;
 mod bench;
+mod errors;
 mod render;
 pub mod render_json;
 mod scene;
@@ -10,6 +11,7 @@ mod view;
 
 pub use args::{FrameArgs, GpuArgs, PathArgs, SamplingArgs, TimingArgs, DEFAULT_PATH_FRAMES};
 pub use bench::{BenchArgs, PerfArgs, PerfWhat};
+pub use errors::{describe_error, flag};
 pub use render::RenderArgs;
 pub use render_json::FrameRecord;
 pub use scene::SceneArgs;

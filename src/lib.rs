@@ -16,6 +16,7 @@ pub mod oracles;
 pub mod render;
 pub mod sampling;
 pub mod scene;
+pub mod setting;
 pub mod shaders;
 pub mod tonemap;
 pub mod viewer;

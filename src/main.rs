@@ -8,7 +8,7 @@ fn main() -> std::process::ExitCode {
     match trisample::cli::run(cli) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", trisample::cli::describe_error(&e));
             std::process::ExitCode::FAILURE
         }
     }

@@ -434,12 +434,12 @@ fn rayquery_on_a_device_without_it_is_refused() {
     let desc = GpuDesc { want_ray_query: false, ..Default::default() };
     let gpu = Gpu::new(&desc).expect("a Vulkan device");
     assert!(!gpu.ray_query);
-    let err = BackendChoice::RayQuery.resolve(&gpu).unwrap_err().to_string();
-    assert!(
-        err.contains("--backend rayquery: device '")
-            && err.contains("has no VK_KHR_ray_query + VK_KHR_acceleration_structure (try --backend bvh)"),
-        "{err}"
-    );
+    let err = BackendChoice::RayQuery.resolve(&gpu).unwrap_err();
+    // The library names the setting; the command line, the flag.
+    let (said, cli) = (err.to_string(), trisample::cli::describe_error(&err));
+    let problem = "has no VK_KHR_ray_query + VK_KHR_acceleration_structure (the bvh back-end needs neither)";
+    assert!(said.starts_with("back-end rayquery: device '") && said.contains(problem), "{said}");
+    assert!(cli.starts_with("--backend rayquery: device '") && cli.contains(problem), "{cli}");
     let auto = BackendChoice::Auto.resolve(&gpu).unwrap();
     assert_eq!(auto.backend, Backend::Bvh);
     // lavapipe is a CPU device, which decides before the missing extensions do.

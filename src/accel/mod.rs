@@ -9,8 +9,9 @@ use crate::gpu::{
     AccelStruct, Binding, BlasDesc, Buffer, BufferDesc, BufferUsage, Gpu, MemoryLocation, TlasDesc, TlasInstance,
 };
 use crate::scene::{Scene, WorldGeometry};
+use crate::setting::{Setting, SettingError};
 use crate::shaders::Backend;
-use anyhow::{bail, Result};
+use anyhow::Result;
 use std::time::Instant;
 
 /// A scene's acceleration structure on the GPU, for one back-end.
@@ -101,7 +102,11 @@ fn build_bvh(gpu: &Gpu, geo: &WorldGeometry) -> Result<SceneAccel> {
 
 fn build_rayquery(gpu: &Gpu, scene: &Scene, geo: &WorldGeometry) -> Result<SceneAccel> {
     if !gpu.ray_query {
-        bail!("--backend rayquery: device '{}' has no VK_KHR_ray_query + VK_KHR_acceleration_structure (use --backend bvh)", gpu.info.name);
+        let problem = format!(
+            "device '{}' has no VK_KHR_ray_query + VK_KHR_acceleration_structure (the bvh back-end needs neither)",
+            gpu.info.name
+        );
+        return Err(SettingError::new(Setting::Backend, "rayquery", problem).into());
     }
     let positions: Vec<Vec<[f32; 3]>> =
         scene.meshes.iter().map(|m| m.positions.iter().map(|p| p.to_array()).collect()).collect();

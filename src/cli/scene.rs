@@ -150,11 +150,11 @@ pub fn scene_info(args: &SceneArgs, json: bool) -> Result<()> {
             let Some(path) = &args.scene else { return Err(e) };
             let summary = describe_file(path);
             if json {
-                let v = serde_json::json!({ "file": summary, "renderable": false, "error": format!("{e:#}") });
+                let v = serde_json::json!({ "file": summary, "renderable": false, "error": super::describe_error(&e) });
                 println!("{}", serde_json::to_string_pretty(&v)?);
             } else {
                 println!("{summary}");
-                println!("cannot be rendered: {e:#}");
+                println!("cannot be rendered: {}", super::describe_error(&e));
             }
             return Err(e.context("scene-info: the file cannot be rendered"));
         }

@@ -2,6 +2,7 @@
 
 use super::validation::{messenger_info, ValidationLog};
 use super::VkContext;
+use crate::setting::{Setting, SettingError};
 use anyhow::{anyhow, bail, Context as _, Result};
 use ash::{ext, khr, vk};
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
@@ -369,7 +370,9 @@ fn create_instance(
     let mut layers = Vec::new();
     if validate {
         if !has_layer(entry, VALIDATION_LAYER) {
-            bail!("--validate: VK_LAYER_KHRONOS_validation is not installed (Debian: apt-get install vulkan-validationlayers)");
+            let problem =
+                "VK_LAYER_KHRONOS_validation is not installed (Debian: apt-get install vulkan-validationlayers)";
+            return Err(SettingError::new(Setting::Validation, "", problem).into());
         }
         layers.push(VALIDATION_LAYER.as_ptr());
     }
@@ -459,7 +462,7 @@ fn choose(devices: &[DeviceInfo], sel: &DeviceSelector) -> Result<usize> {
             if *i < devices.len() {
                 Ok(*i)
             } else {
-                bail!("--device {i}: no such device (have {})", listing())
+                Err(SettingError::new(Setting::Device, i, format!("no such device (have {})", listing())).into())
             }
         }
         DeviceSelector::Name(n) => devices

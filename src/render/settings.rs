@@ -2,6 +2,7 @@
 
 use crate::gpu::Gpu;
 use crate::sampling::SamplingSettings;
+use crate::setting::{Setting, SettingError};
 use crate::shaders::Backend;
 use anyhow::{bail, Result};
 
@@ -72,7 +73,8 @@ impl BackendChoice {
         match self {
             BackendChoice::Bvh => pick(Backend::Bvh, BackendReason::Requested),
             BackendChoice::RayQuery if !gpu.ray_query => {
-                bail!("--backend rayquery: device '{}' has no VK_KHR_ray_query + VK_KHR_acceleration_structure (try --backend bvh)", gpu.info.name)
+                let problem = format!("device '{}' has no VK_KHR_ray_query + VK_KHR_acceleration_structure (the bvh back-end needs neither)", gpu.info.name);
+                return Err(SettingError::new(Setting::Backend, "rayquery", problem).into());
             }
             BackendChoice::RayQuery => pick(Backend::RayQuery, BackendReason::Requested),
             BackendChoice::Auto if gpu.info.is_cpu() => pick(Backend::Bvh, BackendReason::CpuDevice),
@@ -130,13 +132,13 @@ impl RenderSettings {
             bail!("image size {}x{} is empty: width and height must be at least 1", self.width, self.height);
         }
         if self.bounces > 64 {
-            bail!("--bounces {}: at most 64", self.bounces);
+            return Err(SettingError::new(Setting::Bounces, self.bounces, "at most 64").into());
         }
         if self.light_samples > 1024 {
-            bail!("--light-samples {}: at most 1024", self.light_samples);
+            return Err(SettingError::new(Setting::LightSamples, self.light_samples, "at most 1024").into());
         }
         if !(self.exposure.is_finite() && self.exposure > 0.0) {
-            bail!("--exposure {}: must be a finite positive number", self.exposure);
+            return Err(SettingError::new(Setting::Exposure, self.exposure, "must be a finite positive number").into());
         }
         // Sizes against the device's limits are checked when the frame's images are made
         // (render/targets.rs `check_limits`).

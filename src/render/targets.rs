@@ -113,7 +113,7 @@ pub(crate) fn check_limits(plan: &FramePlan, width: u32, height: u32, limits: &D
     let max_side = limits.max_image_dimension_2d;
     let image = |what: String, w: u32, h: u32, texel: u64| -> Result<()> {
         if w > max_side || h > max_side {
-            bail!("{what} is {w}x{h}: more than this device's maxImageDimension2D ({max_side}); lower --width/--height or --ss");
+            bail!("{what} is {w}x{h}: more than this device's maxImageDimension2D ({max_side}); lower the image size or the supersampling factor S");
         }
         let bytes = u64::from(w) * u64::from(h) * texel;
         if bytes > limits.max_memory_allocation_size {
@@ -129,7 +129,7 @@ pub(crate) fn check_limits(plan: &FramePlan, width: u32, height: u32, limits: &D
     for (l, level) in plan.levels.iter().enumerate() {
         // The trace list packs a sample's (i, j) into 16 bits each.
         if level.width > 65536 || level.height > 65536 {
-            bail!("level {l} is {}x{} samples: at most 65536 a side; lower --ss", level.width, level.height);
+            bail!("level {l} is {}x{} samples: at most 65536 a side; lower the supersampling factor S", level.width, level.height);
         }
         if l + 1 < n {
             image(format!("level {l}"), level.width, level.height, 4)?;
@@ -141,7 +141,7 @@ pub(crate) fn check_limits(plan: &FramePlan, width: u32, height: u32, limits: &D
     let buffer = |what: &str, bytes: u64| -> Result<()> {
         let limit = limits.max_storage_buffer_range.min(limits.max_memory_allocation_size);
         if bytes > limit {
-            bail!("the {what} needs {bytes} bytes: more than this device's maxStorageBufferRange / maxMemoryAllocationSize ({limit}); lower --strip-samples, --ss or the size");
+            bail!("the {what} needs {bytes} bytes: more than this device's maxStorageBufferRange / maxMemoryAllocationSize ({limit}); lower the strip's samples, S or the image size");
         }
         Ok(())
     };

@@ -8,6 +8,7 @@
 //! ⌈w/2⌉ + 2 columns in all. Level 0 is traced in full.
 
 use super::Lattice;
+use crate::setting::{Setting, SettingError};
 use anyhow::{bail, Result};
 
 /// One level of the multi-resolution lattice.
@@ -92,13 +93,12 @@ pub fn plan_levels(width: u32, height: u32, ss: u32, levels: u32, tri: bool, lat
         bail!("image size {width}x{height} is empty");
     }
     if levels == 0 {
-        bail!("--levels 0: at least one level is needed");
+        return Err(SettingError::new(Setting::Levels, 0, "at least one level is needed").into());
     }
     let max = max_levels(width, height, ss, tri);
     if levels > max {
-        bail!(
-            "--levels {levels}: at {width}x{height} with --ss {ss} the coarsest grid stops shrinking at {max} levels"
-        );
+        let problem = format!("at {width}x{height} with S = {ss} the coarsest grid stops shrinking at {max} levels");
+        return Err(SettingError::new(Setting::Levels, levels, problem).into());
     }
     Ok((0..levels)
         .map(|l| {

@@ -25,6 +25,7 @@
 //! No Vulkan here.
 
 use super::{validate_camera, Camera};
+use crate::setting::{Setting, SettingError};
 use anyhow::{bail, Context, Result};
 use glam::{Quat, Vec3};
 use std::path::{Path, PathBuf};
@@ -80,7 +81,11 @@ impl CameraPath {
             file => {
                 let path = Path::new(file);
                 let text = std::fs::read_to_string(path).with_context(|| {
-                    format!("--path {file}: not still, orbit or dolly, and not a readable path file")
+                    SettingError::new(
+                        Setting::CameraPath,
+                        file,
+                        "not still, orbit or dolly, and not a readable path file",
+                    )
                 })?;
                 let keys = parse_keys(&text, base).with_context(|| format!("path file {}", path.display()))?;
                 PathKind::Keys { file: path.to_path_buf(), keys }
@@ -142,7 +147,7 @@ impl CameraPath {
     /// put the eye on the target. The error names the frame and the keys around it.
     pub fn poses(&self, frames: usize) -> Result<Vec<Camera>> {
         if frames == 0 {
-            bail!("--path-frames 0: a path needs at least one frame");
+            return Err(SettingError::new(Setting::PathFrames, 0, "a path needs at least one frame").into());
         }
         (0..frames)
             .map(|k| {
