@@ -74,7 +74,7 @@ impl BackendChoice {
             BackendChoice::Bvh => pick(Backend::Bvh, BackendReason::Requested),
             BackendChoice::RayQuery if !gpu.ray_query => {
                 let problem = format!("device '{}' has no VK_KHR_ray_query + VK_KHR_acceleration_structure (the bvh back-end needs neither)", gpu.info.name);
-                return Err(SettingError::new(Setting::Backend, "rayquery", problem).into());
+                Err(SettingError::new(Setting::Backend, "rayquery", problem).into())
             }
             BackendChoice::RayQuery => pick(Backend::RayQuery, BackendReason::Requested),
             BackendChoice::Auto if gpu.info.is_cpu() => pick(Backend::Bvh, BackendReason::CpuDevice),

@@ -129,7 +129,11 @@ pub(crate) fn check_limits(plan: &FramePlan, width: u32, height: u32, limits: &D
     for (l, level) in plan.levels.iter().enumerate() {
         // The trace list packs a sample's (i, j) into 16 bits each.
         if level.width > 65536 || level.height > 65536 {
-            bail!("level {l} is {}x{} samples: at most 65536 a side; lower the supersampling factor S", level.width, level.height);
+            bail!(
+                "level {l} is {}x{} samples: at most 65536 a side; lower the supersampling factor S",
+                level.width,
+                level.height
+            );
         }
         if l + 1 < n {
             image(format!("level {l}"), level.width, level.height, 4)?;
