@@ -10,6 +10,7 @@ pub mod bench;
 pub mod cli;
 pub mod gpu;
 pub mod image_io;
+pub mod json_number;
 pub mod layout;
 pub mod metrics;
 pub mod oracles;

@@ -7,20 +7,8 @@ use anyhow::{Context, Result};
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// JSON has no infinity: a non-finite number is written as the string "inf" / "-inf" / "nan".
-pub fn finite_or_string<S: serde::Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
-    if v.is_finite() {
-        s.serialize_f64(*v)
-    } else if v.is_nan() {
-        s.serialize_str("nan")
-    } else if *v > 0.0 {
-        s.serialize_str("inf")
-    } else {
-        s.serialize_str("-inf")
-    }
-}
-
 pub use super::csv::{num, opt_num};
+pub use crate::json_number::{f32_finite_or_string, finite_or_string};
 
 pub fn table(runs: &[RunResult]) -> String {
     let mut out = String::new();
@@ -47,11 +35,6 @@ pub fn table(runs: &[RunResult]) -> String {
         );
     }
     out
-}
-
-/// [`finite_or_string`] for an f32 (τ: ∞ is "inf", not null).
-pub fn f32_finite_or_string<S: serde::Serializer>(v: &f32, s: S) -> Result<S::Ok, S::Error> {
-    finite_or_string(&f64::from(*v), s)
 }
 
 /// A list of f32 with ∞ as "inf".

@@ -142,12 +142,6 @@ pub struct RunKey {
     pub coverage: Coverage,
 }
 
-/// JSON has no infinity: τ = ∞ is written as the string "inf" (results rows, `render --json`).
-pub fn threshold_json<S: serde::Serializer>(v: &f32, s: S) -> Result<S::Ok, S::Error> {
-    // Widened as results.json has always written it (0.05 is 0.05000000074505806).
-    if v.is_finite() {
-        s.serialize_f64(f64::from(*v))
-    } else {
-        s.serialize_str(&threshold_name(*v))
-    }
-}
+/// τ in JSON (results rows, `render --json`): the outputs' one number convention, widened, ∞ as
+/// "inf" (a NaN or −∞ τ is refused before any output).
+pub use crate::json_number::f32_finite_or_string as threshold_json;

@@ -1,10 +1,10 @@
 //! What temporal.json holds (field names are a contract): each configuration's run over the
 //! path and its frames, the decision's churn, the poses, the references and the report.
 
-use super::super::output::finite_or_string;
 use super::super::reference::ReferenceFloor;
 use super::super::{Provenance, RunSpec};
 use super::TemporalSettingsJson;
+use crate::json_number::{finite_or_string, opt_finite_or_string};
 use crate::scene::Camera;
 
 /// One frame of one configuration.
@@ -144,11 +144,4 @@ pub struct TemporalReport {
     pub runs: Vec<TemporalRun>,
     /// Files written besides temporal.json (relative to the out dir).
     pub files: Vec<String>,
-}
-
-fn opt_finite_or_string<S: serde::Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
-    match v {
-        Some(v) => finite_or_string(v, s),
-        None => s.serialize_none(),
-    }
 }
