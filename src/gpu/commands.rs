@@ -9,7 +9,7 @@
 
 use super::context::{Gpu, Shared};
 use super::descriptors::DescriptorSet;
-use super::gate::HostGate;
+use super::gate::{HostGate, Waits};
 use super::pipeline::ComputePipeline;
 use super::resources::{color_range, image_barrier, Buffer, BufferDesc, BufferUsage, Image};
 use super::swapchain::PresentTarget;
@@ -175,21 +175,13 @@ impl Gpu {
             dev.reset_fences(&[slot.fence]).vk("vkResetFences")?;
         }
         let cmds = [slot.cmd];
-        let mut waits: Vec<vk::Semaphore> = present.iter().map(|p| p.acquired).collect();
-        let mut stages = vec![vk::PipelineStageFlags::TRANSFER; waits.len()];
-        // A binary semaphore's value is ignored; the gate's is the one it opens at.
-        let mut values = vec![0u64; waits.len()];
-        if let Some(g) = gate {
-            waits.push(g.semaphore);
-            stages.push(vk::PipelineStageFlags::ALL_COMMANDS);
-            values.push(super::gate::OPEN);
-        }
+        let waits = Waits::of(present.map(|p| p.acquired), gate);
         let signals: Vec<vk::Semaphore> = present.iter().map(|p| p.rendered).collect();
-        let mut timeline = vk::TimelineSemaphoreSubmitInfo::default().wait_semaphore_values(&values);
+        let mut timeline = vk::TimelineSemaphoreSubmitInfo::default().wait_semaphore_values(&waits.values);
         // Empty arrays stay null: a pointer with a count of 0 is valid but best practices flags it.
         let mut submit = vk::SubmitInfo::default().command_buffers(&cmds);
-        if !waits.is_empty() {
-            submit = submit.wait_semaphores(&waits).wait_dst_stage_mask(&stages);
+        if !waits.semaphores.is_empty() {
+            submit = submit.wait_semaphores(&waits.semaphores).wait_dst_stage_mask(&waits.stages);
         }
         if gate.is_some() {
             submit = submit.push_next(&mut timeline);

@@ -16,7 +16,7 @@ pub struct HostGate {
 }
 
 /// The value the gate's submissions wait for.
-pub(crate) const OPEN: u64 = 1;
+const OPEN: u64 = 1;
 
 impl Gpu {
     pub fn create_host_gate(&self, name: &str) -> Result<HostGate> {
@@ -25,6 +25,31 @@ impl Gpu {
         let semaphore = unsafe { self.device().create_semaphore(&info, None) }.vk("vkCreateSemaphore")?;
         self.name(semaphore, name);
         Ok(HostGate { semaphore, shared: self.shared.clone() })
+    }
+}
+
+/// What a frame's submission waits on: the swapchain image being acquired (a binary semaphore,
+/// its value ignored) before its copies, and a gate (at its open value) before anything.
+pub(crate) struct Waits {
+    pub semaphores: Vec<vk::Semaphore>,
+    pub stages: Vec<vk::PipelineStageFlags>,
+    pub values: Vec<u64>,
+}
+
+impl Waits {
+    pub fn of(acquired: Option<vk::Semaphore>, gate: Option<&HostGate>) -> Waits {
+        let mut w = Waits { semaphores: Vec::new(), stages: Vec::new(), values: Vec::new() };
+        if let Some(a) = acquired {
+            w.semaphores.push(a);
+            w.stages.push(vk::PipelineStageFlags::TRANSFER);
+            w.values.push(0);
+        }
+        if let Some(g) = gate {
+            w.semaphores.push(g.semaphore);
+            w.stages.push(vk::PipelineStageFlags::ALL_COMMANDS);
+            w.values.push(OPEN);
+        }
+        w
     }
 }
 
