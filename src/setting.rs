@@ -15,6 +15,10 @@ pub enum Setting {
     Validation,
     CameraPath,
     PathFrames,
+    ImageSize,
+    Supersampling,
+    StripSamples,
+    View,
 }
 
 impl Setting {
@@ -30,6 +34,10 @@ impl Setting {
             Setting::Validation => "validation",
             Setting::CameraPath => "camera path",
             Setting::PathFrames => "path frames",
+            Setting::ImageSize => "the image size",
+            Setting::Supersampling => "the supersampling factor S",
+            Setting::StripSamples => "the strip's samples",
+            Setting::View => "view",
         }
     }
 }
@@ -58,6 +66,32 @@ impl SettingError {
     }
 }
 
+/// A frame the device cannot hold: what exceeds which limit, and the settings that, lowered,
+/// would bring it within.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{}", self.describe(Setting::name))]
+pub struct LimitError {
+    pub problem: String,
+    pub lower: Vec<Setting>,
+}
+
+impl LimitError {
+    pub fn new(problem: impl Into<String>, lower: &[Setting]) -> LimitError {
+        LimitError { problem: problem.into(), lower: lower.to_vec() }
+    }
+
+    /// The message with each setting called by `name` ("PROBLEM; lower A, B or C").
+    pub fn describe(&self, name: impl Fn(Setting) -> &'static str) -> String {
+        let names: Vec<&str> = self.lower.iter().map(|&s| name(s)).collect();
+        let list = match names.split_last() {
+            Some((last, [])) => last.to_string(),
+            Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+            None => return self.problem.clone(),
+        };
+        format!("{}; lower {list}", self.problem)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -69,5 +103,10 @@ mod tests {
         assert_eq!(e.describe("--light-samples"), "--light-samples 2000: at most 1024");
         let switch = SettingError::new(Setting::Validation, "", "the layer is not installed");
         assert_eq!(switch.to_string(), "validation: the layer is not installed");
+        let limit = LimitError::new("too big", &[Setting::StripSamples, Setting::Supersampling, Setting::ImageSize]);
+        assert_eq!(
+            limit.to_string(),
+            "too big; lower the strip's samples, the supersampling factor S or the image size"
+        );
     }
 }

@@ -57,7 +57,15 @@ mod tests {
     /// pipeline against its own device.
     #[test]
     fn every_workgroup_fits_the_guaranteed_limits() {
-        assert!(ALL.len() >= 16, "build.rs compiled only {} modules", ALL.len());
+        // One module per .comp, two for a shader with back-end variants: every shader is in ALL.
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
+        let expected: usize = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "comp"))
+            .map(|p| if std::fs::read_to_string(p).unwrap().contains("// trisample: backend-variants") { 2 } else { 1 })
+            .sum();
+        assert_eq!(ALL.len(), expected, "build.rs compiled {} modules", ALL.len());
         for &(name, spirv) in ALL {
             let [x, y, z] = reflect_local_size(spirv).unwrap_or_else(|e| panic!("{name}: {e}"));
             assert!(x <= 128 && y <= 128 && z <= 64 && x * y * z <= 128 && x * y * z >= 1, "{name}: {x}x{y}x{z}");

@@ -309,7 +309,8 @@ fn malformed_scene_files_are_clear_errors_in_render_and_scene_info() {
         assert_fails(&["scene-info", s(&path)], 1, &needles);
         // Rejected before any GPU work: with no Vulkan driver to be found, the file's error is
         // still the one reported (opening a device first would fail with "no device" instead).
-        let no_driver = [("VK_DRIVER_FILES", Some("/nonexistent/icd.json")), ("VK_ICD_FILENAMES", None)];
+        let mut no_driver: Vec<(&str, Option<&str>)> = LOADER_VARS.iter().map(|v| (*v, None)).collect();
+        no_driver.push(("VK_DRIVER_FILES", Some("/nonexistent/icd.json")));
         let render = ["render", "--backend", "bvh", "--scene", s(&path), "--out", s(&out)];
         assert_fails_env(&render, &no_driver, 1, &needles);
         assert!(!out.exists(), "{}: no image written", case.name);

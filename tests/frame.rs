@@ -242,7 +242,7 @@ fn finishing_a_frame_does_not_wait_for_the_next() {
     let mut r = renderer(BackendChoice::Bvh, cornell_box());
     let s = RenderSettings { width: 64, height: 64, ..Default::default() };
     r.render(&s).unwrap();
-    let gate = std::sync::Arc::new(r.gpu().create_host_gate("test.next_frame_gate").unwrap());
+    let gate = r.gpu().create_host_gate("test.next_frame_gate").unwrap();
     let (done, wait) = std::sync::mpsc::channel::<()>();
     let watchdog = {
         let gate = gate.clone();

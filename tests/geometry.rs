@@ -1,5 +1,5 @@
 //! Geometry-aware decisions (`--metric geometry|both`): the GPU decision pass against
-//! its host twin (sampling/geometry.rs) and against the definition on hand-made hits, the hits
+//! its host twin (oracles/geometry.rs) and against the definition on hand-made hits, the hits
 //! refinement hands down to interpolated coarse samples, and a silhouette only geometry can see.
 
 mod common;

@@ -132,19 +132,6 @@ fn a_light_less_file_gets_the_default_rig_and_a_framing_camera() {
     }
 }
 
-/// Where a world point lands on the screen, in pixels (unclamped; common::project's model).
-fn screen_position(scene: &Scene, width: u32, height: u32, p: Vec3) -> (f32, f32) {
-    let c = &scene.camera;
-    let forward = (c.target - c.eye).normalize();
-    let right = forward.cross(c.up).normalize();
-    let up = right.cross(forward);
-    let tan_half = (c.fov_y_deg.to_radians() * 0.5).tan();
-    let d = p - c.eye;
-    let z = d.dot(forward);
-    let ndc = (d.dot(right) / (z * tan_half * width as f32 / height as f32), d.dot(up) / (z * tan_half));
-    ((ndc.0 + 1.0) * 0.5 * width as f32, (1.0 - ndc.1) * 0.5 * height as f32)
-}
-
 fn load(path: &std::path::Path) -> Loaded {
     load_scene_with(path, &LoadOptions::default()).unwrap_or_else(|e| panic!("{e:#}"))
 }

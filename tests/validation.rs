@@ -38,8 +38,11 @@ fn the_tests_renderer_guard_fails_on_a_message() {
 #[test]
 fn the_self_test_without_the_layer_is_refused() {
     let desc = GpuDesc { validation_self_test: true, ..Default::default() };
-    let err = Gpu::new(&desc).err().expect("refused").to_string();
-    assert!(err.contains("needs --validate"), "{err}");
+    let err = Gpu::new(&desc).err().expect("refused");
+    // The library names the setting, the command line the flag.
+    let (said, cli) = (err.to_string(), trisample::cli::describe_error(&err));
+    assert!(said.starts_with("validation: off, but the validation self-test"), "{said}");
+    assert!(cli.starts_with("--validate: off, but the validation self-test"), "{cli}");
 }
 
 fn trisample(args: &[&str], self_test: bool) -> Output {

@@ -44,8 +44,9 @@ fn twin(image: &Rgba8Image, state: &[u32], fine: [u32; 2], ss: u32) -> Vec<[u8; 
 
 /// The view of a captured frame against the twin over the same frame's image and states. A
 /// channel may differ by one step: the GPU may evaluate the mix in another order or fused, which
-/// moves a value by an ulp or so, and packUnorm rounds it; a wrong share moves it by at least
-/// 0.8 × 255 / S² ≈ 51 steps (S = 2), a wrong grey by several.
+/// moves a value by an ulp or so, and packUnorm rounds it; one sample's share more or less moves
+/// a channel by 0.8 × 255 / S² × |tint − grey|, 10 to 50 steps at S = 2 (grey 0.3–0.7), and a
+/// wrong grey moves all three.
 #[test]
 fn the_view_tints_each_pixel_by_its_share_of_traced_samples_as_the_twin_does() {
     let mut r = renderer(BackendChoice::Bvh, cornell_box());
@@ -81,5 +82,8 @@ fn a_frame_that_does_not_refine_is_refused_by_name() {
     let Err(err) = r.render(&RenderSettings { sampling: ssaa, view: View::Traced, ..s }) else {
         panic!("an ssaa frame rendered the traced-samples view")
     };
-    assert!(format!("{err:#}").contains("traced-samples view needs a frame that refines"), "{err:#}");
+    assert!(
+        format!("{err:#}").starts_with("view traced: the traced-samples view needs a frame that refines"),
+        "{err:#}"
+    );
 }

@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 pub use super::csv::{num, opt_num};
-pub use crate::json_number::{f32_finite_or_string, finite_or_string};
+pub use crate::json_number::{f32_finite_or_string, f32s_finite_or_string, finite_or_string};
 
 pub fn table(runs: &[RunResult]) -> String {
     let mut out = String::new();
@@ -35,20 +35,6 @@ pub fn table(runs: &[RunResult]) -> String {
         );
     }
     out
-}
-
-/// A list of f32 with ∞ as "inf".
-pub fn f32s_finite_or_string<S: serde::Serializer>(v: &[f32], s: S) -> Result<S::Ok, S::Error> {
-    use serde::ser::SerializeSeq;
-    let mut seq = s.serialize_seq(Some(v.len()))?;
-    for &x in v {
-        if x.is_finite() {
-            seq.serialize_element(&x)?;
-        } else {
-            seq.serialize_element(&num(f64::from(x)))?;
-        }
-    }
-    seq.end()
 }
 
 /// The printed equal-quality rows. A row's τ, speedup and ray saving are a render's (the

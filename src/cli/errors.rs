@@ -1,7 +1,7 @@
 //! The library's errors as the command line reports them: an error about a setting
 //! (`setting::SettingError`, in the library's words) names the flag that sets it.
 
-use crate::setting::{Setting, SettingError};
+use crate::setting::{LimitError, Setting, SettingError};
 
 /// The flag that sets `setting`.
 pub fn flag(setting: Setting) -> &'static str {
@@ -15,16 +15,24 @@ pub fn flag(setting: Setting) -> &'static str {
         Setting::Validation => "--validate",
         Setting::CameraPath => "--path",
         Setting::PathFrames => "--path-frames",
+        Setting::ImageSize => "--width/--height",
+        Setting::Supersampling => "--ss",
+        Setting::StripSamples => "--strip-samples",
+        Setting::View => "--view",
     }
 }
 
 /// `{e:#}` (each cause after the one it explains, joined by ": "), with every setting's error
-/// naming its flag.
+/// naming its flag, and every limit's the flags that lower it.
 pub fn describe_error(e: &anyhow::Error) -> String {
     let as_flag = |s: &SettingError| s.describe(flag(s.setting));
     let mut parts: Vec<String> = e
         .chain()
-        .map(|cause| cause.downcast_ref::<SettingError>().map_or_else(|| cause.to_string(), as_flag))
+        .map(|cause| match (cause.downcast_ref::<SettingError>(), cause.downcast_ref::<LimitError>()) {
+            (Some(s), _) => as_flag(s),
+            (_, Some(l)) => l.describe(flag),
+            _ => cause.to_string(),
+        })
         .collect();
     // A setting's error given as context is the outermost cause, which the chain shows only as
     // its message.
@@ -53,6 +61,8 @@ mod tests {
         assert_eq!(describe_error(&wrapped), "frame 3: --bounces 65: at most 64");
         let as_context = Err::<(), _>(anyhow::anyhow!("no such file")).context(bounces()).unwrap_err();
         assert_eq!(describe_error(&as_context), "--bounces 65: at most 64: no such file");
+        let limit: anyhow::Error = LimitError::new("too big", &[Setting::ImageSize, Setting::Supersampling]).into();
+        assert_eq!(describe_error(&limit), "too big; lower --width/--height or --ss");
         let plain = anyhow::anyhow!("outer").context("more");
         assert_eq!(describe_error(&plain), format!("{plain:#}"));
     }

@@ -37,6 +37,8 @@ pub struct FrameSlot {
     stamps: Option<Buffer>,
     passes: Vec<String>,
     kept: Vec<Box<dyn std::any::Any>>,
+    /// The gate a pending submission waits on (`submit_frame_gated`), held until it finishes.
+    gate: Option<Arc<HostGate>>,
     pending: bool,
     name: String,
     pool: vk::CommandPool,
@@ -55,6 +57,10 @@ impl Drop for FrameSlot {
         let dev = &self.shared.device;
         unsafe {
             if self.pending && !self.shared.is_lost() {
+                // A frame still held back would never finish: let it.
+                if let Some(g) = &self.gate {
+                    let _ = g.open();
+                }
                 let _ = dev.wait_for_fences(&[self.fence], true, u64::MAX);
             }
             dev.destroy_fence(self.fence, None);
@@ -99,6 +105,7 @@ impl Gpu {
             stamps: None,
             passes: Vec::new(),
             kept: Vec::new(),
+            gate: None,
             pending: false,
             name: name.to_string(),
             pool: self.command_pool,
@@ -162,7 +169,7 @@ impl Gpu {
         &self,
         mut rec: Recorder<'_>,
         present: Option<&PresentTarget>,
-        gate: Option<&HostGate>,
+        gate: Option<&Arc<HostGate>>,
     ) -> Result<()> {
         if rec.open {
             bail!("pass '{}' was begun but not ended", rec.slot.passes.last().cloned().unwrap_or_default());
@@ -175,7 +182,7 @@ impl Gpu {
             dev.reset_fences(&[slot.fence]).vk("vkResetFences")?;
         }
         let cmds = [slot.cmd];
-        let waits = Waits::of(present.map(|p| p.acquired), gate);
+        let waits = Waits::of(present.map(|p| p.acquired), gate.map(|g| &**g));
         let signals: Vec<vk::Semaphore> = present.iter().map(|p| p.rendered).collect();
         let mut timeline = vk::TimelineSemaphoreSubmitInfo::default().wait_semaphore_values(&waits.values);
         // Empty arrays stay null: a pointer with a count of 0 is valid but best practices flags it.
@@ -191,6 +198,7 @@ impl Gpu {
         }
         unsafe { dev.queue_submit(self.queue, &[submit], slot.fence) }.vk("vkQueueSubmit")?;
         slot.pending = true;
+        slot.gate = gate.cloned();
         Ok(())
     }
 
@@ -202,6 +210,7 @@ impl Gpu {
         self.wait_fence(slot.fence)?;
         slot.pending = false;
         slot.kept.clear();
+        slot.gate = None;
         if !self.has_timestamps() || slot.passes.is_empty() {
             return Ok(Vec::new());
         }

@@ -187,7 +187,8 @@ impl Gpu {
     pub fn new(desc: &GpuDesc) -> Result<Gpu> {
         let self_test = desc.validation_self_test || env_flag(VALIDATION_SELF_TEST_ENV);
         if self_test && !desc.validate {
-            bail!("the validation self-test ({VALIDATION_SELF_TEST_ENV}) needs --validate: without the layer nothing would count its message");
+            let problem = format!("off, but the validation self-test ({VALIDATION_SELF_TEST_ENV}) needs it: without the layer nothing would count its message");
+            return Err(SettingError::new(Setting::Validation, "", problem).into());
         }
         let entry = load_entry()?;
         let validation = Arc::new(ValidationLog::default());
@@ -465,10 +466,16 @@ fn choose(devices: &[DeviceInfo], sel: &DeviceSelector) -> Result<usize> {
                 Err(SettingError::new(Setting::Device, i, format!("no such device (have {})", listing())).into())
             }
         }
-        DeviceSelector::Name(n) => devices
-            .iter()
-            .position(|d| d.name.to_lowercase().contains(&n.to_lowercase()))
-            .ok_or_else(|| anyhow!("--device '{n}': no device name contains it (have {})", listing())),
+        DeviceSelector::Name(n) => {
+            devices.iter().position(|d| d.name.to_lowercase().contains(&n.to_lowercase())).ok_or_else(|| {
+                SettingError::new(
+                    Setting::Device,
+                    format!("'{n}'"),
+                    format!("no device name contains it (have {})", listing()),
+                )
+                .into()
+            })
+        }
         DeviceSelector::Auto => {
             let rank = |d: &DeviceInfo| {
                 let t = match d.device_type.as_str() {

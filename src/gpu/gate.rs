@@ -7,11 +7,15 @@ use super::context::Shared;
 use super::{Gpu, VkContext};
 use anyhow::Result;
 use ash::vk;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-/// Closed until `open`; a submission made with it starts only then.
+/// Closed until `open`; a submission made with it starts only then. The frame slot of a gated
+/// submission holds the gate until that frame has finished (and opens it first if the slot is
+/// dropped with the frame still waiting), so the semaphore never goes while a submission waits.
 pub struct HostGate {
     pub(crate) semaphore: vk::Semaphore,
+    opened: AtomicBool,
     shared: Arc<Shared>,
 }
 
@@ -19,12 +23,12 @@ pub struct HostGate {
 const OPEN: u64 = 1;
 
 impl Gpu {
-    pub fn create_host_gate(&self, name: &str) -> Result<HostGate> {
+    pub fn create_host_gate(&self, name: &str) -> Result<Arc<HostGate>> {
         let mut timeline = vk::SemaphoreTypeCreateInfo::default().semaphore_type(vk::SemaphoreType::TIMELINE);
         let info = vk::SemaphoreCreateInfo::default().push_next(&mut timeline);
         let semaphore = unsafe { self.device().create_semaphore(&info, None) }.vk("vkCreateSemaphore")?;
         self.name(semaphore, name);
-        Ok(HostGate { semaphore, shared: self.shared.clone() })
+        Ok(Arc::new(HostGate { semaphore, opened: AtomicBool::new(false), shared: self.shared.clone() }))
     }
 }
 
@@ -54,26 +58,21 @@ impl Waits {
 }
 
 impl HostGate {
-    /// Lets the submissions waiting on the gate start (from any thread).
+    /// Lets the submissions waiting on the gate start (from any thread; opening it again does
+    /// nothing: a timeline may only be signalled forwards).
     pub fn open(&self) -> Result<()> {
+        if self.opened.swap(true, Ordering::SeqCst) {
+            return Ok(());
+        }
         let signal = vk::SemaphoreSignalInfo::default().semaphore(self.semaphore).value(OPEN);
         unsafe { self.shared.device.signal_semaphore(&signal) }.vk("vkSignalSemaphore")
-    }
-
-    fn is_open(&self) -> bool {
-        unsafe { self.shared.device.get_semaphore_counter_value(self.semaphore) }.is_ok_and(|v| v >= OPEN)
     }
 }
 
 impl Drop for HostGate {
-    /// Opens the gate and lets the device finish what waited on it before the semaphore goes.
+    /// The last holder of a gate is never a pending submission's slot (it lets go only once its
+    /// frame has finished), so nothing waits on the semaphore any more.
     fn drop(&mut self) {
-        unsafe {
-            if !self.is_open() {
-                let _ = self.open();
-            }
-            let _ = self.shared.device.device_wait_idle();
-            self.shared.device.destroy_semaphore(self.semaphore, None);
-        }
+        unsafe { self.shared.device.destroy_semaphore(self.semaphore, None) };
     }
 }

@@ -41,6 +41,7 @@ use passes::{groups, metric_code};
 use pipelines::Pipelines;
 use queue::{FrameQueue, Job};
 use scene_gpu::{upload_scene, SceneBuffers};
+use std::sync::Arc;
 use std::time::Instant;
 use targets::Targets;
 
@@ -200,7 +201,7 @@ impl Renderer {
 
     /// `submit`, the frame held back on the GPU until `gate` opens: lets a test order frames by
     /// what has run rather than by how long it takes.
-    pub fn submit_gated(&mut self, settings: &RenderSettings, readback: Readback, gate: &HostGate) -> Result<()> {
+    pub fn submit_gated(&mut self, settings: &RenderSettings, readback: Readback, gate: &Arc<HostGate>) -> Result<()> {
         self.submit_with(settings, readback, None, false, Some(gate))
     }
 
@@ -269,7 +270,7 @@ impl Renderer {
         readback: Readback,
         present: Option<&PresentTarget>,
         capture: bool,
-        gate: Option<&HostGate>,
+        gate: Option<&Arc<HostGate>>,
     ) -> Result<()> {
         settings.validate()?;
         self.queue.check_room()?;

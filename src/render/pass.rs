@@ -5,72 +5,51 @@
 
 use crate::sampling::Step;
 
-/// What a pass does.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum PassKind {
-    Trace,
-    Decide,
-    Cover,
-    Refine,
-    Remember,
-    Resolve,
-    /// Temporal reuse: every pixel's first hit.
-    PixelHits,
-    /// Temporal reuse: where the reprojected history still holds.
-    HistoryCheck,
-    /// Temporal reuse: the blend with history.
-    Temporal,
-    Fxaa,
-    Upscale,
-    Sharpen,
-    Reconstruct,
-    Mask,
-    Combine,
-    /// A debug view of the finished frame.
-    ShowTraced,
+/// Declares `PassKind` with its timing names and `PassKind::ALL` from one list, so no kind can
+/// be missing from `ALL` (which the module table's test walks).
+macro_rules! pass_kinds {
+    ($($(#[$doc:meta])* $kind:ident => $name:literal,)*) => {
+        /// What a pass does.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub enum PassKind {
+            $($(#[$doc])* $kind,)*
+        }
+
+        impl PassKind {
+            /// Every kind, in declaration order.
+            pub const ALL: &[PassKind] = &[$(PassKind::$kind,)*];
+
+            /// The kind's part of a pass name (JSON `passes[].name`).
+            pub(crate) fn name(self) -> &'static str {
+                match self {
+                    $(PassKind::$kind => $name,)*
+                }
+            }
+        }
+    };
 }
 
-impl PassKind {
-    /// Every kind.
-    pub const ALL: [PassKind; 16] = [
-        PassKind::Trace,
-        PassKind::Decide,
-        PassKind::Cover,
-        PassKind::Refine,
-        PassKind::Remember,
-        PassKind::Resolve,
-        PassKind::PixelHits,
-        PassKind::HistoryCheck,
-        PassKind::Temporal,
-        PassKind::Fxaa,
-        PassKind::Upscale,
-        PassKind::Sharpen,
-        PassKind::Reconstruct,
-        PassKind::Mask,
-        PassKind::Combine,
-        PassKind::ShowTraced,
-    ];
-
-    pub(crate) fn name(self) -> &'static str {
-        match self {
-            PassKind::Trace => "trace",
-            PassKind::Decide => "decide",
-            PassKind::Cover => "cover",
-            PassKind::Refine => "refine",
-            PassKind::Remember => "remember",
-            PassKind::Resolve => "resolve",
-            PassKind::PixelHits => "temporal.hits",
-            PassKind::HistoryCheck => "temporal.check",
-            PassKind::Temporal => "temporal",
-            PassKind::Fxaa => "fxaa",
-            PassKind::Upscale => "upscale",
-            PassKind::Sharpen => "sharpen",
-            PassKind::Reconstruct => "reconstruct",
-            PassKind::Mask => "mask",
-            PassKind::Combine => "combine",
-            PassKind::ShowTraced => "view.traced",
-        }
-    }
+pass_kinds! {
+    Trace => "trace",
+    Decide => "decide",
+    Cover => "cover",
+    Refine => "refine",
+    Remember => "remember",
+    Resolve => "resolve",
+    /// Temporal reuse: every pixel's first hit.
+    PixelHits => "temporal.hits",
+    /// Temporal reuse: where the reprojected history still holds.
+    HistoryCheck => "temporal.check",
+    /// Temporal reuse: the blend with history.
+    Temporal => "temporal",
+    Fxaa => "fxaa",
+    Upscale => "upscale",
+    Sharpen => "sharpen",
+    Reconstruct => "reconstruct",
+    Mask => "mask",
+    Combine => "combine",
+    /// A debug view of the finished frame.
+    ShowTraced => "view.traced",
 }
 
 /// One pass of a frame: its kind and the level whose time it counts towards (none for the
@@ -166,34 +145,6 @@ mod tests {
         assert_eq!(PassId::of(Step::HistoryCheck).name(), "temporal.check");
         assert_eq!(PassId::of(Step::TraceSamples).name(), "trace.level1");
         assert_eq!(PassId::of(Step::Mask).name(), "mask.level1");
-    }
-
-    /// `PassKind::ALL` holds every kind once: the match is exhaustive, so a new kind fails to
-    /// compile here until it has a place in the list.
-    #[test]
-    fn all_lists_every_kind_in_order() {
-        use PassKind as K;
-        let place = |k: PassKind| match k {
-            K::Trace => 0,
-            K::Decide => 1,
-            K::Cover => 2,
-            K::Refine => 3,
-            K::Remember => 4,
-            K::Resolve => 5,
-            K::PixelHits => 6,
-            K::HistoryCheck => 7,
-            K::Temporal => 8,
-            K::Fxaa => 9,
-            K::Upscale => 10,
-            K::Sharpen => 11,
-            K::Reconstruct => 12,
-            K::Mask => 13,
-            K::Combine => 14,
-            K::ShowTraced => 15,
-        };
-        for (i, &k) in PassKind::ALL.iter().enumerate() {
-            assert_eq!(place(k), i, "{k:?}");
-        }
     }
 
     #[test]

@@ -18,6 +18,7 @@ use crate::gpu::{
 use crate::layout::GpuSupportClass;
 use crate::sampling::lattice::SUPPORT_CLASSES;
 use crate::sampling::{bits, memory, FramePlan, Level};
+use crate::setting::{LimitError, Setting};
 use anyhow::{bail, Result};
 
 /// What a level owns on the GPU.
@@ -53,7 +54,7 @@ pub(crate) struct Targets {
     /// SUPPORT_CLASSES support classes a level (`sampling::lattice::support_table`), written at
     /// the start of each frame.
     pub support: Option<Buffer>,
-    /// The baselines' own images, buffers and sets.
+    /// The baselines' own images and buffers.
     pub post: PostTargets,
     /// Temporal reuse's images.
     pub temporal: Option<TemporalTargets>,
@@ -79,7 +80,9 @@ pub(crate) struct Unused {
     pub hits: Image,
 }
 
-/// The shared per-frame resources a trace set binds besides the level's own.
+/// What the pass modules make their sets with besides the targets: the device, the pipelines and
+/// the renderer's resources that outlive a frame shape (scene, acceleration structure, uniforms,
+/// counters, object keys).
 pub(crate) struct Shared<'a> {
     pub gpu: &'a Gpu,
     pub pipelines: &'a Pipelines,
@@ -113,7 +116,8 @@ pub(crate) fn check_limits(plan: &FramePlan, width: u32, height: u32, limits: &D
     let max_side = limits.max_image_dimension_2d;
     let image = |what: String, w: u32, h: u32, texel: u64| -> Result<()> {
         if w > max_side || h > max_side {
-            bail!("{what} is {w}x{h}: more than this device's maxImageDimension2D ({max_side}); lower the image size or the supersampling factor S");
+            let problem = format!("{what} is {w}x{h}: more than this device's maxImageDimension2D ({max_side})");
+            return Err(LimitError::new(problem, &[Setting::ImageSize, Setting::Supersampling]).into());
         }
         let bytes = u64::from(w) * u64::from(h) * texel;
         if bytes > limits.max_memory_allocation_size {
@@ -129,11 +133,8 @@ pub(crate) fn check_limits(plan: &FramePlan, width: u32, height: u32, limits: &D
     for (l, level) in plan.levels.iter().enumerate() {
         // The trace list packs a sample's (i, j) into 16 bits each.
         if level.width > 65536 || level.height > 65536 {
-            bail!(
-                "level {l} is {}x{} samples: at most 65536 a side; lower the supersampling factor S",
-                level.width,
-                level.height
-            );
+            let problem = format!("level {l} is {}x{} samples: at most 65536 a side", level.width, level.height);
+            return Err(LimitError::new(problem, &[Setting::Supersampling]).into());
         }
         if l + 1 < n {
             image(format!("level {l}"), level.width, level.height, 4)?;
@@ -145,7 +146,9 @@ pub(crate) fn check_limits(plan: &FramePlan, width: u32, height: u32, limits: &D
     let buffer = |what: &str, bytes: u64| -> Result<()> {
         let limit = limits.max_storage_buffer_range.min(limits.max_memory_allocation_size);
         if bytes > limit {
-            bail!("the {what} needs {bytes} bytes: more than this device's maxStorageBufferRange / maxMemoryAllocationSize ({limit}); lower the strip's samples, S or the image size");
+            let problem = format!("the {what} needs {bytes} bytes: more than this device's maxStorageBufferRange / maxMemoryAllocationSize ({limit})");
+            let lower = [Setting::StripSamples, Setting::Supersampling, Setting::ImageSize];
+            return Err(LimitError::new(problem, &lower).into());
         }
         Ok(())
     };

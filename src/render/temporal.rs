@@ -76,6 +76,7 @@ impl TemporalTargets {
         })
     }
 
+    /// Bytes of the five images (`sampling::memory`: W·H·68).
     pub fn bytes(&self) -> u64 {
         [&self.hits_now, &self.hits_before, &self.history_now, &self.history_before, &self.frames]
             .iter()
@@ -83,7 +84,6 @@ impl TemporalTargets {
             .sum()
     }
 
-    /// Which pixels keep history, for the decisions (after the pixel hits).
     /// This frame's pixel hits and history become the next frame's (after the blend).
     pub fn keep(&self, rec: &mut Recorder) {
         rec.copy_image(&self.hits_now, &self.hits_before);

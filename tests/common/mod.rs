@@ -85,6 +85,12 @@ pub fn save_for_inspection(img: &Rgba8Image, name: &str) {
 /// The pixel a world point projects to with the scene's camera (the same pinhole model the
 /// shader uses), so tests name regions by what is there rather than by guessed coordinates.
 pub fn project(scene: &Scene, width: u32, height: u32, p: glam::Vec3) -> (u32, u32) {
+    let (x, y) = screen_position(scene, width, height, p);
+    (x.clamp(0.0, width as f32 - 1.0) as u32, y.clamp(0.0, height as f32 - 1.0) as u32)
+}
+
+/// Where a world point lands on the screen, in pixels from the top-left corner (unclamped).
+pub fn screen_position(scene: &Scene, width: u32, height: u32, p: glam::Vec3) -> (f32, f32) {
     let c = &scene.camera;
     let forward = (c.target - c.eye).normalize();
     let right = forward.cross(c.up).normalize();
@@ -95,9 +101,7 @@ pub fn project(scene: &Scene, width: u32, height: u32, p: glam::Vec3) -> (u32, u
     let z = d.dot(forward);
     let ndc_x = d.dot(right) / (z * tan_half * aspect);
     let ndc_y = d.dot(up) / (z * tan_half);
-    let x = (ndc_x + 1.0) * 0.5 * width as f32;
-    let y = (1.0 - ndc_y) * 0.5 * height as f32;
-    (x.clamp(0.0, width as f32 - 1.0) as u32, y.clamp(0.0, height as f32 - 1.0) as u32)
+    ((ndc_x + 1.0) * 0.5 * width as f32, (1.0 - ndc_y) * 0.5 * height as f32)
 }
 
 /// Mean colour of the pixels around the projection of a world point (a (2r+1)² window).

@@ -3,7 +3,7 @@
 //! every decided level (a descriptor set, no memory), so coverage needs no targets of its own and
 //! does not change a frame's shape.
 
-use super::{begin, block_map_of, max_groups_x, not_mine, FrameContext, PassModule};
+use super::{block_map_of, max_groups_x, not_mine, FrameContext, Groups, PassModule};
 use crate::gpu::{Binding, Recorder};
 use crate::layout::CoverPush;
 use crate::render::pass::PassKind;
@@ -54,11 +54,8 @@ fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
         fine_blocks,
         ..Default::default()
     };
-    let (pipeline, set) = (f.pipeline(PassKind::Cover)?, f.set(PassKind::Cover, level)?);
-    begin(rec, step)?;
-    let groups = triangle_groups(f.triangle_count, max_groups_x(rec));
-    rec.dispatch(pipeline, set, bytemuck::bytes_of(&push), groups);
-    Ok(())
+    let groups = Groups::Grid(triangle_groups(f.triangle_count, max_groups_x(rec)));
+    f.dispatch(rec, step, (PassKind::Cover, level), bytemuck::bytes_of(&push), groups)
 }
 
 /// Workgroups of 64 for one invocation a triangle: along x up to the device's limit, then rows of

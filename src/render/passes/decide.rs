@@ -3,7 +3,7 @@
 //! copy that remembers a level's flags for the next frame's decision. One set for each level a
 //! finer one is decided from.
 
-use super::{begin, block_map_of, groups, not_mine, FrameContext, PassModule};
+use super::{begin, block_map_of, groups, not_mine, FrameContext, Groups, PassModule};
 use crate::gpu::{Binding, Recorder};
 use crate::layout::{DecidePush, METRIC_BOTH, METRIC_COLOUR, METRIC_GEOMETRY};
 use crate::render::pass::PassKind;
@@ -81,10 +81,8 @@ fn decide(rec: &mut Recorder, f: &FrameContext, step: Step, level: usize) -> Res
         reach,
         fine_blocks,
     };
-    let (pipeline, set) = (f.pipeline(PassKind::Decide)?, f.set(PassKind::Decide, level)?);
-    begin(rec, step)?;
-    rec.dispatch(pipeline, set, bytemuck::bytes_of(&push), groups(lv.width, lv.height));
-    Ok(())
+    let groups = Groups::Grid(groups(lv.width, lv.height));
+    f.dispatch(rec, step, (PassKind::Decide, level), bytemuck::bytes_of(&push), groups)
 }
 
 /// `level`'s flags kept for the next frame's decision (hysteresis).

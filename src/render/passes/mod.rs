@@ -23,7 +23,7 @@ use super::pipelines::{PipelineContext, PipelineEntry, Pipelines};
 use super::sets::{SetKey, Sets};
 use super::targets::{Shared, Targets};
 use super::RenderSettings;
-use crate::gpu::{Buffer, ComputePipeline, DescriptorSet, Recorder};
+use crate::gpu::{Buffer, Recorder};
 use crate::layout::{FrameUniforms, GpuSupportClass, TemporalPush};
 use crate::sampling::lattice::{reach, support_table, SUPPORT_CLASSES};
 use crate::sampling::{bits, FramePlan, Step};
@@ -127,13 +127,30 @@ fn record_step(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
     (module_of(PassId::of(step).kind)?.record)(rec, f, step)
 }
 
-impl<'a> FrameContext<'a> {
-    fn pipeline(&self, kind: PassKind) -> Result<&'a ComputePipeline> {
-        self.pipelines.get(kind)
-    }
+/// The workgroups a pass dispatches: a grid, or the arguments a pass before it wrote (buffer,
+/// byte offset).
+enum Groups<'b> {
+    Grid([u32; 3]),
+    Indirect(&'b Buffer, u64),
+}
 
-    fn set(&self, kind: PassKind, level: usize) -> Result<&'a DescriptorSet> {
-        self.targets.sets.get(SetKey::at(kind, level))
+impl FrameContext<'_> {
+    /// Opens `step`'s pass and dispatches the pipeline of `kind` with its set for `level`.
+    fn dispatch(
+        &self,
+        rec: &mut Recorder,
+        step: Step,
+        (kind, level): (PassKind, usize),
+        push: &[u8],
+        groups: Groups,
+    ) -> Result<()> {
+        let (pipeline, set) = (self.pipelines.get(kind)?, self.targets.sets.get(SetKey::at(kind, level))?);
+        begin(rec, step)?;
+        match groups {
+            Groups::Grid(g) => rec.dispatch(pipeline, set, push, g),
+            Groups::Indirect(args, offset) => rec.dispatch_indirect(pipeline, set, push, args, offset),
+        }
+        Ok(())
     }
 }
 
@@ -190,7 +207,7 @@ mod tests {
     /// falls through.
     #[test]
     fn every_pass_kind_has_exactly_one_module() {
-        for kind in PassKind::ALL {
+        for &kind in PassKind::ALL {
             let claims = MODULES.iter().filter(|m| m.kinds.contains(&kind)).count();
             assert_eq!(claims, 1, "{kind:?} is claimed by {claims} modules");
         }

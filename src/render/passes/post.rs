@@ -3,7 +3,7 @@
 //! compute in the same frame as the paper's methods, timed per pass, its rays counted like any
 //! trace. Their images are `render/post_targets.rs`'; their pipelines and sets are here.
 
-use super::{begin, groups, max_groups_x, not_mine, FrameContext, PassModule};
+use super::{groups, max_groups_x, not_mine, FrameContext, Groups, PassModule};
 use crate::gpu::{Binding, Buffer, Recorder};
 use crate::layout::{DispatchArgs, PostPush};
 use crate::render::pass::PassKind;
@@ -120,7 +120,7 @@ fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
 }
 
 /// The number of supersamples a selective pixel takes (1 for the other baselines).
-fn selective_samples(f: &FrameContext) -> u32 {
+pub(super) fn selective_samples(f: &FrameContext) -> u32 {
     match f.targets.plan.post {
         Post::Selective { samples } => samples,
         _ => 1,
@@ -153,13 +153,11 @@ fn base_push(rec: &Recorder, f: &FrameContext) -> PostPush {
 
 /// A pass with one invocation a screen pixel.
 fn screen_pass(rec: &mut Recorder, f: &FrameContext, step: Step, kind: PassKind, push: &PostPush) -> Result<()> {
-    let (pipeline, set) = (f.pipeline(kind)?, f.set(kind, 0)?);
-    begin(rec, step)?;
-    rec.dispatch(pipeline, set, bytemuck::bytes_of(push), groups(f.settings.width, f.settings.height));
-    Ok(())
+    let groups = Groups::Grid(groups(f.settings.width, f.settings.height));
+    f.dispatch(rec, step, (kind, 0), bytemuck::bytes_of(push), groups)
 }
 
-fn selective_args<'a>(f: &FrameContext<'a>) -> Result<&'a Buffer> {
+pub(super) fn selective_args<'a>(f: &FrameContext<'a>) -> Result<&'a Buffer> {
     f.targets.args.as_ref().context("selective without dispatch arguments")
 }
 
@@ -175,8 +173,5 @@ fn mask(rec: &mut Recorder, f: &FrameContext, push: &PostPush) -> Result<()> {
 
 fn combine(rec: &mut Recorder, f: &FrameContext, push: &PostPush) -> Result<()> {
     let args = selective_args(f)?;
-    let (pipeline, set) = (f.pipeline(K::Combine)?, f.set(K::Combine, 0)?);
-    begin(rec, Step::Combine)?;
-    rec.dispatch_indirect(pipeline, set, bytemuck::bytes_of(push), args, 16);
-    Ok(())
+    f.dispatch(rec, Step::Combine, (K::Combine, 0), bytemuck::bytes_of(push), Groups::Indirect(args, 16))
 }

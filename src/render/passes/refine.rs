@@ -2,7 +2,7 @@
 //! level, marked for tracing (appended to the compacted list), or interpolated from its support,
 //! by the decision rule. One set for each refined level, binding it and the level above it.
 
-use super::{begin, groups, max_groups_x, not_mine, FrameContext, PassModule};
+use super::{groups, max_groups_x, not_mine, FrameContext, Groups, PassModule};
 use crate::gpu::{Binding, DescriptorSet, Recorder};
 use crate::layout::{DispatchArgs, RefinePush, RULE_PARENT, RULE_SUPPORT};
 use crate::render::pass::PassKind;
@@ -84,8 +84,6 @@ fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
         fine_geo: t.levels[level].geo.is_some() as u32,
         lazy: (t.lazy_finest && level == finest) as u32,
     };
-    let (pipeline, set) = (f.pipeline(PassKind::Refine)?, f.set(PassKind::Refine, level)?);
-    begin(rec, step)?;
-    rec.dispatch(pipeline, set, bytemuck::bytes_of(&push), groups(fine.width, rows.count));
-    Ok(())
+    let groups = Groups::Grid(groups(fine.width, rows.count));
+    f.dispatch(rec, step, (PassKind::Refine, level), bytemuck::bytes_of(&push), groups)
 }

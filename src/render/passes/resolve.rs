@@ -2,7 +2,7 @@
 //! mapped back to the square grid), tone-mapped, with the lazy finest level interpolated as it
 //! is read. One set, in frames with a strip.
 
-use super::{begin, groups, not_mine, FrameContext, PassModule};
+use super::{groups, not_mine, FrameContext, Groups, PassModule};
 use crate::gpu::{Binding, Recorder};
 use crate::layout::ResolvePush;
 use crate::render::pass::PassKind;
@@ -68,8 +68,6 @@ fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
         table_base: (finest * SUPPORT_CLASSES) as u32,
         pad0: 0,
     };
-    let (pipeline, set) = (f.pipeline(PassKind::Resolve)?, f.set(PassKind::Resolve, 0)?);
-    begin(rec, step)?;
-    rec.dispatch(pipeline, set, bytemuck::bytes_of(&push), groups(s.width, rows.count));
-    Ok(())
+    let groups = Groups::Grid(groups(s.width, rows.count));
+    f.dispatch(rec, step, (PassKind::Resolve, 0), bytemuck::bytes_of(&push), groups)
 }

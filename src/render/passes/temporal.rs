@@ -2,7 +2,7 @@
 //! reprojected history still holds, and the blend with it, after which this frame's pixel hits
 //! and history become the next frame's. One pipeline and one set, in temporal frames.
 
-use super::{begin, groups, not_mine, FrameContext, PassModule};
+use super::{groups, not_mine, FrameContext, Groups, PassModule};
 use crate::gpu::{Binding, Recorder};
 use crate::layout::{TemporalPush, TEMPORAL_BLEND, TEMPORAL_CHECK};
 use crate::render::pass::PassKind;
@@ -48,9 +48,8 @@ fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
         _ => return not_mine("temporal", step),
     };
     let push = TemporalPush { mode, ..*push };
-    let (pipeline, set) = (f.pipeline(PassKind::Temporal)?, f.set(PassKind::Temporal, 0)?);
-    begin(rec, step)?;
-    rec.dispatch(pipeline, set, bytemuck::bytes_of(&push), groups(push.screen[0], push.screen[1]));
+    let groups = Groups::Grid(groups(push.screen[0], push.screen[1]));
+    f.dispatch(rec, step, (PassKind::Temporal, 0), bytemuck::bytes_of(&push), groups)?;
     rec.barrier();
     if step == Step::Temporal {
         images.keep(rec);

@@ -3,7 +3,7 @@
 //! reuse, and the baselines' traces (the checkerboard's half of the pixels, selective's
 //! supersamples). One pipeline, specialised to the scene's shading features, and one set a level.
 
-use super::{begin, groups, not_mine, FrameContext, PassModule};
+use super::{groups, not_mine, FrameContext, Groups, PassModule};
 use crate::gpu::{Binding, Recorder};
 use crate::layout::*;
 use crate::render::pass::PassKind;
@@ -146,28 +146,20 @@ fn all(rec: &mut Recorder, f: &FrameContext, step: Step, level: usize, rows: Row
     if f.targets.plan.direct {
         to_screen(f, &mut push);
     }
-    let (pipeline, set) = (f.pipeline(PassKind::Trace)?, f.set(PassKind::Trace, level)?);
-    begin(rec, step)?;
-    rec.dispatch(pipeline, set, bytemuck::bytes_of(&push), groups(lv.width, rows.count));
-    Ok(())
+    let groups = Groups::Grid(groups(lv.width, rows.count));
+    f.dispatch(rec, step, (PassKind::Trace, level), bytemuck::bytes_of(&push), groups)
 }
 
 fn marked(rec: &mut Recorder, f: &FrameContext, step: Step, level: usize, rows: Rows) -> Result<()> {
     let lv = &f.targets.plan.levels[level];
-    let (pipeline, set) = (f.pipeline(PassKind::Trace)?, f.set(PassKind::Trace, level)?);
-    begin(rec, step)?;
-    match f.settings.sampling.trace_mode {
+    let (push, groups) = match f.settings.sampling.trace_mode {
         TraceMode::List => {
-            let push = level_push(f, level, TRACE_LIST, rows);
-            let args = f.targets.args.as_ref().context("args")?;
-            rec.dispatch_indirect(pipeline, set, bytemuck::bytes_of(&push), args, 0);
+            let args = f.targets.args.as_ref().context("a refined frame without dispatch arguments")?;
+            (level_push(f, level, TRACE_LIST, rows), Groups::Indirect(args, 0))
         }
-        TraceMode::Flags => {
-            let push = level_push(f, level, TRACE_FLAGS, rows);
-            rec.dispatch(pipeline, set, bytemuck::bytes_of(&push), groups(lv.width, rows.count));
-        }
-    }
-    Ok(())
+        TraceMode::Flags => (level_push(f, level, TRACE_FLAGS, rows), Groups::Grid(groups(lv.width, rows.count))),
+    };
+    f.dispatch(rec, step, (PassKind::Trace, level), bytemuck::bytes_of(&push), groups)
 }
 
 fn pixel_hits(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
@@ -177,10 +169,7 @@ fn pixel_hits(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
     push.counter = f.targets.plan.levels.len() as u32;
     push.record_hits = 0;
     push.write_geo = 0;
-    let (pipeline, set) = (f.pipeline(PassKind::Trace)?, f.set(PassKind::Trace, 0)?);
-    begin(rec, step)?;
-    rec.dispatch(pipeline, set, bytemuck::bytes_of(&push), groups(s.width, s.height));
-    Ok(())
+    f.dispatch(rec, step, (PassKind::Trace, 0), bytemuck::bytes_of(&push), Groups::Grid(groups(s.width, s.height)))
 }
 
 /// checkerboard: the pixels with x + y even, to the screen.
@@ -188,25 +177,17 @@ fn checkerboard(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> 
     let level = f.targets.plan.levels[0];
     let mut push = push(&level, 0, TRACE_CHECKER, Rows::all(level.height), 0);
     to_screen(f, &mut push);
-    let (pipeline, set) = (f.pipeline(PassKind::Trace)?, f.set(PassKind::Trace, 0)?);
-    begin(rec, step)?;
-    rec.dispatch(pipeline, set, bytemuck::bytes_of(&push), groups(level.width, level.height));
-    Ok(())
+    let groups = Groups::Grid(groups(level.width, level.height));
+    f.dispatch(rec, step, (PassKind::Trace, 0), bytemuck::bytes_of(&push), groups)
 }
 
 /// selective: the supersamples of the pixels the mask listed (the list's dispatch arguments).
 fn supersamples(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
     let level = f.targets.plan.levels[0];
     let mut push = push(&level, 1, TRACE_SAMPLES, Rows::all(level.height), 0);
-    push.sample_count = match f.targets.plan.post {
-        Post::Selective { samples } => samples,
-        _ => 1,
-    };
-    let args = f.targets.args.as_ref().context("selective without dispatch arguments")?;
-    let (pipeline, set) = (f.pipeline(PassKind::Trace)?, f.set(PassKind::Trace, 0)?);
-    begin(rec, step)?;
-    rec.dispatch_indirect(pipeline, set, bytemuck::bytes_of(&push), args, 0);
-    Ok(())
+    push.sample_count = super::post::selective_samples(f);
+    let args = super::post::selective_args(f)?;
+    f.dispatch(rec, step, (PassKind::Trace, 0), bytemuck::bytes_of(&push), Groups::Indirect(args, 0))
 }
 
 #[cfg(test)]

@@ -4,7 +4,7 @@
 //! level's traced bits, which every refining frame keeps whole (strips only add to them), so it
 //! works on timed frames, unlike the sample map's capture.
 
-use super::{begin, groups, not_mine, FrameContext, PassModule};
+use super::{groups, not_mine, FrameContext, Groups, PassModule};
 use crate::gpu::{Binding, Recorder};
 use crate::layout::PostPush;
 use crate::render::pass::PassKind;
@@ -44,8 +44,6 @@ fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
         bgra: f.bgra as u32,
         ..Default::default()
     };
-    let (pipeline, set) = (f.pipeline(PassKind::ShowTraced)?, f.set(PassKind::ShowTraced, 0)?);
-    begin(rec, step)?;
-    rec.dispatch(pipeline, set, bytemuck::bytes_of(&push), groups(s.width, s.height));
-    Ok(())
+    let groups = Groups::Grid(groups(s.width, s.height));
+    f.dispatch(rec, step, (PassKind::ShowTraced, 0), bytemuck::bytes_of(&push), groups)
 }
