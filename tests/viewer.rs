@@ -153,6 +153,17 @@ fn view_frames_match_render_with_no_validation_messages() {
         let reference = render_reference(&display, &d.join(format!("render-{backend}.png")), 96, backend, &sampling);
         assert_eq!(differing(&viewed, &reference), 0, "{backend}: the viewer's frame differs from render's");
     }
+    // The traced-samples view in the window (its BGRA swapchain) is render's view too.
+    let shot = d.join("view-traced.png");
+    let mut args =
+        vec!["view", "--validate", "--backend", "bvh", "--width", "96", "--height", "96", "--view", "traced"];
+    args.extend_from_slice(&sampling);
+    args.extend_from_slice(&["--frames", "5", "--screenshot", shot.to_str().unwrap()]);
+    check(&trisample(&display, &args), "view --view traced");
+    let traced = [&sampling[..], &["--view", "traced"]].concat();
+    let reference = render_reference(&display, &d.join("render-traced.png"), 96, "bvh", &traced);
+    assert_eq!(differing(&load(&shot), &reference), 0, "the viewer's traced view differs from render's");
+    assert!(differing(&load(&shot), &load(&d.join("render-bvh.png"))) > 100, "the view is not the image");
 }
 
 /// The hidden `--resize-test` asks the window for 120x72, 64x100 and 80x80 in turn, each once the

@@ -3,6 +3,7 @@
 use super::args::{FrameArgs, PathArgs, SamplingArgs};
 use super::scene::SceneArgs;
 use crate::gpu::DeviceSelector;
+use crate::render::{RenderSettings, View};
 use crate::viewer::ViewConfig;
 use anyhow::Result;
 use clap::Args;
@@ -26,6 +27,10 @@ pub struct ViewArgs {
     /// Sampling at start (1–4 switch the method, + and − τ, [ and ] the levels).
     #[command(flatten)]
     pub sampling: SamplingArgs,
+    /// What the window shows at start: the image, or the traced-samples view (V switches;
+    /// `render --view`).
+    #[arg(long, value_enum, default_value_t = View::Image)]
+    pub view: View,
     /// Quit after this many presented frames.
     #[arg(long)]
     pub frames: Option<u64>,
@@ -45,7 +50,7 @@ pub const VIEW_PATH_FILE_FRAMES: usize = 120;
 
 pub fn view(args: &ViewArgs) -> Result<()> {
     let scene = args.scene.load_scene()?;
-    let mut settings = args.frame.settings(args.sampling.settings()?);
+    let mut settings = RenderSettings { view: args.view, ..args.frame.settings(args.sampling.settings()?) };
     settings.exposure = super::scene::choose_exposure(args.frame.exposure, &scene);
     let path = match args.path.camera_path(&scene.camera, |p| p.period().unwrap_or(VIEW_PATH_FILE_FRAMES))? {
         Some((path, frames)) => Some(path.poses(frames)?),

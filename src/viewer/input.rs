@@ -1,7 +1,7 @@
 //! Keys and mouse mapped onto a pure `ViewState`: the settings of the next frame and the camera,
 //! testable without a window.
 
-use crate::render::RenderSettings;
+use crate::render::{RenderSettings, View};
 use crate::sampling::levels::max_levels;
 use crate::sampling::{Finest, Method, SamplingParams};
 use crate::scene::Camera;
@@ -37,6 +37,8 @@ pub enum ViewKey {
     TogglePath,
     /// T: reuse across frames on or off (`--temporal`).
     ToggleTemporal,
+    /// V: the traced-samples view on or off (frames that refine).
+    ToggleTracedView,
     Screenshot,
     Quit,
 }
@@ -48,8 +50,8 @@ impl ViewKey {
     }
 }
 
-/// The viewer's key bindings: 1–4 methods, +/− τ, [ ] levels, M sample map, B back-end,
-/// P camera path on/off, T temporal reuse on/off, F12 screenshot, Esc quit.
+/// The viewer's key bindings: 1–4 methods, +/− τ, [ ] levels, M sample map, V traced-samples
+/// view, B back-end, P camera path on/off, T temporal reuse on/off, F12 screenshot, Esc quit.
 pub fn map_key(key: &Key) -> Option<ViewKey> {
     match key {
         Key::Named(NamedKey::Escape) => Some(ViewKey::Quit),
@@ -68,6 +70,7 @@ pub fn map_key(key: &Key) -> Option<ViewKey> {
             "b" | "B" => Some(ViewKey::SwitchBackend),
             "p" | "P" => Some(ViewKey::TogglePath),
             "t" | "T" => Some(ViewKey::ToggleTemporal),
+            "v" | "V" => Some(ViewKey::ToggleTracedView),
             _ => None,
         },
         _ => None,
@@ -97,6 +100,8 @@ pub struct ViewState {
     pub exposure: f32,
     /// Show the sample map instead of the image.
     pub overlay: bool,
+    /// Show the traced-samples view (`View::Traced`) on frames that refine.
+    pub traced_view: bool,
     /// The frame size (the swapchain's), which bounds the levels.
     pub size: [u32; 2],
     camera: Camera,
@@ -133,6 +138,7 @@ impl ViewState {
             light_samples: settings.light_samples,
             exposure: settings.exposure,
             overlay: false,
+            traced_view: settings.view == View::Traced,
             size: [settings.width, settings.height],
             camera,
             camera_changed: false,
@@ -188,6 +194,9 @@ impl ViewState {
         // The keys only pick temporal-capable methods with their own finest pattern, step τ
         // within [0, ∞] and clamp L, so the knobs stay valid settings.
         let sampling = params.settings().expect("the viewer's keys keep the sampling valid");
+        // The view needs a frame that refines: on the others the key waits for quad or tri.
+        let refines = sampling.adaptive().is_some_and(|a| a.levels >= 2);
+        let view = if self.traced_view && refines { View::Traced } else { View::Image };
         RenderSettings {
             width: self.size[0],
             height: self.size[1],
@@ -195,7 +204,7 @@ impl ViewState {
             light_samples: self.light_samples,
             exposure: self.exposure,
             sampling,
-            view: crate::render::View::Image,
+            view,
         }
     }
 
@@ -236,6 +245,7 @@ impl ViewState {
             },
             // Every method the number keys pick can reuse history.
             ViewKey::ToggleTemporal => self.sampling.temporal = !self.sampling.temporal,
+            ViewKey::ToggleTracedView => self.traced_view = !self.traced_view,
             ViewKey::Screenshot => return Action::Screenshot,
             ViewKey::Quit => return Action::Quit,
         }
@@ -417,6 +427,13 @@ mod tests {
         assert!(!v.overlay);
         v.key(ViewKey::ToggleOverlay);
         assert!(v.overlay);
+        assert_eq!(map_key(&Key::Character("v".into())), Some(ViewKey::ToggleTracedView));
+        assert_eq!(v.settings().view, View::Image);
+        v.key(ViewKey::ToggleTracedView);
+        assert_eq!(v.settings().view, View::Traced, "a tri frame of 3 levels shows the view");
+        v.key(ViewKey::Method(Method::Ssaa));
+        assert_eq!(v.settings().view, View::Image, "ssaa does not refine: the image");
+        assert!(v.settings().validate().is_ok());
         assert_eq!(v.key(ViewKey::SwitchBackend), Action::SwitchBackend);
         assert_eq!(v.key(ViewKey::Screenshot), Action::Screenshot);
         assert_eq!(v.key(ViewKey::Quit), Action::Quit);

@@ -80,6 +80,9 @@ pub fn title_text(s: &RenderSettings, backend: &str, overlay: bool, stats: Optio
     if overlay {
         t.push_str(" · sample map");
     }
+    if s.view == crate::render::View::Traced {
+        t.push_str(" · traced view");
+    }
     t
 }
 
