@@ -140,10 +140,6 @@ impl RenderSettings {
         if !(self.exposure.is_finite() && self.exposure > 0.0) {
             return Err(SettingError::new(Setting::Exposure, self.exposure, "must be a finite positive number").into());
         }
-        if self.view == View::Traced && self.sampling.adaptive().is_none_or(|a| a.levels < 2) {
-            let problem = "the traced-samples view needs a frame that refines (quad or tri with two levels or more)";
-            return Err(SettingError::new(Setting::View, "traced", problem).into());
-        }
         // Sizes against the device's limits are checked when the frame's images are made
         // (render/targets.rs `check_limits`).
         self.sampling.validate()

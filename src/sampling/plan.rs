@@ -10,7 +10,8 @@
 
 use super::levels::{plan_levels, with_rgss_finest, Level, Pattern};
 use super::{Coverage, Finest, Grid, Lattice, SamplingSettings, Scheme, Upscaler};
-use anyhow::{bail, Result};
+use crate::setting::{Setting, SettingError};
+use anyhow::Result;
 
 /// Rows [first, first + count) of a level, or of the screen.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -180,7 +181,8 @@ impl FramePlan {
     /// since the view reads the finest level's traced bits.
     pub fn show_traced(&mut self) -> Result<()> {
         if self.levels.len() < 2 {
-            bail!("the traced-samples view needs a frame that refines (quad or tri with two levels or more)");
+            let problem = "the traced-samples view needs a frame that refines (quad or tri with two levels or more)";
+            return Err(SettingError::new(Setting::View, "traced", problem).into());
         }
         self.steps.push(Step::ShowTraced);
         Ok(())
