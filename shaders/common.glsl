@@ -154,7 +154,7 @@ struct Counters {
 struct TracePush {
     uvec2 dims;          // samples in x and y at this level
     float spacing;       // h: distance between samples, in screen pixels
-    uint pattern;        // PATTERN_QUAD, PATTERN_TRI (odd rows shifted right by h/2) or PATTERN_RGSS
+    uint pattern;        // PATTERN_QUAD, PATTERN_TRI (odd rows shifted right by h/2), PATTERN_RGSS, PATTERN_NROOKS16
     vec2 origin;         // screen offset of the lattice: sample (i, j) at origin + (i + ½, j + ½)·h
     uint counter;        // which Counters slot this pass adds to
     uint mode;           // TRACE_ALL, TRACE_LIST (compacted, indirect) or TRACE_FLAGS
@@ -173,6 +173,7 @@ struct TracePush {
 #define PATTERN_QUAD 0u
 #define PATTERN_TRI  1u
 #define PATTERN_RGSS 2u
+#define PATTERN_NROOKS16 3u
 
 #define TRACE_ALL     0u
 #define TRACE_LIST    1u
@@ -242,7 +243,7 @@ struct SupportClass {
     uvec2 pad;
 };
 
-#define SUPPORT_CLASSES 8
+#define SUPPORT_CLASSES 16
 
 // Push constants of the refinement pass over the fine level's rows [row0, row0 + rows): each
 // fine sample is reused, appended to the trace list, or interpolated.
@@ -293,7 +294,7 @@ struct ResolvePush {
     uvec2 screen;        // screen pixels
     uvec2 fine;          // samples of the finest level
     uint ss;             // S: finest samples per screen pixel along each axis
-    uint tri;            // 1: the finest level is an offset-row lattice to map back to square
+    uint tri;            // 1: the frame's lattice is offset-row (the coarser level's, lazy supports)
     uint row0;           // first screen row of this dispatch
     uint rows;           // screen rows of this dispatch
     uint store_row0;     // the finest image holds rows from this one on
@@ -304,7 +305,8 @@ struct ResolvePush {
     uint lazy;           // 1: non-traced finest samples are computed here from the coarser level
     uint nested;         // 1: coincident coarse samples are reused (lazy)
     uint table_base;     // the finest level's first SupportClass in the table (lazy)
-    uint pad0;
+    uint pattern;        // the finest level's PATTERN_*: tri maps odd rows back to square, N-rooks
+                         // sums its 16 samples a pixel in the pattern's order
 };
 
 // Push constants of the passes of the methods users pick instead: fxaa, upscale,

@@ -9,13 +9,26 @@
 // positions), sample k = (i mod 2) + 2·(j mod 2) of the pixel.
 const vec2 RGSS_OFFSETS[4] = vec2[4](vec2(-2.0, -6.0), vec2(6.0, -2.0), vec2(-6.0, 2.0), vec2(2.0, 6.0));
 
+vec2 supersample_offset(uint k, uint n);
+
+// The N-rooks 16 sample a finest level at S = 4 holds at cell (c, r) of its pixel's 4×4 cells:
+// sample k sits in cell (k / 4, (k / 4 + k mod 4) mod 4) (g = 5: 5k = 4k + k), one a cell, so
+// k = 4c + ((r − c) mod 4). Host twin: sampling/levels.rs `nrooks16_sample`.
+uint nrooks16_sample(uvec2 cell) {
+    return 4u * cell.x + ((cell.y - cell.x) & 3u);
+}
+
 // Screen position (pixels, origin top-left) of sample (i, j) of a level with spacing h:
 // quad x = (i + ½)·h, tri x = (i + ½ + ½·(j mod 2))·h; y = (j + ½)·h; plus the lattice origin.
-// RGSS (h = ½): four samples per pixel at the rotated-grid offsets.
+// RGSS (h = ½): four samples per pixel at the rotated-grid offsets. N-rooks 16 (h = ¼): sample
+// `nrooks16_sample` of the pixel, summed as selective supersampling sums it (bit-equal positions).
 vec2 sample_position(uvec2 ij, float h, uint pattern, vec2 origin) {
     if (pattern == PATTERN_RGSS) {
         vec2 pixel_centre = vec2(ij / 2u) + 0.5;
         return origin + pixel_centre + RGSS_OFFSETS[(ij.x & 1u) + 2u * (ij.y & 1u)] / 16.0;
+    }
+    if (pattern == PATTERN_NROOKS16) {
+        return origin + (vec2(ij / 4u) + 0.5) + supersample_offset(nrooks16_sample(ij & 3u), 16u);
     }
     float shift = (pattern == PATTERN_TRI && (ij.y & 1u) == 1u) ? 0.5 : 0.0;
     return origin + vec2((float(ij.x) + 0.5 + shift) * h, (float(ij.y) + 0.5) * h);

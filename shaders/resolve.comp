@@ -2,7 +2,8 @@
 // Resolve (docs/ALGORITHM.md §2) of a strip of screen rows, tone map included: the finest level to
 // the screen. A tri level is first mapped to the square grid (even rows copy; odd rows, shifted
 // right by h/2, average the two samples either side of the square position, one-sided at the left
-// edge), then an S×S box filter downsamples to the screen. Sums run in a fixed order so equal
+// edge), then an S×S box filter downsamples to the screen (an N-rooks 16 level: the mean of each
+// pixel's 16 samples). Sums run in a fixed order so equal
 // inputs give bit-equal outputs. Writes the screen's display colour (ACES, sRGB; tonemap.glsl)
 // and, when the frame is asked for it, its linear radiance (level colours are exposure-scaled;
 // the radiance is not). The finest level is lazy where it has a coarser one (pc.lazy): its image
@@ -42,9 +43,29 @@ vec3 fine_sample(int i, int j) {
     return unpack_rgb9e5(imageLoad(fine_color, ivec2(i, j - int(pc.store_row0))).r);
 }
 
+void write_pixel(uvec2 p, vec3 exposed) {
+    if (pc.write_radiance != 0u) imageStore(screen_radiance, ivec2(p), vec4(exposed / pc.exposure, 1.0));
+    imageStore(screen_display, ivec2(p), uvec4(pack_display(display_rgb(exposed, 1.0), pc.bgra != 0u)));
+}
+
+// An N-rooks 16 pixel: its 16 samples summed in the pattern's order, as selective
+// supersampling sums them (combine.comp), so τ = 0 is bit-equal to it.
+vec3 nrooks16_sum(uvec2 p) {
+    vec3 sum = vec3(0.0);
+    for (uint k = 0u; k < 16u; k++) {
+        uvec2 cell = uvec2(k >> 2, ((k >> 2) + (k & 3u)) & 3u);
+        sum += fine_sample(int(p.x * 4u + cell.x), int(p.y * 4u + cell.y));
+    }
+    return sum;
+}
+
 void main() {
     uvec2 p = uvec2(gl_GlobalInvocationID.x, pc.row0 + gl_GlobalInvocationID.y);
     if (p.x >= pc.screen.x || p.y >= pc.screen.y || gl_GlobalInvocationID.y >= pc.rows) return;
+    if (pc.pattern == PATTERN_NROOKS16) {
+        write_pixel(p, nrooks16_sum(p) / 16.0);
+        return;
+    }
     int s = int(pc.ss);
     vec3 sum = vec3(0.0);
     uint n = 0u;
@@ -55,7 +76,7 @@ void main() {
         // square position (sample i sits at (i + 1)·h, the square one at (i + ½)·h; one-sided at
         // the left edge): the sample on the left is carried from the step before, so each
         // finest sample is fetched once (a lazy level computes it).
-        bool shifted = pc.tri != 0u && (j & 1) == 1;
+        bool shifted = pc.pattern == PATTERN_TRI && (j & 1) == 1;
         int i0 = int(p.x) * s;
         vec3 left = shifted && i0 > 0 ? fine_sample(i0 - 1, j) : vec3(0.0);
         for (int a = 0; a < s; a++) {
@@ -67,7 +88,5 @@ void main() {
             n++;
         }
     }
-    vec3 exposed = sum / float(max(n, 1u));
-    if (pc.write_radiance != 0u) imageStore(screen_radiance, ivec2(p), vec4(exposed / pc.exposure, 1.0));
-    imageStore(screen_display, ivec2(p), uvec4(pack_display(display_rgb(exposed, 1.0), pc.bgra != 0u)));
+    write_pixel(p, sum / float(max(n, 1u)));
 }

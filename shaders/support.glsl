@@ -17,7 +17,7 @@ struct FineSupport {
 
 FineSupport fine_support(ivec2 p, uint table_base, uvec2 coarse_dims, bool tri, bool nested) {
     FineSupport s;
-    SupportClass sc = support_table[table_base + uint((p.x & 1) | ((p.y & 3) << 1))];
+    SupportClass sc = support_table[table_base + uint((p.x & 3) | ((p.y & 3) << 2))];
     ivec2 base = p >> 1;
     ivec2 last = ivec2(coarse_dims) - 1;
     s.reused = false;

@@ -335,7 +335,7 @@ pub struct ResolvePush {
     pub lazy: u32,
     pub nested: u32,
     pub table_base: u32,
-    pub pad0: u32,
+    pub pattern: u32,
 }
 
 /// Push constants of the passes of the methods users pick instead (fxaa, upscale, sharpen,
@@ -413,6 +413,6 @@ mod tests {
             seen.insert(name);
         }
         assert_eq!(seen.len(), DEFINES.len(), "DEFINES holds a define common.glsl does not: {DEFINES:?}");
-        assert_eq!((TRACE_ALL, TRACE_PIXEL_HITS, SUPPORT_CLASSES), (0, 5, 8));
+        assert_eq!((TRACE_ALL, TRACE_PIXEL_HITS, SUPPORT_CLASSES), (0, 5, 16));
     }
 }

@@ -235,7 +235,7 @@ fn host_structs_match_glsl() {
             lazy,
             nested,
             table_base,
-            pad0
+            pattern
         ]
     );
 }

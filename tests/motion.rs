@@ -342,8 +342,8 @@ fn bench_path_writes_every_file_and_field() {
         3
     );
     let runs = v["runs"].as_array().unwrap();
-    // classic, ssaa, rgss, quad × 2 τ, quad rgss (the default --finests at S = 2) × 2 τ, tri × 2 τ.
-    assert_eq!(runs.len(), 9);
+    // classic, ssaa, rgss, {quad, tri} × {lattice, rgss (the default --finests at S = 2)} × 2 τ.
+    assert_eq!(runs.len(), 11);
     for (i, r) in runs.iter().enumerate() {
         for key in [
             "method",

@@ -102,13 +102,75 @@ fn tau_zero_equals_full_sampling_at_the_finest_level() {
         let nested = rgss_finest(settings(Method::Quad, 3, 2, 0.0, Rule::Support, Lattice::Nested));
         assert_eq!(traced[1], nested_full_samples(&nested), "nested rgss reuses every coincident coarse ray");
         assert!(traced[1] < traced[0], "{traced:?}");
+        // Tri gets the same finest patterns: its coarse levels keep the offset rows, so fewer
+        // coarse rays land on a pattern's sample (odd rows sit half a spacing off), but τ = 0
+        // still traces every finest position.
+        let n16 = r.render(&selective_everywhere(16)).unwrap();
+        for method in [Method::Quad, Method::Tri] {
+            for lattice in [Lattice::Centred, Lattice::Nested] {
+                let s = rgss_finest(settings(method, 3, 2, 0.0, Rule::Support, lattice));
+                let t = r.render(&s).unwrap();
+                assert_eq!(bits(&t.hdr), bits(&rgss.hdr), "{backend:?} {method:?} {lattice:?}: rgss τ=0 ≠ rgss");
+                assert_eq!(t.stats.samples_traced, nested_or_every(&s, lattice), "{method:?} {lattice:?} rgss");
+                // N-rooks 16 at S = 4: each finest sample at selective's position with its
+                // footprint (¼ pixel), summed in its order (resolve.comp).
+                let s = with_finest(settings(method, 3, 4, 0.0, Rule::Support, lattice), Finest::NRooks16);
+                let t = r.render(&s).unwrap();
+                assert_eq!(bits(&t.hdr), bits(&n16.hdr), "{backend:?} {method:?} {lattice:?}: N-rooks 16 τ=0");
+                assert_eq!(t.stats.samples_traced, nested_or_every(&s, lattice), "{method:?} {lattice:?} N-rooks");
+            }
+        }
         assert_no_validation_messages(&r);
     }
 }
 
-fn rgss_finest(mut s: RenderSettings) -> RenderSettings {
-    s.sampling.adaptive_mut().unwrap().finest = Finest::Rgss;
+/// On a textured scene too: N-rooks 16's finest samples and selective's 16 take the same
+/// footprint (¼ pixel), so τ = 0 equals selective with every pixel flagged; and the footprint is
+/// really applied (the reference's 1/16 changes the stripes' classic frame).
+#[test]
+fn finest_patterns_take_their_samples_footprint_on_textures() {
+    let mut r = renderer(trisample::render::BackendChoice::Bvh, trisample::scene::suite::stripes_scene());
+    let n16 = r.render(&selective_everywhere(16)).unwrap();
+    let s = with_finest(settings(Method::Tri, 3, 4, 0.0, Rule::Support, Lattice::Nested), Finest::NRooks16);
+    assert_eq!(bits(&r.render(&s).unwrap().hdr), bits(&n16.hdr), "tri N-rooks 16 τ=0 on the stripes");
+    let classic = settings(Method::Classic, 1, 1, 0.0, Rule::Parent, Lattice::Centred);
+    let mut fine = classic.clone();
+    fine.sampling.footprint = Some(1.0 / 16.0);
+    let (a, b) = (r.render(&classic).unwrap(), r.render(&fine).unwrap());
+    assert_ne!(a.image, b.image, "a sixteenth-pixel footprint samples a finer mip of the stripes");
+    assert_no_validation_messages(&r);
+}
+
+/// τ = 0's samples: every sample of every level (centred) or `nested_full_samples`.
+fn nested_or_every(s: &RenderSettings, lattice: Lattice) -> u64 {
+    let plan = plan_frame(s.width, s.height, &s.sampling).unwrap();
+    match lattice {
+        Lattice::Nested => nested_full_samples(s),
+        Lattice::Centred => plan.levels.iter().map(|l| l.samples()).sum(),
+    }
+}
+
+/// Selective supersampling with every pixel flagged: full N-rooks (or, at 4, rotated-grid)
+/// supersampling.
+fn selective_everywhere(samples: u32) -> RenderSettings {
+    let mut s = settings(Method::Classic, 1, 1, 0.0, Rule::Parent, Lattice::Centred);
+    let p = SamplingParams {
+        method: Method::Selective,
+        selective_samples: samples,
+        mask_threshold: 0.0,
+        ..SamplingParams::default()
+    };
+    s.sampling = p.settings().unwrap();
     s
+}
+
+fn with_finest(mut s: RenderSettings, finest: Finest) -> RenderSettings {
+    s.sampling.adaptive_mut().unwrap().finest = finest;
+    s
+}
+
+fn rgss_finest(s: RenderSettings) -> RenderSettings {
+    with_finest(s, Finest::Rgss)
 }
 
 #[test]
@@ -139,9 +201,12 @@ fn tau_infinite_shoots_nothing_after_level_0_and_equals_level_0_interpolated_up(
             (Method::Tri, Lattice::Centred, Finest::Lattice),
             (Method::Tri, Lattice::Nested, Finest::Lattice),
             (Method::Quad, Lattice::Nested, Finest::Rgss),
+            (Method::Tri, Lattice::Nested, Finest::Rgss),
+            (Method::Quad, Lattice::Centred, Finest::NRooks16),
+            (Method::Tri, Lattice::Nested, Finest::NRooks16),
         ] {
-            let mut s = settings(method, 3, 2, f32::INFINITY, Rule::Support, lattice);
-            s.sampling.adaptive_mut().unwrap().finest = finest;
+            let ss = finest.ss().unwrap_or(2);
+            let s = with_finest(settings(method, 3, ss, f32::INFINITY, Rule::Support, lattice), finest);
             let (frame, cap) = r.render_captured(&s).unwrap();
             for l in &frame.stats.levels[1..] {
                 assert_eq!((l.traced, l.rays), (0, 0), "{backend:?} {method:?}: level {} shot rays", l.level);
@@ -151,7 +216,7 @@ fn tau_infinite_shoots_nothing_after_level_0_and_equals_level_0_interpolated_up(
             for w in cap.levels.windows(2) {
                 color = refine::interpolate(&w[1].level, &w[0].level, &color, lattice);
             }
-            let screen = resolve::resolve(&cap.levels[2].level, &color, W, H, 2, s.exposure);
+            let screen = resolve::resolve(&cap.levels[2].level, &color, W, H, ss, s.exposure);
             // Same formulas in the same order; only fused multiply-adds on the GPU may round
             // differently: a relative 1e-5 covers that on radiances of order 1.
             for (p, (g, h)) in frame.hdr.iter().zip(&screen).enumerate() {
@@ -221,12 +286,10 @@ fn gpu_refinement_matches_the_host_rule_and_counts_every_ray() {
                     (Lattice::Nested, Finest::Lattice),
                     (Lattice::Centred, Finest::Rgss),
                     (Lattice::Nested, Finest::Rgss),
+                    (Lattice::Nested, Finest::NRooks16),
                 ] {
-                    if method == Method::Tri && finest == Finest::Rgss {
-                        continue;
-                    }
-                    let mut s = settings(method, 3, 2, 0.05, rule, lattice);
-                    s.sampling.adaptive_mut().unwrap().finest = finest;
+                    let ss = finest.ss().unwrap_or(2);
+                    let mut s = with_finest(settings(method, 3, ss, 0.05, rule, lattice), finest);
                     s.light_samples = 0; // diffuse Cornell box: exactly one ray per traced sample
                     let (frame, cap) = r.render_captured(&s).unwrap();
                     let what = format!("{backend:?} {method:?} {rule:?} {lattice:?} {finest:?}");

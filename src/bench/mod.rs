@@ -158,7 +158,7 @@ pub struct BenchSettings {
     pub levels: Vec<u32>,
     pub rules: Vec<Rule>,
     pub lattice: Lattice,
-    /// quad's finest patterns to sweep.
+    /// The finest patterns to sweep (quad and tri; a pattern that holds its own S runs at it).
     pub finests: Vec<Finest>,
     /// Decision metrics to sweep (quad and tri).
     pub metrics: Vec<Metric>,
@@ -190,19 +190,13 @@ impl BenchSettings {
         specs
     }
 
-    /// The adaptive sweep: quad (each finest pattern asked for) and tri, × coverage × metric ×
-    /// rule × L × τ.
+    /// The adaptive sweep: quad and tri × each finest pattern asked for (at the S it holds; the
+    /// lattice at `ss`) × coverage × metric × rule × L × τ.
     fn adaptive_schemes(&self) -> Vec<Scheme> {
-        let mut grids = Vec::new();
-        if self.finests.contains(&Finest::Lattice) {
-            grids.push((Grid::Quad, Finest::Lattice));
-        }
-        if self.ss == 2 && self.finests.contains(&Finest::Rgss) {
-            grids.push((Grid::Quad, Finest::Rgss));
-        }
-        grids.push((Grid::Tri, Finest::Lattice));
+        let grids = [Grid::Quad, Grid::Tri].into_iter().flat_map(|g| self.finests.iter().map(move |&f| (g, f)));
         let mut out = Vec::new();
         for (grid, finest) in grids {
+            let ss = finest.ss().unwrap_or(self.ss);
             for &coverage in &self.coverages {
                 for &metric in &self.metrics {
                     for &rule in &self.rules {
@@ -210,7 +204,7 @@ impl BenchSettings {
                             for &threshold in &self.thresholds {
                                 let a = Adaptive {
                                     grid,
-                                    ss: self.ss,
+                                    ss,
                                     levels,
                                     threshold,
                                     rule,

@@ -40,8 +40,9 @@ pub struct BenchArgs {
     pub lattice: Lattice,
     #[arg(long, value_parser = named(&TraceMode::ALL, TraceMode::name), default_value = TraceMode::List.name())]
     pub trace_mode: TraceMode,
-    /// quad's finest patterns to sweep, comma-separated: lattice, rgss (the rotated grid; --ss 2).
-    /// Default: both at --ss 2, lattice otherwise.
+    /// The finest patterns to sweep for quad and tri, comma-separated: lattice (at --ss), rgss (the
+    /// rotated grid, at S = 2), nrooks16 (N-rooks 16, at S = 4). Default: lattice and rgss at --ss 2,
+    /// lattice otherwise.
     #[arg(long, value_parser = named(&Finest::ALL, Finest::name), value_delimiter = ',')]
     pub finests: Vec<Finest>,
     /// Decision metrics to sweep, comma-separated: colour, geometry, both.
@@ -168,9 +169,6 @@ fn check_bench_flags(a: &BenchArgs) -> Result<()> {
             || a.scene.fov.is_some())
     {
         anyhow::bail!("--suite runs its own scenes with their cameras: add files with --suite-scenes instead of --scene/--camera/--look-from/--look-at/--fov");
-    }
-    if a.finests.contains(&Finest::Rgss) && a.ss != 2 {
-        anyhow::bail!("--finests rgss with --ss {}: the rotated grid is 2×2 samples a pixel (--ss 2)", a.ss);
     }
     if a.thresholds.iter().any(|t| t.is_nan() || *t < 0.0) {
         anyhow::bail!("--thresholds {:?}: every τ must be >= 0 (inf allowed)", a.thresholds);
@@ -435,7 +433,7 @@ fn baselines(a: &BenchArgs) -> Result<crate::bench::Baselines> {
     })
 }
 
-/// `--finests`, or its default: the paper's lattice, and the rotated grid where S = 2 allows it.
+/// `--finests`, or its default: the paper's lattice, and the rotated grid where S = 2.
 fn finests(a: &BenchArgs) -> Vec<Finest> {
     match (a.finests.is_empty(), a.ss) {
         (false, _) => a.finests.clone(),

@@ -1,6 +1,15 @@
 //! Host twin of shaders/resolve.comp: the finest level to the screen's linear radiance.
 
-use crate::sampling::Level;
+use crate::sampling::{Level, Pattern};
+
+/// The order a pixel's S×S samples are summed in: rows then columns, or an N-rooks 16 level's
+/// pattern order (sample k in cell (k / 4, (k / 4 + k mod 4) mod 4)), as selective sums them.
+fn box_order(fine: &Level, ss: u32) -> Vec<(u32, u32)> {
+    if fine.pattern == Pattern::NRooks16 {
+        return (0..16).map(|k| (k >> 2, ((k >> 2) + (k & 3)) & 3)).collect();
+    }
+    (0..ss).flat_map(|b| (0..ss).map(move |a| (a, b))).collect()
+}
 
 /// The finest level to the screen's linear radiance: tri rows mapped to the square grid (odd rows
 /// average the two samples either side, one-sided at the left edge), then an S×S box in a fixed
@@ -19,16 +28,14 @@ pub fn resolve(fine: &Level, color: &[[f32; 4]], width: u32, height: u32, ss: u3
         for x in 0..width {
             let mut sum = [0.0f32; 3];
             let mut n = 0u32;
-            for b in 0..ss {
-                for a in 0..ss {
-                    let (i, j) = (x * ss + a, y * ss + b);
-                    if i < fine.width && j < fine.height {
-                        let s = square(i, j);
-                        for k in 0..3 {
-                            sum[k] += s[k];
-                        }
-                        n += 1;
+            for (a, b) in box_order(fine, ss) {
+                let (i, j) = (x * ss + a, y * ss + b);
+                if i < fine.width && j < fine.height {
+                    let s = square(i, j);
+                    for k in 0..3 {
+                        sum[k] += s[k];
                     }
+                    n += 1;
                 }
             }
             out.push(sum.map(|v| v / n.max(1) as f32 / exposure));

@@ -3,7 +3,7 @@
 //! level. shaders/lattice.glsl is the GPU twin, written to the same formulas in the same order;
 //! tests compare them on random textures.
 
-use super::levels::{Level, Pattern, RGSS_OFFSETS};
+use super::levels::{nrooks16_sample, Level, Pattern, RGSS_OFFSETS};
 
 /// A sample index (i, j) in a level; i along the row.
 pub type Ij = (i32, i32);
@@ -98,6 +98,11 @@ pub fn position(level: &Level, i: i32, j: i32) -> [f32; 2] {
         let centre = [(i >> 1) as f32 + 0.5, (j >> 1) as f32 + 0.5];
         return [level.origin[0] + centre[0] + o[0] / 16.0, level.origin[1] + centre[1] + o[1] / 16.0];
     }
+    if level.pattern == Pattern::NRooks16 {
+        let o = supersample_offset(nrooks16_sample((i & 3) as u32, (j & 3) as u32), 16);
+        let centre = [(i >> 2) as f32 + 0.5, (j >> 2) as f32 + 0.5];
+        return [level.origin[0] + centre[0] + o[0], level.origin[1] + centre[1] + o[1]];
+    }
     let shift = if level.is_tri() && (j & 1) == 1 { 0.5 } else { 0.0 };
     [level.origin[0] + (i as f32 + 0.5 + shift) * level.spacing, level.origin[1] + (j as f32 + 0.5) * level.spacing]
 }
@@ -187,8 +192,9 @@ pub const SUPPORT_CLASSES: usize = crate::layout::SUPPORT_CLASSES as usize;
 
 /// The support of every fine sample of one class, relative to the sample's base coarse sample
 /// (i >> 1, j >> 1): levels are a factor 2 apart and every sample position is dyadic, so the
-/// geometry of `support` repeats with period 2 along rows and 4 across them (the tri lattice
-/// alternates its row shift every coarse row, two fine rows). The refinement pass reads this
+/// geometry of `support` repeats with period 4 along rows and across them (the tri lattice
+/// alternates its row shift every coarse row, two fine rows; the finest patterns repeat every
+/// pixel, 2 or 4 fine samples). The refinement pass reads this
 /// table instead of redoing the float geometry for each sample (shaders/refine.comp).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SupportClass {
@@ -208,7 +214,7 @@ pub struct SupportClass {
 
 /// The class of fine sample (i, j).
 pub fn support_class(i: i32, j: i32) -> usize {
-    ((i & 1) | ((j & 3) << 1)) as usize
+    ((i & 3) | ((j & 3) << 2)) as usize
 }
 
 /// The support table of `fine` refined from `coarse`, derived from `support` and `coincident`
@@ -222,7 +228,7 @@ pub fn support_table(fine: &Level, coarse: &Level) -> [SupportClass; SUPPORT_CLA
     let d = [fine.origin[0] - coarse.origin[0], fine.origin[1] - coarse.origin[1]];
     let f = Level { origin: d, width: 2 * big, height: 2 * big, ..*fine };
     std::array::from_fn(|k| {
-        let (i, j) = (64 + (k as i32 & 1), 64 + (k as i32 >> 1));
+        let (i, j) = (64 + (k as i32 & 3), 64 + (k as i32 >> 2));
         let base = (i >> 1, j >> 1);
         let rel = |(ti, tj): Ij| (ti - base.0, tj - base.1);
         let s = support(&f, &c, i, j);
@@ -329,7 +335,7 @@ impl SupportClass {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sampling::levels::plan_levels;
+    use crate::sampling::levels::{plan_levels, with_finest_pattern};
     use crate::sampling::Lattice;
 
     fn levels(tri: bool, lattice: Lattice) -> Vec<Level> {
@@ -407,7 +413,7 @@ mod tests {
     #[test]
     fn nested_coarse_samples_sit_on_each_pixels_first_rotated_grid_sample() {
         let mut l = plan_levels(13, 9, 2, 3, false, Lattice::Nested).unwrap();
-        super::super::levels::with_rgss_finest(&mut l, Lattice::Nested);
+        with_finest_pattern(&mut l, Pattern::Rgss, Lattice::Nested);
         let (fine, coarse) = (&l[2], &l[1]);
         for j in 0..fine.height as i32 {
             for i in 0..fine.width as i32 {
@@ -421,22 +427,78 @@ mod tests {
         assert_eq!(position(fine, 3, 1), [1.625, 0.875]);
     }
 
-    /// Every shape of level pair: both patterns and lattices, odd and even sizes, 1-wide levels.
+    /// The levels of a frame whose finest level has `finest` (None: its lattice's pattern), or
+    /// None where the pattern needs another S.
+    fn frame_levels(
+        shape: (u32, u32, u32, u32),
+        tri: bool,
+        lattice: Lattice,
+        finest: Option<Pattern>,
+    ) -> Option<Vec<Level>> {
+        let (w, h, ss, n) = shape;
+        let mut l = plan_levels(w, h, ss, n, tri, lattice).ok()?;
+        match finest {
+            None => Some(l),
+            Some(p) if (p == Pattern::Rgss && ss == 2) || (p == Pattern::NRooks16 && ss == 4) => {
+                with_finest_pattern(&mut l, p, lattice);
+                Some(l)
+            }
+            Some(_) => None,
+        }
+    }
+
+    const FINESTS: [Option<Pattern>; 3] = [None, Some(Pattern::Rgss), Some(Pattern::NRooks16)];
+
+    /// Every shape of level pair: both grids and lattices, every finest pattern, odd and even
+    /// sizes, 1-wide levels.
     fn level_pairs() -> Vec<(Level, Level)> {
         let mut pairs = Vec::new();
-        for tri in [false, true] {
-            for lattice in [Lattice::Centred, Lattice::Nested] {
-                for (w, h, ss, n) in
-                    [(13, 9, 2, 3), (7, 5, 1, 3), (33, 17, 4, 4), (9, 31, 2, 2), (1, 3, 2, 2), (6, 6, 1, 3)]
-                {
-                    let Ok(l) = plan_levels(w, h, ss, n, tri, lattice) else { continue };
-                    for k in 1..l.len() {
-                        pairs.push((l[k], l[k - 1]));
-                    }
+        for (tri, lattice, finest) in grids_lattices_finests() {
+            for shape in [(13, 9, 2, 3), (7, 5, 1, 3), (33, 17, 4, 4), (9, 31, 2, 2), (1, 3, 2, 2), (6, 6, 1, 3)] {
+                let Some(l) = frame_levels(shape, tri, lattice, finest) else { continue };
+                for k in 1..l.len() {
+                    pairs.push((l[k], l[k - 1]));
                 }
             }
         }
         pairs
+    }
+
+    fn grids_lattices_finests() -> impl Iterator<Item = (bool, Lattice, Option<Pattern>)> {
+        [false, true].into_iter().flat_map(|tri| {
+            [Lattice::Centred, Lattice::Nested]
+                .into_iter()
+                .flat_map(move |lattice| FINESTS.into_iter().map(move |f| (tri, lattice, f)))
+        })
+    }
+
+    #[test]
+    fn nrooks16_finest_holds_one_sample_a_cell_at_selectives_positions() {
+        for (tri, lattice) in [(false, Lattice::Nested), (true, Lattice::Centred)] {
+            let l = frame_levels((5, 3, 4, 3), tri, lattice, Some(Pattern::NRooks16)).unwrap();
+            let fine = l[2];
+            for (pi, pj) in [(0, 0), (3, 2)] {
+                let mut ks: Vec<u32> = Vec::new();
+                for (c, r) in (0..4).flat_map(|r| (0..4).map(move |c| (c, r))) {
+                    let k = nrooks16_sample(c, r);
+                    let p = position(&fine, 4 * pi + c as i32, 4 * pj + r as i32);
+                    let o = supersample_offset(k, 16);
+                    let expect = [pi as f32 + 0.5 + o[0], pj as f32 + 0.5 + o[1]];
+                    assert_eq!(p, expect, "pixel ({pi},{pj}) cell ({c},{r})");
+                    // Within its cell of the pixel's 4×4.
+                    assert_eq!(((p[0] - pi as f32) * 4.0).floor() as u32, c);
+                    assert_eq!(((p[1] - pj as f32) * 4.0).floor() as u32, r);
+                    ks.push(k);
+                }
+                ks.sort();
+                assert_eq!(ks, (0..16).collect::<Vec<_>>(), "every sample once");
+            }
+        }
+        // Nested: the coarser level's even samples sit on each pixel's sample in cell (0, 0).
+        let l = frame_levels((5, 3, 4, 3), false, Lattice::Nested, Some(Pattern::NRooks16)).unwrap();
+        assert_eq!(coincident(&l[2], &l[1], 4, 8), Some((2, 4)));
+        assert_eq!(coincident(&l[2], &l[1], 2, 0), None, "the pattern's other cells are off the lattice");
+        assert_eq!(coincident(&l[1], &l[0], 2, 4), Some((1, 2)));
     }
 
     #[test]
@@ -468,6 +530,10 @@ mod tests {
     fn every_interpolation_tap_lies_within_one_coarse_spacing() {
         for (fine, coarse) in level_pairs() {
             let h = coarse.spacing;
+            // A lattice's fine sample lies on an edge's midpoint or a triangle's centre, within h
+            // of its taps; a finest pattern's may lie anywhere in the coarse triangle, within its
+            // longest edge of each vertex: the diagonal, √(½² + 1)·h.
+            let reach = if fine.pattern == Pattern::Tri || fine.pattern == Pattern::Quad { 1.0001 } else { 1.1181 };
             for j in 0..fine.height as i32 {
                 for i in 0..fine.width as i32 {
                     let p = position(&fine, i, j);
@@ -476,7 +542,7 @@ mod tests {
                         let q = position(&coarse, ci, cj);
                         let (dx, dy) = ((q[0] - p[0]).abs(), (q[1] - p[1]).abs());
                         let ok =
-                            if coarse.is_tri() { (dx * dx + dy * dy).sqrt() <= h * 1.0001 } else { dx <= h && dy <= h };
+                            if coarse.is_tri() { (dx * dx + dy * dy).sqrt() <= h * reach } else { dx <= h && dy <= h };
                         assert!(
                             ok,
                             "{fine:?} ({i},{j}) at {p:?}: tap ({ci},{cj}) at {q:?} is ({dx}, {dy}) away, spacing {h}"
@@ -489,17 +555,10 @@ mod tests {
 
     #[test]
     fn table_matches_the_float_geometry() {
-        // (tri, rotated-grid finest level)
-        for (tri, rgss) in [(false, false), (true, false), (false, true)] {
-            for lattice in [Lattice::Centred, Lattice::Nested] {
+        for (tri, lattice, finest) in grids_lattices_finests() {
+            {
                 for (w, h, ss, n) in [(13, 9, 2, 3), (7, 5, 1, 2), (33, 17, 4, 4), (9, 31, 2, 2), (1, 3, 2, 2)] {
-                    let Ok(mut l) = plan_levels(w, h, ss, n, tri, lattice) else { continue };
-                    if rgss {
-                        if ss != 2 {
-                            continue;
-                        }
-                        super::super::levels::with_rgss_finest(&mut l, lattice);
-                    }
+                    let Some(mut l) = frame_levels((w, h, ss, n), tri, lattice, finest) else { continue };
                     // The reference's sub-frame offsets, (k + ½)/8 − ¼: dyadic.
                     for offset in [[0.0, 0.0], [0.0625, -0.1875], [0.1875, 0.3125]] {
                         for lv in &mut l {
@@ -513,7 +572,7 @@ mod tests {
                                     let (a, b) =
                                         (support(fine, coarse, i, j), support_from_table(&table, coarse, i, j));
                                     let what = format!(
-                                        "{tri} {lattice:?} {w}x{h} S={ss} L={n} {offset:?} level {k} ({i},{j})"
+                                        "{tri} {lattice:?} {finest:?} {w}x{h} S={ss} L={n} {offset:?} level {k} ({i},{j})"
                                     );
                                     assert_eq!(a.parent, b.parent, "{what}");
                                     for (t, (tap, wt)) in a.taps.iter().enumerate() {

@@ -34,6 +34,10 @@ pub enum Pattern {
     Tri,
     /// Rotated-grid 4× supersampling: four samples per pixel at the standard offsets (h = ½).
     Rgss,
+    /// N-rooks 16 (h = ¼): selective supersampling's 16 positions a pixel, one in each of its
+    /// 4×4 cells (`nrooks16_sample`), so sample (i, j) still names a cell of the S = 4 grid.
+    #[serde(rename = "nrooks16")]
+    NRooks16,
 }
 
 impl Level {
@@ -50,16 +54,24 @@ impl Level {
 /// of a pixel (camera.glsl's RGSS_OFFSETS: the standard 4× MSAA positions).
 pub const RGSS_OFFSETS: [[f32; 2]; 4] = [[-2.0, -6.0], [6.0, -2.0], [-6.0, 2.0], [2.0, 6.0]];
 
-/// A quad frame's finest level on the rotated grid (S = 2, so its sample (i, j) is sample
-/// (i mod 2, j mod 2) of pixel (i/2, j/2)). Nested coarser levels move onto each pixel's first
-/// rotated-grid sample, (−⅛, −⅜) from its centre, so each coarse sample is still a fine one.
-pub fn with_rgss_finest(levels: &mut [Level], lattice: Lattice) {
+/// The N-rooks 16 sample (lattice.glsl `nrooks16_sample`, g = 5) in cell (c, r) of a pixel's
+/// 4×4 cells: sample k lies in cell (k / 4, (k / 4 + k mod 4) mod 4), since 5k = 4k + k.
+pub fn nrooks16_sample(c: u32, r: u32) -> u32 {
+    4 * c + (r.wrapping_sub(c) & 3)
+}
+
+/// A frame's finest level on another pattern than its lattice's: the rotated grid (S = 2) or
+/// N-rooks 16 (S = 4), so sample (i, j) is a sample of pixel (i/S, j/S). Nested coarser levels
+/// move by the step from the lattice's first finest sample to the pattern's, so each coarse sample
+/// that was on the pattern's first sample of a pixel still is (tri keeps its extra left column).
+pub fn with_finest_pattern(levels: &mut [Level], pattern: Pattern, lattice: Lattice) {
     let n = levels.len();
-    levels[n - 1].pattern = Pattern::Rgss;
+    let before = super::lattice::position(&levels[n - 1], 0, 0);
+    levels[n - 1].pattern = pattern;
     if lattice == Lattice::Nested {
-        let first = RGSS_OFFSETS[0].map(|o| 0.5 + o / 16.0);
+        let after = super::lattice::position(&levels[n - 1], 0, 0);
         for l in &mut levels[..n - 1] {
-            l.origin = first.map(|p| p - 0.5 * l.spacing);
+            l.origin = [l.origin[0] + after[0] - before[0], l.origin[1] + after[1] - before[1]];
         }
     }
 }

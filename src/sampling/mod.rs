@@ -87,23 +87,28 @@ pub enum Lattice {
     Nested,
 }
 
-/// The finest level's pattern for quad: the square lattice of the other levels, or the
-/// rotated grid (RGSS, the 4× MSAA positions; S = 2), whose four samples a pixel see the near
-/// horizontal and vertical edges a square grid aliases. Coarser levels stay square; nested ones
-/// sit on each pixel's first rotated-grid sample, so coarse rays are still reused.
+/// The finest level's pattern, for quad and tri: the lattice of the coarser levels; the rotated
+/// grid (RGSS, the 4× MSAA positions; S = 2), whose four samples a pixel see the near horizontal
+/// and vertical edges a square grid aliases; or N-rooks 16 (S = 4), selective supersampling's 16
+/// positions a pixel, one in every row and column of its 16×16 grid and one in each of its 4×4
+/// cells. Coarser levels keep the grid's lattice; nested ones move onto each pixel's first
+/// sample of the pattern, so coarse rays are still reused where they land on it (every
+/// rotated-grid coarse sample of quad; a quarter of the next-coarser level's under N-rooks).
+/// N-rooks 8 is no such pattern: 8 samples a pixel fill no square S×S grid of cells.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Finest {
     Lattice,
     Rgss,
+    #[serde(rename = "nrooks16")]
+    NRooks16,
 }
 
 impl Finest {
-    pub const ALL: [Finest; 2] = [Finest::Lattice, Finest::Rgss];
+    pub const ALL: [Finest; 3] = [Finest::Lattice, Finest::Rgss, Finest::NRooks16];
 
     /// The CLI's default: the rotated grid for quad at S = 2 — the best adaptive configuration on
-    /// every suite scene (docs/performance/quality.md) — and the lattice otherwise (the only
-    /// pattern tri and other S have).
+    /// every suite scene (docs/performance/quality.md) — and the lattice otherwise.
     pub fn default_for(method: Method, ss: u32) -> Finest {
         if method == Method::Quad && ss == 2 {
             Finest::Rgss
@@ -116,6 +121,24 @@ impl Finest {
         match self {
             Finest::Lattice => "lattice",
             Finest::Rgss => "rgss",
+            Finest::NRooks16 => "nrooks16",
+        }
+    }
+
+    /// The finest level's pattern where it is not the lattice's, and the S it holds.
+    pub const fn pattern(self) -> Option<(Pattern, u32)> {
+        match self {
+            Finest::Lattice => None,
+            Finest::Rgss => Some((Pattern::Rgss, 2)),
+            Finest::NRooks16 => Some((Pattern::NRooks16, 4)),
+        }
+    }
+
+    /// The S this pattern needs, if it needs one.
+    pub const fn ss(self) -> Option<u32> {
+        match self.pattern() {
+            Some((_, ss)) => Some(ss),
+            None => None,
         }
     }
 }

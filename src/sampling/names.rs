@@ -16,9 +16,9 @@ impl serde::Serialize for SamplingSettings {
 /// " rgss", " geometry", " cover" …: what tells an adaptive configuration from the default one.
 fn adaptive_parts(a: &Adaptive, sep: char) -> String {
     let mut out = String::new();
-    if a.finest == Finest::Rgss {
+    if a.finest != Finest::Lattice {
         out.push(sep);
-        out.push_str("rgss");
+        out.push_str(a.finest.name());
     }
     if a.metric != Metric::Colour {
         out.push(sep);

@@ -52,6 +52,11 @@ pub struct SamplingParams {
     /// A sub-pixel shift of every sample in screen pixels (not a flag: the reference sets it).
     #[arg(skip)]
     pub offset: [f32; 2],
+    /// Every sample's texture footprint in pixels, where not its own spacing (not a flag: the
+    /// reference sets it).
+    #[arg(skip)]
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub footprint: Option<f32>,
     /// Finest-level samples held in memory at once (the finest level is refined, traced and
     /// resolved in strips of whole screen rows); 0: one screen's worth, W·H.
     #[arg(long, default_value_t = 0)]
@@ -72,8 +77,9 @@ pub struct SamplingParams {
     /// (0 all, inf none).
     #[arg(long, default_value_t = SEL.mask_threshold, allow_negative_numbers = true)]
     pub mask_threshold: f32,
-    /// quad: the finest level's pattern, the square lattice or the rotated grid (rgss; --ss 2).
-    /// Default: rgss for quad at --ss 2 (measured best), lattice otherwise.
+    /// quad, tri: the finest level's pattern — the lattice, the rotated grid (rgss; --ss 2) or
+    /// N-rooks 16 (nrooks16; --ss 4). Default: rgss for quad at --ss 2 (measured best), lattice
+    /// otherwise.
     #[arg(long, value_parser = named(&Finest::ALL, Finest::name))]
     pub finest: Option<Finest>,
     /// quad, tri: what decides refinement — colour contrast, geometric edges (object, normal,
@@ -124,6 +130,7 @@ impl From<&SamplingSettings> for SamplingParams {
             lattice: a.lattice,
             trace_mode: s.trace_mode,
             offset: s.offset,
+            footprint: s.footprint,
             strip_samples: s.strip_samples,
             scale: u.scale,
             upscaler: u.upscaler,
@@ -173,6 +180,7 @@ impl SamplingParams {
             hysteresis: self.hysteresis,
             trace_mode: self.trace_mode,
             offset: self.offset,
+            footprint: self.footprint,
             strip_samples: self.strip_samples,
         };
         s.validate()?;
@@ -226,10 +234,12 @@ impl SamplingParams {
     }
 
     fn check_combinations(&self) -> Result<()> {
-        if self.finest() == Finest::Rgss && !(self.method == Method::Quad && self.ss == 2) {
+        let finest = self.finest();
+        if let Some(ss) = finest.ss().filter(|&ss| ss != self.ss || !self.method.is_adaptive()) {
             bail!(
-                "--finest rgss with --method {} --ss {}: the rotated grid is 2×2 samples a pixel on the square \
-                 grid (--method quad --ss 2)",
+                "--finest {} with --method {} --ss {}: the pattern is {ss}×{ss} samples a pixel of the adaptive \
+                 methods' finest level (--method quad or tri --ss {ss})",
+                finest.name(),
                 self.method.name(),
                 self.ss
             );

@@ -8,8 +8,8 @@
 //! frame's memory follows the screen, not S² (`memory.rs`); the levels above it are at most a
 //! quarter of its size and are kept whole, and are decided on once for all the strips.
 
-use super::levels::{plan_levels, with_rgss_finest, Level, Pattern};
-use super::{Coverage, Finest, Grid, Lattice, SamplingSettings, Scheme, Upscaler};
+use super::levels::{plan_levels, with_finest_pattern, Level, Pattern};
+use super::{Coverage, Grid, Lattice, SamplingSettings, Scheme, Upscaler};
 use crate::setting::{Setting, SettingError};
 use anyhow::Result;
 
@@ -265,8 +265,8 @@ pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<Frame
         }
         Scheme::Adaptive(a) => {
             let mut l = plan_levels(width, height, ss, a.levels, a.grid == Grid::Tri, a.lattice)?;
-            if a.grid == Grid::Quad && a.finest == Finest::Rgss {
-                with_rgss_finest(&mut l, a.lattice);
+            if let Some((pattern, _)) = a.finest.pattern() {
+                with_finest_pattern(&mut l, pattern, a.lattice);
             }
             l
         }

@@ -164,6 +164,9 @@ pub struct SamplingSettings {
     pub trace_mode: TraceMode,
     /// A sub-pixel shift of every sample, in screen pixels (the reference's sub-frames use it).
     pub offset: [f32; 2],
+    /// The texture footprint of every sample, in screen pixels, where it is not the sample's own
+    /// spacing: the reference's sub-frames, each one sample of F×F a pixel, take 1/F.
+    pub footprint: Option<f32>,
     /// Finest-level samples held at once (the strip, `plan.rs`); 0: one screen's worth (W·H).
     pub strip_samples: u64,
 }
@@ -195,6 +198,7 @@ impl SamplingSettings {
             hysteresis: 0.0,
             trace_mode: TraceMode::List,
             offset: [0.0, 0.0],
+            footprint: None,
             strip_samples: 0,
         }
     }
@@ -311,6 +315,9 @@ impl SamplingSettings {
             Scheme::Selective(s) => validate_selective(s)?,
             Scheme::Classic | Scheme::Rgss | Scheme::Fxaa | Scheme::Checkerboard => {}
         }
+        if let Some(f) = self.footprint.filter(|f| !(f.is_finite() && *f > 0.0)) {
+            bail!("texture footprint {f} pixels: it must be a finite number > 0");
+        }
         if self.temporal && !self.method().supports_temporal() {
             bail!(
                 "reuse across frames (temporal) with {}: it is for classic, ssaa, rgss, quad and tri",
@@ -343,13 +350,8 @@ fn validate_adaptive(a: &Adaptive) -> Result<()> {
     if a.levels == 0 {
         bail!("0 levels: at least one level is needed");
     }
-    if a.finest == Finest::Rgss && !(a.grid == Grid::Quad && a.ss == 2) {
-        bail!(
-            "the rotated-grid finest pattern with {} at S = {}: it is 2×2 samples a pixel on the square grid \
-             (quad at S = 2)",
-            a.grid.method().name(),
-            a.ss
-        );
+    if let Some(ss) = a.finest.ss().filter(|&ss| ss != a.ss) {
+        bail!("the {} finest pattern at S = {}: it is {ss}×{ss} samples a pixel (S = {ss})", a.finest.name(), a.ss);
     }
     Ok(())
 }

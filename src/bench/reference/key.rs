@@ -11,7 +11,8 @@ use crate::scene::{Instance, Mesh, Scene, Texture};
 use crate::shaders::Backend;
 
 /// Bumped whenever the reference's pattern or its averaging changes what it renders.
-const REFERENCE_FORMAT: &str = "sheared-quarters-1";
+/// 2: each sample's texture footprint is 1/F pixel (`super::footprint`), not a pixel.
+const REFERENCE_FORMAT: &str = "sheared-quarters-2";
 
 /// FNV-1a, 64-bit: stable across runs and platforms (std's hasher is not).
 struct Fnv(u64);

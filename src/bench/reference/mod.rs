@@ -36,6 +36,15 @@ pub fn frame_settings(s: &RenderSettings) -> RenderSettings {
     RenderSettings { sampling: SamplingSettings::new(Scheme::Classic), ..s.clone() }
 }
 
+/// The texture footprint of a reference sample, one of F×F a pixel: 1/F pixel, as every method's
+/// samples take their own spacing. A classic sub-frame would take a whole pixel, and the reference
+/// would then hold every texture blurred by a pixel before its box: a ruler that favours the
+/// methods whose samples take a pixel's footprint (classic, the old selective supersamples) and
+/// counts detail the finer methods resolve as error.
+pub fn footprint(factor: u32) -> f32 {
+    1.0 / factor as f32
+}
+
 /// The cache key of a reference image.
 pub fn reference_key(r: &Renderer, s: &RenderSettings, factor: u32) -> String {
     key::key(r.scene(), r.backend, &frame_settings(s), factor)
@@ -134,6 +143,7 @@ fn render_reference(r: &mut Renderer, s: &RenderSettings, factor: u32) -> Result
         for p in pattern.quarter(q) {
             let mut sub = base.clone();
             sub.sampling.offset = pattern::sub_frame_offset(p);
+            sub.sampling.footprint = Some(footprint(factor));
             let f = r.render(&sub)?;
             for (acc, px) in sum.iter_mut().zip(&f.hdr) {
                 for k in 0..3 {

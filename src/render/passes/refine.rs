@@ -69,7 +69,8 @@ fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
         coarse_origin: coarse.origin,
         fine_spacing: fine.spacing,
         coarse_spacing: coarse.spacing,
-        tri: fine.is_tri() as u32,
+        // The coarse level's lattice: the supports' (a finest pattern is never offset-row).
+        tri: coarse.is_tri() as u32,
         rule: match s.sampling.adaptive().map_or(Rule::Support, |a| a.rule) {
             Rule::Parent => RULE_PARENT,
             Rule::Support => RULE_SUPPORT,

@@ -55,7 +55,7 @@ fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
         screen: [s.width, s.height],
         fine: [fine.width, fine.height],
         ss: plan.ss,
-        tri: fine.is_tri() as u32,
+        tri: plan.levels[0].is_tri() as u32,
         row0: rows.first,
         rows: rows.count,
         store_row0: rows.first * plan.ss,
@@ -66,7 +66,7 @@ fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
         lazy: t.lazy_finest as u32,
         nested: (s.sampling.lattice() == Lattice::Nested) as u32,
         table_base: (finest * SUPPORT_CLASSES) as u32,
-        pad0: 0,
+        pattern: super::trace::pattern_code(fine.pattern),
     };
     let groups = Groups::Grid(groups(s.width, rows.count));
     f.dispatch(rec, step, (PassKind::Resolve, 0), bytemuck::bytes_of(&push), groups)

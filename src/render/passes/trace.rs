@@ -86,16 +86,21 @@ pub(crate) fn shading_constants(f: &ShadingFeatures, count_traversal: bool) -> [
     ]
 }
 
-pub(super) fn push(level: &Level, index: usize, mode: u32, rows: Rows, store_row0: u32) -> TracePush {
-    let pattern = match level.pattern {
+/// A level's pattern as the shaders name it (PATTERN_*).
+pub(super) fn pattern_code(pattern: Pattern) -> u32 {
+    match pattern {
         Pattern::Quad => PATTERN_QUAD,
         Pattern::Tri => PATTERN_TRI,
         Pattern::Rgss => PATTERN_RGSS,
-    };
+        Pattern::NRooks16 => PATTERN_NROOKS16,
+    }
+}
+
+pub(super) fn push(level: &Level, index: usize, mode: u32, rows: Rows, store_row0: u32) -> TracePush {
     TracePush {
         dims: [level.width, level.height],
         spacing: level.spacing,
-        pattern,
+        pattern: pattern_code(level.pattern),
         origin: level.origin,
         counter: index as u32,
         mode,
@@ -137,6 +142,7 @@ fn level_push(f: &FrameContext, level: usize, mode: u32, rows: Rows) -> TracePus
         // Nested samples may be reused at the finest level: its footprint for textures.
         p.cone_spacing = plan.finest().spacing;
     }
+    p.cone_spacing = f.settings.sampling.footprint.unwrap_or(p.cone_spacing);
     p
 }
 
@@ -176,6 +182,7 @@ fn pixel_hits(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
 fn checkerboard(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
     let level = f.targets.plan.levels[0];
     let mut push = push(&level, 0, TRACE_CHECKER, Rows::all(level.height), 0);
+    push.cone_spacing = f.settings.sampling.footprint.unwrap_or(push.cone_spacing);
     to_screen(f, &mut push);
     let groups = Groups::Grid(groups(level.width, level.height));
     f.dispatch(rec, step, (PassKind::Trace, 0), bytemuck::bytes_of(&push), groups)
@@ -186,6 +193,10 @@ fn supersamples(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> 
     let level = f.targets.plan.levels[0];
     let mut push = push(&level, 1, TRACE_SAMPLES, Rows::all(level.height), 0);
     push.sample_count = super::post::selective_samples(f);
+    // Each of N supersamples a pixel stands for 1/N of it: a footprint of 1/√N pixel, as every
+    // other method's samples take their own spacing (rgss ½, N-rooks 16 ¼, as its finest level).
+    let own = 1.0 / (push.sample_count as f32).sqrt();
+    push.cone_spacing = f.settings.sampling.footprint.unwrap_or(own);
     let args = super::post::selective_args(f)?;
     f.dispatch(rec, step, (PassKind::Trace, 0), bytemuck::bytes_of(&push), Groups::Indirect(args, 0))
 }
