@@ -229,7 +229,7 @@ struct CoverPush {
 #define METRIC_GEOMETRY 1u
 #define METRIC_BOTH     2u
 
-// The support of one class of fine samples (sample (i, j) is class (i & 1) + 2·(j & 3)),
+// The support of one class of fine samples (sample (i, j) is class (i & 3) + 4·(j & 3)),
 // relative to its base coarse sample (i >> 1, j >> 1); src/sampling/lattice.rs `support_table`.
 struct SupportClass {
     ivec4 taps01;        // offsets (di, dj) of taps 0 and 1

@@ -424,7 +424,7 @@ fn bench_path_writes_every_file_and_field() {
     assert_eq!(lines[0], header.join(","));
     assert_eq!(header[..TEMPORAL_CSV_COLUMNS.len()], TEMPORAL_CSV_COLUMNS, "the old columns first, in their order");
     assert_eq!(header[TEMPORAL_CSV_COLUMNS.len()..], KEY_TAIL_COLUMNS, "then the key columns it gained");
-    assert_eq!(lines.len(), 1 + 9);
+    assert_eq!(lines.len(), 1 + 11);
     assert!(lines[1..].iter().all(|l| l.split(',').count() == header.len()));
     let fcsv = std::fs::read_to_string(d.join("temporal_frames.csv")).unwrap();
     let lines: Vec<&str> = fcsv.lines().collect();
@@ -432,7 +432,7 @@ fn bench_path_writes_every_file_and_field() {
     assert_eq!(lines[0], header.join(","));
     assert_eq!(header[..FRAME_CSV_COLUMNS.len()], FRAME_CSV_COLUMNS, "the old columns first, in their order");
     assert_eq!(header[FRAME_CSV_COLUMNS.len()..], KEY_TAIL_COLUMNS, "then the key columns it gained");
-    assert_eq!(lines.len(), 1 + 9 * 3);
+    assert_eq!(lines.len(), 1 + 11 * 3);
     assert!(lines[1..].iter().all(|l| l.split(',').count() == header.len()));
     let files: Vec<&str> = v["files"].as_array().unwrap().iter().map(|f| f.as_str().unwrap()).collect();
     assert!(

@@ -56,7 +56,12 @@ fn every_method() -> Vec<SamplingSettings> {
         }
     }
     p.push(SamplingParams { method: Method::Rgss, ..base() });
-    p.push(SamplingParams { method: Method::Quad, ss: 2, levels: 3, finest: Some(Finest::Rgss), ..base() });
+    for method in [Method::Quad, Method::Tri] {
+        for lattice in [Lattice::Centred, Lattice::Nested] {
+            p.push(SamplingParams { method, ss: 2, levels: 3, lattice, finest: Some(Finest::Rgss), ..base() });
+            p.push(SamplingParams { method, ss: 4, levels: 4, lattice, finest: Some(Finest::NRooks16), ..base() });
+        }
+    }
     p.push(SamplingParams { method: Method::Checkerboard, ..base() });
     p.push(SamplingParams { method: Method::Fxaa, ..base() });
     for n in [4, 8, 16] {

@@ -45,8 +45,10 @@ pub fn traffic(plan: &FramePlan, stats: &FrameStats, width: u32, height: u32) ->
     }
     if plan.steps.iter().any(|s| matches!(s, Step::Resolve { .. })) {
         let ss = f64::from(plan.ss);
-        let tri = plan.finest().is_tri();
-        let visited = px * (ss * ss + if tri { ss / 2.0 } else { 0.0 });
+        // An offset-row finest level fetches one more sample on odd rows; a tri frame's supports
+        // (the coarse lattice's, whatever the finest pattern) have 3 taps.
+        let tri = plan.levels[0].is_tri();
+        let visited = px * (ss * ss + if plan.finest().is_tri() { ss / 2.0 } else { 0.0 });
         read += if lazy {
             let f = &stats.levels[finest];
             let traced_share = f.traced as f64 / (f.samples as f64).max(1.0);

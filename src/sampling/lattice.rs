@@ -186,7 +186,7 @@ fn tri_taps(s: f32, j0: i32, t: f32) -> Vec<(Ij, f32)> {
     }
 }
 
-/// Classes of fine samples whose supports are alike: sample (i, j) is class (i mod 2) + 2·(j mod 4).
+/// Classes of fine samples whose supports are alike: sample (i, j) is class (i mod 4) + 4·(j mod 4).
 /// common.glsl's `SUPPORT_CLASSES` (generated into `crate::layout`), as a length.
 pub const SUPPORT_CLASSES: usize = crate::layout::SUPPORT_CLASSES as usize;
 
@@ -497,6 +497,7 @@ mod tests {
         // Nested: the coarser level's even samples sit on each pixel's sample in cell (0, 0).
         let l = frame_levels((5, 3, 4, 3), false, Lattice::Nested, Some(Pattern::NRooks16)).unwrap();
         assert_eq!(coincident(&l[2], &l[1], 4, 8), Some((2, 4)));
+        assert_eq!(coincident(&l[2], &l[1], 6, 10), Some((3, 5)), "and on its sample in cell (2, 2), half a pixel on");
         assert_eq!(coincident(&l[2], &l[1], 2, 0), None, "the pattern's other cells are off the lattice");
         assert_eq!(coincident(&l[1], &l[0], 2, 4), Some((1, 2)));
     }

@@ -93,7 +93,8 @@ pub enum Lattice {
 /// positions a pixel, one in every row and column of its 16×16 grid and one in each of its 4×4
 /// cells. Coarser levels keep the grid's lattice; nested ones move onto each pixel's first
 /// sample of the pattern, so coarse rays are still reused where they land on it (every
-/// rotated-grid coarse sample of quad; a quarter of the next-coarser level's under N-rooks).
+/// rotated-grid coarse sample of quad; under N-rooks half the next-coarser level's on quad, a
+/// quarter on tri).
 /// N-rooks 8 is no such pattern: 8 samples a pixel fill no square S×S grid of cells.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -107,8 +108,11 @@ pub enum Finest {
 impl Finest {
     pub const ALL: [Finest; 3] = [Finest::Lattice, Finest::Rgss, Finest::NRooks16];
 
-    /// The CLI's default: the rotated grid for quad at S = 2 — the best adaptive configuration on
-    /// every suite scene (docs/performance/quality.md) — and the lattice otherwise.
+    /// The CLI's default: the rotated grid for quad at S = 2 — at rgss's quality quad's best
+    /// pattern on two suite scenes and never far behind, where N-rooks 16 (best on two) costs
+    /// 3.7× rgss's rays on the stripes (docs/performance/quality.md, 2026-12-24) — and the lattice
+    /// otherwise. Tri keeps its lattice by default, though the rotated grid measured better for
+    /// it on four scenes of five.
     pub fn default_for(method: Method, ss: u32) -> Finest {
         if method == Method::Quad && ss == 2 {
             Finest::Rgss

@@ -132,7 +132,7 @@ pub struct RunKey {
     pub upscaler: Option<Upscaler>,
     /// selective: supersamples a flagged pixel (null otherwise).
     pub selective_samples: Option<u32>,
-    /// quad: the finest level's pattern ("lattice" for every other method).
+    /// quad and tri: the finest level's pattern ("lattice" for every other method).
     pub finest: Finest,
     /// quad and tri: what the decision reads ("colour" for every other method).
     pub metric: Metric,
