@@ -124,23 +124,6 @@ fn tau_zero_equals_full_sampling_at_the_finest_level() {
     }
 }
 
-/// On a textured scene too: N-rooks 16's finest samples and selective's 16 take the same
-/// footprint (¼ pixel), so τ = 0 equals selective with every pixel flagged; and the footprint is
-/// really applied (the reference's 1/16 changes the stripes' classic frame).
-#[test]
-fn finest_patterns_take_their_samples_footprint_on_textures() {
-    let mut r = renderer(trisample::render::BackendChoice::Bvh, trisample::scene::suite::stripes_scene());
-    let n16 = r.render(&selective_everywhere(16)).unwrap();
-    let s = with_finest(settings(Method::Tri, 3, 4, 0.0, Rule::Support, Lattice::Nested), Finest::NRooks16);
-    assert_eq!(bits(&r.render(&s).unwrap().hdr), bits(&n16.hdr), "tri N-rooks 16 τ=0 on the stripes");
-    let classic = settings(Method::Classic, 1, 1, 0.0, Rule::Parent, Lattice::Centred);
-    let mut fine = classic.clone();
-    fine.sampling.footprint = Some(1.0 / 16.0);
-    let (a, b) = (r.render(&classic).unwrap(), r.render(&fine).unwrap());
-    assert_ne!(a.image, b.image, "a sixteenth-pixel footprint samples a finer mip of the stripes");
-    assert_no_validation_messages(&r);
-}
-
 /// τ = 0's samples: every sample of every level (centred) or `nested_full_samples`.
 fn nested_or_every(s: &RenderSettings, lattice: Lattice) -> u64 {
     let plan = plan_frame(s.width, s.height, &s.sampling).unwrap();

@@ -392,6 +392,46 @@ fn a_minified_checker_uses_a_coarse_mip_and_matches_uniform_grey() {
     }
 }
 
+/// Every sample takes its own spacing as its texture footprint: N-rooks 16's finest samples and
+/// selective's 16 take ¼ pixel, so on the textured stripes τ = 0 equals selective with every pixel
+/// flagged; and the footprint setting reaches the GPU (the reference's 1/16 changes a classic
+/// frame of the stripes). Here rather than in tests/sampling.rs: scripts/test reruns that file
+/// under GPU-assisted validation, whose Debian 12 layer crashes on texture-array pipelines.
+#[test]
+fn samples_take_their_own_footprint_on_textures() {
+    use trisample::sampling::{Finest, Method, SamplingParams};
+    let mut r = renderer(BackendChoice::Bvh, trisample::scene::suite::stripes_scene());
+    let frame = |p: SamplingParams| RenderSettings {
+        width: 48,
+        height: 40,
+        sampling: p.settings().unwrap(),
+        ..RenderSettings::default()
+    };
+    let selective = SamplingParams {
+        method: Method::Selective,
+        selective_samples: 16,
+        mask_threshold: 0.0,
+        ..SamplingParams::default()
+    };
+    let n16 = r.render(&frame(selective)).unwrap();
+    let tri = SamplingParams {
+        method: Method::Tri,
+        ss: 4,
+        levels: 3,
+        threshold: 0.0,
+        finest: Some(Finest::NRooks16),
+        ..SamplingParams::default()
+    };
+    let t = r.render(&frame(tri)).unwrap();
+    assert!(n16.hdr.iter().zip(&t.hdr).all(|(a, b)| a.map(f32::to_bits) == b.map(f32::to_bits)), "tri N-rooks 16 τ=0");
+    let classic = frame(SamplingParams::default());
+    let mut fine = classic.clone();
+    fine.sampling.footprint = Some(1.0 / 16.0);
+    let (a, b) = (r.render(&classic).unwrap(), r.render(&fine).unwrap());
+    assert_ne!(a.image, b.image, "a sixteenth-pixel footprint samples a finer mip of the stripes");
+    assert_no_validation_messages(&r);
+}
+
 #[test]
 fn texture_errors_name_the_element() {
     let tex = texture("t", 2, |_, _| [255; 3]);
