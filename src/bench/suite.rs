@@ -121,8 +121,9 @@ pub fn write_summary(dir: &Path, summary: &Summary, reports: &[BenchReport]) -> 
     output::write(&dir.join("summary.csv"), &summary::csv(summary))?;
     let panels: Vec<(String, &[super::RunResult])> =
         summary.scenes.iter().zip(reports).map(|(e, r)| (e.name.clone(), r.runs.as_slice())).collect();
+    // S is ssaa's and the lattice's; the rgss and N-rooks 16 finest patterns run at their own.
     let title = format!(
-        "{}x{}, S={}, on {} ({})",
+        "{}x{}, ssaa and lattice S={}, on {} ({})",
         summary.settings.width,
         summary.settings.height,
         summary.settings.ss,
