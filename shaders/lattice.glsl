@@ -18,6 +18,11 @@ uint nrooks16_sample(uvec2 cell) {
     return 4u * cell.x + ((cell.y - cell.x) & 3u);
 }
 
+// Its inverse: the cell of sample k (host twin `nrooks16_cell`).
+uvec2 nrooks16_cell(uint k) {
+    return uvec2(k >> 2, ((k >> 2) + (k & 3u)) & 3u);
+}
+
 // Screen position (pixels, origin top-left) of sample (i, j) of a level with spacing h:
 // quad x = (i + ½)·h, tri x = (i + ½ + ½·(j mod 2))·h; y = (j + ½)·h; plus the lattice origin.
 // RGSS (h = ½): four samples per pixel at the rotated-grid offsets. N-rooks 16 (h = ¼): sample

@@ -53,7 +53,7 @@ void write_pixel(uvec2 p, vec3 exposed) {
 vec3 nrooks16_sum(uvec2 p) {
     vec3 sum = vec3(0.0);
     for (uint k = 0u; k < 16u; k++) {
-        uvec2 cell = uvec2(k >> 2, ((k >> 2) + (k & 3u)) & 3u);
+        uvec2 cell = nrooks16_cell(k);
         sum += fine_sample(int(p.x * 4u + cell.x), int(p.y * 4u + cell.y));
     }
     return sum;

@@ -336,7 +336,7 @@ impl SupportClass {
 mod tests {
     use super::*;
     use crate::sampling::levels::{plan_levels, with_finest_pattern};
-    use crate::sampling::Lattice;
+    use crate::sampling::{Finest, Lattice};
 
     fn levels(tri: bool, lattice: Lattice) -> Vec<Level> {
         plan_levels(13, 9, 2, 3, tri, lattice).unwrap()
@@ -427,27 +427,20 @@ mod tests {
         assert_eq!(position(fine, 3, 1), [1.625, 0.875]);
     }
 
-    /// The levels of a frame whose finest level has `finest` (None: its lattice's pattern), or
-    /// None where the pattern needs another S.
-    fn frame_levels(
-        shape: (u32, u32, u32, u32),
-        tri: bool,
-        lattice: Lattice,
-        finest: Option<Pattern>,
-    ) -> Option<Vec<Level>> {
+    /// The levels of a frame whose finest level has `finest`, or None where the pattern needs
+    /// another S.
+    fn frame_levels(shape: (u32, u32, u32, u32), tri: bool, lattice: Lattice, finest: Finest) -> Option<Vec<Level>> {
         let (w, h, ss, n) = shape;
         let mut l = plan_levels(w, h, ss, n, tri, lattice).ok()?;
-        match finest {
+        match finest.pattern() {
             None => Some(l),
-            Some(p) if (p == Pattern::Rgss && ss == 2) || (p == Pattern::NRooks16 && ss == 4) => {
+            Some((p, s)) if s == ss => {
                 with_finest_pattern(&mut l, p, lattice);
                 Some(l)
             }
             Some(_) => None,
         }
     }
-
-    const FINESTS: [Option<Pattern>; 3] = [None, Some(Pattern::Rgss), Some(Pattern::NRooks16)];
 
     /// Every shape of level pair: both grids and lattices, every finest pattern, odd and even
     /// sizes, 1-wide levels.
@@ -464,18 +457,18 @@ mod tests {
         pairs
     }
 
-    fn grids_lattices_finests() -> impl Iterator<Item = (bool, Lattice, Option<Pattern>)> {
+    fn grids_lattices_finests() -> impl Iterator<Item = (bool, Lattice, Finest)> {
         [false, true].into_iter().flat_map(|tri| {
             [Lattice::Centred, Lattice::Nested]
                 .into_iter()
-                .flat_map(move |lattice| FINESTS.into_iter().map(move |f| (tri, lattice, f)))
+                .flat_map(move |lattice| Finest::ALL.into_iter().map(move |f| (tri, lattice, f)))
         })
     }
 
     #[test]
     fn nrooks16_finest_holds_one_sample_a_cell_at_selectives_positions() {
         for (tri, lattice) in [(false, Lattice::Nested), (true, Lattice::Centred)] {
-            let l = frame_levels((5, 3, 4, 3), tri, lattice, Some(Pattern::NRooks16)).unwrap();
+            let l = frame_levels((5, 3, 4, 3), tri, lattice, Finest::NRooks16).unwrap();
             let fine = l[2];
             for (pi, pj) in [(0, 0), (3, 2)] {
                 let mut ks: Vec<u32> = Vec::new();
@@ -495,7 +488,7 @@ mod tests {
             }
         }
         // Nested: the coarser level's even samples sit on each pixel's sample in cell (0, 0).
-        let l = frame_levels((5, 3, 4, 3), false, Lattice::Nested, Some(Pattern::NRooks16)).unwrap();
+        let l = frame_levels((5, 3, 4, 3), false, Lattice::Nested, Finest::NRooks16).unwrap();
         assert_eq!(coincident(&l[2], &l[1], 4, 8), Some((2, 4)));
         assert_eq!(coincident(&l[2], &l[1], 6, 10), Some((3, 5)), "and on its sample in cell (2, 2), half a pixel on");
         assert_eq!(coincident(&l[2], &l[1], 2, 0), None, "the pattern's other cells are off the lattice");

@@ -60,6 +60,12 @@ pub fn nrooks16_sample(c: u32, r: u32) -> u32 {
     4 * c + (r.wrapping_sub(c) & 3)
 }
 
+/// The cell (c, r) of N-rooks 16 sample k: the inverse of `nrooks16_sample` (lattice.glsl
+/// `nrooks16_cell`), the order a pixel's samples are summed in.
+pub fn nrooks16_cell(k: u32) -> (u32, u32) {
+    (k >> 2, ((k >> 2) + (k & 3)) & 3)
+}
+
 /// A frame's finest level on another pattern than its lattice's: the rotated grid (S = 2) or
 /// N-rooks 16 (S = 4), so sample (i, j) is a sample of pixel (i/S, j/S). Nested coarser levels
 /// move by the step from the lattice's first finest sample to the pattern's, so each coarse sample

@@ -139,11 +139,8 @@ impl Finest {
     }
 
     /// The S this pattern needs, if it needs one.
-    pub const fn ss(self) -> Option<u32> {
-        match self.pattern() {
-            Some((_, ss)) => Some(ss),
-            None => None,
-        }
+    pub fn ss(self) -> Option<u32> {
+        self.pattern().map(|(_, ss)| ss)
     }
 }
 

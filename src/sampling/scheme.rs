@@ -207,6 +207,12 @@ impl SamplingSettings {
         self.scheme.method()
     }
 
+    /// Whether the frame refines: quad or tri with two levels or more, the frames whose plan has
+    /// a finest level below a coarser one (`FramePlan::show_traced`'s rule).
+    pub fn refines(&self) -> bool {
+        self.adaptive().is_some_and(|a| a.levels >= 2)
+    }
+
     pub fn adaptive(&self) -> Option<&Adaptive> {
         match &self.scheme {
             Scheme::Adaptive(a) => Some(a),

@@ -195,8 +195,7 @@ impl ViewState {
         // within [0, ∞] and clamp L, so the knobs stay valid settings.
         let sampling = params.settings().expect("the viewer's keys keep the sampling valid");
         // The view needs a frame that refines: on the others the key waits for quad or tri.
-        let refines = sampling.adaptive().is_some_and(|a| a.levels >= 2);
-        let view = if self.traced_view && refines { View::Traced } else { View::Image };
+        let view = if self.traced_view && sampling.refines() { View::Traced } else { View::Image };
         RenderSettings {
             width: self.size[0],
             height: self.size[1],

@@ -3,7 +3,8 @@
 //!
 //! Keys: 1–4 classic / ssaa / quad / tri, +/− τ (×1.25 / ÷1.25, 0 below a floor), [ ] levels,
 //! M sample-map overlay, V traced-samples view (a GPU pass, so at full frame rate), B back-end
-//! (ray query ↔ BVH), P camera path on/off, T reuse across frames, F12 screenshot, Esc quit. Dragging with the left button orbits the camera around its target; the wheel zooms.
+//! (ray query ↔ BVH), P camera path on/off, T reuse across frames, F12 screenshot, Esc quit.
+//! Dragging with the left button orbits the camera around its target; the wheel zooms.
 //!
 //! With a camera path (`view --path`), presented frame k shows pose k mod N: the path loops
 //! until Esc or `--frames`; P pauses and resumes it, dragging or the wheel pauses it.
