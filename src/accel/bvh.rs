@@ -26,12 +26,15 @@
 //! Range: the edge functions multiply two coordinates relative to the ray origin, so those must
 //! stay well below ~1e19 or the f32 products overflow and the triangle is missed.
 
+mod chunks;
 mod quantize;
 mod sah;
+mod sweep;
 mod traversal;
 mod wide;
 
 use glam::{Vec2, Vec3};
+use rayon::prelude::*;
 
 use crate::layout::GpuTriangle;
 use sah::Aabb;
@@ -149,9 +152,11 @@ impl Bvh {
     /// [`Bvh::gpu_triangles`] with each triangle's `TRI_MASKED` flag (from `flags`, by original
     /// index; missing: 0) in p1.w's bits, for the shader's alpha test.
     pub fn gpu_triangles_flagged(&self, tris: &[[Vec3; 3]], flags: &[u32]) -> Vec<GpuTriangle> {
+        // Exact-size and parallel: 48 MB at a million triangles. `order` indexes `tris` (they
+        // built this tree); a mismatched list gets degenerate triangles, which no ray hits.
         self.order
-            .iter()
-            .filter_map(|&i| tris.get(i as usize).map(|t| (i, t)))
+            .par_iter()
+            .map(|&i| (i, tris.get(i as usize).copied().unwrap_or([Vec3::ZERO; 3])))
             .map(|(i, [p0, p1, p2])| {
                 let masked = flags.get(i as usize).copied().unwrap_or(0) & crate::layout::TRI_MASKED;
                 GpuTriangle {

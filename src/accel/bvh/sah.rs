@@ -4,12 +4,15 @@
 //! 1M triangles, docs/performance/backends.md).
 
 use glam::{Vec3, Vec3A};
+use rayon::prelude::*;
 
+use super::chunks::Chunks;
+use super::sweep::{self, SWEEP_MAX};
 use super::{node, Bvh, BvhNode, MAX_DEPTH, MAX_LEAF, MAX_LEAF_COINCIDENT};
 
 const BINS: usize = 16;
-const COST_TRAVERSAL: f32 = 1.0;
-const COST_INTERSECT: f32 = 1.0;
+pub(super) const COST_TRAVERSAL: f32 = 1.0;
+pub(super) const COST_INTERSECT: f32 = 1.0;
 
 /// An axis-aligned box; `EMPTY` is inverted so that growing it by anything gives that thing.
 /// `Vec3A` (SIMD) because the build spends its time in these unions.
@@ -22,7 +25,7 @@ pub(super) struct Aabb {
 impl Aabb {
     pub(super) const EMPTY: Self = Self { min: Vec3A::splat(f32::MAX), max: Vec3A::splat(-f32::MAX) };
 
-    fn union(self, o: Self) -> Self {
+    pub(super) fn union(self, o: Self) -> Self {
         Self { min: self.min.min(o.min), max: self.max.max(o.max) }
     }
 
@@ -31,7 +34,7 @@ impl Aabb {
     }
 
     /// Half the surface area; 0 for an empty box (which must not reach the SAH as -inf).
-    fn half_area(self) -> f32 {
+    pub(super) fn half_area(self) -> f32 {
         let d = self.max - self.min;
         if d.min_element() < 0.0 {
             return 0.0;
@@ -39,7 +42,7 @@ impl Aabb {
         d.x * d.y + d.y * d.z + d.z * d.x
     }
 
-    fn extent(self, axis: usize) -> f32 {
+    pub(super) fn extent(self, axis: usize) -> f32 {
         self.max[axis] - self.min[axis]
     }
 
@@ -58,13 +61,19 @@ impl Aabb {
 /// A triangle's box and original index: the build partitions these in place, so its passes read
 /// memory sequentially instead of chasing indices.
 #[derive(Clone, Copy, Debug)]
-struct PrimRef {
-    bounds: Aabb,
+pub(super) struct PrimRef {
+    pub(super) bounds: Aabb,
     index: u32,
 }
 
+/// A primitive reference for tests elsewhere in the module.
+#[cfg(test)]
+pub(super) fn prim_ref(bounds: Aabb, index: u32) -> PrimRef {
+    PrimRef { bounds, index }
+}
+
 impl PrimRef {
-    fn centroid(&self) -> Vec3A {
+    pub(super) fn centroid(&self) -> Vec3A {
         (self.bounds.min + self.bounds.max) * 0.5
     }
 }
@@ -125,26 +134,30 @@ fn median_split(prims: &mut [PrimRef], axis: usize, by_centroid: bool) -> Split 
     Split { mid, left: Bounds::of(&prims[..mid]), right: Bounds::of(&prims[mid..]) }
 }
 
-/// Centroid-to-bin mapping along one axis; the binning and the partition use the same one.
+/// Centroid-to-bin mapping on all three axes at once (an axis whose centroids coincide maps
+/// everything to bin 0 and is never chosen); the binning and the partition use the same one.
 struct Binner {
-    axis: usize,
-    origin: f32,
-    scale: f32,
+    origin: Vec3A,
+    scale: Vec3A,
 }
 
 impl Binner {
-    fn new(axis: usize, centroids: Aabb) -> Self {
-        Self {
-            axis,
-            origin: centroids.min[axis],
-            // Slightly under BINS / extent so that the largest centroid lands in the last bin.
-            scale: BINS as f32 * (1.0 - 1e-5) / centroids.extent(axis),
-        }
+    fn new(centroids: Aabb) -> Self {
+        let extent = centroids.max - centroids.min;
+        // Slightly under BINS / extent so that the largest centroid lands in the last bin.
+        Self { origin: centroids.min, scale: Vec3A::splat(BINS as f32 * (1.0 - 1e-5)) / extent }
     }
 
-    fn bin(&self, centroid: Vec3A) -> usize {
-        // A float-to-int `as` saturates (and maps NaN to 0), so this cannot go out of range.
-        (((centroid[self.axis] - self.origin) * self.scale) as usize).min(BINS - 1)
+    /// The centroid's bin on each axis. The clamp (NaN from a flat axis's 0 * inf goes to 0, as
+    /// `max` returns its second operand) keeps the truncating casts in range.
+    fn bins(&self, centroid: Vec3A) -> [usize; 3] {
+        let f = ((centroid - self.origin) * self.scale).max(Vec3A::ZERO).min(Vec3A::splat((BINS - 1) as f32));
+        // Through i32: a float-to-u64 cast needs a branch on x86-64, one to i32 does not.
+        [f.x as i32 as usize, f.y as i32 as usize, f.z as i32 as usize]
+    }
+
+    fn bin(&self, axis: usize, centroid: Vec3A) -> usize {
+        self.bins(centroid)[axis]
     }
 }
 
@@ -190,13 +203,13 @@ fn best_bin_split(bins: &Bins, node_area: f32) -> Option<(usize, f32)> {
 
 /// Moves the primitives of bins below `split_bin` to the front; returns their count and the
 /// centroid boxes of both sides (the bins only track the primitives' boxes).
-fn partition(prims: &mut [PrimRef], binner: &Binner, split_bin: usize) -> (usize, Aabb, Aabb) {
+fn partition(prims: &mut [PrimRef], binner: &Binner, axis: usize, split_bin: usize) -> (usize, Aabb, Aabb) {
     let (mut i, mut j) = (0, prims.len());
     let (mut left, mut right) = (Aabb::EMPTY, Aabb::EMPTY);
     // Each primitive is classified once: a swapped-in one is looked at on the next turn.
     while i < j {
         let c = prims[i].centroid();
-        if binner.bin(c) < split_bin {
+        if binner.bin(axis, c) < split_bin {
             left = left.grow(c);
             i += 1;
         } else {
@@ -209,24 +222,24 @@ fn partition(prims: &mut [PrimRef], binner: &Binner, split_bin: usize) -> (usize
 }
 
 /// The cheapest binned SAH split over every axis with a centroid extent:
-/// (binner, that axis's bins, first right bin, cost).
-fn best_sah_split(prims: &[PrimRef], bounds: &Bounds) -> Option<(Binner, Bins, usize, f32)> {
+/// (binner, axis, that axis's bins, first right bin, cost).
+fn best_sah_split(prims: &[PrimRef], bounds: &Bounds) -> Option<(Binner, usize, Bins, usize, f32)> {
     let c = bounds.centroids;
-    let mut binners: Vec<Binner> = (0..3).filter(|&a| c.extent(a) > 0.0).map(|a| Binner::new(a, c)).collect();
+    let binner = Binner::new(c);
     // One pass bins all axes: the centroid is computed once per primitive.
     let mut all_bins = [[(Aabb::EMPTY, 0usize); BINS]; 3];
     for p in prims {
-        let centroid = p.centroid();
-        for (binner, bins) in binners.iter().zip(all_bins.iter_mut()) {
-            let b = &mut bins[binner.bin(centroid)];
-            *b = (b.0.union(p.bounds), b.1 + 1);
+        for (bins, b) in all_bins.iter_mut().zip(binner.bins(p.centroid())) {
+            let bin = &mut bins[b];
+            *bin = (bin.0.union(p.bounds), bin.1 + 1);
         }
     }
     let node_area = bounds.boxed.half_area();
-    let (k, split_bin, cost) = (0..binners.len())
-        .filter_map(|k| best_bin_split(&all_bins[k], node_area).map(|(i, c)| (k, i, c)))
+    let (axis, split_bin, cost) = (0..3)
+        .filter(|&a| c.extent(a) > 0.0)
+        .filter_map(|a| best_bin_split(&all_bins[a], node_area).map(|(i, c)| (a, i, c)))
         .min_by(|a, b| a.2.total_cmp(&b.2))?;
-    Some((binners.swap_remove(k), all_bins[k], split_bin, cost))
+    Some((binner, axis, all_bins[axis], split_bin, cost))
 }
 
 /// Decides how to split the node of `task` (None: make it a leaf), partitioning its primitives.
@@ -246,14 +259,17 @@ fn choose_split(prims: &mut [PrimRef], task: &Task, max_depth: usize) -> Option<
     if task.depth + 1 + median_levels(n) > max_depth {
         return (n > MAX_LEAF).then(|| median_split(prims, axis, true));
     }
-    let Some((binner, bins, split_bin, cost)) = best_sah_split(prims, &task.bounds) else {
+    if n <= SWEEP_MAX {
+        return sweep_split(prims, &task.bounds);
+    }
+    let Some((binner, split_axis, bins, split_bin, cost)) = best_sah_split(prims, &task.bounds) else {
         return Some(median_split(prims, axis, true));
     };
     let node_area = task.bounds.boxed.half_area();
     if n <= MAX_LEAF && COST_INTERSECT * n as f32 * node_area <= cost {
         return None;
     }
-    let (mid, left_centroids, right_centroids) = partition(prims, &binner, split_bin);
+    let (mid, left_centroids, right_centroids) = partition(prims, &binner, split_axis, split_bin);
     if mid == 0 || mid == n {
         // Cannot happen with consistent binning; a median split is the safe answer anyway.
         return Some(median_split(prims, axis, true));
@@ -264,6 +280,20 @@ fn choose_split(prims: &mut [PrimRef], task: &Task, max_depth: usize) -> Option<
         left: Bounds { boxed: side(0..split_bin), centroids: left_centroids },
         right: Bounds { boxed: side(split_bin..BINS), centroids: right_centroids },
     })
+}
+
+/// [`choose_split`] of a small node, by a sweep (`sweep.rs`).
+fn sweep_split(prims: &mut [PrimRef], bounds: &Bounds) -> Option<Split> {
+    let node_area = bounds.boxed.half_area();
+    let Some(best) = sweep::best_sweep(prims, bounds.centroids, node_area) else {
+        return Some(median_split(prims, bounds.centroids.widest_axis(), true));
+    };
+    if prims.len() <= MAX_LEAF && COST_INTERSECT * prims.len() as f32 * node_area <= best.cost {
+        return None;
+    }
+    sweep::apply(prims, &best);
+    let mid = best.mid;
+    Some(Split { mid, left: Bounds::of(&prims[..mid]), right: Bounds::of(&prims[mid..]) })
 }
 
 /// Builds the BVH of `tris` (at most `u32::MAX - 1` of them; coordinates finite).
@@ -292,7 +322,7 @@ pub(super) fn build_with_limits(tris: &[[Vec3; 3]], max_depth: usize, parallel_m
         return Bvh::empty();
     }
     let mut prims: Vec<PrimRef> = tris
-        .iter()
+        .par_iter()
         .enumerate()
         .map(|(i, [a, b, c])| PrimRef {
             bounds: Aabb { min: a.min(*b).min(*c).into(), max: a.max(*b).max(*c).into() },
@@ -301,7 +331,7 @@ pub(super) fn build_with_limits(tris: &[[Vec3; 3]], max_depth: usize, parallel_m
         .collect();
     let bounds = Bounds::of(&prims);
     let root = Task { start: 0, end: tris.len(), depth: 1, bounds, parent: None };
-    let nodes = subtree(&mut prims, 0, root, &Limits { max_depth, parallel_min });
+    let nodes = subtree(&mut prims, 0, root, &Limits { max_depth, parallel_min }).flatten(relocate);
     Bvh { nodes, order: prims.iter().map(|p| p.index).collect() }
 }
 
@@ -312,13 +342,13 @@ struct Limits {
 }
 
 /// The nodes of the subtree over `prims` (which begin at `offset` in BVH order), depth first with
-/// its root at 0: interior nodes name their right child by its index in the returned list.
-fn subtree(prims: &mut [PrimRef], offset: usize, task: Task, limits: &Limits) -> Vec<BvhNode> {
+/// its root at 0: interior nodes name their right child by its index in the whole list.
+fn subtree(prims: &mut [PrimRef], offset: usize, task: Task, limits: &Limits) -> Chunks<BvhNode> {
     if prims.len() < limits.parallel_min.max(2) {
-        return sequential(prims, offset, task, limits.max_depth);
+        return Chunks::new(sequential(prims, offset, task, limits.max_depth));
     }
     let Some(split) = choose_split(prims, &task, limits.max_depth) else {
-        return vec![node(task.bounds.boxed, offset as u32, prims.len() as u32)];
+        return Chunks::new(vec![node(task.bounds.boxed, offset as u32, prims.len() as u32)]);
     };
     let (l, r) = prims.split_at_mut(split.mid);
     let child = |bounds| Task { start: 0, end: 0, depth: task.depth + 1, bounds, parent: None };
@@ -326,22 +356,17 @@ fn subtree(prims: &mut [PrimRef], offset: usize, task: Task, limits: &Limits) ->
         || subtree(l, offset, Task { end: split.mid, ..child(split.left) }, limits),
         || subtree(r, offset + split.mid, Task { end: r.len(), ..child(split.right) }, limits),
     );
-    let mut nodes = Vec::with_capacity(1 + left.len() + right.len());
-    nodes.push(node(task.bounds.boxed, (1 + left.len()) as u32, 0));
-    append_shifted(&mut nodes, left);
-    append_shifted(&mut nodes, right);
+    let mut nodes = Chunks::new(vec![node(task.bounds.boxed, (1 + left.len()) as u32, 0)]);
+    nodes.append(left);
+    nodes.append(right);
     nodes
 }
 
-/// Appends a subtree's nodes, moving its interior nodes' right-child indices to where it lands.
-fn append_shifted(out: &mut Vec<BvhNode>, sub: Vec<BvhNode>) {
-    let base = out.len() as u32;
-    out.extend(sub.into_iter().map(|mut n| {
-        if n.count == 0 {
-            n.left_or_first += base;
-        }
-        n
-    }));
+/// Moves an interior node's right-child index by `shift` (`Chunks::flatten`).
+fn relocate(n: &mut BvhNode, shift: u32) {
+    if n.count == 0 {
+        n.left_or_first += shift;
+    }
 }
 
 /// [`subtree`] on one thread, with an explicit stack: the left child is popped first, so it lands

@@ -21,6 +21,7 @@
 use glam::Vec3;
 use rayon::prelude::*;
 
+use super::chunks::Chunks;
 use super::quantize::{child_box, quantize};
 use super::traversal::pop_closer;
 use super::traversal::{test_leaf, Best, TraversalRay, Traverse};
@@ -60,7 +61,7 @@ impl Bvh {
                 fill(&mut root_leaf, &[self.slot(0)]);
                 vec![root_leaf]
             }
-            _ => self.subtree(0, 0),
+            _ => self.subtree(0, 0).flatten(relocate),
         };
         WideBvh { nodes, order: self.order.clone() }
     }
@@ -68,21 +69,25 @@ impl Bvh {
     /// The wide subtree of binary interior node `i`, its root at 0 and its words relative to it:
     /// the first `PARALLEL_LEVELS` wide levels collapse their children on separate cores, the
     /// rest in place ([`Bvh::emit`]). Either way the nodes come out in the same depth-first order.
-    fn subtree(&self, i: usize, level: usize) -> Vec<BvhWideNode> {
-        let mut out = vec![empty_node()];
+    fn subtree(&self, i: usize, level: usize) -> Chunks<BvhWideNode> {
         if level >= PARALLEL_LEVELS {
+            let mut out = vec![empty_node()];
             self.emit(i, 0, &mut out);
-            return out;
+            return Chunks::new(out);
         }
         let (mut slots, len) = self.grandchildren(i);
         let interior: Vec<usize> = (0..len).filter(|&k| slots[k].2 & BVH_WIDE_LEAF == 0).collect();
-        let subtrees: Vec<Vec<BvhWideNode>> =
+        let subtrees: Vec<Chunks<BvhWideNode>> =
             interior.par_iter().map(|&k| self.subtree(slots[k].2 as usize, level + 1)).collect();
-        for (&k, sub) in interior.iter().zip(subtrees) {
-            slots[k].2 = out.len() as u32;
-            append_shifted(&mut out, sub);
+        let mut after_root = 1;
+        for (&k, sub) in interior.iter().zip(&subtrees) {
+            slots[k].2 = after_root as u32;
+            after_root += sub.len();
         }
-        fill(&mut out[0], &slots[..len]);
+        let mut root = empty_node();
+        fill(&mut root, &slots[..len]);
+        let mut out = Chunks::new(vec![root]);
+        subtrees.into_iter().for_each(|sub| out.append(sub));
         out
     }
 
@@ -141,15 +146,11 @@ impl Bvh {
 /// a machine has, while each stays large enough to be worth a task.
 const PARALLEL_LEVELS: usize = 3;
 
-/// Appends a wide subtree, moving its node words to where it lands.
-fn append_shifted(out: &mut Vec<BvhWideNode>, sub: Vec<BvhWideNode>) {
-    let base = out.len() as u32;
-    out.extend(sub.into_iter().map(|mut n| {
-        for w in n.child.iter_mut().filter(|w| **w & BVH_WIDE_LEAF == 0) {
-            *w += base;
-        }
-        n
-    }));
+/// Moves a wide node's words by `shift` (`Chunks::flatten`).
+fn relocate(n: &mut BvhWideNode, shift: u32) {
+    for w in n.child.iter_mut().filter(|w| **w & BVH_WIDE_LEAF == 0) {
+        *w += shift;
+    }
 }
 
 fn empty_node() -> BvhWideNode {
@@ -332,7 +333,7 @@ mod tests {
     #[test]
     fn parallel_collapse_is_the_sequential_one() {
         let bvh = build(&scatter(3000));
-        let sequential = bvh.subtree(0, PARALLEL_LEVELS);
+        let sequential = bvh.subtree(0, PARALLEL_LEVELS).flatten(relocate);
         assert_eq!(bvh.wide().nodes, sequential);
         assert!(sequential.len() > 64, "the tree is deep enough to use the parallel levels");
     }
