@@ -132,13 +132,6 @@ impl Buffer {
         Ok(())
     }
 
-    /// Whether the buffer's memory is mapped and host-coherent: host writes then need no flush.
-    fn host_coherent(&self) -> bool {
-        self.allocation.as_ref().is_some_and(|a| {
-            a.mapped_ptr().is_some() && a.memory_properties().contains(vk::MemoryPropertyFlags::HOST_COHERENT)
-        })
-    }
-
     /// Copies `data` into a host-visible buffer.
     pub fn write<T: bytemuck::Pod>(&mut self, data: &[T]) -> Result<()> {
         self.check_mappable()?;
@@ -293,15 +286,8 @@ impl Gpu {
         let bytes: &[u8] = bytemuck::cast_slice(data);
         let size = (bytes.len() as u64).max(16);
         let usage = desc.usage | BufferUsage::TRANSFER_DST;
-        let mut buffer = self.create_buffer(&BufferDesc { size, usage, ..desc.clone() })?;
+        let buffer = self.create_buffer(&BufferDesc { size, usage, ..desc.clone() })?;
         if bytes.is_empty() {
-            return Ok(buffer);
-        }
-        if buffer.host_coherent() && buffer.check_mappable().is_ok() {
-            // Unified memory (a CPU implementation, an integrated GPU): the device reads what
-            // the host writes, and the next submission makes it visible. A staging copy there
-            // took 90 ms of a 1 M-triangle BVH upload (docs/performance/backends.md).
-            buffer.write(bytes)?;
             return Ok(buffer);
         }
         let staging_name = format!("{}.staging", desc.name);
