@@ -1,5 +1,5 @@
-//! The CPU-built BVH of the compute back-end: a binned-SAH build, flattened depth first, and the
-//! CPU twin of the traversal in `shaders/trace_bvh.glsl`.
+//! The CPU-built BVH of the compute back-end: an SAH build (binned, and swept on small nodes),
+//! flattened depth first, and the CPU twin of the traversal in `shaders/trace_bvh.glsl`.
 //!
 //! The build is `sah`, the traversal twin `traversal`; this file holds what both share: the
 //! flattened node layout the GPU reads and its triangles in BVH order.

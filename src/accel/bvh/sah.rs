@@ -1,7 +1,9 @@
-//! The binned-SAH build: the [`Bvh`] of a triangle list, laid out depth first, with median splits
-//! wherever SAH would take a path past the depth cap. Large subtrees build their two children on
-//! separate cores (rayon); the tree is the same as on one thread (measured: 1.84x on 2 cores at
-//! 1M triangles, docs/performance/backends.md).
+//! The SAH build: the [`Bvh`] of a triangle list, laid out depth first, with median splits
+//! wherever SAH would take a path past the depth cap. Nodes of more than `SWEEP_MAX` primitives
+//! split at the best of 16 bins an axis, smaller ones at the best plane between their sorted
+//! centroids (`sweep.rs`). Large subtrees build their two children on separate cores (rayon);
+//! the tree is the same as on one thread (1.7-1.8x on 2 cores at 1M triangles,
+//! docs/performance/backends.md).
 
 use glam::{Vec3, Vec3A};
 use rayon::prelude::*;
