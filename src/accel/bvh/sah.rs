@@ -65,7 +65,7 @@ impl Aabb {
 #[derive(Clone, Copy, Debug)]
 pub(super) struct PrimRef {
     pub(super) bounds: Aabb,
-    index: u32,
+    pub(super) index: u32,
 }
 
 /// A primitive reference for tests elsewhere in the module.
@@ -146,12 +146,14 @@ struct Binner {
 impl Binner {
     fn new(centroids: Aabb) -> Self {
         let extent = centroids.max - centroids.min;
-        // Slightly under BINS / extent so that the largest centroid lands in the last bin.
+        // Slightly under BINS / extent so that the largest centroid lands in the last bin (the
+        // clamp in `bins` would put it there too; the factor keeps the bins the tree had).
         Self { origin: centroids.min, scale: Vec3A::splat(BINS as f32 * (1.0 - 1e-5)) / extent }
     }
 
-    /// The centroid's bin on each axis. The clamp (NaN from a flat axis's 0 * inf goes to 0, as
-    /// `max` returns its second operand) keeps the truncating casts in range.
+    /// The centroid's bin on each axis, clamped to the bins. A flat axis's 0 * inf is NaN: `max`
+    /// returns its second operand (0) on SSE2 and in glam's scalar code, and where it keeps the
+    /// NaN (NEON) the cast maps it to 0, so such an axis puts everything in bin 0.
     fn bins(&self, centroid: Vec3A) -> [usize; 3] {
         let f = ((centroid - self.origin) * self.scale).max(Vec3A::ZERO).min(Vec3A::splat((BINS - 1) as f32));
         // Through i32: a float-to-u64 cast needs a branch on x86-64, one to i32 does not.
@@ -264,13 +266,10 @@ fn choose_split(prims: &mut [PrimRef], task: &Task, max_depth: usize) -> Option<
     if n <= SWEEP_MAX {
         return sweep_split(prims, &task.bounds);
     }
-    let Some((binner, split_axis, bins, split_bin, cost)) = best_sah_split(prims, &task.bounds) else {
+    let Some((binner, split_axis, bins, split_bin, _)) = best_sah_split(prims, &task.bounds) else {
         return Some(median_split(prims, axis, true));
     };
-    let node_area = task.bounds.boxed.half_area();
-    if n <= MAX_LEAF && COST_INTERSECT * n as f32 * node_area <= cost {
-        return None;
-    }
+    // n > SWEEP_MAX >= MAX_LEAF here: no leaf to weigh (the rule lives in `sweep_split`).
     let (mid, left_centroids, right_centroids) = partition(prims, &binner, split_axis, split_bin);
     if mid == 0 || mid == n {
         // Cannot happen with consistent binning; a median split is the safe answer anyway.
@@ -344,7 +343,8 @@ struct Limits {
 }
 
 /// The nodes of the subtree over `prims` (which begin at `offset` in BVH order), depth first with
-/// its root at 0: interior nodes name their right child by its index in the whole list.
+/// its root at 0: interior nodes name their right child by its index relative to their part, which
+/// `Chunks::flatten(relocate)` turns into the index in the whole list.
 fn subtree(prims: &mut [PrimRef], offset: usize, task: Task, limits: &Limits) -> Chunks<BvhNode> {
     if prims.len() < limits.parallel_min.max(2) {
         return Chunks::new(sequential(prims, offset, task, limits.max_depth));

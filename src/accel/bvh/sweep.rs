@@ -6,6 +6,8 @@ use super::sah::{Aabb, PrimRef, COST_INTERSECT, COST_TRAVERSAL};
 
 /// Nodes of at most this many primitives are split by a sweep, larger ones by binning.
 pub(super) const SWEEP_MAX: usize = 16;
+// The leaf rule (at most MAX_LEAF primitives) is weighed only on swept nodes.
+const _: () = assert!(SWEEP_MAX >= super::MAX_LEAF);
 
 /// A node's best sweep split: the first `mid` primitives of `order` go left.
 pub(super) struct Sweep {
@@ -70,44 +72,69 @@ mod tests {
     use crate::accel::bvh::sah::prim_ref;
     use glam::Vec3A;
 
-    /// The sweep's split costs what the best of every (axis, count) split by sorted centroid
-    /// costs, each side's box folded afresh, and puts exactly that split's primitives left.
-    #[test]
-    fn sweep_finds_the_cheapest_sorted_split() {
+    /// Small nodes of random boxes, flat on one axis (every centroid's y equal), and in coincident
+    /// pairs (ties between equal centroids and equal costs).
+    fn cases() -> Vec<Vec<PrimRef>> {
         let mut s = 5u32;
         let mut u = || {
             s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
             (s >> 8) as f32 / (1 << 24) as f32
         };
+        let mut cases = Vec::new();
         for n in 2..=SWEEP_MAX {
-            let prims: Vec<PrimRef> = (0..n)
-                .map(|i| {
-                    let lo = Vec3A::new(u(), u(), u()) * 10.0;
-                    prim_ref(Aabb { min: lo, max: lo + Vec3A::new(u(), u(), u()) }, i as u32)
-                })
-                .collect();
-            let fold = |ps: &[PrimRef]| ps.iter().fold(Aabb::EMPTY, |a, p| a.union(p.bounds));
-            let (node, mut centroids) = (fold(&prims), Aabb::EMPTY);
-            for p in &prims {
-                centroids = Aabb { min: centroids.min.min(p.centroid()), max: centroids.max.max(p.centroid()) };
+            let boxes: Vec<(Vec3A, Vec3A)> =
+                (0..n).map(|_| (Vec3A::new(u(), u(), u()) * 10.0, Vec3A::new(u(), u(), u()))).collect();
+            let flat: Vec<(Vec3A, Vec3A)> =
+                boxes.iter().map(|&(lo, d)| (lo * Vec3A::new(1.0, 0.0, 1.0), d * Vec3A::new(1.0, 0.0, 1.0))).collect();
+            let pairs: Vec<(Vec3A, Vec3A)> = (0..n).map(|i| boxes[i / 2]).collect();
+            for set in [boxes, flat, pairs] {
+                let prims = set.iter().enumerate();
+                cases.push(prims.map(|(i, &(lo, d))| prim_ref(Aabb { min: lo, max: lo + d }, i as u32)).collect());
             }
-            let best = best_sweep(&prims, centroids, node.half_area()).expect("a split");
+        }
+        cases
+    }
+
+    fn fold(prims: &[PrimRef]) -> Aabb {
+        prims.iter().fold(Aabb::EMPTY, |a, p| a.union(p.bounds))
+    }
+
+    /// The cost of putting the first `mid` of `prims` left, each side's box folded afresh.
+    fn split_cost(prims: &[PrimRef], mid: usize) -> f32 {
+        let (l, r, n) = (fold(&prims[..mid]), fold(&prims[mid..]), prims.len());
+        fold(prims).half_area() + l.half_area() * mid as f32 + r.half_area() * (n - mid) as f32
+    }
+
+    /// The sweep's split costs what the best of every (axis, count) split by sorted centroid
+    /// costs, and `apply` puts exactly that split's primitives left, each once. (The boxes are
+    /// unions, which are exact, so the costs differ by the order of three additions at most.)
+    #[test]
+    fn sweep_finds_the_cheapest_sorted_split() {
+        for prims in cases() {
+            let n = prims.len();
+            let centroids = prims
+                .iter()
+                .fold(Aabb::EMPTY, |a, p| Aabb { min: a.min.min(p.centroid()), max: a.max.max(p.centroid()) });
+            let best = best_sweep(&prims, centroids, fold(&prims).half_area());
+            // Two coincident boxes: no plane separates them (`choose_split` never asks).
+            let Some(best) = best else {
+                assert!((0..3).all(|a| centroids.extent(a) == 0.0), "n {n}: no split found");
+                continue;
+            };
             let mut cheapest = f32::INFINITY;
             for axis in 0..3 {
                 let mut sorted = prims.clone();
                 sorted.sort_by(|a, b| a.centroid()[axis].total_cmp(&b.centroid()[axis]));
-                for mid in 1..n {
-                    let (l, r) = (fold(&sorted[..mid]), fold(&sorted[mid..]));
-                    let cost = node.half_area() + l.half_area() * mid as f32 + r.half_area() * (n - mid) as f32;
-                    cheapest = cheapest.min(cost);
-                }
+                cheapest = (1..n).map(|mid| split_cost(&sorted, mid)).fold(cheapest, f32::min);
             }
-            assert!((best.cost - cheapest).abs() <= 1e-4 * cheapest, "n {n}: {} against {cheapest}", best.cost);
+            assert!((best.cost - cheapest).abs() <= 1e-6 * cheapest, "n {n}: {} against {cheapest}", best.cost);
             let mut applied = prims.clone();
             apply(&mut applied, &best);
-            let (l, r) = (fold(&applied[..best.mid]), fold(&applied[best.mid..]));
-            let cost = node.half_area() + l.half_area() * best.mid as f32 + r.half_area() * (n - best.mid) as f32;
-            assert!((cost - best.cost).abs() <= 1e-4 * cost, "n {n}: the applied split costs {cost}");
+            let cost = split_cost(&applied, best.mid);
+            assert!((cost - best.cost).abs() <= 1e-6 * cost, "n {n}: the applied split costs {cost}");
+            let mut seen: Vec<u32> = applied.iter().map(|p| p.index).collect();
+            seen.sort_unstable();
+            assert!(seen.iter().enumerate().all(|(k, &i)| i == k as u32), "n {n}: not a permutation");
         }
     }
 }
