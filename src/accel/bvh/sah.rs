@@ -225,19 +225,47 @@ fn partition(prims: &mut [PrimRef], binner: &Binner, axis: usize, split_bin: usi
     (i, left, right)
 }
 
-/// The cheapest binned SAH split over every axis with a centroid extent:
-/// (binner, axis, that axis's bins, first right bin, cost).
-fn best_sah_split(prims: &[PrimRef], bounds: &Bounds) -> Option<(Binner, usize, Bins, usize, f32)> {
-    let c = bounds.centroids;
-    let binner = Binner::new(c);
+/// Every axis's bins of a node.
+type AxisBins = [Bins; 3];
+const NO_BINS: AxisBins = [[(Aabb::EMPTY, 0); BINS]; 3];
+
+/// Nodes of at least this many primitives are binned in chunks of `BIN_CHUNK` on every core
+/// and the bins merged: the top of the tree is split one node at a time, so its nodes would
+/// otherwise leave all cores but one idle (most of them on a many-core host). Unions and counts
+/// merge exactly in any order, so the bins, and the tree, are those of one pass.
+const PARALLEL_BIN_MIN: usize = 64 * 1024;
+const BIN_CHUNK: usize = 16 * 1024;
+
+/// The bins of `prims` on all three axes.
+fn bin(prims: &[PrimRef], binner: &Binner) -> AxisBins {
+    let mut all_bins = NO_BINS;
     // One pass bins all axes: the centroid is computed once per primitive.
-    let mut all_bins = [[(Aabb::EMPTY, 0usize); BINS]; 3];
     for p in prims {
         for (bins, b) in all_bins.iter_mut().zip(binner.bins(p.centroid())) {
             let bin = &mut bins[b];
             *bin = (bin.0.union(p.bounds), bin.1 + 1);
         }
     }
+    all_bins
+}
+
+fn merge(mut a: AxisBins, b: AxisBins) -> AxisBins {
+    for (x, y) in a.iter_mut().flatten().zip(b.iter().flatten()) {
+        *x = (x.0.union(y.0), x.1 + y.1);
+    }
+    a
+}
+
+/// The cheapest binned SAH split over every axis with a centroid extent:
+/// (binner, axis, that axis's bins, first right bin, cost).
+fn best_sah_split(prims: &[PrimRef], bounds: &Bounds) -> Option<(Binner, usize, Bins, usize, f32)> {
+    let c = bounds.centroids;
+    let binner = Binner::new(c);
+    let all_bins = if prims.len() >= PARALLEL_BIN_MIN {
+        prims.par_chunks(BIN_CHUNK).map(|chunk| bin(chunk, &binner)).reduce(|| NO_BINS, merge)
+    } else {
+        bin(prims, &binner)
+    };
     let node_area = bounds.boxed.half_area();
     let (axis, split_bin, cost) = (0..3)
         .filter(|&a| c.extent(a) > 0.0)
@@ -408,4 +436,35 @@ fn sequential(prims: &mut [PrimRef], offset: usize, root: Task, max_depth: usize
         }
     }
     nodes
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Bins merged from chunks are the bins of one pass, which is what lets large nodes bin on
+    /// every core without changing the tree.
+    #[test]
+    fn merged_chunk_bins_are_one_pass_bins() {
+        let mut s = 3u32;
+        let mut u = || {
+            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (s >> 8) as f32 / (1 << 24) as f32
+        };
+        let prims: Vec<PrimRef> = (0..1000)
+            .map(|i| {
+                let lo = Vec3A::new(u(), u(), u()) * 50.0;
+                PrimRef { bounds: Aabb { min: lo, max: lo + Vec3A::new(u(), u(), u()) }, index: i }
+            })
+            .collect();
+        let binner = Binner::new(Bounds::of(&prims).centroids);
+        let flat =
+            |b: AxisBins| b.iter().flatten().map(|(a, n)| (a.min.to_array(), a.max.to_array(), *n)).collect::<Vec<_>>();
+        let one = flat(bin(&prims, &binner));
+        for chunk in [1, 37, 999] {
+            let merged = prims.chunks(chunk).map(|c| bin(c, &binner)).fold(NO_BINS, merge);
+            assert_eq!(flat(merged), one, "chunks of {chunk}");
+        }
+        assert_eq!(one.iter().map(|b| b.2).sum::<usize>(), 3 * prims.len());
+    }
 }
