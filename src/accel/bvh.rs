@@ -152,20 +152,25 @@ impl Bvh {
     /// [`Bvh::gpu_triangles`] with each triangle's `TRI_MASKED` flag (from `flags`, by original
     /// index; missing: 0) in p1.w's bits, for the shader's alpha test.
     pub fn gpu_triangles_flagged(&self, tris: &[[Vec3; 3]], flags: &[u32]) -> Vec<GpuTriangle> {
-        // Exact-size and parallel: 48 MB at a million triangles. `order` indexes `tris` (they
-        // built this tree); a mismatched list gets degenerate triangles, which no ray hits.
-        self.order
-            .par_iter()
-            .map(|&i| (i, tris.get(i as usize).copied().unwrap_or([Vec3::ZERO; 3])))
-            .map(|(i, [p0, p1, p2])| {
-                let masked = flags.get(i as usize).copied().unwrap_or(0) & crate::layout::TRI_MASKED;
-                GpuTriangle {
-                    p0: [p0.x, p0.y, p0.z, f32::from_bits(i)],
-                    p1: [p1.x, p1.y, p1.z, f32::from_bits(masked)],
-                    p2: [p2.x, p2.y, p2.z, 0.0],
-                }
-            })
-            .collect()
+        let mut out = vec![GpuTriangle::default(); self.order.len()];
+        self.write_gpu_triangles(tris, flags, &mut out);
+        out
+    }
+
+    /// [`Bvh::gpu_triangles_flagged`] written into `out` (one element a triangle in BVH order),
+    /// in parallel: the upload fills its staging memory so (48 MB at a million triangles).
+    /// `order` indexes `tris` (they built this tree); a mismatched list gets degenerate
+    /// triangles, which no ray hits.
+    pub fn write_gpu_triangles(&self, tris: &[[Vec3; 3]], flags: &[u32], out: &mut [GpuTriangle]) {
+        out.par_iter_mut().zip(self.order.par_iter()).for_each(|(g, &i)| {
+            let [p0, p1, p2] = tris.get(i as usize).copied().unwrap_or([Vec3::ZERO; 3]);
+            let masked = flags.get(i as usize).copied().unwrap_or(0) & crate::layout::TRI_MASKED;
+            *g = GpuTriangle {
+                p0: [p0.x, p0.y, p0.z, f32::from_bits(i)],
+                p1: [p1.x, p1.y, p1.z, f32::from_bits(masked)],
+                p2: [p2.x, p2.y, p2.z, 0.0],
+            };
+        });
     }
 }
 

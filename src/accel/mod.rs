@@ -8,6 +8,7 @@ pub mod watertight;
 use crate::gpu::{
     AccelStruct, Binding, BlasDesc, Buffer, BufferDesc, BufferUsage, Gpu, MemoryLocation, TlasDesc, TlasInstance,
 };
+use crate::layout::GpuTriangle;
 use crate::scene::{Scene, WorldGeometry};
 use crate::setting::{Setting, SettingError};
 use crate::shaders::Backend;
@@ -88,9 +89,9 @@ fn build_bvh(gpu: &Gpu, geo: &WorldGeometry) -> Result<SceneAccel> {
     let usage = BufferUsage::STORAGE;
     let nodes =
         gpu.create_buffer_with_data(&BufferDesc::new("bvh.nodes", 0, usage, MemoryLocation::GpuOnly), &wide.nodes)?;
-    let tris = tree.gpu_triangles_flagged(&geo.triangles, &geo.flags);
-    let triangles =
-        gpu.create_buffer_with_data(&BufferDesc::new("bvh.triangles", 0, usage, MemoryLocation::GpuOnly), &tris)?;
+    let desc = BufferDesc::new("bvh.triangles", 0, usage, MemoryLocation::GpuOnly);
+    let fill = |dst: &mut [GpuTriangle]| tree.write_gpu_triangles(&geo.triangles, &geo.flags, dst);
+    let triangles = gpu.create_buffer_filled(&desc, tree.order.len(), fill)?;
     let stats = TreeStats {
         nodes: tree.nodes.len(),
         sah_cost: tree.sah_cost(),

@@ -132,6 +132,24 @@ impl Buffer {
         Ok(())
     }
 
+    /// The first `len` elements of a host-visible buffer's mapping, to write in place.
+    pub fn mapped_mut<T: bytemuck::Pod>(&mut self, len: usize) -> Result<&mut [T]> {
+        self.check_mappable()?;
+        let name = self.name.clone();
+        let bytes = len * std::mem::size_of::<T>();
+        let slice = self
+            .allocation
+            .as_mut()
+            .and_then(|a| a.mapped_slice_mut())
+            .with_context(|| format!("buffer '{name}' is not host-visible"))?;
+        if bytes > slice.len() {
+            bail!("buffer '{name}': mapping {bytes} bytes of {}", slice.len());
+        }
+        bytemuck::try_cast_slice_mut(&mut slice[..bytes]).map_err(|e| {
+            anyhow::anyhow!("buffer '{name}': its mapping cannot hold {}: {e}", std::any::type_name::<T>())
+        })
+    }
+
     /// Copies `data` into a host-visible buffer.
     pub fn write<T: bytemuck::Pod>(&mut self, data: &[T]) -> Result<()> {
         self.check_mappable()?;
@@ -283,11 +301,23 @@ impl Gpu {
 
     /// A device-local buffer filled with `data` through a staging copy.
     pub fn create_buffer_with_data<T: bytemuck::Pod>(&self, desc: &BufferDesc, data: &[T]) -> Result<Buffer> {
-        let bytes: &[u8] = bytemuck::cast_slice(data);
-        let size = (bytes.len() as u64).max(16);
+        self.create_buffer_filled(desc, data.len(), |dst: &mut [T]| dst.copy_from_slice(data))
+    }
+
+    /// A device-local buffer of `len` elements written by `fill` straight into the staging
+    /// memory: a list made for the GPU alone (48 MB of BVH triangles at a million) then needs no
+    /// host copy of its own.
+    pub fn create_buffer_filled<T: bytemuck::Pod>(
+        &self,
+        desc: &BufferDesc,
+        len: usize,
+        fill: impl FnOnce(&mut [T]),
+    ) -> Result<Buffer> {
+        let bytes = len * std::mem::size_of::<T>();
+        let size = (bytes as u64).max(16);
         let usage = desc.usage | BufferUsage::TRANSFER_DST;
         let buffer = self.create_buffer(&BufferDesc { size, usage, ..desc.clone() })?;
-        if bytes.is_empty() {
+        if bytes == 0 {
             return Ok(buffer);
         }
         let staging_name = format!("{}.staging", desc.name);
@@ -297,9 +327,9 @@ impl Gpu {
             BufferUsage::TRANSFER_SRC,
             MemoryLocation::CpuToGpu,
         ))?;
-        staging.write(bytes)?;
+        fill(staging.mapped_mut(len)?);
         self.one_shot("upload", |dev, cmd| unsafe {
-            let region = vk::BufferCopy { src_offset: 0, dst_offset: 0, size: bytes.len() as u64 };
+            let region = vk::BufferCopy { src_offset: 0, dst_offset: 0, size: bytes as u64 };
             dev.cmd_copy_buffer(cmd, staging.raw, buffer.raw, &[region]);
         })?;
         Ok(buffer)
