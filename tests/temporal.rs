@@ -13,10 +13,12 @@ use trisample::bench::csv::{columns, TemporalFrameRow, TemporalRow};
 use trisample::bench::reference::reference_image;
 use trisample::bench::temporal::render_sequence;
 use trisample::image_io::Rgba8Image;
+use trisample::layout::STATE_TRACED;
 use trisample::metrics::compare;
 use trisample::oracles::temporal::{History, HistoryTest, Surfaces};
 use trisample::render::temporal::jitter;
 use trisample::render::{BackendChoice, RenderSettings, Renderer};
+use trisample::sampling::lattice::position;
 use trisample::sampling::{Lattice, Method, SamplingParams, SamplingSettings, Scheme};
 use trisample::scene::path::CameraPath;
 
@@ -126,12 +128,13 @@ fn surfaces(r: &mut Renderer, cam: &Camera, w: u32, h: u32) -> Surfaces {
     Surfaces::from_hits(w, h, &capture.levels[0].hit)
 }
 
-/// A camera sliding past a block over a floor: wherever the host twin rejects history (the floor
-/// the block uncovered, the block's outline) the temporal frame's radiance is exactly this frame's
-/// alone; where history is kept, pixels blend two jitters. The GPU tests object keys, the twin materials:
-/// in this scene each object has its own material. At most 3 % of the twin's rejections may differ
-/// (the twin rounds in f64, the GPU in f32: a reprojection within ~1e-3 px of a pixel boundary
-/// can fall on either side); measured: none.
+/// A camera sliding past a block over a floor: the GPU keeps a pixel's history (its frame count
+/// above 1) exactly where the host twin does, both ways; wherever the twin rejects it (the floor
+/// the block uncovered, the block's outline) the temporal frame's radiance is exactly this
+/// frame's alone; where history is kept, pixels blend two jitters. The GPU tests object keys, the
+/// twin materials: in this scene each object has its own material. At most 3 % of either side may
+/// differ (the twin rounds in f64, the GPU in f32: a reprojection within ~1e-3 px of a pixel
+/// boundary can fall on either side); measured: none either way.
 #[test]
 fn history_is_rejected_where_the_twin_rejects_it() {
     let (w, h) = (48u32, 32u32);
@@ -149,27 +152,40 @@ fn history_is_rejected_where_the_twin_rejects_it() {
         r.set_camera(prev.clone());
         r.render(&s).unwrap();
         r.set_camera(cur.clone());
-        let blended = r.render(&s).unwrap().hdr;
+        let frame = r.render(&s).unwrap();
+        let (blended, frames) = (frame.hdr, frame.history_frames);
+        assert_eq!(frames.len(), blended.len(), "{backend:?}: a frame count a pixel");
         let mut alone_s = RenderSettings { width: w, height: h, ..settings(Method::Classic, 0.0, false) };
         alone_s.sampling.offset = jitter(1, 1.0);
         let alone = r.render(&alone_s).unwrap().hdr;
+        // The GPU's verdict: the frames a pixel's history holds, 1 where it rejected history.
         let (mut rejected, mut mismatched, mut blended_pixels) = (0, 0, 0);
+        let (mut kept, mut kept_but_rejected) = (0, 0);
         for (i, v) in verdict.iter().enumerate() {
             let same = blended[i] == alone[i];
+            let gpu_rejected = frames[i] == 1;
             if matches!(v, History::Rejected(_)) {
                 rejected += 1;
-                mismatched += usize::from(!same);
+                mismatched += usize::from(!same || !gpu_rejected);
             } else {
+                kept += 1;
+                kept_but_rejected += usize::from(gpu_rejected);
                 blended_pixels += usize::from(!same);
             }
         }
         eprintln!(
-            "{backend:?}: {rejected} rejected, {mismatched} of them blended; {blended_pixels} kept pixels blended"
+            "{backend:?}: {rejected} rejected, {mismatched} of them kept; {kept} kept, {kept_but_rejected} of them \
+             rejected; {blended_pixels} kept pixels blended"
         );
         assert!(rejected >= 20, "{backend:?}: only {rejected} pixels lose history: the block uncovers too little");
         assert!(
             mismatched * 100 <= rejected * 3,
             "{backend:?}: {mismatched} of {rejected} rejected pixels kept history"
+        );
+        // Both directions: a GPU that rejected nearly everything would pass the test above.
+        assert!(
+            kept_but_rejected * 100 <= kept * 3,
+            "{backend:?}: {kept_but_rejected} of {kept} pixels the twin keeps lost their history"
         );
         assert!(blended_pixels > 0, "{backend:?}: no pixel kept history");
         assert_no_validation_messages(&r);
@@ -255,7 +271,9 @@ fn the_reference_ignores_temporal_reuse() {
 /// traces what it traces alone, plus the pixel hits); sliding past the block, the uncovered
 /// floor and the outline are refined — some samples, and no more than the rejected pixels'
 /// neighbourhoods hold (each rejected pixel's coarse samples refine at most the 4×4 finest
-/// samples around them at S = 2, L = 3, plus the level between: 20 a pixel).
+/// samples around them at S = 2, L = 3, plus the level between: 20 a pixel), and each of them,
+/// read from a capture, within one coarse spacing of a pixel the twin says lost its history
+/// (measured: 0.41 spacings at most).
 #[test]
 fn the_decision_refines_where_history_was_lost() {
     let (w, h) = (48u32, 32u32);
@@ -288,6 +306,42 @@ fn the_decision_refines_where_history_was_lost() {
             assert_eq!(extra, 0, "a still camera refined samples at τ = ∞");
         }
     }
+    // Where: every sample the moved frame traces beyond the frame alone lies where history was
+    // lost. A coarse sample is flagged when its own pixel lost history, and its flag reaches the
+    // finer samples of the cells around it, at most one coarse spacing away on either axis.
+    // Both frames captured: a renderer switching between captured and plain frames makes new
+    // images, and new images hold no history.
+    r.reset_history();
+    r.set_camera(prev.clone());
+    r.render_captured(&s).unwrap();
+    r.set_camera(cur.clone());
+    let (_, with) = r.render_captured(&s).unwrap();
+    let (_, without) = r.render_captured(&alone).unwrap();
+    let lost: Vec<[f32; 2]> = (0..w * h)
+        .filter(|&i| matches!(verdict[i as usize], History::Rejected(_)))
+        .map(|i| [(i % w) as f32, (i / w) as f32])
+        .collect();
+    // Chebyshev distance from p to the nearest lost pixel's square.
+    let to_lost = |p: [f32; 2]| {
+        let gap = |v: f32, lo: f32| (lo - v).max(v - lo - 1.0).max(0.0);
+        lost.iter().map(|q| gap(p[0], q[0]).max(gap(p[1], q[1]))).fold(f32::INFINITY, f32::min)
+    };
+    let (mut checked, mut farthest) = (0, 0.0f32);
+    for l in 1..with.levels.len() {
+        let (a, b, reach) = (&with.levels[l], &without.levels[l], with.levels[l - 1].level.spacing);
+        for (k, _) in
+            a.state.iter().zip(&b.state).enumerate().filter(|(_, (&x, &y))| x == STATE_TRACED && y != STATE_TRACED)
+        {
+            let (i, j) = ((k as u32 % a.level.width) as i32, (k as u32 / a.level.width) as i32);
+            let p = position(&a.level, i, j);
+            let d = to_lost(p);
+            assert!(d <= reach, "level {l} sample ({i}, {j}) at {p:?}: {d} px from any pixel that lost history");
+            checked += 1;
+            farthest = farthest.max(d / reach);
+        }
+    }
+    eprintln!("{checked} extra samples, the farthest {farthest} coarse spacings from lost history");
+    assert!(checked > 0, "the capture shows no extra sample");
     assert_no_validation_messages(&r);
 }
 

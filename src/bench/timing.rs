@@ -143,11 +143,7 @@ pub fn time_frames(r: &mut Renderer, s: &RenderSettings, warmup: usize, frames: 
     };
     let mut finished = finished;
     let (last, _) = finished.pop().context("at least one frame")?;
-    let frame = Frame {
-        image: last.image.context("the last frame's image")?,
-        hdr: last.hdr.context("the last frame's radiance")?,
-        stats: last.stats,
-    };
+    let frame = last.into_frame()?;
     Ok((timing, frame))
 }
 

@@ -315,12 +315,7 @@ fn render_path_in_flight(r: &mut Renderer, settings: &RenderSettings, out: &mut 
 
 /// The oldest frame in flight, with the image and radiance every path frame reads back.
 fn finish_path_frame(r: &mut Renderer) -> Result<Frame> {
-    let f = r.finish()?;
-    Ok(Frame {
-        image: f.image.context("a path frame's image")?,
-        hdr: f.hdr.context("a path frame's radiance")?,
-        stats: f.stats,
-    })
+    r.finish()?.into_frame()
 }
 
 /// Budget mode: calibrate, then set the chosen L and τ into `settings`.

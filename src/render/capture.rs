@@ -84,12 +84,7 @@ impl Renderer {
         let mut s = settings.clone();
         s.sampling.strip_samples = u64::MAX;
         self.submit_with(&s, Readback::ALL, None, true, None)?;
-        let f = self.finish()?;
-        let frame = Frame {
-            image: f.image.context("display read-back")?,
-            hdr: f.hdr.context("radiance read-back")?,
-            stats: f.stats,
-        };
+        let frame = self.finish()?.into_frame()?;
         let (_, _, t) = self.targets.as_ref().context("render targets")?;
         ensure!(t.plan.direct || t.plan.strip_rows == t.plan.finest().height, "a captured frame is one strip");
         // Classic at S = 1 keeps no level image: its one level is the screen (at its exposure).

@@ -188,10 +188,7 @@ impl Renderer {
             bail!("render: {} frame(s) still in flight; finish them first", self.in_flight());
         }
         self.submit(settings, Readback::ALL)?;
-        let f = self.finish()?;
-        let image = f.image.context("display read-back")?;
-        let hdr = f.hdr.context("radiance read-back")?;
-        Ok(Frame { image, hdr, stats: f.stats })
+        self.finish()?.into_frame()
     }
 
     /// Records and submits a frame without waiting for it (at most `FRAMES_IN_FLIGHT` at once).

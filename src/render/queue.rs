@@ -145,10 +145,13 @@ impl FrameQueue {
             (Some(b), true) => Some(display_image(b, &job)?),
             _ => None,
         };
+        let mut history_frames = Vec::new();
         let hdr = match (&slot.radiance, job.readback.radiance) {
             (Some(b), true) => {
                 let mut hdr = b.read::<[f32; 4]>()?;
                 if job.temporal {
+                    // History's alpha is its frame count; the radiance's contract is A = 1.
+                    history_frames = hdr.iter().map(|p| p[3] as u32).collect();
                     hdr.iter_mut().for_each(|p| p[3] = 1.0);
                 }
                 Some(hdr)
@@ -162,7 +165,7 @@ impl FrameQueue {
         if job.count_traversal {
             stats.traversal = Some(TraversalCounts::of(&counters));
         }
-        Ok(Finished { stats, image, hdr })
+        Ok(Finished { stats, image, hdr, history_frames })
     }
 
     /// Finishes every frame in flight, keeping the results for `finish`.

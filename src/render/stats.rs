@@ -90,6 +90,9 @@ pub struct Frame {
     pub image: Rgba8Image,
     /// Linear radiance per screen pixel (RGBA32F, A = 1).
     pub hdr: Vec<[f32; 4]>,
+    /// With temporal reuse, the frames each pixel's history holds after this frame (1: this
+    /// frame alone, its history rejected or none yet); empty without reuse.
+    pub history_frames: Vec<u32>,
     pub stats: FrameStats,
 }
 
@@ -113,6 +116,21 @@ pub struct Finished {
     pub stats: FrameStats,
     pub image: Option<Rgba8Image>,
     pub hdr: Option<Vec<[f32; 4]>>,
+    /// `Frame::history_frames`, read with the radiance.
+    pub history_frames: Vec<u32>,
+}
+
+impl Finished {
+    /// The frame of a finished submission that read back everything (`Readback::ALL`).
+    pub fn into_frame(self) -> anyhow::Result<Frame> {
+        use anyhow::Context;
+        Ok(Frame {
+            image: self.image.context("display read-back")?,
+            hdr: self.hdr.context("radiance read-back")?,
+            history_frames: self.history_frames,
+            stats: self.stats,
+        })
+    }
 }
 
 /// A frame's statistics from its levels' counters and its passes' timestamps (`timings`, one

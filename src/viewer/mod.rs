@@ -389,7 +389,7 @@ impl<'a> App<'a> {
             // statistics for the title.
             let live = self.live.as_mut().context("renderer")?;
             live.renderer.finish()?;
-            self.took(Finished { stats, image: Some(map), hdr: None })?;
+            self.took(Finished { stats, image: Some(map), hdr: None, history_frames: Vec::new() })?;
         }
         if self.title_due {
             if let (Some(window), Some(live)) = (&self.window, &self.live) {
