@@ -296,6 +296,32 @@ mod tests {
         assert!((p.direction(DVec2::new(320.0, 180.0)) - p.forward).length() < 1e-12);
     }
 
+    /// A camera sliding parallel to a plane by exactly three pixels' width at the plane's depth:
+    /// every pixel centre reprojects onto the centre three pixels over, exactly but for the f32
+    /// depth it is given (a relative 6e-8, which moves a point by about 1e-6 px here).
+    #[test]
+    fn translation_over_a_plane_reprojects_by_whole_pixels() {
+        let (w, h, dist) = (64u32, 48u32, 4.0f64);
+        let previous = Camera { eye: Vec3::new(0.0, 0.0, 4.0), target: Vec3::ZERO, up: Vec3::Y, fov_y_deg: 45.0 };
+        let p = Pinhole::new(&previous, w, h);
+        // One pixel at the plane z = 0 spans 2 |right| dist / w.
+        let step = 3.0 * 2.0 * p.right.length() * dist / f64::from(w);
+        let shift = Vec3::new(step as f32, 0.0, 0.0);
+        let current = Camera { eye: previous.eye + shift, target: previous.target + shift, ..previous.clone() };
+        let c = Pinhole::new(&current, w, h);
+        let mut worst = 0.0f64;
+        for (x, y) in (0..h).flat_map(|y| (0..w).map(move |x| (x, y))) {
+            let s = pixel_centre(x, y);
+            // Along the ray to z = 0: the direction's forward component is 1.
+            let depth = (dist * c.direction(s).length()) as f32;
+            let r = reproject_sample(&c, &p, s, depth).expect("in front of the previous camera");
+            let want = pixel_centre(x + 3, y);
+            worst = worst.max((r.screen - want).abs().max_element());
+        }
+        // The f32 shift of the eye rounds too (to about 1e-7 of itself); measured: 2e-7 px.
+        assert!(worst < 1e-5, "a pixel centre reprojects {worst} px off its neighbour three over");
+    }
+
     /// The shader's encoding, in Rust.
     fn encode(n: Vec3) -> [f32; 2] {
         let l1 = n.x.abs() + n.y.abs() + n.z.abs();
