@@ -246,8 +246,8 @@ fn perf_backends_measures_a_given_scene() {
 }
 
 /// `perf backends --json`: a row per back-end with the reason `auto` would give nothing to (both
-/// are requested), and on the compute BVH its SAH cost and traversal counts per ray, which the
-/// ray-query back-end cannot know.
+/// are requested), and on the compute BVH its SAH cost, traversal counts per ray and the parts of
+/// its build time (each within the whole), which the ray-query back-end cannot know.
 #[test]
 fn perf_backends_reports_traversal_counts_on_the_bvh() {
     let o =
@@ -258,13 +258,20 @@ fn perf_backends_reports_traversal_counts_on_the_bvh() {
     for row in &rows {
         assert_eq!(row["backend_reason"], "requested", "{row}");
         let counted = ["sah_cost", "node_visits_per_ray", "triangle_tests_per_ray"].map(|k| row[k].as_f64());
+        let parts = ["tree_ms", "collapse_ms", "upload_ms"].map(|k| row[k].as_f64());
         match row["backend"].as_str() {
             Some("bvh") => {
                 let [sah, visits, tests] = counted.map(|v| v.expect("a number on the BVH"));
                 // Every ray fetches at least the root; the Cornell box's 32 triangles bound the rest.
                 assert!(sah >= 1.0 && visits >= 1.0 && tests > 0.0 && tests <= 32.0, "{row}");
+                let parts = parts.map(|v| v.expect("build parts on the BVH"));
+                let whole = row["build_ms"].as_f64().expect("build_ms");
+                assert!(parts.iter().all(|&p| p >= 0.0) && parts.iter().sum::<f64>() <= whole, "{row}");
             }
-            Some("rayquery") => assert_eq!(counted, [None, None, None], "{row}"),
+            Some("rayquery") => {
+                assert_eq!(counted, [None, None, None], "{row}");
+                assert_eq!(parts, [None, None, None], "{row}");
+            }
             other => panic!("unexpected back-end {other:?}"),
         }
     }

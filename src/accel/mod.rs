@@ -35,6 +35,13 @@ pub struct AccelStats {
     /// The 4-wide tree's cost in the same terms (`WideBvh::sah_cost`: a visit per wide node);
     /// null on the ray-query back-end.
     pub wide_sah_cost: Option<f64>,
+    /// Where `build_ms` went on the compute back-end (null on ray query, whose build the driver
+    /// does out of sight): the binary SAH build, its collapse to 4 wide, and the two uploads
+    /// (the triangles written into their staging memory included). The rest is the two trees'
+    /// SAH costs and the buffers' creation.
+    pub tree_ms: Option<f64>,
+    pub collapse_ms: Option<f64>,
+    pub upload_ms: Option<f64>,
 }
 
 /// The sizes and costs of the compute back-end's trees.
@@ -44,6 +51,9 @@ pub struct TreeStats {
     pub sah_cost: f64,
     pub wide_nodes: usize,
     pub wide_sah_cost: f64,
+    pub tree_ms: f64,
+    pub collapse_ms: f64,
+    pub upload_ms: f64,
 }
 
 impl SceneAccel {
@@ -63,10 +73,21 @@ impl SceneAccel {
                 sah_cost: Some(t.sah_cost),
                 wide_nodes: t.wide_nodes,
                 wide_sah_cost: Some(t.wide_sah_cost),
+                tree_ms: Some(t.tree_ms),
+                collapse_ms: Some(t.collapse_ms),
+                upload_ms: Some(t.upload_ms),
             },
-            SceneAccel::RayQuery { .. } => {
-                AccelStats { build_ms, triangles, nodes: 0, sah_cost: None, wide_nodes: 0, wide_sah_cost: None }
-            }
+            SceneAccel::RayQuery { .. } => AccelStats {
+                build_ms,
+                triangles,
+                nodes: 0,
+                sah_cost: None,
+                wide_nodes: 0,
+                wide_sah_cost: None,
+                tree_ms: None,
+                collapse_ms: None,
+                upload_ms: None,
+            },
         };
         Ok((accel, stats))
     }
@@ -84,19 +105,29 @@ impl SceneAccel {
 }
 
 fn build_bvh(gpu: &Gpu, geo: &WorldGeometry) -> Result<SceneAccel> {
+    let ms = |t: Instant| t.elapsed().as_secs_f64() * 1e3;
+    let start = Instant::now();
     let tree = bvh::build(&geo.triangles);
+    let tree_ms = ms(start);
+    let start = Instant::now();
     let wide = tree.wide();
+    let collapse_ms = ms(start);
+    let start = Instant::now();
     let usage = BufferUsage::STORAGE;
     let nodes =
         gpu.create_buffer_with_data(&BufferDesc::new("bvh.nodes", 0, usage, MemoryLocation::GpuOnly), &wide.nodes)?;
     let desc = BufferDesc::new("bvh.triangles", 0, usage, MemoryLocation::GpuOnly);
     let fill = |dst: &mut [GpuTriangle]| tree.write_gpu_triangles(&geo.triangles, &geo.flags, dst);
     let triangles = gpu.create_buffer_filled(&desc, tree.order.len(), fill)?;
+    let upload_ms = ms(start);
     let stats = TreeStats {
         nodes: tree.nodes.len(),
         sah_cost: tree.sah_cost(),
         wide_nodes: wide.nodes.len(),
         wide_sah_cost: wide.sah_cost(),
+        tree_ms,
+        collapse_ms,
+        upload_ms,
     };
     Ok(SceneAccel::Bvh { nodes, triangles, tree: stats })
 }

@@ -34,6 +34,10 @@ pub struct PerfRow {
     /// `perf backends` and `perf scaling` only, null on the ray-query back-end.
     pub node_visits_per_ray: Option<f64>,
     pub triangle_tests_per_ray: Option<f64>,
+    /// `build_ms` in parts (`AccelStats`): null on the ray-query back-end.
+    pub tree_ms: Option<f64>,
+    pub collapse_ms: Option<f64>,
+    pub upload_ms: Option<f64>,
 }
 
 fn row(what: &str, r: &mut Renderer, s: &RenderSettings, warmup: usize, frames: usize) -> Result<PerfRow> {
@@ -55,6 +59,9 @@ fn row(what: &str, r: &mut Renderer, s: &RenderSettings, warmup: usize, frames: 
         wide_sah_cost: r.accel_stats.wide_sah_cost,
         node_visits_per_ray: None,
         triangle_tests_per_ray: None,
+        tree_ms: r.accel_stats.tree_ms,
+        collapse_ms: r.accel_stats.collapse_ms,
+        upload_ms: r.accel_stats.upload_ms,
     })
 }
 
