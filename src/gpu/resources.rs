@@ -152,18 +152,8 @@ impl Buffer {
 
     /// Copies `data` into a host-visible buffer.
     pub fn write<T: bytemuck::Pod>(&mut self, data: &[T]) -> Result<()> {
-        self.check_mappable()?;
         let bytes: &[u8] = bytemuck::cast_slice(data);
-        let name = self.name.clone();
-        let slice = self
-            .allocation
-            .as_mut()
-            .and_then(|a| a.mapped_slice_mut())
-            .with_context(|| format!("buffer '{name}' is not host-visible"))?;
-        if bytes.len() > slice.len() {
-            bail!("buffer '{name}': writing {} bytes into {}", bytes.len(), slice.len());
-        }
-        slice[..bytes.len()].copy_from_slice(bytes);
+        self.mapped_mut::<u8>(bytes.len())?.copy_from_slice(bytes);
         Ok(())
     }
 

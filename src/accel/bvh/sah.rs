@@ -68,12 +68,6 @@ pub(super) struct PrimRef {
     pub(super) index: u32,
 }
 
-/// A primitive reference for tests elsewhere in the module.
-#[cfg(test)]
-pub(super) fn prim_ref(bounds: Aabb, index: u32) -> PrimRef {
-    PrimRef { bounds, index }
-}
-
 impl PrimRef {
     pub(super) fn centroid(&self) -> Vec3A {
         (self.bounds.min + self.bounds.max) * 0.5
@@ -115,6 +109,13 @@ struct Split {
     right: Bounds,
 }
 
+impl Split {
+    /// The first `mid` of `prims` left, each side's bounds folded from its primitives.
+    fn at(prims: &[PrimRef], mid: usize) -> Self {
+        Split { mid, left: Bounds::of(&prims[..mid]), right: Bounds::of(&prims[mid..]) }
+    }
+}
+
 /// Levels a run of median splits needs below a node of `n` primitives until leaves of
 /// `MAX_LEAF` or fewer.
 pub(super) fn median_levels(n: usize) -> usize {
@@ -133,7 +134,7 @@ fn median_split(prims: &mut [PrimRef], axis: usize, by_centroid: bool) -> Split 
     if by_centroid {
         prims.select_nth_unstable_by(mid, |a, b| a.centroid()[axis].total_cmp(&b.centroid()[axis]));
     }
-    Split { mid, left: Bounds::of(&prims[..mid]), right: Bounds::of(&prims[mid..]) }
+    Split::at(prims, mid)
 }
 
 /// Centroid-to-bin mapping on all three axes at once (an axis whose centroids coincide maps
@@ -321,8 +322,7 @@ fn sweep_split(prims: &mut [PrimRef], bounds: &Bounds) -> Option<Split> {
         return None;
     }
     sweep::apply(prims, &best);
-    let mid = best.mid;
-    Some(Split { mid, left: Bounds::of(&prims[..mid]), right: Bounds::of(&prims[mid..]) })
+    Some(Split::at(prims, best.mid))
 }
 
 /// Builds the BVH of `tris` (at most `u32::MAX - 1` of them; coordinates finite).

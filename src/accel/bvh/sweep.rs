@@ -69,7 +69,6 @@ pub(super) fn apply(prims: &mut [PrimRef], sweep: &Sweep) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::accel::bvh::sah::prim_ref;
     use glam::Vec3A;
 
     /// Small nodes of random boxes, flat on one axis (every centroid's y equal), and in coincident
@@ -89,7 +88,11 @@ mod tests {
             let pairs: Vec<(Vec3A, Vec3A)> = (0..n).map(|i| boxes[i / 2]).collect();
             for set in [boxes, flat, pairs] {
                 let prims = set.iter().enumerate();
-                cases.push(prims.map(|(i, &(lo, d))| prim_ref(Aabb { min: lo, max: lo + d }, i as u32)).collect());
+                cases.push(
+                    prims
+                        .map(|(i, &(lo, d))| PrimRef { bounds: Aabb { min: lo, max: lo + d }, index: i as u32 })
+                        .collect(),
+                );
             }
         }
         cases
