@@ -4,13 +4,14 @@
 // camera), or as a direction on a miss — and the previous result there is blended in where it
 // still shows the same surface: the same object (or both misses), normals within 25°, and the
 // previous hit within 1 % of the depth of this hit's tangent plane (the host twin's test,
-// src/scene/reproject.rs `HistoryTest`). History is fetched with Catmull-Rom (bilinear over the
-// taps that pass near an edge), clipped, where the view moved, to this frame's 3×3 neighbourhood
-// (a moving edge cannot leave a ghost wider than that), and weighted 1 − 1/n after n frames of it
-// (a running mean that converges over the jittered lattices, at most max_frames deep, or
-// MOVING_FRAMES in motion). Where the test fails, or on the first frame, the pixel is this
-// frame's alone. In TEMPORAL_CHECK mode (before the decisions) it only
-// records, per pixel, how many frames of history the same test keeps.
+// src/oracles/temporal.rs `HistoryTest`). Where the view moved, every tap of the 4×4
+// Catmull-Rom fetch must pass that test too (near an edge the frame is its own), and history is
+// clipped to this frame's 3×3 neighbourhood (a moving edge cannot leave a ghost wider than that).
+// It is weighted 1 − 1/n after n frames of it (a running mean that converges over the jittered
+// lattices of a still camera, at most max_frames deep, or MOVING_FRAMES in motion). Where the
+// test fails, or on the first frame, the pixel is this frame's alone. In TEMPORAL_CHECK mode
+// (before the decisions) it only records, per pixel, how many frames of history the centre's
+// test keeps: disocclusion, where the decision refines.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 #include "tonemap.glsl"
@@ -32,14 +33,16 @@ layout(set = 0, binding = 7, r32ui) uniform writeonly uimage2D history_frames;
 const uint MISS = 0xffffffffu;
 const float NORMAL_COS = 0.90630779;  // cos 25°
 const float PLANE_SHARE = 0.01;
-// A reprojection shorter than this (in pixels) is a still view: float rounding, not motion.
+// A reprojection shorter than this (in pixels) is a still view: float rounding, not motion
+// (the host twin's oracles::temporal::STILL_PIXELS).
 const float STILL_PIXELS = 0.01;
 // Where the view moved: history is clipped to this frame's 3×3 mean ± γσ (variance clipping,
 // tighter than min/max: less ghosting), and held at most this many frames deep — every frame of
-// motion resamples history, and the blur of a deep history compounds (orbit, checker 128²:
-// FLIP 0.041 at 16 frames, 0.0385 at 4, 0.035 at 2 with more flicker; no reuse 0.0335).
+// motion resamples history, and the blur of a deep history compounds. Orbit, 128², footprint
+// rule, no jitter in motion, quad rgss τ 0.02, FLIP: checker 0.0375 at 4 frames, 0.0337 at 2
+// (γ 0.5 at 4: 0.0372), 0.0322 without reuse; thin 0.0364 at 4, 0.0363 at 2, 0.0392 without.
 const float VARIANCE_GAMMA = 1.0;
-const float MOVING_FRAMES = 4.0;
+const float MOVING_FRAMES = 2.0;
 
 struct Pinhole { vec3 eye; vec3 right; vec3 up; vec3 forward; };
 
@@ -81,34 +84,23 @@ vec4 catmull_rom(float f) {
     return vec4(-0.5 * f3 + f2 - 0.5 * f, 1.5 * f3 - 2.5 * f2 + 1.0, -1.5 * f3 + 2.0 * f2 + 0.5 * f, 0.5 * f3 - 0.5 * f2);
 }
 
-// History at previous-screen position q: Catmull-Rom over the 4×4 taps around it where all of
-// them saw this surface (bilinear would blur a little more on every frame of motion, and the
-// blur compounds through the running mean), else bilinear over the taps that pass.
-vec3 fetch_history(Pinhole before, uvec4 h, vec3 p, vec2 q) {
+// History at previous-screen position q, Catmull-Rom over the 4×4 taps around it (bilinear
+// would blur a little more on every frame of motion, and the blur compounds through the running
+// mean); false where a tap did not see this surface.
+bool fetch_history(Pinhole before, uvec4 h, vec3 p, vec2 q, out vec3 hist) {
     vec2 f = q - 0.5;
     ivec2 t0 = ivec2(floor(f));
     vec2 w = f - vec2(t0);
     ivec2 last = ivec2(pc.screen) - 1;
     vec4 wx = catmull_rom(w.x), wy = catmull_rom(w.y);
     vec3 sum = vec3(0.0);
-    bool all_pass = true;
-    for (int k = 0; k < 16 && all_pass; k++) {
+    for (int k = 0; k < 16; k++) {
         ivec2 t = clamp(t0 + ivec2(k % 4 - 1, k / 4 - 1), ivec2(0), last);
-        all_pass = same_surface(before, h, p, t);
+        if (!same_surface(before, h, p, t)) return false;
         sum += wx[k % 4] * wy[k / 4] * imageLoad(history_before, t).rgb;
     }
-    if (all_pass) return max(sum, vec3(0.0));
-    sum = vec3(0.0);
-    float wsum = 0.0;
-    for (int k = 0; k < 4; k++) {
-        ivec2 t = clamp(t0 + ivec2(k & 1, k >> 1), ivec2(0), last);
-        float wt = ((k & 1) == 1 ? w.x : 1.0 - w.x) * ((k >> 1) == 1 ? w.y : 1.0 - w.y);
-        if (wt > 0.0 && same_surface(before, h, p, t)) {
-            sum += wt * imageLoad(history_before, t).rgb;
-            wsum += wt;
-        }
-    }
-    return wsum > 0.0 ? sum / wsum : imageLoad(history_before, ivec2(floor(q))).rgb;
+    hist = max(sum, vec3(0.0));
+    return true;
 }
 
 // History clipped to this frame's 3×3 mean ± VARIANCE_GAMMA·σ around pixel px.
@@ -146,13 +138,23 @@ void main() {
     vec3 c = imageLoad(screen_radiance, px).rgb;
     float frames = 1.0;
     vec3 out_c = c;
+    bool moved = false;
+    vec3 hist = vec3(0.0);
     if (kept) {
-        vec3 hist = fetch_history(before, h, p, q);
-        // Clamp only where the view moved: a still pixel's history is exactly its own surface
-        // (the test passed at its own centre), and clamping it to one frame's neighbourhood
-        // would pull the mean toward that frame (an interpolated region's neighbourhood is
-        // nearly flat), so the jittered frames would never average out.
-        bool moved = distance(q, vec2(px) + 0.5) > STILL_PIXELS;
+        // A still pixel's history is its own previous value (the test passed at its own centre).
+        moved = distance(q, vec2(px) + 0.5) > STILL_PIXELS;
+        hist = imageLoad(history_before, ivec2(floor(q))).rgb;
+    }
+    // Where the view moved, history is kept only where every tap of its fetch saw this surface.
+    // A pixel near an edge mixes surfaces that move apart: resampled through this one's motion,
+    // its history is wrong, and it is where the frame alone is best (the decision refines there).
+    // Orbit, 128², Cornell box, quad rgss τ 0.02: FLIP 0.0197 blending there (bilinear over the
+    // taps that pass), 0.0136 not; 0.0130 without reuse.
+    if (kept && moved) kept = fetch_history(before, h, p, q, hist);
+    if (kept) {
+        // Clamp only where the view moved: clamping a still pixel's history to one frame's
+        // neighbourhood would pull the mean toward that frame (an interpolated region's
+        // neighbourhood is nearly flat), so the jittered frames would never average out.
         if (moved) hist = clip_to_neighbourhood(px, hist);
         frames = min(imageLoad(history_before, ivec2(floor(q))).a + 1.0, moved ? MOVING_FRAMES : float(pc.max_frames));
         out_c = mix(hist, c, 1.0 / frames);

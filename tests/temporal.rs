@@ -15,11 +15,11 @@ use trisample::bench::temporal::render_sequence;
 use trisample::image_io::Rgba8Image;
 use trisample::layout::STATE_TRACED;
 use trisample::metrics::compare;
-use trisample::oracles::temporal::{History, HistoryTest, Surfaces};
+use trisample::oracles::temporal::{History, HistoryTest, Rejection, Surfaces};
 use trisample::render::temporal::jitter;
 use trisample::render::{BackendChoice, RenderSettings, Renderer};
 use trisample::sampling::lattice::position;
-use trisample::sampling::{Lattice, Method, SamplingParams, SamplingSettings, Scheme};
+use trisample::sampling::{Lattice, Method, SamplingParams, SamplingSettings};
 use trisample::scene::path::CameraPath;
 
 use trisample::scene::{cornell_box, Camera, PunctualLight};
@@ -48,70 +48,84 @@ fn flip(r: &mut Renderer, s: &RenderSettings, reference: &Rgba8Image) -> (f64, u
     (compare(&f.image, reference).unwrap().flip_mean, f.stats.rays)
 }
 
-/// Frame k (k = 1…16) of a still camera against the 8×8 reference. The 16 jitters are a
-/// 4×4 grid across one finest spacing, in pairs mirrored through the centre, so with S = 2 quad
-/// at τ = 0 accumulates exactly SSAA 8×8's samples after 16 frames. After each pair the
-/// mean is centred: every even frame is at least as good as the first pair (frame 2), and the
-/// balanced subsets at frames 4, 8 and 16 (the centre 2×2, plus the corners, plus the rest)
-/// improve on each other. An odd frame holds one unpaired jitter and may be worse than the frame
-/// before it (measured: up to 3.5×), so it is not asserted on. After 16 frames both adaptive methods are at or
-/// below rgss's still FLIP, the issue's target.
+/// Frame k (k = 1…17) of a still camera against the 8×8 reference. The first frame is not
+/// jittered; from the second on the 16 jitters are a 4×4 grid across one finest spacing, in
+/// pairs mirrored through the centre. After each pair the mean is centred: every odd frame from
+/// the third on is at least as good as the third, and the balanced subsets at frames 5, 9 and 17
+/// (the first frame plus the centre 2×2, plus the corners, plus the rest) improve on each other.
+/// An even frame holds one unpaired jitter and may be worse than the frame before it, so it is
+/// not asserted on. After 17 frames both adaptive methods are at or below rgss's still FLIP, the
+/// issue's target.
+/// Quad at τ = 0 after 17 still frames holds the unjittered first frame and the 16 jitters: a
+/// running mean of 16 frames, then the 17th at weight 1/16 (15/256 for the first frame and jitters
+/// 0–14, 16/256 for jitter 15; SSAA 8×8 would give each jitter 16/256). Checked against that mean
+/// of the frames rendered alone, in linear radiance.
+fn check_running_mean(r: &mut Renderer, got: &[[f32; 4]]) {
+    let alone = |r: &mut Renderer, offset: [f32; 2]| {
+        let mut s = settings(Method::Quad, 0.0, false);
+        s.sampling.offset = offset;
+        r.render(&s).unwrap().hdr
+    };
+    let mut want = alone(r, [0.0, 0.0]).iter().map(|p| p.map(|v| f64::from(v) * 15.0 / 256.0)).collect::<Vec<_>>();
+    for k in 0..16 {
+        let weight = if k == 15 { 16.0 } else { 15.0 } / 256.0;
+        for (w, a) in want.iter_mut().zip(alone(r, jitter(k, 0.5))) {
+            (0..3).for_each(|c| w[c] += f64::from(a[c]) * weight);
+        }
+    }
+    let worst = got
+        .iter()
+        .zip(&want)
+        .flat_map(|(g, w)| (0..3).map(move |c| (f64::from(g[c]) - w[c]).abs() / w[c].abs().max(1e-3)))
+        .fold(0.0, f64::max);
+    eprintln!("quad τ=0 after 17 frames: {worst:e} from the weighted mean of the frames alone (relative)");
+    assert!(worst < 1e-4, "quad τ=0 after 17 frames: {worst:e} from the weighted mean of the frames alone");
+}
+
 #[test]
 fn a_still_camera_converges_toward_the_reference() {
     let dir = std::env::temp_dir().join(format!("trisample-temporal-{}", std::process::id()));
     let mut r = renderer(BackendChoice::Bvh, cornell_box());
     let (reference, _) = reference_image(&mut r, &settings(Method::Classic, 0.0, false), 8, &dir).unwrap();
     let (rgss, _) = flip(&mut r, &settings(Method::Rgss, 0.0, false), &reference);
-    let s8 = settings(Method::Ssaa, 0.0, false);
-    let ssaa8 = r
-        .render(&RenderSettings {
-            sampling: SamplingSettings { scheme: Scheme::Ssaa { ss: 8 }, ..s8.sampling.clone() },
-            ..s8
-        })
-        .unwrap()
-        .image;
     for (method, tau) in [(Method::Quad, 0.0), (Method::Tri, 0.05), (Method::Classic, 0.0)] {
         r.reset_history();
-        let mut last = None;
-        let f: Vec<f64> = (0..16)
+        let mut last_hdr = None;
+        let f: Vec<f64> = (0..17)
             .map(|_| {
                 let frame = r.render(&settings(method, tau, true)).unwrap();
-                last = Some(frame.image);
-                compare(last.as_ref().unwrap(), &reference).unwrap().flip_mean
+                last_hdr = Some(frame.hdr);
+                compare(&frame.image, &reference).unwrap().flip_mean
             })
             .collect();
         eprintln!("{method:?} τ={tau}: rgss {rgss:.5}, temporal {f:.5?}");
-        for k in (1..16).step_by(2) {
-            assert!(f[k] <= f[1], "{method:?}: frame {} FLIP {} above frame 2's {}", k + 1, f[k], f[1]);
+        // Tri at τ = 0.05 decides afresh on every jittered lattice, so its balanced frames are
+        // not means of the same samples: within 1 % (measured: frame 5 0.07 % above frame 3).
+        let slack = if method == Method::Tri { 1.01 } else { 1.0 };
+        for k in (2..17).step_by(2) {
+            assert!(f[k] <= f[2] * slack, "{method:?}: frame {} FLIP {} above frame 3's {}", k + 1, f[k], f[2]);
         }
-        for (a, b) in [(3, 7), (7, 15)] {
+        for (a, b) in [(4, 8), (8, 16)] {
             assert!(f[b] < f[a], "{method:?}: frame {} FLIP {} not below frame {}'s {}", b + 1, f[b], a + 1, f[a]);
         }
         if method.is_adaptive() {
-            assert!(f[15] <= rgss, "{method:?}: 16 frames FLIP {} above rgss's {rgss}", f[15]);
+            assert!(f[16] <= rgss, "{method:?}: 17 frames FLIP {} above rgss's {rgss}", f[16]);
         }
         if method == Method::Quad {
-            // Quad at τ = 0 has then accumulated exactly the 64 samples of SSAA 8×8 (no longer the
-            // reference's positions, which no method shares): only the 8-bit rounding of two float
-            // means of the same 64 samples can differ from a direct SSAA 8×8 frame.
-            let d = compare(last.as_ref().unwrap(), &ssaa8).unwrap().flip_mean;
-            assert!(d < 2e-3, "quad τ=0 after 16 frames: FLIP {d} against SSAA 8×8");
+            check_running_mean(&mut r, last_hdr.as_ref().unwrap());
         }
     }
     let _ = std::fs::remove_dir_all(dir);
     assert_no_validation_messages(&r);
 }
 
-/// With reuse on, the first frame after a reset has no history: it is the non-temporal frame with
-/// the lattice shifted by jitter(0) — bit-identical image, the same rays plus one pixel-hit ray
-/// per pixel.
+/// With reuse on, the first frame after a reset has no history and no jitter: it is the
+/// non-temporal frame — bit-identical image, the same rays plus one pixel-hit ray per pixel.
 #[test]
 fn the_first_temporal_frame_is_the_frame_alone() {
     let mut r = renderer(BackendChoice::Bvh, cornell_box());
     for (method, tau) in [(Method::Tri, 0.05), (Method::Classic, 0.0)] {
-        let mut alone = settings(method, tau, false);
-        alone.sampling.offset = jitter(0, 1.0 / alone.sampling.effective_ss() as f32);
-        let want = r.render(&alone).unwrap();
+        let want = r.render(&settings(method, tau, false)).unwrap();
         r.reset_history();
         let got = r.render(&settings(method, tau, true)).unwrap();
         assert!(got.image == want.image, "{method:?}: first temporal frame differs from the frame alone");
@@ -129,9 +143,10 @@ fn surfaces(r: &mut Renderer, cam: &Camera, w: u32, h: u32) -> Surfaces {
 }
 
 /// A camera sliding past a block over a floor: the GPU keeps a pixel's history (its frame count
-/// above 1) exactly where the host twin does, both ways; wherever the twin rejects it (the floor
-/// the block uncovered, the block's outline) the temporal frame's radiance is exactly this
-/// frame's alone; where history is kept, pixels blend two jitters. The GPU tests object keys, the
+/// above 1) exactly where the host twin's blend does, both ways; wherever the twin rejects it
+/// (the floor the block uncovered, and every pixel whose 4×4 history fetch crosses the block's
+/// outline) the temporal frame's radiance is exactly this frame's alone; where history is kept,
+/// pixels blend it in. The GPU tests object keys, the
 /// twin materials: in this scene each object has its own material. At most 3 % of either side may
 /// differ (the twin rounds in f64, the GPU in f32: a reprojection within ~1e-3 px of a pixel
 /// boundary can fall on either side); measured: none either way.
@@ -139,14 +154,15 @@ fn surfaces(r: &mut Renderer, cam: &Camera, w: u32, h: u32) -> Surfaces {
 fn history_is_rejected_where_the_twin_rejects_it() {
     let (w, h) = (48u32, 32u32);
     for backend in BACKENDS {
-        // A point light, so the floor's radiance varies and a blend of two jitters shows.
+        // A point light, so the floor's radiance varies and a blend with history shows.
         let mut scene = floor_and_block();
         scene.punctual_lights.push(PunctualLight::point(Vec3::new(1.0, 3.0, 1.0), Vec3::ONE, 20.0));
         let mut r = renderer(backend, scene);
         let prev = r.scene().camera.clone();
         let cur = Camera { eye: prev.eye + Vec3::X * 0.15, target: prev.target + Vec3::X * 0.15, ..prev.clone() };
         let verdict =
-            HistoryTest::default().history(&cur, &surfaces(&mut r, &cur, w, h), &prev, &surfaces(&mut r, &prev, w, h));
+            HistoryTest::default().blend(&cur, &surfaces(&mut r, &cur, w, h), &prev, &surfaces(&mut r, &prev, w, h));
+        let footprint = verdict.iter().filter(|v| **v == History::Rejected(Rejection::Footprint)).count();
         let s = RenderSettings { width: w, height: h, ..settings(Method::Classic, 0.0, true) };
         r.reset_history();
         r.set_camera(prev.clone());
@@ -155,8 +171,8 @@ fn history_is_rejected_where_the_twin_rejects_it() {
         let frame = r.render(&s).unwrap();
         let (blended, frames) = (frame.hdr, frame.history_frames);
         assert_eq!(frames.len(), blended.len(), "{backend:?}: a frame count a pixel");
-        let mut alone_s = RenderSettings { width: w, height: h, ..settings(Method::Classic, 0.0, false) };
-        alone_s.sampling.offset = jitter(1, 1.0);
+        // In motion the frame is not jittered.
+        let alone_s = RenderSettings { width: w, height: h, ..settings(Method::Classic, 0.0, false) };
         let alone = r.render(&alone_s).unwrap().hdr;
         // The GPU's verdict: the frames a pixel's history holds, 1 where it rejected history.
         let (mut rejected, mut mismatched, mut blended_pixels) = (0, 0, 0);
@@ -174,10 +190,11 @@ fn history_is_rejected_where_the_twin_rejects_it() {
             }
         }
         eprintln!(
-            "{backend:?}: {rejected} rejected, {mismatched} of them kept; {kept} kept, {kept_but_rejected} of them \
-             rejected; {blended_pixels} kept pixels blended"
+            "{backend:?}: {rejected} rejected ({footprint} near an edge), {mismatched} of them kept; {kept} kept, \
+             {kept_but_rejected} of them rejected; {blended_pixels} kept pixels blended"
         );
         assert!(rejected >= 20, "{backend:?}: only {rejected} pixels lose history: the block uncovers too little");
+        assert!(footprint >= 20, "{backend:?}: only {footprint} pixels lose history near an edge");
         assert!(
             mismatched * 100 <= rejected * 3,
             "{backend:?}: {mismatched} of {rejected} rejected pixels kept history"
@@ -286,9 +303,11 @@ fn the_decision_refines_where_history_was_lost() {
         HistoryTest::default().history(&cur, &surfaces(&mut r, &cur, w, h), &prev, &surfaces(&mut r, &prev, w, h));
     let rejected = verdict.iter().filter(|v| matches!(v, History::Rejected(_))).count() as u64;
     let s = RenderSettings { width: w, height: h, ..settings(Method::Tri, f32::INFINITY, true) };
-    let mut alone = RenderSettings { width: w, height: h, ..settings(Method::Tri, f32::INFINITY, false) };
-    alone.sampling.offset = jitter(1, 0.5);
-    let alone_samples = r.render(&alone).unwrap().stats.samples_traced;
+    // The second frame alone: jittered where the camera held still, not where it moved.
+    let alone = RenderSettings { width: w, height: h, ..settings(Method::Tri, f32::INFINITY, false) };
+    let mut still = alone.clone();
+    still.sampling.offset = jitter(0, 0.5);
+    let still_samples = r.render(&still).unwrap().stats.samples_traced;
     for (cam, moved) in [(&prev, false), (&cur, true)] {
         r.reset_history();
         r.set_camera(prev.clone());
@@ -296,7 +315,7 @@ fn the_decision_refines_where_history_was_lost() {
         r.set_camera(cam.clone());
         let second = r.render(&s).unwrap().stats.samples_traced - u64::from(w * h);
         r.set_camera(cam.clone());
-        let base = if moved { r.render(&alone).unwrap().stats.samples_traced } else { alone_samples };
+        let base = if moved { r.render(&alone).unwrap().stats.samples_traced } else { still_samples };
         let extra = second - base;
         eprintln!("moved {moved}: {extra} samples refined for {rejected} rejected pixels");
         if moved {

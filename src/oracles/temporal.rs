@@ -25,7 +25,8 @@
 //! depth) lies off the current sample's tangent plane by more than a share of the depth (without a
 //! normal: its depth differs from the expected one by more than that share). History colour can
 //! then be fetched with any filter around the reprojected position; that, clamping and ageing
-//! history out ("stale") are the GPU pass's to choose.
+//! history out ("stale") are the GPU pass's to choose. [`HistoryTest::blend`] is what the pass
+//! chose for its blend: in motion, every tap of its 4×4 fetch must pass the same test.
 
 use crate::scene::Camera;
 use glam::{DVec2, DVec3, Vec3};
@@ -186,7 +187,14 @@ pub enum Rejection {
     Depth,
     Material,
     Normal,
+    /// The view moved and a tap of the history fetch around the reprojected position saw
+    /// another surface ([`HistoryTest::blend`]).
+    Footprint,
 }
+
+/// A reprojection shorter than this (pixels) is a still view: float rounding, not motion (the
+/// GPU pass's `STILL_PIXELS`).
+pub const STILL_PIXELS: f64 = 0.01;
 
 /// The previous frame's pixel whose history a current pixel may use, or why not.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -234,47 +242,96 @@ impl HistoryTest {
         (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).map(|(x, y)| self.pixel(&pc, cur, &pp, prev, x, y)).collect()
     }
 
+    /// What the blend keeps, pixel by pixel: [`HistoryTest::history`]'s verdict, and where the
+    /// view moved (the centre reprojects more than [`STILL_PIXELS`] from itself) every tap of
+    /// the 4×4 Catmull-Rom fetch around the reprojected position (clamped to the screen) must
+    /// pass the same test, else [`Rejection::Footprint`]: a pixel near an edge mixes surfaces
+    /// that move apart, and its history resampled through one of them is wrong.
+    pub fn blend(&self, current: &Camera, cur: &Surfaces, previous: &Camera, prev: &Surfaces) -> Vec<History> {
+        let (w, h) = (cur.width, cur.height);
+        let (pc, pp) = (Pinhole::new(current, w, h), Pinhole::new(previous, w, h));
+        let mut verdict = self.history(current, cur, previous, prev);
+        for (i, v) in verdict.iter_mut().enumerate() {
+            let History::Valid { screen, .. } = *v else { continue };
+            let (x, y) = (i as u32 % w, i as u32 / w);
+            if screen.distance(pixel_centre(x, y)) <= STILL_PIXELS {
+                continue;
+            }
+            let t0 = (screen - 0.5).floor();
+            let tap = |k: i32, lo: f64, n: u32| (lo as i64 + i64::from(k)).clamp(0, i64::from(n) - 1) as u32;
+            let taps = (-1..3).flat_map(|b| (-1..3).map(move |a| (a, b)));
+            if taps.into_iter().any(|(a, b)| {
+                let t = [tap(a, t0.x, w), tap(b, t0.y, h)];
+                self.same_surface(&pc, cur, &pp, prev, [x, y], t).is_err()
+            }) {
+                *v = History::Rejected(Rejection::Footprint);
+            }
+        }
+        verdict
+    }
+
     fn pixel(&self, pc: &Pinhole, cur: &Surfaces, pp: &Pinhole, prev: &Surfaces, x: u32, y: u32) -> History {
         let i = (y * cur.width + x) as usize;
-        let centre = pixel_centre(x, y);
-        let depth = cur.depth[i];
-        let Some(r) = reproject_sample(pc, pp, centre, depth) else { return History::Rejected(Rejection::Behind) };
+        let Some(r) = reproject_sample(pc, pp, pixel_centre(x, y), cur.depth[i]) else {
+            return History::Rejected(Rejection::Behind);
+        };
         let (px, py) = (r.screen.x.floor(), r.screen.y.floor());
         if !(px >= 0.0 && py >= 0.0 && px < f64::from(cur.width) && py < f64::from(cur.height)) {
             return History::Rejected(Rejection::OffScreen);
         }
-        let (px, py) = (px as u32, py as u32);
-        let j = (py * cur.width + px) as usize;
-        let prev_depth = prev.depth[j];
+        let pixel = [px as u32, py as u32];
+        match self.same_surface(pc, cur, pp, prev, [x, y], pixel) {
+            Ok(()) => History::Valid { pixel, screen: r.screen },
+            Err(why) => History::Rejected(why),
+        }
+    }
+
+    /// Whether the previous frame's pixel `then` saw the surface the current pixel `now` shows.
+    fn same_surface(
+        &self,
+        pc: &Pinhole,
+        cur: &Surfaces,
+        pp: &Pinhole,
+        prev: &Surfaces,
+        now: [u32; 2],
+        then: [u32; 2],
+    ) -> Result<(), Rejection> {
+        let i = (now[1] * cur.width + now[0]) as usize;
+        let j = (then[1] * cur.width + then[0]) as usize;
+        let (depth, prev_depth) = (cur.depth[i], prev.depth[j]);
         match (is_hit(depth), is_hit(prev_depth)) {
-            (false, false) => return History::Valid { pixel: [px, py], screen: r.screen },
+            (false, false) => return Ok(()),
             (true, true) => {}
-            _ => return History::Rejected(Rejection::HitMiss),
+            _ => return Err(Rejection::HitMiss),
         }
         if let (Some(a), Some(b)) = (&cur.material, &prev.material) {
             if a[i] != b[j] {
-                return History::Rejected(Rejection::Material);
+                return Err(Rejection::Material);
             }
         }
         let cur_normal = cur.normal.as_ref().map(|n| n[i]);
         if let (Some(a), Some(b)) = (cur_normal, &prev.normal) {
             if a.dot(b[j]) < self.normal_cos {
-                return History::Rejected(Rejection::Normal);
+                return Err(Rejection::Normal);
             }
         }
         let d = f64::from(depth);
+        let centre = pixel_centre(now[0], now[1]);
         let off = match cur_normal {
             Some(n) => {
                 let p = pc.point(centre, d);
-                let q = pp.point(pixel_centre(px, py), f64::from(prev_depth));
+                let q = pp.point(pixel_centre(then[0], then[1]), f64::from(prev_depth));
                 n.as_dvec3().dot(q - p).abs()
             }
-            None => (f64::from(prev_depth) - r.depth).abs(),
+            None => {
+                let expected = reproject_sample(pc, pp, centre, depth).map_or(f64::INFINITY, |r| r.depth);
+                (f64::from(prev_depth) - expected).abs()
+            }
         };
         if off > self.depth_share * d {
-            return History::Rejected(Rejection::Depth);
+            return Err(Rejection::Depth);
         }
-        History::Valid { pixel: [px, py], screen: r.screen }
+        Ok(())
     }
 }
 
@@ -299,6 +356,55 @@ mod tests {
     /// A camera sliding parallel to a plane by exactly three pixels' width at the plane's depth:
     /// every pixel centre reprojects onto the centre three pixels over, exactly but for the f32
     /// depth it is given (a relative 6e-8, which moves a point by about 1e-6 px here).
+    #[test]
+    fn the_blend_keeps_history_only_where_its_whole_fetch_saw_the_surface() {
+        // A plane at z = 0 with two materials meeting at previous-screen column 32, and a camera
+        // sliding 3.25 px to the right: the current pixel x was at x + 3.75, whose fetch taps
+        // the previous columns x + 2 … x + 5.
+        let (w, h, dist) = (64u32, 8u32, 4.0f64);
+        let previous = Camera { eye: Vec3::new(0.0, 0.0, 4.0), target: Vec3::ZERO, up: Vec3::Y, fov_y_deg: 45.0 };
+        let p = Pinhole::new(&previous, w, h);
+        let shift = Vec3::new((3.25 * 2.0 * p.right.length() * dist / f64::from(w)) as f32, 0.0, 0.0);
+        let current = Camera { eye: previous.eye + shift, target: previous.target + shift, ..previous.clone() };
+        let surfaces = |cam: &Camera, columns: f64| {
+            let c = Pinhole::new(cam, w, h);
+            let pixels = (0..h).flat_map(|y| (0..w).map(move |x| (x, y)));
+            Surfaces {
+                width: w,
+                height: h,
+                depth: pixels.clone().map(|(x, y)| (dist * c.direction(pixel_centre(x, y)).length()) as f32).collect(),
+                normal: Some(vec![Vec3::Z; (w * h) as usize]),
+                material: Some(pixels.map(|(x, _)| u32::from(f64::from(x) + columns >= 32.0)).collect()),
+            }
+        };
+        let (prev, cur) = (surfaces(&previous, 0.5), surfaces(&current, 3.75));
+        let test = HistoryTest::default();
+        let blend = test.blend(&current, &cur, &previous, &prev);
+        for (x, v) in blend.iter().take(w as usize).enumerate() {
+            let want = match x {
+                27..=29 => History::Rejected(Rejection::Footprint),
+                61.. => History::Rejected(Rejection::OffScreen),
+                _ => History::Valid { pixel: [x as u32 + 3, 0], screen: DVec2::ZERO },
+            };
+            let got = match *v {
+                History::Valid { pixel, .. } => History::Valid { pixel, screen: DVec2::ZERO },
+                r => r,
+            };
+            assert_eq!(got, want, "column {x}");
+        }
+        // A still camera keeps what the centre's test keeps, edge or not.
+        assert_eq!(test.blend(&previous, &prev, &previous, &prev), test.history(&previous, &prev, &previous, &prev));
+    }
+
+    #[test]
+    fn the_shader_holds_still_as_the_twin_does() {
+        let src = include_str!("../../shaders/temporal.comp");
+        let line =
+            src.lines().find(|l| l.starts_with("const float STILL_PIXELS")).expect("STILL_PIXELS in temporal.comp");
+        let value: f64 = line.split('=').nth(1).and_then(|v| v.trim().trim_end_matches(';').parse().ok()).expect(line);
+        assert_eq!(value, STILL_PIXELS, "temporal.comp: {line}");
+    }
+
     #[test]
     fn translation_over_a_plane_reprojects_by_whole_pixels() {
         let (w, h, dist) = (64u32, 48u32, 4.0f64);

@@ -272,12 +272,13 @@ impl Renderer {
         settings.validate()?;
         self.queue.check_room()?;
         let start = Instant::now();
-        let jittered = self.jittered(settings);
-        let settings = jittered.as_ref().unwrap_or(settings);
-        if self.prepare_targets(settings, capture)? {
-            // New images: no history in them.
+        if !self.targets_match(settings, capture) {
+            // New images: no history in them (before the jitter, which follows the history).
             self.reset_history();
         }
+        let jittered = self.jittered(settings);
+        let settings = jittered.as_ref().unwrap_or(settings);
+        self.prepare_targets(settings, capture)?;
         let index = self.queue.idle_slot()?;
         self.queue.prepare_readback(&self.gpu, index, settings, readback)?;
         let (_, _, targets) = self.targets.as_ref().context("render targets")?;
@@ -331,7 +332,7 @@ impl Renderer {
         self.queue.push(index, job);
         self.flags_remembered = targets.plan.remembered_levels().next().is_some();
         if targets.plan.temporal {
-            self.history = temporal::History { frame: self.history.frame + 1, previous: Some(uniforms) };
+            self.history = self.history.after(uniforms);
         }
         Ok(())
     }
@@ -342,7 +343,7 @@ impl Renderer {
             return None;
         }
         let spacing = 1.0 / s.sampling.effective_ss() as f32;
-        let [dx, dy] = temporal::jitter(self.history.frame, spacing);
+        let [dx, dy] = self.history.jitter(&self.frame_uniforms(s), spacing);
         let mut j = s.clone();
         j.sampling.offset = [s.sampling.offset[0] + dx, s.sampling.offset[1] + dy];
         Some(j)
@@ -405,23 +406,28 @@ impl Renderer {
         }
     }
 
-    /// Makes the targets of this frame's shape; true when they are new.
-    fn prepare_targets(&mut self, settings: &RenderSettings, capture: bool) -> Result<bool> {
+    /// Whether the targets made last fit a frame of this shape.
+    fn targets_match(&self, settings: &RenderSettings, capture: bool) -> bool {
+        self.targets.as_ref().is_some_and(|(old, old_capture, _)| {
+            old.width == settings.width
+                && old.height == settings.height
+                && old.sampling.shape() == settings.sampling.shape()
+                && *old_capture == capture
+        })
+    }
+
+    /// Makes the targets of this frame's shape.
+    fn prepare_targets(&mut self, settings: &RenderSettings, capture: bool) -> Result<()> {
         let mut plan = plan_frame(settings.width, settings.height, &settings.sampling)?;
         if settings.view == View::Traced {
             plan.show_traced()?;
         }
-        let shape_matches = |old: &RenderSettings, old_capture: bool| {
-            old.width == settings.width
-                && old.height == settings.height
-                && old.sampling.shape() == settings.sampling.shape()
-                && old_capture == capture
-        };
-        if let Some((old, _, targets)) = self.targets.as_mut().filter(|(old, c, _)| shape_matches(old, *c)) {
+        if self.targets_match(settings, capture) {
             // Same images; the plan still carries this frame's lattice offset.
+            let (old, _, targets) = self.targets.as_mut().context("render targets")?;
             *old = settings.clone();
             targets.plan = plan;
-            return Ok(false);
+            return Ok(());
         }
         // Frames in flight use the old images: let them finish before those go.
         self.queue.drain(&self.gpu)?;
@@ -440,6 +446,6 @@ impl Renderer {
         };
         let targets = Targets::new(&shared, settings.width, settings.height, plan, capture)?;
         self.targets = Some((settings.clone(), capture, targets));
-        Ok(true)
+        Ok(())
     }
 }

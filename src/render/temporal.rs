@@ -15,10 +15,39 @@ pub const MAX_FRAMES: u32 = 16;
 /// What a renderer remembers between temporal frames.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct History {
-    /// Temporal frames since the last reset (the jitter's index).
-    pub frame: u64,
+    /// Frames in a row whose camera was the frame before's (0 on the first frame after a reset
+    /// and after a move).
+    pub still: u64,
     /// The previous frame's camera, None before the first frame after a reset.
     pub previous: Option<FrameUniforms>,
+}
+
+impl History {
+    /// The lattice shift of a frame with camera `now`: none on the first frame after a reset and
+    /// wherever the camera moved, else `jitter` of the frames it has held still. In motion a
+    /// jitter only costs: history there is short (variance-clipped, `MOVING_FRAMES` deep), so the
+    /// shift never averages out and moves every edge by up to 3h/8 from frame to frame, which a
+    /// frame without reuse does not do (orbit, 128², Cornell box, quad rgss τ 0.02: reuse's tPSNR
+    /// 33.5 dB jittered, 34.8 dB not; docs/performance/motion.md).
+    pub fn jitter(&self, now: &FrameUniforms, spacing: f32) -> [f32; 2] {
+        match self.after(*now).still {
+            0 => [0.0, 0.0],
+            k => jitter(k - 1, spacing),
+        }
+    }
+
+    /// The history after a frame with camera `now`.
+    pub fn after(&self, now: FrameUniforms) -> History {
+        let still = match self.previous {
+            Some(p) if same_view(&p, &now) => self.still + 1,
+            _ => 0,
+        };
+        History { still, previous: Some(now) }
+    }
+}
+
+fn same_view(a: &FrameUniforms, b: &FrameUniforms) -> bool {
+    (a.cam_eye, a.cam_right, a.cam_up, a.cam_forward) == (b.cam_eye, b.cam_right, b.cam_up, b.cam_forward)
 }
 
 /// The 4×4 grid points (a, b) of the jitter cycle in order: point pairs mirrored through the
