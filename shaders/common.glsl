@@ -279,7 +279,7 @@ struct TemporalPush {
     vec4 prev_forward;
     uvec2 screen;
     uint history_valid;  // 0: the first frame (or the first after a reset): no history
-    uint max_frames;     // history's weight is at most 1 - 1/max_frames
+    uint max_frames;     // HISTORY_FRAMES: a running mean at most this deep, then frozen
     float exposure;
     uint bgra;           // display bytes in BGRA order
     uint mode;           // TEMPORAL_BLEND, or TEMPORAL_CHECK (which pixels keep history)
@@ -288,6 +288,13 @@ struct TemporalPush {
 
 #define TEMPORAL_BLEND 0u
 #define TEMPORAL_CHECK 1u
+// A still pixel's history is complete at this many frames: the unjittered first frame and the
+// first 8 jitters (render/temporal.rs: the centre 2×2 and the corners of the 4×4 grid, a
+// balanced set). It is then frozen, and the decision refines none of its samples (rays only where
+// history fails). The other 8 jitters add nothing measurable: still camera, 128², FLIP at frame 9
+// and at frame 16 of a 17-frame history within 4 % on the Cornell box and the thin features
+// (docs/performance/motion.md).
+#define HISTORY_FRAMES 9u
 
 // Push constants of the resolve pass: finest rows -> screen rows [row0, row0 + rows), tone mapped.
 struct ResolvePush {

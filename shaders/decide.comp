@@ -25,7 +25,8 @@ layout(std430, set = 0, binding = 2) writeonly buffer Decisions { uvec2 decision
 layout(set = 0, binding = 3, rg32ui) uniform readonly uimage2D coarse_geo;
 // Temporal reuse (pc.history): frames of history at each screen pixel, 0 where it was rejected
 // (temporal.comp, TEMPORAL_CHECK). A sample whose pixel lost its history is refined whatever its
-// contrast: the rays go where reuse fails (disocclusion), as in adaptive temporal AA.
+// contrast: the rays go where reuse fails (disocclusion), as in adaptive temporal AA; one whose
+// pixel's history is complete (HISTORY_FRAMES, a still camera) is refined nowhere.
 layout(set = 0, binding = 4, r32ui) uniform readonly uimage2D history_frames;
 
 // Hysteresis (pc.hysteresis > 0): this level's flags on the frame before. A sample whose 3×3
@@ -45,10 +46,11 @@ bool flagged_nearby_before(ivec2 c) {
     return false;
 }
 
-bool history_lost(ivec2 c) {
+// Frames of history at sample c's pixel.
+uint history_at(ivec2 c) {
     vec2 s = sample_position(uvec2(c), pc.spacing, pc.tri != 0u ? PATTERN_TRI : PATTERN_QUAD, pc.origin);
     ivec2 px = clamp(ivec2(floor(s)), ivec2(0), imageSize(history_frames) - 1);
-    return imageLoad(history_frames, px).r == 0u;
+    return imageLoad(history_frames, px).r;
 }
 
 const int TILE = 10;
@@ -91,8 +93,12 @@ void main() {
     // nothing), else 0; both: the larger of it and the colour contrast.
     float colour = pc.metric == METRIC_GEOMETRY || pairs == 0u ? 0.0 : sum / float(pairs);
     float contrast = edge ? max(colour, 1.0) : colour;
-    bool flag = contrast >= pc.threshold || (pc.history != 0u && history_lost(c))
-        || (pc.hysteresis > 0.0 && contrast >= pc.hysteresis * pc.threshold && flagged_nearby_before(c));
+    uint held = pc.history != 0u ? history_at(c) : 1u;
+    // Rays only where history fails: a sample whose pixel lost its history is refined whatever
+    // its contrast; one whose pixel's history is complete (a still camera) is not refined.
+    bool flag = (contrast >= pc.threshold || held == 0u
+        || (pc.hysteresis > 0.0 && contrast >= pc.hysteresis * pc.threshold && flagged_nearby_before(c)))
+        && held < HISTORY_FRAMES;
     if (flag) set_flag(c, pc.dims, pc.reach, pc.fine_blocks);
     if (pc.record_decisions != 0u) {
         decisions[uint(c.y) * pc.dims.x + uint(c.x)] = uvec2(floatBitsToUint(contrast), flag ? 1u : 0u);

@@ -7,8 +7,8 @@
 // src/oracles/temporal.rs `HistoryTest`). Where the view moved, every tap of the 4×4
 // Catmull-Rom fetch must pass that test too (near an edge the frame is its own), and history is
 // clipped to this frame's 3×3 neighbourhood (a moving edge cannot leave a ghost wider than that).
-// It is weighted 1 − 1/n after n frames of it (a running mean that converges over the jittered
-// lattices of a still camera, at most max_frames deep, or MOVING_FRAMES in motion). Where the
+// It is weighted 1 − 1/n after n frames of it (a running mean over the jittered lattices of a
+// still camera, at most max_frames deep and then frozen, or MOVING_FRAMES in motion). Where the
 // test fails, or on the first frame, the pixel is this frame's alone. In TEMPORAL_CHECK mode
 // (before the decisions) it only records, per pixel, how many frames of history the centre's
 // test keeps: disocclusion, where the decision refines.
@@ -132,6 +132,8 @@ void main() {
     bool kept = on_screen && same_surface(before, h, p, ivec2(floor(q)));
     if (pc.mode == TEMPORAL_CHECK) {
         uint n = kept ? uint(imageLoad(history_before, ivec2(floor(q))).a) : 0u;
+        // In motion history is never complete (the decision skips only complete pixels).
+        if (kept && distance(q, vec2(px) + 0.5) > STILL_PIXELS) n = min(n, uint(MOVING_FRAMES));
         imageStore(history_frames, px, uvec4(n));
         return;
     }
@@ -151,12 +153,18 @@ void main() {
     // Orbit, 128², Cornell box, quad rgss τ 0.02: FLIP 0.0197 blending there (bilinear over the
     // taps that pass), 0.0136 not; 0.0130 without reuse.
     if (kept && moved) kept = fetch_history(before, h, p, q, hist);
-    if (kept) {
+    float held = kept ? imageLoad(history_before, ivec2(floor(q))).a : 0.0;
+    if (kept && !moved && held >= float(pc.max_frames)) {
+        // Complete: the decision refined none of this pixel's samples, so this frame's values
+        // there are interpolated; they must not enter the mean. Frozen until the view moves.
+        out_c = hist;
+        frames = held;
+    } else if (kept) {
         // Clamp only where the view moved: clamping a still pixel's history to one frame's
         // neighbourhood would pull the mean toward that frame (an interpolated region's
         // neighbourhood is nearly flat), so the jittered frames would never average out.
         if (moved) hist = clip_to_neighbourhood(px, hist);
-        frames = min(imageLoad(history_before, ivec2(floor(q))).a + 1.0, moved ? MOVING_FRAMES : float(pc.max_frames));
+        frames = min(held + 1.0, moved ? MOVING_FRAMES : float(pc.max_frames));
         out_c = mix(hist, c, 1.0 / frames);
     }
     imageStore(history_now, px, vec4(out_c, frames));

@@ -16,7 +16,7 @@ use trisample::image_io::Rgba8Image;
 use trisample::layout::STATE_TRACED;
 use trisample::metrics::compare;
 use trisample::oracles::temporal::{History, HistoryTest, Rejection, Surfaces};
-use trisample::render::temporal::jitter;
+use trisample::render::temporal::{jitter, MAX_FRAMES};
 use trisample::render::{BackendChoice, RenderSettings, Renderer};
 use trisample::sampling::lattice::position;
 use trisample::sampling::{Lattice, Method, SamplingParams, SamplingSettings};
@@ -48,29 +48,70 @@ fn flip(r: &mut Renderer, s: &RenderSettings, reference: &Rgba8Image) -> (f64, u
     (compare(&f.image, reference).unwrap().flip_mean, f.stats.rays)
 }
 
-/// Frame k (k = 1…17) of a still camera against the 8×8 reference. The first frame is not
-/// jittered; from the second on the 16 jitters are a 4×4 grid across one finest spacing, in
-/// pairs mirrored through the centre. After each pair the mean is centred: every odd frame from
-/// the third on is at least as good as the third, and the balanced subsets at frames 5, 9 and 17
-/// (the first frame plus the centre 2×2, plus the corners, plus the rest) improve on each other.
-/// An even frame holds one unpaired jitter and may be worse than the frame before it, so it is
-/// not asserted on. After 17 frames both adaptive methods are at or below rgss's still FLIP, the
-/// issue's target.
-/// Quad at τ = 0 after 17 still frames holds the unjittered first frame and the 16 jitters: a
-/// running mean of 16 frames, then the 17th at weight 1/16 (15/256 for the first frame and jitters
-/// 0–14, 16/256 for jitter 15; SSAA 8×8 would give each jitter 16/256). Checked against that mean
-/// of the frames rendered alone, in linear radiance.
+/// Frame k (k = 1…11) of a still camera against the 8×8 reference. The first frame is not
+/// jittered; from the second on the jitters are a 4×4 grid across one finest spacing, in pairs
+/// mirrored through the centre. After each pair the mean is centred: every odd frame from the
+/// third on is at least as good as the third, and the balanced subsets at frames 5 and 9 (the
+/// first frame plus the centre 2×2, plus the corners) improve on each other. An even frame holds
+/// one unpaired jitter and may be worse than the frame before it, so it is not asserted on. After
+/// 9 frames both adaptive methods are at or below rgss's still FLIP, and history is complete:
+/// frames 10 and 11 are frame 9's image, and the adaptive methods trace only level 0 there (a
+/// still camera's pixel hits are copied).
+#[test]
+fn a_still_camera_converges_toward_the_reference() {
+    let dir = std::env::temp_dir().join(format!("trisample-temporal-{}", std::process::id()));
+    let mut r = renderer(BackendChoice::Bvh, cornell_box());
+    let (reference, _) = reference_image(&mut r, &settings(Method::Classic, 0.0, false), 8, &dir).unwrap();
+    let (rgss, _) = flip(&mut r, &settings(Method::Rgss, 0.0, false), &reference);
+    let complete = MAX_FRAMES as usize;
+    for (method, tau) in [(Method::Quad, 0.0), (Method::Tri, 0.05), (Method::Classic, 0.0)] {
+        r.reset_history();
+        let frames: Vec<_> = (0..complete + 2).map(|_| r.render(&settings(method, tau, true)).unwrap()).collect();
+        let f: Vec<f64> = frames.iter().map(|frame| compare(&frame.image, &reference).unwrap().flip_mean).collect();
+        let rays: Vec<u64> = frames.iter().map(|frame| frame.stats.rays).collect();
+        eprintln!("{method:?} τ={tau}: rgss {rgss:.5}, temporal {f:.5?}, rays {rays:?}");
+        // Tri at τ = 0.05 decides afresh on every jittered lattice, so its balanced frames are
+        // not means of the same samples: within 1 % (measured: frame 5 0.07 % above frame 3).
+        let slack = if method == Method::Tri { 1.01 } else { 1.0 };
+        for k in (2..complete).step_by(2) {
+            assert!(f[k] <= f[2] * slack, "{method:?}: frame {} FLIP {} above frame 3's {}", k + 1, f[k], f[2]);
+        }
+        assert!(f[8] < f[4], "{method:?}: frame 9 FLIP {} not below frame 5's {}", f[8], f[4]);
+        let last = complete - 1;
+        for k in complete..complete + 2 {
+            assert!(frames[k].hdr == frames[last].hdr, "{method:?}: frame {} moved from the complete history", k + 1);
+        }
+        if method.is_adaptive() {
+            assert!(f[last] <= rgss, "{method:?}: {complete} frames FLIP {} above rgss's {rgss}", f[last]);
+            // Complete history: level 0 alone (τ = ∞, at the next frame's jitter).
+            let mut level0 = settings(method, f32::INFINITY, false);
+            level0.sampling.offset = jitter(complete as u64 - 1, 0.5);
+            let want = r.render(&level0).unwrap().stats.rays;
+            assert_eq!(rays[complete], want, "{method:?}: frame {}'s rays with complete history", complete + 1);
+            assert!(rays[complete] * 2 < rays[last], "{method:?}: rays {} then {}", rays[last], rays[complete]);
+        }
+        if method == Method::Quad {
+            check_running_mean(&mut r, &frames[last].hdr);
+        }
+    }
+    let _ = std::fs::remove_dir_all(dir);
+    assert_no_validation_messages(&r);
+}
+
+/// Quad at τ = 0 with complete history holds the unjittered first frame and the first 8 jitters,
+/// each at weight 1/9. Checked against that mean of the frames rendered alone, in linear
+/// radiance: 9 f32 blends round to a few parts in 10⁷ (measured 2e-7).
 fn check_running_mean(r: &mut Renderer, got: &[[f32; 4]]) {
     let alone = |r: &mut Renderer, offset: [f32; 2]| {
         let mut s = settings(Method::Quad, 0.0, false);
         s.sampling.offset = offset;
         r.render(&s).unwrap().hdr
     };
-    let mut want = alone(r, [0.0, 0.0]).iter().map(|p| p.map(|v| f64::from(v) * 15.0 / 256.0)).collect::<Vec<_>>();
-    for k in 0..16 {
-        let weight = if k == 15 { 16.0 } else { 15.0 } / 256.0;
-        for (w, a) in want.iter_mut().zip(alone(r, jitter(k, 0.5))) {
-            (0..3).for_each(|c| w[c] += f64::from(a[c]) * weight);
+    let n = f64::from(MAX_FRAMES);
+    let mut want = vec![[0.0f64; 3]; got.len()];
+    for offset in std::iter::once([0.0, 0.0]).chain((0..u64::from(MAX_FRAMES) - 1).map(|k| jitter(k, 0.5))) {
+        for (w, a) in want.iter_mut().zip(alone(r, offset)) {
+            (0..3).for_each(|c| w[c] += f64::from(a[c]) / n);
         }
     }
     let worst = got
@@ -78,45 +119,8 @@ fn check_running_mean(r: &mut Renderer, got: &[[f32; 4]]) {
         .zip(&want)
         .flat_map(|(g, w)| (0..3).map(move |c| (f64::from(g[c]) - w[c]).abs() / w[c].abs().max(1e-3)))
         .fold(0.0, f64::max);
-    eprintln!("quad τ=0 after 17 frames: {worst:e} from the weighted mean of the frames alone (relative)");
-    assert!(worst < 1e-4, "quad τ=0 after 17 frames: {worst:e} from the weighted mean of the frames alone");
-}
-
-#[test]
-fn a_still_camera_converges_toward_the_reference() {
-    let dir = std::env::temp_dir().join(format!("trisample-temporal-{}", std::process::id()));
-    let mut r = renderer(BackendChoice::Bvh, cornell_box());
-    let (reference, _) = reference_image(&mut r, &settings(Method::Classic, 0.0, false), 8, &dir).unwrap();
-    let (rgss, _) = flip(&mut r, &settings(Method::Rgss, 0.0, false), &reference);
-    for (method, tau) in [(Method::Quad, 0.0), (Method::Tri, 0.05), (Method::Classic, 0.0)] {
-        r.reset_history();
-        let mut last_hdr = None;
-        let f: Vec<f64> = (0..17)
-            .map(|_| {
-                let frame = r.render(&settings(method, tau, true)).unwrap();
-                last_hdr = Some(frame.hdr);
-                compare(&frame.image, &reference).unwrap().flip_mean
-            })
-            .collect();
-        eprintln!("{method:?} τ={tau}: rgss {rgss:.5}, temporal {f:.5?}");
-        // Tri at τ = 0.05 decides afresh on every jittered lattice, so its balanced frames are
-        // not means of the same samples: within 1 % (measured: frame 5 0.07 % above frame 3).
-        let slack = if method == Method::Tri { 1.01 } else { 1.0 };
-        for k in (2..17).step_by(2) {
-            assert!(f[k] <= f[2] * slack, "{method:?}: frame {} FLIP {} above frame 3's {}", k + 1, f[k], f[2]);
-        }
-        for (a, b) in [(4, 8), (8, 16)] {
-            assert!(f[b] < f[a], "{method:?}: frame {} FLIP {} not below frame {}'s {}", b + 1, f[b], a + 1, f[a]);
-        }
-        if method.is_adaptive() {
-            assert!(f[16] <= rgss, "{method:?}: 17 frames FLIP {} above rgss's {rgss}", f[16]);
-        }
-        if method == Method::Quad {
-            check_running_mean(&mut r, last_hdr.as_ref().unwrap());
-        }
-    }
-    let _ = std::fs::remove_dir_all(dir);
-    assert_no_validation_messages(&r);
+    eprintln!("quad τ=0, complete history: {worst:e} from the mean of the frames alone (relative)");
+    assert!(worst < 1e-5, "quad τ=0, complete history: {worst:e} from the mean of the frames alone");
 }
 
 /// With reuse on, the first frame after a reset has no history and no jitter: it is the
@@ -313,7 +317,9 @@ fn the_decision_refines_where_history_was_lost() {
         r.set_camera(prev.clone());
         r.render(&s).unwrap();
         r.set_camera(cam.clone());
-        let second = r.render(&s).unwrap().stats.samples_traced - u64::from(w * h);
+        // The pixel hits are traced where the camera moved (copied where it held still).
+        let hits = if moved { u64::from(w * h) } else { 0 };
+        let second = r.render(&s).unwrap().stats.samples_traced - hits;
         r.set_camera(cam.clone());
         let base = if moved { r.render(&alone).unwrap().stats.samples_traced } else { still_samples };
         let extra = second - base;

@@ -297,6 +297,7 @@ impl Renderer {
             bgra,
             radiance: readback.radiance || targets.plan.temporal,
             temporal,
+            held_still: targets.plan.temporal && self.history.holds_still(&uniforms),
             triangle_count: self.scene_buffers.triangle_count,
             hysteresis: if self.flags_remembered { settings.sampling.effective_hysteresis() } else { 0.0 },
             supports: passes::supports(&targets.plan),

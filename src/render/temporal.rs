@@ -8,9 +8,10 @@ use crate::gpu::{Format, Image, Recorder};
 use crate::layout::{FrameUniforms, TemporalPush};
 use anyhow::Result;
 
-/// History is a running mean over at most this many frames: the 4×4 jitter cycle's length, so a
-/// still camera averages every jittered lattice once.
-pub const MAX_FRAMES: u32 = 16;
+/// A still camera's history is a running mean over at most this many frames, the unjittered
+/// first frame and the first 8 jitters (a balanced half of the 4×4 cycle); it is then complete
+/// and frozen (shaders/common.glsl `HISTORY_FRAMES`).
+pub const MAX_FRAMES: u32 = crate::layout::HISTORY_FRAMES;
 
 /// What a renderer remembers between temporal frames.
 #[derive(Clone, Copy, Debug, Default)]
@@ -36,12 +37,14 @@ impl History {
         }
     }
 
+    /// Whether a frame with camera `now` has the previous frame's camera.
+    pub fn holds_still(&self, now: &FrameUniforms) -> bool {
+        self.previous.is_some_and(|p| same_view(&p, now))
+    }
+
     /// The history after a frame with camera `now`.
     pub fn after(&self, now: FrameUniforms) -> History {
-        let still = match self.previous {
-            Some(p) if same_view(&p, &now) => self.still + 1,
-            _ => 0,
-        };
+        let still = if self.holds_still(&now) { self.still + 1 } else { 0 };
         History { still, previous: Some(now) }
     }
 }
