@@ -221,7 +221,7 @@ struct CoverPush {
     float spacing;       // h: the sliver width and the flagging radius, in screen pixels
     uint tri;            // 1: offset-row lattice
     int reach;           // the finer level's support reach, for its block map (flags.glsl)
-    uint pad0;
+    uint history;        // 1: temporal reuse with history; complete pixels are not flagged
     uvec2 fine_blocks;   // 8×8 blocks of the finer level
 };
 

@@ -17,10 +17,19 @@ layout(std430, set = 0, binding = 1) readonly buffer Triangles { Triangle triang
 layout(std430, set = 0, binding = 2) buffer Flags { uint flag_bits[]; };
 // The finer level's blocks a flag reaches (flags.glsl).
 layout(std430, set = 0, binding = 3) buffer BlockBits { uint block_bits[]; };
+// Temporal reuse (pc.history): frames of history at each screen pixel (temporal.comp,
+// TEMPORAL_CHECK). A pixel whose history is complete is not refined (decide.comp).
+layout(set = 0, binding = 4, r32ui) uniform readonly uimage2D history_frames;
 
 #include "camera.glsl"
 #include "lattice.glsl"
 #include "flags.glsl"
+
+bool history_complete(vec2 s) {
+    if (pc.history == 0u) return false;
+    ivec2 px = clamp(ivec2(floor(s)), ivec2(0), imageSize(history_frames) - 1);
+    return imageLoad(history_frames, px).r >= HISTORY_FRAMES;
+}
 
 // Screen position of a camera-relative point; false on or behind the eye plane (the inverse of
 // camera_dir).
@@ -92,7 +101,7 @@ void flag_near(vec2 a, vec2 b, float r) {
         int i1 = min(int(ceil((x1 + r - o.x) / h - 0.5 - shift)) + 1, w - 1);
         for (int i = i0; i <= i1; i++) {
             vec2 p = sample_position(uvec2(i, j), h, pattern, o);
-            if (distance2_to_segment(p, a, b) <= r * r) {
+            if (distance2_to_segment(p, a, b) <= r * r && !history_complete(p)) {
                 set_flag(ivec2(i, j), pc.dims, pc.reach, pc.fine_blocks);
             }
         }

@@ -258,7 +258,7 @@ pub struct CoverPush {
     pub spacing: f32,
     pub tri: u32,
     pub reach: i32,
-    pub pad0: u32,
+    pub history: u32,
     pub fine_blocks: [u32; 2],
 }
 

@@ -186,7 +186,7 @@ fn host_structs_match_glsl() {
         DecidePush,
         [dims, tri, threshold, record_decisions, metric, spacing, history, origin, hysteresis, reach, fine_blocks]
     );
-    check_layout!(r, "CoverPush", CoverPush, [dims, origin, spacing, tri, reach, pad0, fine_blocks]);
+    check_layout!(r, "CoverPush", CoverPush, [dims, origin, spacing, tri, reach, history, fine_blocks]);
     check_layout!(
         r,
         "RefinePush",

@@ -34,6 +34,7 @@ fn sets(sh: &Shared, t: &Targets, sets: &mut Sets) -> Result<()> {
                 ("Triangles", Binding::Storage(&sh.scene.triangles)),
                 ("Flags", Binding::Storage(flags)),
                 ("BlockBits", Binding::Storage(blocks)),
+                ("history_frames", Binding::Image(t.temporal.as_ref().map_or(&t.unused.image, |t| &t.frames))),
             ],
         )?;
         sets.add(SetKey::at(PassKind::Cover, l), set)?;
@@ -51,8 +52,8 @@ fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
         spacing: lv.spacing,
         tri: lv.is_tri() as u32,
         reach,
+        history: f.temporal.as_ref().is_some_and(|t| t.history_valid != 0) as u32,
         fine_blocks,
-        ..Default::default()
     };
     let groups = Groups::Grid(triangle_groups(f.triangle_count, max_groups_x(rec)));
     f.dispatch(rec, step, (PassKind::Cover, level), bytemuck::bytes_of(&push), groups)
