@@ -42,8 +42,21 @@ layout(std430, set = 0, binding = 17) writeonly buffer Hits { vec4 hits[]; };
 layout(set = 0, binding = 24, rg32ui) uniform writeonly uimage2D level_geo;
 layout(std430, set = 0, binding = 25) readonly buffer ObjectKeys { uint object_keys[]; };
 // Temporal reuse (TRACE_PIXEL_HITS): each pixel centre's first hit — object key (GEO_MISS on a
-// miss), distance along the normalised ray (-1 on a miss), snorm16 octahedral shading normal.
+// miss), distance along the normalised ray (-1 on a miss), snorm16 octahedral shading normal,
+// and 1 where its radiance depends on the view (a mirror or refracted ray follows), else 0.
 layout(set = 0, binding = 27, rgba32ui) uniform writeonly uimage2D pixel_hits;
+
+// Whether a first hit's radiance follows a mirror or refracted ray (radiance's continue_chain
+// at depth 0): what it shows moves with the view, not with the surface.
+bool view_dependent(Surface s, Hit h, vec3 dir) {
+    if (!(FEATURE_REFLECTION || FEATURE_REFRACTION) || frame.max_bounces == 0u) return false;
+    Material m = materials[s.material];
+    Inputs in_ = shade_inputs(m, h, dir, 0.0, s);
+    Specular sp = specular_shares(s, m, in_, dir);
+    vec3 mirror = sp.spec * (1.0 - in_.roughness);
+    return max(mirror.r, max(mirror.g, mirror.b)) > MIN_WEIGHT
+        || (FEATURE_REFRACTION && max(sp.trans.r, max(sp.trans.g, sp.trans.b)) > MIN_WEIGHT);
+}
 
 // One primary ray at pixel ij's centre, unjittered (reprojection moves pixel centres).
 void trace_pixel_hit(uvec2 ij) {
@@ -52,7 +65,8 @@ void trace_pixel_hit(uvec2 ij) {
     uvec4 rec = uvec4(GEO_MISS, floatBitsToUint(-1.0), 0u, 0u);
     if (h.triangle != NO_HIT) {
         Surface s = surface_at(h, dir);
-        rec = uvec4(object_keys[h.triangle], floatBitsToUint(h.t * length(dir)), packSnorm2x16(encode_normal(s.ns)), 0u);
+        uint view = view_dependent(s, h, dir) ? 1u : 0u;
+        rec = uvec4(object_keys[h.triangle], floatBitsToUint(h.t * length(dir)), packSnorm2x16(encode_normal(s.ns)), view);
     }
     imageStore(pixel_hits, ivec2(ij), rec);
 }

@@ -6,7 +6,8 @@
 // previous hit within 1 % of the depth of this hit's tangent plane (the host twin's test,
 // src/oracles/temporal.rs `HistoryTest`). Where the view moved, every tap of the 4×4
 // Catmull-Rom fetch must pass that test too (near an edge the frame is its own), and history is
-// clipped to this frame's 3×3 neighbourhood (a moving edge cannot leave a ghost wider than that).
+// clipped to this frame's 3×3 neighbourhood (a moving edge cannot leave a ghost wider than that);
+// a pixel whose first hit is a mirror or refraction keeps none (what it shows moves with the view).
 // It is weighted 1 − 1/n after n frames of it (a running mean over the jittered lattices of a
 // still camera, at most max_frames deep and then frozen, or MOVING_FRAMES in motion). Where the
 // test fails, or on the first frame, the pixel is this frame's alone. In TEMPORAL_CHECK mode
@@ -153,6 +154,9 @@ void main() {
     // Orbit, 128², Cornell box, quad rgss τ 0.02: FLIP 0.0197 blending there (bilinear over the
     // taps that pass), 0.0136 not; 0.0130 without reuse.
     if (kept && moved) kept = fetch_history(before, h, p, q, hist);
+    // A mirror or a refraction shows what moves with the view: its history is wrong in motion
+    // (orbit, checker 128²: a streak along the glass sphere's rim in the FLIP map).
+    if (kept && moved && h.w != 0u) kept = false;
     float held = kept ? imageLoad(history_before, ivec2(floor(q))).a : 0.0;
     if (kept && !moved && held >= float(pc.max_frames)) {
         // Complete: the decision refined none of this pixel's samples, so this frame's values

@@ -409,3 +409,41 @@ fn hysteresis_keeps_the_decision_from_frame_to_frame() {
     eprintln!("changed share: off {off:.4}, hysteresis 0.25 {on:.4}");
     assert!(on < off, "hysteresis did not steady the decision: {on} vs {off}");
 }
+
+/// In motion a pixel whose first hit is a mirror keeps no history: what a reflection shows moves
+/// with the view, not with the surface. The floor under the block, the camera sliding sideways:
+/// diffuse, most floor pixels keep history; a mirror, none does (each is this frame's alone).
+/// (A flat mirror, as a curved one's pixels already fail the tangent-plane test of the 4×4 fetch
+/// in motion.)
+#[test]
+fn mirrors_keep_no_history_in_motion() {
+    let (w, h) = (48u32, 32u32);
+    for mirror in [false, true] {
+        let mut scene = floor_and_block();
+        if mirror {
+            scene.materials[0].reflectance = 1.0;
+            scene.materials[0].roughness = 0.0;
+        }
+        scene.punctual_lights.push(PunctualLight::point(Vec3::new(1.0, 3.0, 1.0), Vec3::ONE, 20.0));
+        let mut r = renderer(BackendChoice::Bvh, scene);
+        let prev = r.scene().camera.clone();
+        let cur = Camera { eye: prev.eye + Vec3::X * 0.15, target: prev.target + Vec3::X * 0.15, ..prev.clone() };
+        let seen = surfaces(&mut r, &cur, w, h).material.expect("materials");
+        let s = RenderSettings { width: w, height: h, ..settings(Method::Tri, 0.05, true) };
+        r.reset_history();
+        r.set_camera(prev);
+        r.render(&s).unwrap();
+        r.set_camera(cur);
+        let frames = r.render(&s).unwrap().history_frames;
+        let floor: Vec<usize> = (0..frames.len()).filter(|&i| seen[i] == 0).collect();
+        let kept = floor.iter().filter(|&&i| frames[i] > 1).count();
+        eprintln!("mirror {mirror}: {kept} of {} floor pixels kept history", floor.len());
+        assert!(floor.len() >= 1000, "only {} pixels see the floor", floor.len());
+        if mirror {
+            assert_eq!(kept, 0, "mirror pixels kept history in motion");
+        } else {
+            assert!(kept * 10 > floor.len() * 9, "{kept} of {} diffuse floor pixels kept history", floor.len());
+        }
+        assert_no_validation_messages(&r);
+    }
+}
