@@ -279,11 +279,11 @@ struct TemporalPush {
     vec4 prev_forward;
     uvec2 screen;
     uint history_valid;  // 0: the first frame (or the first after a reset): no history
-    uint max_frames;     // HISTORY_FRAMES: a running mean at most this deep, then frozen
+    uint pad0;
     float exposure;
     uint bgra;           // display bytes in BGRA order
     uint mode;           // TEMPORAL_BLEND, or TEMPORAL_CHECK (which pixels keep history)
-    uint pad1;
+    uint still;          // frames in a row the camera held still, this one included (0: it moved)
 };
 
 #define TEMPORAL_BLEND 0u
@@ -291,9 +291,9 @@ struct TemporalPush {
 // A still pixel's history is complete at this many frames: the unjittered first frame and the
 // first 8 jitters (render/temporal.rs: the centre 2×2 and the corners of the 4×4 grid, a
 // balanced set). It is then frozen, and the decision refines none of its samples (rays only where
-// history fails). The other 8 jitters add nothing measurable: still camera, 128², FLIP at frame 9
-// and at frame 16 of a 17-frame history within 4 % on the Cornell box and the thin features
-// (docs/performance/motion.md).
+// history fails). The other 8 jitters add nothing measurable to the adaptive methods: still camera,
+// 128², FLIP at frame 9 and at frame 16 of a 17-frame history within 4 % on the Cornell box and
+// the thin features (docs/performance/motion.md).
 #define HISTORY_FRAMES 9u
 
 // Push constants of the resolve pass: finest rows -> screen rows [row0, row0 + rows), tone mapped.

@@ -34,6 +34,6 @@ void main() {
         + light_probe[0].cdf_end + float(counter_probe[0].paths)
         + float(trace_push_probe[0].mode) + float(args_probe[0].count) + float(refine_probe[0].table_base) + float(support_probe[0].coincident.y) + float(post_probe[0].bgra) + decide_probe[0].origin.y + float(resolve_push_probe[0].write_radiance)
         + punctual_probe[0].range + tri_uv_probe[0].uv2_pad.w + material_probe[1].emissive_tex.lod_bias
-        + tex_ref_probe[0].lod_bias + tri_vec4_probe[0].v2.w + sky_probe[0].up.w + float(temporal_probe[0].pad1)
+        + tex_ref_probe[0].lod_bias + tri_vec4_probe[0].v2.w + sky_probe[0].up.w + float(temporal_probe[0].still)
         + float(cover_probe[0].fine_blocks.y) + wide_probe[0].origin.z + float(wide_probe[0].child.w);
 }

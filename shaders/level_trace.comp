@@ -51,6 +51,8 @@ layout(set = 0, binding = 27, rgba32ui) uniform writeonly uimage2D pixel_hits;
 bool view_dependent(Surface s, Hit h, vec3 dir) {
     if (!(FEATURE_REFLECTION || FEATURE_REFRACTION) || frame.max_bounces == 0u) return false;
     Material m = materials[s.material];
+    // Maps only scale reflectance down, and transparency is not mapped: most hits stop here.
+    if (m.reflectance <= 0.0 && m.transparency <= 0.0) return false;
     Inputs in_ = shade_inputs(m, h, dir, 0.0, s);
     Specular sp = specular_shares(s, m, in_, dir);
     vec3 mirror = sp.spec * (1.0 - in_.roughness);

@@ -9,7 +9,7 @@
 // clipped to this frame's 3×3 neighbourhood (a moving edge cannot leave a ghost wider than that);
 // a pixel whose first hit is a mirror or refraction keeps none (what it shows moves with the view).
 // It is weighted 1 − 1/n after n frames of it (a running mean over the jittered lattices of a
-// still camera, at most max_frames deep and then frozen, or MOVING_FRAMES in motion). Where the
+// still camera, at most HISTORY_FRAMES deep and then frozen, or MOVING_FRAMES in motion). Where the
 // test fails, or on the first frame, the pixel is this frame's alone. In TEMPORAL_CHECK mode
 // (before the decisions) it only records, per pixel, how many frames of history the centre's
 // test keeps: disocclusion, where the decision refines.
@@ -34,14 +34,12 @@ layout(set = 0, binding = 7, r32ui) uniform writeonly uimage2D history_frames;
 const uint MISS = 0xffffffffu;
 const float NORMAL_COS = 0.90630779;  // cos 25°
 const float PLANE_SHARE = 0.01;
-// A reprojection shorter than this (in pixels) is a still view: float rounding, not motion
-// (the host twin's oracles::temporal::STILL_PIXELS).
-const float STILL_PIXELS = 0.01;
 // Where the view moved: history is clipped to this frame's 3×3 mean ± γσ (variance clipping,
 // tighter than min/max: less ghosting), and held at most this many frames deep — every frame of
 // motion resamples history, and the blur of a deep history compounds. Orbit, 128², footprint
-// rule, no jitter in motion, quad rgss τ 0.02, FLIP: checker 0.0375 at 4 frames, 0.0337 at 2
-// (γ 0.5 at 4: 0.0372), 0.0322 without reuse; thin 0.0364 at 4, 0.0363 at 2, 0.0392 without.
+// rule, no jitter in motion, before the mirror rule, quad rgss τ 0.02, FLIP: checker 0.0375 at 4
+// frames, 0.0337 at 2 (γ 0.5 at 4: 0.0372), 0.0322 without reuse; thin 0.0364 at 4, 0.0363 at 2,
+// 0.0392 without.
 const float VARIANCE_GAMMA = 1.0;
 const float MOVING_FRAMES = 2.0;
 
@@ -89,6 +87,7 @@ vec4 catmull_rom(float f) {
 // would blur a little more on every frame of motion, and the blur compounds through the running
 // mean); false where a tap did not see this surface.
 bool fetch_history(Pinhole before, uvec4 h, vec3 p, vec2 q, out vec3 hist) {
+    hist = vec3(0.0);
     vec2 f = q - 0.5;
     ivec2 t0 = ivec2(floor(f));
     vec2 w = f - vec2(t0);
@@ -118,6 +117,14 @@ vec3 clip_to_neighbourhood(ivec2 px, vec3 hist) {
     return clamp(hist, m1 - VARIANCE_GAMMA * sigma, m1 + VARIANCE_GAMMA * sigma);
 }
 
+// The frames of history a kept pixel holds before this frame, as the blend counts them: in
+// motion at most MOVING_FRAMES (never complete); on a still camera at most the frames it has held
+// still, so the mean restarts from the last moving frame (which stands for a reset's unjittered
+// first frame) and completes on the same jitters as after a reset.
+float held_frames(float stored) {
+    return pc.still == 0u ? min(stored, MOVING_FRAMES) : min(stored, float(pc.still));
+}
+
 void main() {
     ivec2 px = ivec2(gl_GlobalInvocationID.xy);
     if (any(greaterThanEqual(uvec2(px), pc.screen))) return;
@@ -126,39 +133,37 @@ void main() {
     uvec4 h = imageLoad(hits_now, px);
     vec3 d = normalize(ray_dir(now, vec2(px) + 0.5));
     vec3 p = now.eye + d * uintBitsToFloat(h.y);
-    vec2 q;
+    vec2 q = vec2(0.0);
     bool on_screen = pc.history_valid != 0u
         && project(before, h.x == MISS ? d : p - before.eye, q)
         && all(greaterThanEqual(q, vec2(0.0))) && all(lessThan(q, vec2(pc.screen)));
     bool kept = on_screen && same_surface(before, h, p, ivec2(floor(q)));
+    float held = kept ? held_frames(imageLoad(history_before, ivec2(floor(q))).a) : 0.0;
     if (pc.mode == TEMPORAL_CHECK) {
-        uint n = kept ? uint(imageLoad(history_before, ivec2(floor(q))).a) : 0u;
-        // In motion history is never complete (the decision skips only complete pixels).
-        if (kept && distance(q, vec2(px) + 0.5) > STILL_PIXELS) n = min(n, uint(MOVING_FRAMES));
-        imageStore(history_frames, px, uvec4(n));
+        // Where the centre's test fails the decision refines; where history is complete
+        // (HISTORY_FRAMES, a still camera) it refines nothing. Edges, mirrors and refractions in
+        // motion, which the blend below leaves to this frame, refine by their contrast.
+        imageStore(history_frames, px, uvec4(uint(held)));
         return;
     }
     vec3 c = imageLoad(screen_radiance, px).rgb;
     float frames = 1.0;
     vec3 out_c = c;
-    bool moved = false;
-    vec3 hist = vec3(0.0);
-    if (kept) {
-        // A still pixel's history is its own previous value (the test passed at its own centre).
-        moved = distance(q, vec2(px) + 0.5) > STILL_PIXELS;
-        hist = imageLoad(history_before, ivec2(floor(q))).rgb;
-    }
+    // Moved: the host's camera test (pc.still), not this pixel's reprojection, which is zero for a
+    // miss under a translation and tiny under a slow pan.
+    bool moved = pc.still == 0u;
+    // A still pixel's history is its own previous value (the test passed at its own centre).
+    vec3 hist = kept ? imageLoad(history_before, ivec2(floor(q))).rgb : vec3(0.0);
     // Where the view moved, history is kept only where every tap of its fetch saw this surface.
     // A pixel near an edge mixes surfaces that move apart: resampled through this one's motion,
-    // its history is wrong, and it is where the frame alone is best (the decision refines there).
-    // Orbit, 128², Cornell box, quad rgss τ 0.02: FLIP 0.0197 blending there (bilinear over the
-    // taps that pass), 0.0136 not; 0.0130 without reuse.
+    // its history is wrong, and the frame alone is better. Orbit, 128², Cornell box, quad rgss
+    // τ 0.02, no jitter in motion: FLIP 0.0187 blending there (bilinear over the taps that
+    // pass), 0.0136 not; 0.0130 without reuse.
     if (kept && moved) kept = fetch_history(before, h, p, q, hist);
     // A mirror or a refraction shows what moves with the view: its history is wrong in motion
     // (orbit, checker 128²: a streak along the glass sphere's rim in the FLIP map).
     if (kept && moved && h.w != 0u) kept = false;
-    float held = kept ? imageLoad(history_before, ivec2(floor(q))).a : 0.0;
-    if (kept && !moved && held >= float(pc.max_frames)) {
+    if (kept && !moved && held >= float(HISTORY_FRAMES)) {
         // Complete: the decision refined none of this pixel's samples, so this frame's values
         // there are interpolated; they must not enter the mean. Frozen until the view moves.
         out_c = hist;
@@ -168,7 +173,7 @@ void main() {
         // neighbourhood would pull the mean toward that frame (an interpolated region's
         // neighbourhood is nearly flat), so the jittered frames would never average out.
         if (moved) hist = clip_to_neighbourhood(px, hist);
-        frames = min(held + 1.0, moved ? MOVING_FRAMES : float(pc.max_frames));
+        frames = min(held + 1.0, moved ? MOVING_FRAMES : float(HISTORY_FRAMES));
         out_c = mix(hist, c, 1.0 / frames);
     }
     imageStore(history_now, px, vec4(out_c, frames));

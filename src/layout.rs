@@ -310,11 +310,11 @@ pub struct TemporalPush {
     pub prev_forward: [f32; 4],
     pub screen: [u32; 2],
     pub history_valid: u32,
-    pub max_frames: u32,
+    pub pad0: u32,
     pub exposure: f32,
     pub bgra: u32,
     pub mode: u32,
-    pub pad1: u32,
+    pub still: u32,
 }
 
 /// Push constants of the resolve pass (finest rows to screen rows, tone mapped).

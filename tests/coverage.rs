@@ -130,7 +130,7 @@ fn coverage_misses_fewer_thin_features() {
 
 /// With reuse and a still camera, coverage too leaves complete history alone: at τ = ∞ every
 /// sample the frames refine is coverage's, so until history is complete they trace more than
-/// level 0, and after it exactly level 0 (a still camera's pixel hits are copied).
+/// level 0, and after it exactly level 0 (a still camera's pixel hits are the previous frame's).
 #[test]
 fn coverage_refines_nothing_where_history_is_complete() {
     let mut r = renderer(BackendChoice::Bvh, thin_scene());
@@ -144,8 +144,8 @@ fn coverage_refines_nothing_where_history_is_complete() {
     let complete = trisample::render::temporal::MAX_FRAMES as usize;
     let rays: Vec<u64> = (0..complete + 1).map(|_| r.render(&reuse).unwrap().stats.rays).collect();
     eprintln!("level 0 alone {level0}; with reuse {rays:?}");
-    // Frame 2 on: the pixel hits copied, the lattice jittered (level 0's rays vary a little).
-    assert!(rays[1..complete].iter().all(|&n| n > level0 * 11 / 10), "coverage refined nothing: {rays:?}");
+    // Frame 2 on: the pixel hits reused, the lattice jittered (level 0's rays vary a little).
+    assert!(rays[1..complete].iter().all(|&n| n > level0 * 2), "coverage refined nothing: {rays:?}");
     let mut last = settings(48, Method::Tri, f32::INFINITY, Coverage::Off);
     last.sampling.offset = trisample::render::temporal::jitter(complete as u64 - 1, 0.5);
     assert_eq!(rays[complete], r.render(&last).unwrap().stats.rays, "rays with complete history");

@@ -214,7 +214,7 @@ fn host_structs_match_glsl() {
         r,
         "TemporalPush",
         TemporalPush,
-        [prev_eye, prev_right, prev_up, prev_forward, screen, history_valid, max_frames, exposure, bgra, mode, pad1]
+        [prev_eye, prev_right, prev_up, prev_forward, screen, history_valid, pad0, exposure, bgra, mode, still]
     );
     check_layout!(
         r,

@@ -56,7 +56,7 @@ fn flip(r: &mut Renderer, s: &RenderSettings, reference: &Rgba8Image) -> (f64, u
 /// one unpaired jitter and may be worse than the frame before it, so it is not asserted on. After
 /// 9 frames both adaptive methods are at or below rgss's still FLIP, and history is complete:
 /// frames 10 and 11 are frame 9's image, and the adaptive methods trace only level 0 there (a
-/// still camera's pixel hits are copied).
+/// still camera's pixel hits are the previous frame's).
 #[test]
 fn a_still_camera_converges_toward_the_reference() {
     let dir = std::env::temp_dir().join(format!("trisample-temporal-{}", std::process::id()));
@@ -73,7 +73,7 @@ fn a_still_camera_converges_toward_the_reference() {
         // Tri at τ = 0.05 decides afresh on every jittered lattice, so its balanced frames are
         // not means of the same samples: within 1 % (measured: frame 5 0.07 % above frame 3).
         let slack = if method == Method::Tri { 1.01 } else { 1.0 };
-        for k in (2..complete).step_by(2) {
+        for k in (4..complete).step_by(2) {
             assert!(f[k] <= f[2] * slack, "{method:?}: frame {} FLIP {} above frame 3's {}", k + 1, f[k], f[2]);
         }
         assert!(f[8] < f[4], "{method:?}: frame 9 FLIP {} not below frame 5's {}", f[8], f[4]);
@@ -317,7 +317,7 @@ fn the_decision_refines_where_history_was_lost() {
         r.set_camera(prev.clone());
         r.render(&s).unwrap();
         r.set_camera(cam.clone());
-        // The pixel hits are traced where the camera moved (copied where it held still).
+        // The pixel hits are traced where the camera moved (reused where it held still).
         let hits = if moved { u64::from(w * h) } else { 0 };
         let second = r.render(&s).unwrap().stats.samples_traced - hits;
         r.set_camera(cam.clone());
@@ -446,4 +446,40 @@ fn mirrors_keep_no_history_in_motion() {
         }
         assert_no_validation_messages(&r);
     }
+}
+
+/// History completes on a still camera however it got there, and only with the settings it was
+/// made with. After a move, the still frames restart the mean from the last moving frame, which
+/// stands for a reset's unjittered first frame: the 8th still frame completes it and the 9th is
+/// frozen (level 0 alone), as the 9th and 10th frames after a reset. A new τ with the camera still
+/// starts history afresh: the next frame is the frame alone at that τ, and refines again.
+#[test]
+fn history_completes_after_motion_and_restarts_with_new_settings() {
+    let mut r = renderer(BackendChoice::Bvh, cornell_box());
+    let s = settings(Method::Tri, 0.05, true);
+    let start = r.scene().camera.clone();
+    let moved = Camera { eye: start.eye + Vec3::X * 0.02, target: start.target + Vec3::X * 0.02, ..start.clone() };
+    r.reset_history();
+    r.render(&s).unwrap();
+    r.set_camera(moved);
+    r.render(&s).unwrap();
+    let complete = MAX_FRAMES as usize;
+    let still: Vec<_> = (0..complete).map(|_| r.render(&s).unwrap()).collect();
+    let rays: Vec<u64> = still.iter().map(|f| f.stats.rays).collect();
+    eprintln!("still frames after a move: rays {rays:?}");
+    let (last, frozen) = (&still[complete - 2], &still[complete - 1]);
+    assert!(last.history_frames.iter().all(|&n| n == MAX_FRAMES), "history incomplete after 8 still frames");
+    assert!(frozen.hdr == last.hdr, "the 9th still frame moved from the complete history");
+    let mut level0 = settings(Method::Tri, f32::INFINITY, false);
+    level0.sampling.offset = jitter(complete as u64 - 1, 0.5);
+    let want = r.render(&level0).unwrap().stats.rays;
+    assert_eq!(rays[complete - 1], want, "rays with complete history after a move");
+    assert!(rays[complete - 2] > want * 2, "the 8th still frame refined nothing: {rays:?}");
+    // A new τ on the same camera: afresh, unjittered, refining.
+    let finer = settings(Method::Tri, 0.02, true);
+    let first = r.render(&finer).unwrap();
+    let alone = r.render(&settings(Method::Tri, 0.02, false)).unwrap();
+    assert!(first.image == alone.image, "a new τ kept the frozen history");
+    assert!(first.stats.rays > want * 2, "a new τ refined nothing: {} rays", first.stats.rays);
+    assert_no_validation_messages(&r);
 }

@@ -187,14 +187,10 @@ pub enum Rejection {
     Depth,
     Material,
     Normal,
-    /// The view moved and a tap of the history fetch around the reprojected position saw
+    /// The camera moved and a tap of the history fetch around the reprojected position saw
     /// another surface ([`HistoryTest::blend`]).
     Footprint,
 }
-
-/// A reprojection shorter than this (pixels) is a still view: float rounding, not motion (the
-/// GPU pass's `STILL_PIXELS`).
-pub const STILL_PIXELS: f64 = 0.01;
 
 /// The previous frame's pixel whose history a current pixel may use, or why not.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -243,20 +239,22 @@ impl HistoryTest {
     }
 
     /// What the blend keeps, pixel by pixel: [`HistoryTest::history`]'s verdict, and where the
-    /// view moved (the centre reprojects more than [`STILL_PIXELS`] from itself) every tap of
-    /// the 4×4 Catmull-Rom fetch around the reprojected position (clamped to the screen) must
-    /// pass the same test, else [`Rejection::Footprint`]: a pixel near an edge mixes surfaces
-    /// that move apart, and its history resampled through one of them is wrong.
+    /// camera moved (any change of it, as the renderer decides it) every tap of the 4×4
+    /// Catmull-Rom fetch around the reprojected position (clamped to the screen) must pass the
+    /// same test, else [`Rejection::Footprint`]: a pixel near an edge mixes surfaces that move
+    /// apart, and its history resampled through one of them is wrong. (The pass also drops, in
+    /// motion, pixels whose first hit continues a mirror or refracted ray; surfaces here carry
+    /// no materials' optics, so that rule is not modelled.)
     pub fn blend(&self, current: &Camera, cur: &Surfaces, previous: &Camera, prev: &Surfaces) -> Vec<History> {
         let (w, h) = (cur.width, cur.height);
         let (pc, pp) = (Pinhole::new(current, w, h), Pinhole::new(previous, w, h));
         let mut verdict = self.history(current, cur, previous, prev);
+        if current == previous {
+            return verdict;
+        }
         for (i, v) in verdict.iter_mut().enumerate() {
             let History::Valid { screen, .. } = *v else { continue };
             let (x, y) = (i as u32 % w, i as u32 / w);
-            if screen.distance(pixel_centre(x, y)) <= STILL_PIXELS {
-                continue;
-            }
             let t0 = (screen - 0.5).floor();
             let tap = |k: i32, lo: f64, n: u32| (lo as i64 + i64::from(k)).clamp(0, i64::from(n) - 1) as u32;
             let taps = (-1..3).flat_map(|b| (-1..3).map(move |a| (a, b)));
@@ -353,9 +351,6 @@ mod tests {
         assert!((p.direction(DVec2::new(320.0, 180.0)) - p.forward).length() < 1e-12);
     }
 
-    /// A camera sliding parallel to a plane by exactly three pixels' width at the plane's depth:
-    /// every pixel centre reprojects onto the centre three pixels over, exactly but for the f32
-    /// depth it is given (a relative 6e-8, which moves a point by about 1e-6 px here).
     #[test]
     fn the_blend_keeps_history_only_where_its_whole_fetch_saw_the_surface() {
         // A plane at z = 0 with two materials meeting at previous-screen column 32, and a camera
@@ -392,19 +387,14 @@ mod tests {
             };
             assert_eq!(got, want, "column {x}");
         }
-        // A still camera keeps what the centre's test keeps, edge or not.
+        // A still camera keeps what the centre's test keeps, edge or not (the 3.25 px slide above
+        // drops three columns; the same camera drops none).
         assert_eq!(test.blend(&previous, &prev, &previous, &prev), test.history(&previous, &prev, &previous, &prev));
     }
 
-    #[test]
-    fn the_shader_holds_still_as_the_twin_does() {
-        let src = include_str!("../../shaders/temporal.comp");
-        let line =
-            src.lines().find(|l| l.starts_with("const float STILL_PIXELS")).expect("STILL_PIXELS in temporal.comp");
-        let value: f64 = line.split('=').nth(1).and_then(|v| v.trim().trim_end_matches(';').parse().ok()).expect(line);
-        assert_eq!(value, STILL_PIXELS, "temporal.comp: {line}");
-    }
-
+    /// A camera sliding parallel to a plane by exactly three pixels' width at the plane's depth:
+    /// every pixel centre reprojects onto the centre three pixels over, exactly but for the f32
+    /// depth it is given (a relative 6e-8, which moves a point by about 1e-6 px here).
     #[test]
     fn translation_over_a_plane_reprojects_by_whole_pixels() {
         let (w, h, dist) = (64u32, 48u32, 4.0f64);

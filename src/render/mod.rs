@@ -61,6 +61,8 @@ pub struct Renderer {
     object_keys: Buffer,
     /// What temporal reuse keeps between frames.
     history: temporal::History,
+    /// The settings the history was made with (temporal frames): other settings reset it.
+    history_settings: Option<RenderSettings>,
     /// Hysteresis: the remembered levels' flags hold the previous frame's decision (false after
     /// new targets or a reset: the next frame decides afresh).
     flags_remembered: bool,
@@ -150,6 +152,7 @@ impl Renderer {
             edges: None,
             object_keys,
             history: temporal::History::default(),
+            history_settings: None,
             flags_remembered: false,
             accel,
             accel_stats,
@@ -272,9 +275,13 @@ impl Renderer {
         settings.validate()?;
         self.queue.check_room()?;
         let start = Instant::now();
-        if !self.targets_match(settings, capture) {
-            // New images: no history in them (before the jitter, which follows the history).
+        let new_settings = settings.sampling.temporal && self.history_settings.as_ref() != Some(settings);
+        if !self.targets_match(settings, capture) || new_settings {
+            // New images hold no history, and history made with other settings (τ, bounces,
+            // exposure...) would stay frozen where it is complete. Before the jitter, which
+            // follows the history.
             self.reset_history();
+            self.history_settings = Some(settings.clone());
         }
         let jittered = self.jittered(settings);
         let settings = jittered.as_ref().unwrap_or(settings);
@@ -284,10 +291,7 @@ impl Renderer {
         let (_, _, targets) = self.targets.as_ref().context("render targets")?;
         let uniforms = self.frame_uniforms(settings);
         let bgra = present.is_some_and(|p| p.bgra());
-        let temporal = targets
-            .plan
-            .temporal
-            .then(|| temporal::push(&self.history, settings.width, settings.height, settings.exposure, bgra));
+        let temporal = targets.plan.temporal.then(|| temporal::push(&self.history, &uniforms, settings.exposure, bgra));
         let slot = self.queue.slot_mut(index);
         let mut rec = self.gpu.begin_frame(&mut slot.slot, targets.plan.passes())?;
         let frame = passes::FrameContext {
@@ -297,7 +301,6 @@ impl Renderer {
             bgra,
             radiance: readback.radiance || targets.plan.temporal,
             temporal,
-            held_still: targets.plan.temporal && self.history.holds_still(&uniforms),
             triangle_count: self.scene_buffers.triangle_count,
             hysteresis: if self.flags_remembered { settings.sampling.effective_hysteresis() } else { 0.0 },
             supports: passes::supports(&targets.plan),

@@ -61,7 +61,8 @@ const JITTER_ORDER: [[u8; 2]; 8] = [[1, 1], [2, 1], [0, 0], [3, 0], [2, 0], [3, 
 
 /// Frame k's lattice shift, in screen pixels: a point of the 4×4 grid across one finest spacing
 /// h (offsets ±h/8, ±3h/8 a side) in `JITTER_ORDER`. Dyadic, so a nested lattice stays exact;
-/// with S = 2 the 16 frames' finest samples are together the regular 8×8 grid of SSAA 8×8.
+/// with S = 2 the 16 frames' finest samples are together the regular 8×8 grid of SSAA 8×8, of
+/// which a still camera's history uses the first 8 (`MAX_FRAMES`: then it is complete).
 pub fn jitter(k: u64, spacing: f32) -> [f32; 2] {
     let k = k % 16;
     let [a, b] = JITTER_ORDER[(k / 2) as usize];
@@ -69,19 +70,19 @@ pub fn jitter(k: u64, spacing: f32) -> [f32; 2] {
     [a, b].map(|v| ((f32::from(v) + 0.5) / 4.0 - 0.5) * spacing)
 }
 
-/// The temporal pass's push constants for this frame.
-pub fn push(history: &History, width: u32, height: u32, exposure: f32, bgra: bool) -> TemporalPush {
+/// The temporal pass's push constants for a frame with camera `now`.
+pub fn push(history: &History, now: &FrameUniforms, exposure: f32, bgra: bool) -> TemporalPush {
     let prev = history.previous.unwrap_or_default();
     TemporalPush {
         prev_eye: prev.cam_eye,
         prev_right: prev.cam_right,
         prev_up: prev.cam_up,
         prev_forward: prev.cam_forward,
-        screen: [width, height],
+        screen: now.screen,
         history_valid: history.previous.is_some() as u32,
-        max_frames: MAX_FRAMES,
         exposure,
         bgra: bgra as u32,
+        still: u32::try_from(history.after(*now).still).unwrap_or(u32::MAX),
         ..Default::default()
     }
 }

@@ -90,9 +90,9 @@ pub struct SamplingParams {
     /// triangle narrower than the level's spacing flags the samples within one spacing of it).
     #[arg(long, value_parser = named(&Coverage::ALL, Coverage::name), default_value = A.coverage.name())]
     pub coverage: Coverage,
-    /// Reuse across frames: jittered lattices, the previous frames reprojected by each pixel's
-    /// first-hit depth and blended in where they saw the same surface (classic, ssaa, rgss, quad,
-    /// tri).
+    /// Reuse across frames: jittered lattices while the camera holds still, the previous frames
+    /// reprojected by each pixel's first-hit depth and blended in where they saw the same surface
+    /// (classic, ssaa, rgss, quad, tri).
     #[arg(long)]
     pub temporal: bool,
     /// quad, tri: a temporally stable decision — a sample near one flagged on the frame before

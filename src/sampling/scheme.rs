@@ -152,8 +152,8 @@ impl Scheme {
 #[derive(Clone, Debug, PartialEq)]
 pub struct SamplingSettings {
     pub scheme: Scheme,
-    /// Reuse across frames: each frame's lattice is jittered, the previous frames' result is
-    /// reprojected with each pixel's first-hit depth and blended in where it still sees the same
+    /// Reuse across frames: a still camera's lattice is jittered frame to frame, the previous
+    /// frames' result is reprojected with each pixel's first-hit depth and blended in where it still sees the same
     /// surface (`temporal.comp`). Classic, ssaa, rgss, quad and tri.
     pub temporal: bool,
     /// A temporally stable decision (quad and tri; the others have no decision): a sample whose

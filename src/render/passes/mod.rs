@@ -83,9 +83,6 @@ pub(super) struct FrameContext<'a> {
     pub radiance: bool,
     /// Temporal frames: the temporal pass's push constants.
     pub temporal: Option<TemporalPush>,
-    /// Temporal frames whose camera is the previous frame's: the pixel hits are the previous
-    /// frame's (static geometry, unjittered rays), copied rather than traced again.
-    pub held_still: bool,
     /// World triangles (the coverage pass's invocations).
     pub triangle_count: u32,
     /// The decisions' hysteresis this frame (0 when there is no previous decision to keep).

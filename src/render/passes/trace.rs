@@ -169,12 +169,10 @@ fn marked(rec: &mut Recorder, f: &FrameContext, step: Step, level: usize, rows: 
 }
 
 fn pixel_hits(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
-    if f.held_still {
-        // The same camera over static geometry: the previous frame's hits, no rays.
-        let images = f.targets.temporal.as_ref().context("a temporal frame without its images")?;
-        super::begin(rec, step)?;
-        rec.copy_image(&images.hits_before, &images.hits_now);
-        return Ok(());
+    if f.temporal.is_some_and(|t| t.still > 0) {
+        // The same camera over static geometry: hits_now still holds the previous frame's hits
+        // (its copy to hits_before is the only other use), so no rays.
+        return super::begin(rec, step);
     }
     let s = f.settings;
     let mut push = level_push(f, 0, TRACE_PIXEL_HITS, Rows::all(s.height));
