@@ -138,7 +138,9 @@ void main() {
         && project(before, h.x == MISS ? d : p - before.eye, q)
         && all(greaterThanEqual(q, vec2(0.0))) && all(lessThan(q, vec2(pc.screen)));
     bool kept = on_screen && same_surface(before, h, p, ivec2(floor(q)));
-    float held = kept ? held_frames(imageLoad(history_before, ivec2(floor(q))).a) : 0.0;
+    // The previous pixel's history: its result and, in alpha, the frames it holds.
+    vec4 previous = kept ? imageLoad(history_before, ivec2(floor(q))) : vec4(0.0);
+    float held = kept ? held_frames(previous.a) : 0.0;
     if (pc.mode == TEMPORAL_CHECK) {
         // Where the centre's test fails the decision refines; where history is complete
         // (HISTORY_FRAMES, a still camera) it refines nothing. Edges, mirrors and refractions in
@@ -153,7 +155,7 @@ void main() {
     // miss under a translation and tiny under a slow pan.
     bool moved = pc.still == 0u;
     // A still pixel's history is its own previous value (the test passed at its own centre).
-    vec3 hist = kept ? imageLoad(history_before, ivec2(floor(q))).rgb : vec3(0.0);
+    vec3 hist = previous.rgb;
     // Where the view moved, history is kept only where every tap of its fetch saw this surface.
     // A pixel near an edge mixes surfaces that move apart: resampled through this one's motion,
     // its history is wrong, and the frame alone is better. Orbit, 128², Cornell box, quad rgss

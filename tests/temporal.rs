@@ -138,6 +138,19 @@ fn the_first_temporal_frame_is_the_frame_alone() {
     assert_no_validation_messages(&r);
 }
 
+/// The block over a floor under a point light, so the floor's radiance varies and a blend with
+/// history shows.
+fn lit_floor_and_block() -> trisample::scene::Scene {
+    let mut scene = floor_and_block();
+    scene.punctual_lights.push(PunctualLight::point(Vec3::new(1.0, 3.0, 1.0), Vec3::ONE, 20.0));
+    scene
+}
+
+/// The camera slid sideways by 0.15 (the block uncovers a strip of floor).
+fn slid(prev: &Camera) -> Camera {
+    Camera { eye: prev.eye + Vec3::X * 0.15, target: prev.target + Vec3::X * 0.15, ..prev.clone() }
+}
+
 /// Each pixel centre's first hit, from a classic frame (its one sample a pixel is the centre).
 fn surfaces(r: &mut Renderer, cam: &Camera, w: u32, h: u32) -> Surfaces {
     r.set_camera(cam.clone());
@@ -158,12 +171,9 @@ fn surfaces(r: &mut Renderer, cam: &Camera, w: u32, h: u32) -> Surfaces {
 fn history_is_rejected_where_the_twin_rejects_it() {
     let (w, h) = (48u32, 32u32);
     for backend in BACKENDS {
-        // A point light, so the floor's radiance varies and a blend with history shows.
-        let mut scene = floor_and_block();
-        scene.punctual_lights.push(PunctualLight::point(Vec3::new(1.0, 3.0, 1.0), Vec3::ONE, 20.0));
-        let mut r = renderer(backend, scene);
+        let mut r = renderer(backend, lit_floor_and_block());
         let prev = r.scene().camera.clone();
-        let cur = Camera { eye: prev.eye + Vec3::X * 0.15, target: prev.target + Vec3::X * 0.15, ..prev.clone() };
+        let cur = slid(&prev);
         let verdict =
             HistoryTest::default().blend(&cur, &surfaces(&mut r, &cur, w, h), &prev, &surfaces(&mut r, &prev, w, h));
         let footprint = verdict.iter().filter(|v| **v == History::Rejected(Rejection::Footprint)).count();
@@ -298,11 +308,9 @@ fn the_reference_ignores_temporal_reuse() {
 #[test]
 fn the_decision_refines_where_history_was_lost() {
     let (w, h) = (48u32, 32u32);
-    let mut scene = floor_and_block();
-    scene.punctual_lights.push(PunctualLight::point(Vec3::new(1.0, 3.0, 1.0), Vec3::ONE, 20.0));
-    let mut r = renderer(BackendChoice::Bvh, scene);
+    let mut r = renderer(BackendChoice::Bvh, lit_floor_and_block());
     let prev = r.scene().camera.clone();
-    let cur = Camera { eye: prev.eye + Vec3::X * 0.15, target: prev.target + Vec3::X * 0.15, ..prev.clone() };
+    let cur = slid(&prev);
     let verdict =
         HistoryTest::default().history(&cur, &surfaces(&mut r, &cur, w, h), &prev, &surfaces(&mut r, &prev, w, h));
     let rejected = verdict.iter().filter(|v| matches!(v, History::Rejected(_))).count() as u64;
@@ -419,15 +427,14 @@ fn hysteresis_keeps_the_decision_from_frame_to_frame() {
 fn mirrors_keep_no_history_in_motion() {
     let (w, h) = (48u32, 32u32);
     for mirror in [false, true] {
-        let mut scene = floor_and_block();
+        let mut scene = lit_floor_and_block();
         if mirror {
             scene.materials[0].reflectance = 1.0;
             scene.materials[0].roughness = 0.0;
         }
-        scene.punctual_lights.push(PunctualLight::point(Vec3::new(1.0, 3.0, 1.0), Vec3::ONE, 20.0));
         let mut r = renderer(BackendChoice::Bvh, scene);
         let prev = r.scene().camera.clone();
-        let cur = Camera { eye: prev.eye + Vec3::X * 0.15, target: prev.target + Vec3::X * 0.15, ..prev.clone() };
+        let cur = slid(&prev);
         let seen = surfaces(&mut r, &cur, w, h).material.expect("materials");
         let s = RenderSettings { width: w, height: h, ..settings(Method::Tri, 0.05, true) };
         r.reset_history();

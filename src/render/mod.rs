@@ -283,15 +283,18 @@ impl Renderer {
             self.reset_history();
             self.history_settings = Some(settings.clone());
         }
-        let jittered = self.jittered(settings);
+        // The camera's uniforms (the lattice jitter is not among them) and the history after
+        // this frame, which decides the jitter.
+        let uniforms = self.frame_uniforms(settings);
+        let next = self.history.after(uniforms);
+        let jittered = self.jittered(settings, &next);
         let settings = jittered.as_ref().unwrap_or(settings);
         self.prepare_targets(settings, capture)?;
         let index = self.queue.idle_slot()?;
         self.queue.prepare_readback(&self.gpu, index, settings, readback)?;
         let (_, _, targets) = self.targets.as_ref().context("render targets")?;
-        let uniforms = self.frame_uniforms(settings);
         let bgra = present.is_some_and(|p| p.bgra());
-        let temporal = targets.plan.temporal.then(|| temporal::push(&self.history, &uniforms, settings.exposure, bgra));
+        let temporal = targets.plan.temporal.then(|| temporal::push(&self.history, &next, settings.exposure, bgra));
         let slot = self.queue.slot_mut(index);
         let mut rec = self.gpu.begin_frame(&mut slot.slot, targets.plan.passes())?;
         let frame = passes::FrameContext {
@@ -336,18 +339,18 @@ impl Renderer {
         self.queue.push(index, job);
         self.flags_remembered = targets.plan.remembered_levels().next().is_some();
         if targets.plan.temporal {
-            self.history = self.history.after(uniforms);
+            self.history = next;
         }
         Ok(())
     }
 
     /// Temporal frames: the settings with this frame's lattice jitter added (None otherwise).
-    fn jittered(&self, s: &RenderSettings) -> Option<RenderSettings> {
+    fn jittered(&self, s: &RenderSettings, next: &temporal::History) -> Option<RenderSettings> {
         if !s.sampling.temporal {
             return None;
         }
         let spacing = 1.0 / s.sampling.effective_ss() as f32;
-        let [dx, dy] = self.history.jitter(&self.frame_uniforms(s), spacing);
+        let [dx, dy] = next.jitter(spacing);
         let mut j = s.clone();
         j.sampling.offset = [s.sampling.offset[0] + dx, s.sampling.offset[1] + dy];
         Some(j)

@@ -24,27 +24,22 @@ pub struct History {
 }
 
 impl History {
-    /// The lattice shift of a frame with camera `now`: none on the first frame after a reset and
-    /// wherever the camera moved, else `jitter` of the frames it has held still. In motion a
+    /// The lattice shift of the frame this history is `after`: none on the first frame after a
+    /// reset and wherever the camera moved, else `jitter` of the frames it has held still. In motion a
     /// jitter only costs: history there is short (variance-clipped, `MOVING_FRAMES` deep), so the
     /// shift never averages out and moves every edge by up to 3h/8 from frame to frame, which a
     /// frame without reuse does not do (orbit, 128², Cornell box, quad rgss τ 0.02: reuse's tPSNR
     /// 33.5 dB jittered, 34.8 dB not; docs/performance/motion.md).
-    pub fn jitter(&self, now: &FrameUniforms, spacing: f32) -> [f32; 2] {
-        match self.after(*now).still {
+    pub fn jitter(&self, spacing: f32) -> [f32; 2] {
+        match self.still {
             0 => [0.0, 0.0],
             k => jitter(k - 1, spacing),
         }
     }
 
-    /// Whether a frame with camera `now` has the previous frame's camera.
-    pub fn holds_still(&self, now: &FrameUniforms) -> bool {
-        self.previous.is_some_and(|p| same_view(&p, now))
-    }
-
     /// The history after a frame with camera `now`.
     pub fn after(&self, now: FrameUniforms) -> History {
-        let still = if self.holds_still(&now) { self.still + 1 } else { 0 };
+        let still = if self.previous.is_some_and(|p| same_view(&p, &now)) { self.still + 1 } else { 0 };
         History { still, previous: Some(now) }
     }
 }
@@ -70,19 +65,19 @@ pub fn jitter(k: u64, spacing: f32) -> [f32; 2] {
     [a, b].map(|v| ((f32::from(v) + 0.5) / 4.0 - 0.5) * spacing)
 }
 
-/// The temporal pass's push constants for a frame with camera `now`.
-pub fn push(history: &History, now: &FrameUniforms, exposure: f32, bgra: bool) -> TemporalPush {
-    let prev = history.previous.unwrap_or_default();
+/// The temporal pass's push constants for the frame that takes history `before` to `after`.
+pub fn push(before: &History, after: &History, exposure: f32, bgra: bool) -> TemporalPush {
+    let prev = before.previous.unwrap_or_default();
     TemporalPush {
         prev_eye: prev.cam_eye,
         prev_right: prev.cam_right,
         prev_up: prev.cam_up,
         prev_forward: prev.cam_forward,
-        screen: now.screen,
-        history_valid: history.previous.is_some() as u32,
+        screen: after.previous.unwrap_or_default().screen,
+        history_valid: before.previous.is_some() as u32,
         exposure,
         bgra: bgra as u32,
-        still: u32::try_from(history.after(*now).still).unwrap_or(u32::MAX),
+        still: u32::try_from(after.still).unwrap_or(u32::MAX),
         ..Default::default()
     }
 }

@@ -153,8 +153,8 @@ impl Scheme {
 pub struct SamplingSettings {
     pub scheme: Scheme,
     /// Reuse across frames: a still camera's lattice is jittered frame to frame, the previous
-    /// frames' result is reprojected with each pixel's first-hit depth and blended in where it still sees the same
-    /// surface (`temporal.comp`). Classic, ssaa, rgss, quad and tri.
+    /// frames' result is reprojected with each pixel's first-hit depth and blended in where it
+    /// still sees the same surface (`temporal.comp`). Classic, ssaa, rgss, quad and tri.
     pub temporal: bool,
     /// A temporally stable decision (quad and tri; the others have no decision): a sample whose
     /// 3×3 neighbourhood was flagged on the previous frame stays flagged down to

@@ -75,7 +75,7 @@ fn decide(rec: &mut Recorder, f: &FrameContext, step: Step, level: usize) -> Res
         record_decisions: t.levels[level].decisions.is_some() as u32,
         metric: metric_code(s.sampling.metric()),
         spacing: lv.spacing,
-        history: f.temporal.as_ref().is_some_and(|t| t.history_valid != 0) as u32,
+        history: f.has_history() as u32,
         origin: lv.origin,
         hysteresis: f.hysteresis,
         reach,

@@ -135,6 +135,11 @@ enum Groups<'b> {
 }
 
 impl FrameContext<'_> {
+    /// Temporal frames with a previous frame's history (what the decisions and coverage read).
+    fn has_history(&self) -> bool {
+        self.temporal.as_ref().is_some_and(|t| t.history_valid != 0)
+    }
+
     /// Opens `step`'s pass and dispatches the pipeline of `kind` with its set for `level`.
     fn dispatch(
         &self,
