@@ -20,7 +20,7 @@ use trisample::oracles::{
 };
 use trisample::render::{BackendChoice, Capture, Frame, RenderSettings, Renderer};
 use trisample::sampling::levels::max_levels;
-use trisample::sampling::{Lattice, Method, SamplingParams, SamplingSettings};
+use trisample::sampling::{Finest, Lattice, Method, SamplingParams, SamplingSettings};
 use trisample::scene::{cornell_box, Camera, Instance, Material, Mesh, Scene};
 
 // ---------------------------------------------------------------------------------------------
@@ -32,7 +32,9 @@ fn report(case: &str, backend: BackendChoice, figure: impl std::fmt::Display) {
 }
 
 fn params(method: Method, ss: u32, levels: u32, threshold: f32) -> SamplingParams {
-    SamplingParams { method, ss, levels, threshold, ..SamplingParams::default() }
+    // The lattice finest level, not the CLI's rotated grid: at τ = 0 these frames must equal
+    // ssaa's grid sample for sample.
+    SamplingParams { method, ss, levels, threshold, finest: Some(Finest::Lattice), ..SamplingParams::default() }
 }
 
 fn sampling(method: Method, ss: u32, levels: u32, threshold: f32) -> SamplingSettings {

@@ -9,7 +9,9 @@ mod common;
 use common::*;
 use trisample::gpu::{reflect_bindings, FRAMES_IN_FLIGHT};
 use trisample::render::{BackendChoice, Readback, RenderSettings};
-use trisample::sampling::{level_bytes, plan_frame, Coverage, Lattice, Method, SamplingParams, SamplingSettings};
+use trisample::sampling::{
+    level_bytes, plan_frame, Coverage, Finest, Lattice, Method, SamplingParams, SamplingSettings,
+};
 use trisample::scene::cornell_box;
 
 fn bits(hdr: &[[f32; 4]]) -> Vec<[u32; 4]> {
@@ -17,7 +19,9 @@ fn bits(hdr: &[[f32; 4]]) -> Vec<[u32; 4]> {
 }
 
 fn params(method: Method, ss: u32, levels: u32, threshold: f32) -> SamplingParams {
-    SamplingParams { method, ss, levels, threshold, ..SamplingParams::default() }
+    // The lattice finest level, not the CLI's rotated grid: at τ = 0 these frames must equal
+    // ssaa's grid sample for sample.
+    SamplingParams { method, ss, levels, threshold, finest: Some(Finest::Lattice), ..SamplingParams::default() }
 }
 
 fn sampling(method: Method, ss: u32, levels: u32, threshold: f32) -> SamplingSettings {

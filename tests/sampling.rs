@@ -34,6 +34,9 @@ fn settings(method: Method, levels: u32, ss: u32, threshold: f32, rule: Rule, la
             trace_mode: TraceMode::List,
             offset: [0.0; 2],
             strip_samples: 0,
+            // The lattice unless a test names another pattern (rgss_finest, with_finest): τ = 0
+            // must equal ssaa's grid sample for sample.
+            finest: Some(Finest::Lattice),
             ..SamplingParams::default()
         }
         .settings()

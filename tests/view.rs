@@ -9,12 +9,14 @@ use common::{renderer, save_for_inspection, small_settings};
 use trisample::image_io::Rgba8Image;
 use trisample::layout::STATE_TRACED;
 use trisample::render::{BackendChoice, RenderSettings, View};
-use trisample::sampling::{Method, SamplingParams};
+use trisample::sampling::{Finest, Method, SamplingParams};
 use trisample::scene::cornell_box;
 
 fn settings(method: Method) -> RenderSettings {
     let s = small_settings(48, 40);
-    let params = SamplingParams { method, levels: 3, threshold: 0.05, ..SamplingParams::from(&s.sampling) };
+    // The lattice finest level, whose traced samples the twin counts by position.
+    let finest = Some(Finest::Lattice);
+    let params = SamplingParams { method, levels: 3, threshold: 0.05, finest, ..SamplingParams::from(&s.sampling) };
     RenderSettings { sampling: params.settings().unwrap(), ..s }
 }
 

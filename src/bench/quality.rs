@@ -430,7 +430,7 @@ pub(crate) mod tests {
     }
 
     /// The Cornell box sweep of the default bench (docs/PERFORMANCE.md, 2026-12-13): ssaa S = 2,
-    /// rgss, and tri support L = 3 over τ.
+    /// rgss, and tri (rgss finest) support L = 3 over τ.
     pub(crate) fn cornell_sweep() -> Vec<RunResult> {
         vec![
             run(Method::Classic, 0.0, 3.10, 6.281, 0.0086, 33.91),
@@ -586,7 +586,7 @@ pub(crate) mod tests {
         let g = groups(&runs);
         assert_eq!(
             g.iter().map(|(l, _)| l.as_str()).collect::<Vec<_>>(),
-            ["classic", "ssaa S=2", "rgss", "tri support L=3"]
+            ["classic", "ssaa S=2", "rgss", "tri rgss support L=3"]
         );
         let taus: Vec<f32> = g[3].1.iter().map(|&i| runs[i].spec.threshold()).collect();
         assert!(taus.windows(2).all(|w| w[0] <= w[1]), "{taus:?}");

@@ -108,13 +108,12 @@ pub enum Finest {
 impl Finest {
     pub const ALL: [Finest; 3] = [Finest::Lattice, Finest::Rgss, Finest::NRooks16];
 
-    /// The CLI's default: the rotated grid for quad at S = 2 — at rgss's quality quad's best
-    /// pattern on two suite scenes and never far behind, where N-rooks 16 (best on two) costs
-    /// 3.7× rgss's rays on the stripes (docs/performance/quality.md, 2026-12-24) — and the lattice
-    /// otherwise. Tri keeps its lattice by default, though the rotated grid measured better for
-    /// it on four scenes of five.
+    /// The CLI's default: the rotated grid at S = 2, for both grids — at rgss's quality quad's
+    /// best pattern on two suite scenes and never far behind, where N-rooks 16 (best on two) costs
+    /// 3.7× rgss's rays on the stripes, and ahead of the offset-row lattice for tri on four
+    /// scenes of five (docs/performance/quality.md, 2026-12-24) — and the lattice otherwise.
     pub fn default_for(method: Method, ss: u32) -> Finest {
-        if method == Method::Quad && ss == 2 {
+        if matches!(method, Method::Quad | Method::Tri) && ss == 2 {
             Finest::Rgss
         } else {
             Finest::Lattice

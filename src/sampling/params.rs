@@ -78,7 +78,7 @@ pub struct SamplingParams {
     #[arg(long, default_value_t = SEL.mask_threshold, allow_negative_numbers = true)]
     pub mask_threshold: f32,
     /// quad, tri: the finest level's pattern — the lattice, the rotated grid (rgss; --ss 2) or
-    /// N-rooks 16 (nrooks16; --ss 4). Default: rgss for quad at --ss 2 (measured best), lattice
+    /// N-rooks 16 (nrooks16; --ss 4). Default: rgss for quad and tri at --ss 2 (measured best), lattice
     /// otherwise.
     #[arg(long, value_parser = named(&Finest::ALL, Finest::name))]
     pub finest: Option<Finest>,
@@ -137,7 +137,9 @@ impl From<&SamplingSettings> for SamplingParams {
             sharpness: u.sharpness,
             selective_samples: sel.samples,
             mask_threshold: sel.mask_threshold,
-            finest: Some(a.finest),
+            // The default pattern stays implicit, so the flat form of a method switched by hand
+            // (`method: Classic, ..from(tri)`) carries no pattern its new method refuses.
+            finest: s.adaptive().map(|a| a.finest).filter(|&f| f != Finest::default_for(s.method(), ss)),
             metric: a.metric,
             coverage: a.coverage,
             temporal: s.temporal,
@@ -147,7 +149,7 @@ impl From<&SamplingSettings> for SamplingParams {
 }
 
 impl SamplingParams {
-    /// The finest pattern: the one given, else rgss for quad at S = 2 (measured best) and the
+    /// The finest pattern: the one given, else rgss for quad and tri at S = 2 (measured best) and the
     /// lattice otherwise.
     pub fn finest(&self) -> Finest {
         self.finest.unwrap_or_else(|| Finest::default_for(self.method, self.ss))

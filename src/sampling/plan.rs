@@ -437,7 +437,8 @@ mod tests {
         assert_eq!(p.steps.len(), 5 + 4 * 3);
         assert_eq!(p.steps[7], Step::Resolve { rows: Rows { first: 0, count: 12 } });
         assert_eq!(p.steps[16], Step::Resolve { rows: Rows { first: 36, count: 12 } });
-        assert!(p.finest().is_tri() && !p.direct);
+        // Tri at S = 2: offset-row coarse levels under the rotated grid, its default finest.
+        assert!(p.levels[0].is_tri() && p.finest().pattern == Pattern::Rgss && !p.direct);
         let c = plan_frame(64, 48, &settings(Method::Classic, 3, 2)).unwrap();
         assert_eq!(c.steps, vec![Step::TraceAll { level: 0, rows: Rows::all(48) }]);
         assert_eq!((c.finest().width, c.ss, c.direct), (64, 1, true));

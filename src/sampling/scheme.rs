@@ -39,7 +39,7 @@ pub struct Adaptive {
     pub threshold: f32,
     pub rule: Rule,
     pub lattice: Lattice,
-    /// The finest level's pattern (the rotated grid: quad at S = 2 only).
+    /// The finest level's pattern (the rotated grid needs S = 2).
     pub finest: Finest,
     /// What the decision reads.
     pub metric: Metric,
@@ -56,7 +56,7 @@ impl Adaptive {
         threshold: 0.05,
         rule: Rule::Support,
         lattice: Lattice::Nested,
-        finest: Finest::Lattice,
+        finest: Finest::Rgss,
         metric: Metric::Colour,
         coverage: Coverage::Off,
     };
