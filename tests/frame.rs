@@ -20,8 +20,9 @@ fn bits(hdr: &[[f32; 4]]) -> Vec<[u32; 4]> {
 
 fn params(method: Method, ss: u32, levels: u32, threshold: f32) -> SamplingParams {
     // The lattice finest level, not the CLI's rotated grid: at τ = 0 these frames must equal
-    // ssaa's grid sample for sample.
-    SamplingParams { method, ss, levels, threshold, finest: Some(Finest::Lattice), ..SamplingParams::default() }
+    // ssaa's grid sample for sample. Coverage off: the host twins checked here are the decision's.
+    let (finest, coverage) = (Some(Finest::Lattice), Some(Coverage::Off));
+    SamplingParams { method, ss, levels, threshold, finest, coverage, ..SamplingParams::default() }
 }
 
 fn sampling(method: Method, ss: u32, levels: u32, threshold: f32) -> SamplingSettings {
@@ -189,7 +190,9 @@ fn lazy_equals_stored(r: &mut trisample::render::Renderer) {
         width: 44,
         height: 28,
         light_samples: 2,
-        sampling: SamplingParams { coverage: Coverage::Thin, ..params(Method::Tri, 2, 3, 0.05) }.settings().unwrap(),
+        sampling: SamplingParams { coverage: Some(Coverage::Thin), ..params(Method::Tri, 2, 3, 0.05) }
+            .settings()
+            .unwrap(),
         ..Default::default()
     };
     let (lazy, (stored, _)) = (r.render(&s).unwrap(), r.render_captured(&s).unwrap());

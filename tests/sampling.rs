@@ -14,7 +14,9 @@ use trisample::oracles::{
 };
 use trisample::render::{Capture, DecideInput, RenderSettings};
 use trisample::sampling::lattice::coincident;
-use trisample::sampling::{plan_frame, sample_map, Finest, Lattice, Method, Metric, Rule, SamplingParams, TraceMode};
+use trisample::sampling::{
+    plan_frame, sample_map, Coverage, Finest, Lattice, Method, Metric, Rule, SamplingParams, TraceMode,
+};
 use trisample::scene::{cornell_box, Camera, Instance, Material, Mesh, Scene};
 
 const W: u32 = 48;
@@ -35,8 +37,10 @@ fn settings(method: Method, levels: u32, ss: u32, threshold: f32, rule: Rule, la
             offset: [0.0; 2],
             strip_samples: 0,
             // The lattice unless a test names another pattern (rgss_finest, with_finest): τ = 0
-            // must equal ssaa's grid sample for sample.
+            // must equal ssaa's grid sample for sample. Coverage off: the host rule checked here
+            // is the decision's (tests/coverage.rs checks coverage's).
             finest: Some(Finest::Lattice),
+            coverage: Some(Coverage::Off),
             ..SamplingParams::default()
         }
         .settings()

@@ -19,7 +19,7 @@ use trisample::oracles::temporal::{History, HistoryTest, Rejection, Surfaces};
 use trisample::render::temporal::{jitter, MAX_FRAMES};
 use trisample::render::{BackendChoice, RenderSettings, Renderer};
 use trisample::sampling::lattice::position;
-use trisample::sampling::{Lattice, Method, SamplingParams, SamplingSettings};
+use trisample::sampling::{Coverage, Lattice, Method, SamplingParams, SamplingSettings};
 use trisample::scene::path::CameraPath;
 
 use trisample::scene::{cornell_box, Camera, PunctualLight};
@@ -41,6 +41,13 @@ fn settings(method: Method, threshold: f32, temporal: bool) -> RenderSettings {
         .unwrap(),
         ..RenderSettings::default()
     }
+}
+
+/// Level 0 alone at `offset`: τ = ∞ without coverage, what a frame with complete history traces.
+fn level0_alone(method: Method, offset: [f32; 2]) -> RenderSettings {
+    let s = settings(method, f32::INFINITY, false);
+    let p = SamplingParams { coverage: Some(Coverage::Off), offset, ..SamplingParams::from(&s.sampling) };
+    RenderSettings { sampling: p.settings().unwrap(), ..s }
 }
 
 fn flip(r: &mut Renderer, s: &RenderSettings, reference: &Rgba8Image) -> (f64, u64) {
@@ -84,9 +91,7 @@ fn a_still_camera_converges_toward_the_reference() {
         if method.is_adaptive() {
             assert!(f[last] <= rgss, "{method:?}: {complete} frames FLIP {} above rgss's {rgss}", f[last]);
             // Complete history: level 0 alone (τ = ∞, at the next frame's jitter).
-            let mut level0 = settings(method, f32::INFINITY, false);
-            level0.sampling.offset = jitter(complete as u64 - 1, 0.5);
-            let want = r.render(&level0).unwrap().stats.rays;
+            let want = r.render(&level0_alone(method, jitter(complete as u64 - 1, 0.5))).unwrap().stats.rays;
             assert_eq!(rays[complete], want, "{method:?}: frame {}'s rays with complete history", complete + 1);
             assert!(rays[complete] * 2 < rays[last], "{method:?}: rays {} then {}", rays[last], rays[complete]);
         }
@@ -477,9 +482,7 @@ fn history_completes_after_motion_and_restarts_with_new_settings() {
     let (last, frozen) = (&still[complete - 2], &still[complete - 1]);
     assert!(last.history_frames.iter().all(|&n| n == MAX_FRAMES), "history incomplete after 8 still frames");
     assert!(frozen.hdr == last.hdr, "the 9th still frame moved from the complete history");
-    let mut level0 = settings(Method::Tri, f32::INFINITY, false);
-    level0.sampling.offset = jitter(complete as u64 - 1, 0.5);
-    let want = r.render(&level0).unwrap().stats.rays;
+    let want = r.render(&level0_alone(Method::Tri, jitter(complete as u64 - 1, 0.5))).unwrap().stats.rays;
     assert_eq!(rays[complete - 1], want, "rays with complete history after a move");
     assert!(rays[complete - 2] > want * 2, "the 8th still frame refined nothing: {rays:?}");
     // A new τ on the same camera: afresh, unjittered, refining.

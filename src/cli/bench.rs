@@ -48,8 +48,8 @@ pub struct BenchArgs {
     /// Decision metrics to sweep, comma-separated: colour, geometry, both.
     #[arg(long, value_parser = named(&Metric::ALL, Metric::name), value_delimiter = ',', default_value = "colour")]
     pub metrics: Vec<Metric>,
-    /// Coverage modes to sweep (quad and tri), comma-separated: off, thin.
-    #[arg(long, value_parser = named(&Coverage::ALL, Coverage::name), value_delimiter = ',', default_value = "off")]
+    /// Coverage modes to sweep (quad and tri), comma-separated: off, thin (the CLI's default).
+    #[arg(long, value_parser = named(&Coverage::ALL, Coverage::name), value_delimiter = ',', default_value = "thin")]
     pub coverages: Vec<Coverage>,
     /// The methods users pick instead to include, comma-separated (fxaa, upscale, checkerboard,
     /// selective; "none" for none).

@@ -88,8 +88,9 @@ pub struct SamplingParams {
     pub metric: Metric,
     /// quad, tri: coverage for thin features — off, or thin (after each decision, every projected
     /// triangle narrower than the level's spacing flags the samples within one spacing of it).
-    #[arg(long, value_parser = named(&Coverage::ALL, Coverage::name), default_value = A.coverage.name())]
-    pub coverage: Coverage,
+    /// Default: thin for quad and tri (measured to pay), off otherwise.
+    #[arg(long, value_parser = named(&Coverage::ALL, Coverage::name))]
+    pub coverage: Option<Coverage>,
     /// Reuse across frames: jittered lattices while the camera holds still, the previous frames
     /// reprojected by each pixel's first-hit depth and blended in where they saw the same surface
     /// (classic, ssaa, rgss, quad, tri).
@@ -141,7 +142,7 @@ impl From<&SamplingSettings> for SamplingParams {
             // (`method: Classic, ..from(tri)`) carries no pattern its new method refuses.
             finest: s.adaptive().map(|a| a.finest).filter(|&f| f != Finest::default_for(s.method(), ss)),
             metric: a.metric,
-            coverage: a.coverage,
+            coverage: s.adaptive().map(|a| a.coverage).filter(|&c| c != Coverage::default_for(s.method())),
             temporal: s.temporal,
             hysteresis: s.hysteresis,
         }
@@ -153,6 +154,11 @@ impl SamplingParams {
     /// lattice otherwise.
     pub fn finest(&self) -> Finest {
         self.finest.unwrap_or_else(|| Finest::default_for(self.method, self.ss))
+    }
+
+    /// Coverage for thin features: the mode given, else thin for quad and tri and off otherwise.
+    pub fn coverage(&self) -> Coverage {
+        self.coverage.unwrap_or_else(|| Coverage::default_for(self.method))
     }
 
     /// The typed settings, after every flag's value is checked (each flag is checked whatever the
@@ -199,7 +205,7 @@ impl SamplingParams {
             lattice: self.lattice,
             finest: self.finest(),
             metric: self.metric,
-            coverage: self.coverage,
+            coverage: self.coverage(),
         }
     }
 
@@ -246,7 +252,7 @@ impl SamplingParams {
                 self.ss
             );
         }
-        if self.coverage == Coverage::Thin && !self.method.is_adaptive() {
+        if self.coverage == Some(Coverage::Thin) && !self.method.is_adaptive() {
             bail!(
                 "--coverage thin with --method {}: coverage flags the samples of the adaptive methods' levels \
                  (--method quad or tri)",

@@ -398,7 +398,7 @@ mod tests {
             method: Method::Tri,
             levels: 3,
             hysteresis: 0.25,
-            coverage: Coverage::Thin,
+            coverage: Some(Coverage::Thin),
             ..SamplingParams::default()
         };
         let s = p.settings().unwrap();
@@ -409,12 +409,20 @@ mod tests {
         }
         let off = plan_frame(64, 48, &SamplingSettings { hysteresis: 0.0, ..s.clone() }).unwrap().steps;
         assert!(!off.iter().any(|x| matches!(x, Step::Remember { .. })));
-        let classic = SamplingParams { method: Method::Classic, coverage: Coverage::Off, ..p }.settings().unwrap();
+        let classic = SamplingParams { method: Method::Classic, coverage: None, ..p }.settings().unwrap();
         assert!(!plan_frame(64, 48, &classic).unwrap().steps.iter().any(|x| matches!(x, Step::Remember { .. })));
     }
 
     fn params(method: Method, levels: u32, ss: u32) -> SamplingParams {
-        SamplingParams { method, ss, levels, threshold: 0.1, ..SamplingParams::default() }
+        // Coverage off unless a test asks for it: the pass lists below are the decision's alone.
+        SamplingParams {
+            method,
+            ss,
+            levels,
+            threshold: 0.1,
+            coverage: Some(Coverage::Off),
+            ..SamplingParams::default()
+        }
     }
 
     fn settings(method: Method, levels: u32, ss: u32) -> SamplingSettings {
@@ -501,10 +509,10 @@ mod tests {
     #[test]
     fn coverage_is_for_the_adaptive_methods() {
         for method in [Method::Classic, Method::Ssaa, Method::Rgss, Method::Fxaa] {
-            let p = SamplingParams { coverage: Coverage::Thin, ..params(method, 3, 2) };
+            let p = SamplingParams { coverage: Some(Coverage::Thin), ..params(method, 3, 2) };
             assert!(p.settings().is_err(), "{method:?}");
         }
-        let one = SamplingParams { coverage: Coverage::Thin, ..params(Method::Tri, 1, 2) }.settings().unwrap();
+        let one = SamplingParams { coverage: Some(Coverage::Thin), ..params(Method::Tri, 1, 2) }.settings().unwrap();
         assert!(plan_frame(64, 48, &one).unwrap().steps.iter().all(|s| !matches!(s, Step::Cover { .. })));
     }
 

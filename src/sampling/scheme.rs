@@ -58,7 +58,7 @@ impl Adaptive {
         lattice: Lattice::Nested,
         finest: Finest::Rgss,
         metric: Metric::Colour,
-        coverage: Coverage::Off,
+        coverage: Coverage::Thin,
     };
 
     /// `grid` with the defaults, and the finest pattern the CLI picks for it.
