@@ -128,8 +128,8 @@ fn error_and_rays_follow_the_threshold() {
             let f = r.render(&a).unwrap();
             let err = compare(&f.image, &reference).unwrap();
             if k == 0 {
-                // τ = 0 on the nested lattice traces every finest position once, at the very
-                // positions full sampling uses (dyadic, so bit-equal): the same image.
+                // τ = 0 traces every finest position of the default pattern (the rotated grid)
+                // once, at the very positions the one-level frame uses: the same image.
                 assert!(f.image == full_frame.image, "{method:?}: τ = 0 is not full sampling");
             }
             assert!(f.stats.rays <= last_rays, "{method:?}: rays rose at τ={tau}");

@@ -14,7 +14,7 @@ use trisample::oracles::{
 use trisample::render::{DecideInput, RenderSettings};
 use trisample::sampling::geometry::{PackedGeo, MISS};
 use trisample::sampling::lattice::support;
-use trisample::sampling::{plan_levels, Lattice, Method, Metric, Rule, SamplingParams};
+use trisample::sampling::{plan_levels, Coverage, Lattice, Method, Metric, Rule, SamplingParams};
 use trisample::scene::{cornell_box, Camera, Instance, Material, Mesh, Scene};
 
 /// A unit normal packed as the trace pass packs it (octahedral, snorm8) with inverse distance w.
@@ -129,6 +129,8 @@ fn settings(method: Method, metric: Metric, lattice: Lattice, threshold: f32) ->
             rule: Rule::Support,
             lattice,
             metric,
+            // Coverage off: the fates checked here follow the decision alone.
+            coverage: Some(Coverage::Off),
             ..SamplingParams::default()
         }
         .settings()

@@ -11,7 +11,7 @@ use std::path::PathBuf;
 use std::process::Command;
 use trisample::bench::csv::{columns, ResultsRow};
 use trisample::render::{BackendChoice, RenderSettings, Renderer};
-use trisample::sampling::{Method, SamplingParams, SamplingSettings, Scheme};
+use trisample::sampling::{Coverage, Method, SamplingParams, SamplingSettings, Scheme};
 use trisample::scene::suite::{
     highlights_scene, stripes_scene, suite_scene, thin_features, thin_scene, write_suite_gltf, SUITE_SCENES,
 };
@@ -242,9 +242,17 @@ fn missed_features_on_the_thin_scene() {
     assert!((0.05..0.6).contains(&edge_share), "edge share {edge_share}");
     let mut missed = |method: Method, ss: u32, threshold: f32| {
         let run = RenderSettings {
-            sampling: SamplingParams { method, ss, levels: 3, threshold, ..SamplingParams::from(&s.sampling) }
-                .settings()
-                .unwrap(),
+            // Coverage off: τ = ∞ is then level 0 alone.
+            sampling: SamplingParams {
+                method,
+                ss,
+                levels: 3,
+                threshold,
+                coverage: Some(Coverage::Off),
+                ..SamplingParams::from(&s.sampling)
+            }
+            .settings()
+            .unwrap(),
             ..s.clone()
         };
         let f = r.render(&run).unwrap();

@@ -430,7 +430,8 @@ pub(crate) mod tests {
     }
 
     /// The Cornell box sweep of the default bench (docs/PERFORMANCE.md, 2026-12-13): ssaa S = 2,
-    /// rgss, and tri (rgss finest) support L = 3 over τ.
+    /// rgss, and tri support L = 3 over τ (measured on the lattice; built with today's defaults,
+    /// so labelled rgss and cover).
     pub(crate) fn cornell_sweep() -> Vec<RunResult> {
         vec![
             run(Method::Classic, 0.0, 3.10, 6.281, 0.0086, 33.91),

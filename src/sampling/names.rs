@@ -7,13 +7,16 @@ use super::scheme::{Adaptive, Scheme};
 use super::{Coverage, Finest, Lattice, Metric, Rule, SamplingSettings, Upscaler};
 
 impl serde::Serialize for SamplingSettings {
-    /// The flat form ([`SamplingParams`]): every parameter, defaults where the method reads none.
+    /// The flat form ([`SamplingParams`]): every parameter, defaults where the method reads none,
+    /// the finest pattern and coverage resolved (a string for every method, never null).
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        SamplingParams::from(self).serialize(s)
+        let p = SamplingParams::from(self);
+        SamplingParams { finest: Some(p.finest()), coverage: Some(p.coverage()), ..p }.serialize(s)
     }
 }
 
-/// " rgss", " geometry", " cover" …: what tells an adaptive configuration from the default one.
+/// " rgss", " geometry", " cover" …: what tells an adaptive configuration from the paper's plain
+/// one (the lattice, colour contrast, no coverage), whatever the CLI's defaults.
 fn adaptive_parts(a: &Adaptive, sep: char) -> String {
     let mut out = String::new();
     if a.finest != Finest::Lattice {
@@ -145,3 +148,22 @@ pub struct RunKey {
 /// τ in JSON (results rows, `render --json`): the outputs' one number convention, widened, ∞ as
 /// "inf" (a NaN or −∞ τ is refused before any output).
 pub use crate::json_number::f32_finite_or_string as threshold_json;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::{Grid, Scheme};
+
+    /// The JSON of the settings names the finest pattern and coverage for every method, resolved
+    /// per method (results.json's `settings.frame.sampling`, and the reference cache's key).
+    #[test]
+    fn the_settings_json_resolves_the_pattern_and_coverage() {
+        let fields = |s: &SamplingSettings| {
+            let v = serde_json::to_value(s).unwrap();
+            (v["finest"].clone(), v["coverage"].clone())
+        };
+        assert_eq!(fields(&SamplingSettings::default()), ("lattice".into(), "off".into()));
+        let tri = SamplingSettings { scheme: Scheme::Adaptive(Adaptive::new(Grid::Tri)), ..SamplingSettings::default() };
+        assert_eq!(fields(&tri), ("rgss".into(), "thin".into()));
+    }
+}

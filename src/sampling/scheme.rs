@@ -48,7 +48,8 @@ pub struct Adaptive {
 }
 
 impl Adaptive {
-    /// The adaptive defaults, stated once (the CLI's flags default to these).
+    /// The adaptive defaults, stated once (the CLI's flags default to these; the finest pattern
+    /// and coverage per method: [`Finest::default_for`], [`Coverage::default_for`]).
     pub const DEFAULT: Adaptive = Adaptive {
         grid: Grid::Tri,
         ss: 2,

@@ -227,7 +227,7 @@ impl ViewState {
                     return Action::None;
                 }
                 self.sampling.method = m;
-                // The pattern the CLI would pick for this method (quad at S = 2: the rotated grid).
+                // The pattern the CLI would pick for this method (quad and tri at S = 2: the rotated grid).
                 self.sampling.finest = Some(Finest::default_for(m, self.sampling.ss));
             }
             ViewKey::ThresholdUp => self.sampling.threshold = threshold_up(self.sampling.threshold),
