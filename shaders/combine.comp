@@ -1,6 +1,6 @@
 #version 460
 // Selective supersampling's last step: each pixel the mask listed becomes the mean of its
-// sample_count supersamples (stored exposure-scaled, RGB9E5, in list order), summed in the
+// sample_count supersamples (stored exposure-scaled as pack.glsl packs a level, in list order), summed in the
 // samples' order like the resolve's box, so a full mask equals full supersampling with the same
 // pattern; pixels not listed keep their one ray.
 #extension GL_GOOGLE_include_directive : require
@@ -14,7 +14,7 @@ layout(set = 0, binding = 0, rgba32f) uniform writeonly image2D screen_radiance;
 layout(set = 0, binding = 1, r32ui) uniform writeonly uimage2D screen_display;
 layout(std430, set = 0, binding = 2) readonly buffer List { uint list[]; };
 layout(std430, set = 0, binding = 3) readonly buffer Args { DispatchArgs args[2]; };
-layout(std430, set = 0, binding = 4) readonly buffer Samples { uint samples[]; };
+layout(std430, set = 0, binding = 4) readonly buffer Samples { uvec2 samples[]; };
 
 void main() {
     uint entry = (gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) * 64u + gl_LocalInvocationIndex;
@@ -23,7 +23,7 @@ void main() {
     ivec2 p = ivec2(packed & 0xffffu, packed >> 16);
     vec3 sum = vec3(0.0);
     for (uint k = 0u; k < pc.sample_count; k++) {
-        sum += unpack_rgb9e5(samples[entry * pc.sample_count + k]);
+        sum += unpack_level(samples[entry * pc.sample_count + k]);
     }
     vec3 exposed = sum / float(pc.sample_count);
     if (pc.write_radiance != 0u) imageStore(screen_radiance, p, vec4(exposed / pc.exposure, 1.0));

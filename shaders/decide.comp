@@ -16,7 +16,7 @@
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(push_constant) uniform PushBlock { DecidePush pc; };
-layout(set = 0, binding = 0, r32ui) uniform readonly uimage2D coarse_color;
+layout(set = 0, binding = 0, rg32ui) uniform readonly uimage2D coarse_color;
 layout(std430, set = 0, binding = 1) buffer Flags { uint flag_bits[]; };
 // Captures only (record_decisions): (contrast bits, flag) of every sample; frames bind a dummy
 // that is never written.
@@ -61,9 +61,9 @@ void main() {
     ivec2 origin = ivec2(gl_WorkGroupID.xy) * 8 - 1;
     for (uint k = gl_LocalInvocationIndex; k < uint(TILE * TILE); k += 64u) {
         ivec2 c = origin + ivec2(int(k) % TILE, int(k) / TILE);
-        uint packed = inside_level(c, pc.dims) ? imageLoad(coarse_color, c).r : 0u;
+        uvec2 packed = inside_level(c, pc.dims) ? imageLoad(coarse_color, c).rg : uvec2(0u);
         // Level colours are exposure-scaled already: the feature is their display colour.
-        s_feature[k] = display_rgb(unpack_rgb9e5(packed), 1.0);
+        s_feature[k] = display_rgb(unpack_level(packed), 1.0);
         if (pc.metric != METRIC_COLOUR) s_geo[k] = inside_level(c, pc.dims) ? imageLoad(coarse_geo, c).rg : uvec2(GEO_MISS, 0u);
     }
     barrier();

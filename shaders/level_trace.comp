@@ -1,7 +1,7 @@
 #version 460
 // trisample: backend-variants
 // The trace pass of one level: shoots the ray chain for the level's samples and stores their
-// exposure-scaled radiance, packed RGB9E5, in the level image (or, for the finest level, in the
+// exposure-scaled radiance, packed as three half floats (pack.glsl), in the level image (or, for the finest level, in the
 // strip of rows the image holds). Which samples: every sample of a range of rows (level 0, full
 // sampling), the compacted list the refinement pass appended (indirect dispatch), or — the simple
 // variant measured against it — every sample of a range of rows whose traced bit is set.
@@ -26,13 +26,13 @@
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(push_constant) uniform PushBlock { TracePush pc; };
-layout(set = 0, binding = 6, r32ui) uniform writeonly uimage2D level_color;
+layout(set = 0, binding = 6, rg32ui) uniform writeonly uimage2D level_color;
 layout(set = 0, binding = 7, rgba32f) uniform writeonly image2D screen_radiance;
 layout(set = 0, binding = 16, r32ui) uniform writeonly uimage2D screen_display;
 layout(std430, set = 0, binding = 10) readonly buffer List { uint list[]; };
 layout(std430, set = 0, binding = 11) readonly buffer Args { DispatchArgs args; };
 // Selective supersampling (TRACE_SAMPLES): one packed sample a slot, in list order.
-layout(std430, set = 0, binding = 18) writeonly buffer Samples { uint samples[]; };
+layout(std430, set = 0, binding = 18) writeonly buffer Samples { uvec2 samples[]; };
 layout(std430, set = 0, binding = 12) readonly buffer Traced { uint traced_bits[]; };
 // Captures only (record_hits: capture targets bind one vec4 per sample of the level, frames a
 // dummy never written): the first hit's (distance, octahedral normal, material), -1 on a miss.
@@ -112,12 +112,12 @@ void main() {
         float spread = 2.0 * length(frame.cam_up.xyz) / float(frame.screen.y) * pc.cone_spacing;
         vec3 L = radiance(frame.cam_eye.xyz, camera_dir(screen), spread, info);
         if (pc.mode == TRACE_SAMPLES) {
-            samples[slot] = pack_rgb9e5(L * frame.exposure);
+            samples[slot] = pack_level(L * frame.exposure);
         } else if (pc.output_kind == OUTPUT_SCREEN) {
             if (pc.write_radiance != 0u) imageStore(screen_radiance, ivec2(ij), vec4(L, 1.0));
             imageStore(screen_display, ivec2(ij), uvec4(pack_display(display_rgb(L, frame.exposure), pc.bgra != 0u)));
         } else {
-            imageStore(level_color, ivec2(ij.x, ij.y - pc.store_row0), uvec4(pack_rgb9e5(L * frame.exposure)));
+            imageStore(level_color, ivec2(ij.x, ij.y - pc.store_row0), uvec4(pack_level(L * frame.exposure), 0u, 0u));
         }
         if (pc.write_geo != 0u) {
             uint object = info.triangle == NO_HIT ? GEO_MISS : object_keys[info.triangle];

@@ -1,40 +1,42 @@
-// Compact level colour: RGB9E5, three 9-bit mantissas sharing one 5-bit exponent in a uint
-// (the layout of VK_FORMAT_E5B9G9R9_UFLOAT_PACK32, packed by hand into an r32ui image so it works
-// wherever storage images do). Level textures hold exposure-scaled radiance, so the 9-bit
-// mantissa is relative to the brightest channel of what the tone curve will see. Exact and
-// portable: the exponent comes from the float's bits, every scale is a power of two, rounding is
-// floor(x + 0.5); src/sampling/pack.rs is the bit-exact host twin. Negative and NaN channels
-// store 0, values above RGB9E5_MAX saturate.
+// Level colour: three IEEE half floats in a uvec2 (R | G << 16, B), an rg32ui texel or two words
+// of a buffer. Each channel keeps its own exponent, so a channel much darker than the brightest
+// (a yellow wall's blue) keeps 11 significant bits: 2⁻¹² relative rounding on every channel,
+// where a shared exponent (RGB9E5, the format before) left a dark channel a few bits and an
+// interpolated sample, rounded twice, a fraction of a display step off (docs/performance/
+// quality.md). Level textures hold exposure-scaled radiance. Exact and portable: the conversion
+// is integer and power-of-two arithmetic with ties to even written out, not the GPU's own
+// float-to-half rounding (which the specification leaves open); src/sampling/pack.rs is the
+// bit-exact host twin. Negative and NaN channels store 0, values above LEVEL_MAX saturate.
 #ifndef TRISAMPLE_PACK_GLSL
 #define TRISAMPLE_PACK_GLSL
 
-const float RGB9E5_MAX = 65408.0;   // (511 / 512) · 2^16
-const int RGB9E5_BIAS = 15;
-const int RGB9E5_MANTISSA = 9;
+const float LEVEL_MAX = 65504.0;   // the largest half float
 
-float rgb9e5_clamp(float v) {
+float level_clamp(float v) {
     // NaN and negatives fail the comparison and become 0.
-    return v > 0.0 ? min(v, RGB9E5_MAX) : 0.0;
+    return v > 0.0 ? min(v, LEVEL_MAX) : 0.0;
 }
 
-uint pack_rgb9e5(vec3 rgb) {
-    vec3 c = vec3(rgb9e5_clamp(rgb.r), rgb9e5_clamp(rgb.g), rgb9e5_clamp(rgb.b));
-    float m = max(c.r, max(c.g, c.b));
-    // floor(log2(m)) from the float's exponent bits (m >= 2^-16 is always normal here).
-    int e = max(-RGB9E5_BIAS - 1, int((floatBitsToUint(m) >> 23) & 0xffu) - 127);
-    int shared_e = e + 1 + RGB9E5_BIAS;
-    float scale = ldexp(1.0, RGB9E5_BIAS + RGB9E5_MANTISSA - shared_e);
-    if (floor(m * scale + 0.5) >= 512.0) {
-        shared_e += 1;
-        scale *= 0.5;
-    }
-    uvec3 q = uvec3(floor(c * scale + 0.5));
-    return q.r | (q.g << 9) | (q.b << 18) | (uint(shared_e) << 27);
+// The half-float bits of v in [0, LEVEL_MAX], rounded to nearest, ties to even: q, the value in
+// units of its exponent's last place, has the implicit bit at 2^10; a q of 2^11 carries into the
+// exponent by the addition. Below 2^-14 the units are 2^-24 (half subnormals, q < 2^10).
+uint half_bits(float v) {
+    int e = max(int((floatBitsToUint(v) >> 23) & 0xffu) - 127, -14);
+    uint q = uint(roundEven(v * ldexp(1.0, 10 - e)));
+    return (uint(e + 14) << 10) + q;
 }
 
-vec3 unpack_rgb9e5(uint v) {
-    float scale = ldexp(1.0, int(v >> 27) - RGB9E5_BIAS - RGB9E5_MANTISSA);
-    return vec3(float(v & 0x1ffu), float((v >> 9) & 0x1ffu), float((v >> 18) & 0x1ffu)) * scale;
+float half_value(uint h) {
+    return unpackHalf2x16(h & 0xffffu).x;
+}
+
+uvec2 pack_level(vec3 rgb) {
+    vec3 c = vec3(level_clamp(rgb.r), level_clamp(rgb.g), level_clamp(rgb.b));
+    return uvec2(half_bits(c.r) | (half_bits(c.g) << 16), half_bits(c.b));
+}
+
+vec3 unpack_level(uvec2 v) {
+    return vec3(half_value(v.x), half_value(v.x >> 16), half_value(v.y));
 }
 
 // The display image: tone-mapped sRGB bytes in one uint, R in the low byte, or B there when the

@@ -19,8 +19,8 @@
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(push_constant) uniform PushBlock { RefinePush pc; };
-layout(set = 0, binding = 0, r32ui) uniform readonly uimage2D coarse_color;
-layout(set = 0, binding = 1, r32ui) uniform writeonly uimage2D fine_color;
+layout(set = 0, binding = 0, rg32ui) uniform readonly uimage2D coarse_color;
+layout(set = 0, binding = 1, rg32ui) uniform writeonly uimage2D fine_color;
 layout(std430, set = 0, binding = 2) readonly buffer Flags { uint flag_bits[]; };
 layout(std430, set = 0, binding = 3) buffer Traced { uint traced_bits[]; };
 layout(std430, set = 0, binding = 4) writeonly buffer List { uint list[]; };
@@ -58,12 +58,12 @@ uvec2 interpolated_geo(ivec2 tap[4], vec4 weights, ivec2 parent) {
 // What becomes of fine sample p: STATE_*; reused and interpolated samples get their value (and,
 // with fine_geo, their first hit) unless the level is lazy (the resolve computes them). A sample
 // of a block no flag reaches (may_trace false) is not traced, without testing the flags.
-uint fate(ivec2 p, bool may_trace, out uint packed, out uvec2 geo) {
-    packed = 0u;
+uint fate(ivec2 p, bool may_trace, out uvec2 packed, out uvec2 geo) {
+    packed = uvec2(0u);
     geo = uvec2(GEO_MISS, 0u);
     FineSupport s = fine_support(p, pc.table_base, pc.coarse_dims, pc.tri != 0u, pc.nested != 0u);
     if (s.reused) {
-        if (pc.lazy == 0u) packed = imageLoad(coarse_color, s.at).r;
+        if (pc.lazy == 0u) packed = imageLoad(coarse_color, s.at).rg;
         if (pc.fine_geo != 0u) geo = imageLoad(coarse_geo, s.at).rg;
         return STATE_REUSED;
     }
@@ -99,13 +99,13 @@ void main() {
     bool in_level = inside_level(p, pc.fine_dims) && gl_GlobalInvocationID.y < pc.rows;
     bool traced = false;
     if (in_level) {
-        uint packed;
+        uvec2 packed;
         uvec2 geo;
         traced = fate(p, may_trace, packed, geo) == STATE_TRACED;
         if (traced) {
             atomicOr(traced_bits[traced_word(p, pc.fine_dims.x)], traced_bit(p));
         } else {
-            if (pc.lazy == 0u) imageStore(fine_color, ivec2(p.x, p.y - int(pc.store_row0)), uvec4(packed));
+            if (pc.lazy == 0u) imageStore(fine_color, ivec2(p.x, p.y - int(pc.store_row0)), uvec4(packed, 0u, 0u));
             if (pc.fine_geo != 0u) imageStore(fine_geo, p, uvec4(geo, 0u, 0u));
         }
     }

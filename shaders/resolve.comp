@@ -16,10 +16,10 @@
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(push_constant) uniform PushBlock { ResolvePush pc; };
-layout(set = 0, binding = 0, r32ui) uniform readonly uimage2D fine_color;
+layout(set = 0, binding = 0, rg32ui) uniform readonly uimage2D fine_color;
 layout(set = 0, binding = 1, rgba32f) uniform writeonly image2D screen_radiance;
 layout(set = 0, binding = 2, r32ui) uniform writeonly uimage2D screen_display;
-layout(set = 0, binding = 3, r32ui) uniform readonly uimage2D coarse_color;
+layout(set = 0, binding = 3, rg32ui) uniform readonly uimage2D coarse_color;
 layout(std430, set = 0, binding = 4) readonly buffer Traced { uint traced_bits[]; };
 layout(std430, set = 0, binding = 5) readonly buffer SupportTable { SupportClass support_table[]; };
 
@@ -38,9 +38,9 @@ vec3 fine_sample(int i, int j) {
     }
     if (pc.lazy != 0u && (bits & traced_bit(p)) == 0u) {
         FineSupport s = fine_support(p, pc.table_base, pc.coarse, pc.tri != 0u, pc.nested != 0u);
-        return unpack_rgb9e5(untraced_value(s));
+        return unpack_level(untraced_value(s));
     }
-    return unpack_rgb9e5(imageLoad(fine_color, ivec2(i, j - int(pc.store_row0))).r);
+    return unpack_level(imageLoad(fine_color, ivec2(i, j - int(pc.store_row0))).rg);
 }
 
 void write_pixel(uvec2 p, vec3 exposed) {

@@ -3,7 +3,7 @@
 // reuses on a nested lattice, else the taps and weights it is interpolated from and the parent
 // the refinement rule tests. Shared by refine.comp (which decides and stores) and resolve.comp
 // (which computes the finest level's untraced samples on the fly), so the two cannot differ.
-// The includer declares `coarse_color` (r32ui image) and `support_table` (SupportClass[]).
+// The includer declares `coarse_color` (rg32ui image, pack.glsl's level colour) and `support_table` (SupportClass[]).
 #ifndef TRISAMPLE_SUPPORT_GLSL
 #define TRISAMPLE_SUPPORT_GLSL
 
@@ -48,21 +48,21 @@ FineSupport fine_support(ivec2 p, uint table_base, uvec2 coarse_dims, bool tri, 
     return s;
 }
 
-// The interpolated value as a level stores it (RGB9E5). No fused multiply-adds: the host twin
+// The interpolated value as a level stores it (pack.glsl). No fused multiply-adds: the host twin
 // (sampling/host.rs) sums in the same order, bit-equal (a tap of weight 0, tri's fourth or one
 // on a coarse row or column, adds exactly nothing, so it is not loaded).
-uint interpolate_support(FineSupport s) {
+uvec2 interpolate_support(FineSupport s) {
     precise vec3 color = vec3(0.0);
     for (int k = 0; k < 4; k++) {
-        if (s.weights[k] > 0.0) color += s.weights[k] * unpack_rgb9e5(imageLoad(coarse_color, s.tap[k]).r);
+        if (s.weights[k] > 0.0) color += s.weights[k] * unpack_level(imageLoad(coarse_color, s.tap[k]).rg);
     }
-    return pack_rgb9e5(color);
+    return pack_level(color);
 }
 
 // What the level stores for an untraced fine sample: the reused coarse value or the
 // interpolated one.
-uint untraced_value(FineSupport s) {
-    return s.reused ? imageLoad(coarse_color, s.at).r : interpolate_support(s);
+uvec2 untraced_value(FineSupport s) {
+    return s.reused ? imageLoad(coarse_color, s.at).rg : interpolate_support(s);
 }
 
 #endif

@@ -187,7 +187,7 @@ fn selective_with_an_empty_mask_is_classic_and_with_a_full_mask_is_its_pattern()
                 assert_eq!(full.image, rgss.image);
             } else {
                 // N-rooks: the mean of N classic frames shifted to the pattern's positions, each
-                // sample as a level stores it (RGB9E5), in the pattern's order.
+                // sample as a level stores it (sampling::pack), in the pattern's order.
                 let mut sum = vec![[0.0f32; 3]; (w * h) as usize];
                 for k in 0..n {
                     let off = trisample::sampling::lattice::supersample_offset(k, n);

@@ -117,7 +117,7 @@ fn centre(frame: &Frame, width: u32, height: u32) -> [f32; 3] {
 // (x + 7/8, y + 3/8), (x + 1/8, y + 5/8), (x + 5/8, y + 7/8) are pixel centres of classic 4W×4H.
 // The two renders compute the same directions by different float expressions, so they agree to
 // rounding except where a ray that grazes an edge flips to the other side: at most 1 % of pixels
-// may differ by more than 1e-4 relative. (The supersampled methods store their samples RGB9E5;
+// may differ by more than 1e-4 relative. (The supersampled methods store their samples as half floats;
 // the references quantize the classic samples the same way before averaging.) The adaptive methods are checked against their host
 // twins on the GPU's own level textures (decision, refinement, interpolation, resolve: same
 // formulas, a relative 1e-5 for fused multiply-adds), and at τ = 0 against full sampling (bit
@@ -226,7 +226,7 @@ fn image_shape_case(width: u32, height: u32) {
         check_same_rays(&classic, &reference, &format!("shape {what} classic vs classic 3x"), backend);
 
         // ssaa S: the S×S box of classic SW×SH, summed in the resolve's order, each sample as a
-        // level image stores it (RGB9E5 of the exposure-scaled radiance; exposure is 1 here).
+        // level image stores it (half floats of the exposure-scaled radiance; exposure is 1 here).
         let mut classic_4x = None;
         for ss in [1u32, 2, 4] {
             let s = frame_settings(width, height, SHAPE_LIGHT_SAMPLES, sampling(Method::Ssaa, ss, 1, 0.05));
@@ -322,7 +322,7 @@ fn image_shape_case(width: u32, height: u32) {
                 let mut full = render_checked(&mut r, &full, &w);
                 if max > 1 && ss == 1 && method == Method::Quad {
                     // Full sampling at S = 1 is classic, which writes the screen unquantized;
-                    // the adaptive finest level stores the same rays RGB9E5 (at exposure 1).
+                    // the adaptive finest level stores the same rays as half floats (at exposure 1).
                     full.hdr = full.hdr.into_iter().map(stored).collect();
                 }
                 assert_eq!(bits(&adaptive.hdr), bits(&full.hdr), "{w}: τ = 0 is not full sampling");
@@ -1012,7 +1012,7 @@ fn emittance_from_1e_minus_6_to_1e6() {
     // Radiance is linear in emittance: the Cornell box with its light scaled by k = 2⁻²⁰ and 2²⁰
     // (about 1e-6 and 1e6) must be the unscaled frame times k (f32 products: 1e-5 relative) for
     // every method that shoots a fixed set of rays (classic, ssaa, rgss, and quad and tri at
-    // τ = 0). Level images hold exposure-scaled radiance in RGB9E5 (2⁻²⁴ … 65408), so for this
+    // τ = 0). Level images hold exposure-scaled radiance as half floats (2⁻²⁴ … 65504), so for this
     // the frame is exposed by 1/k, as a user brings a scene into range; k is a power of two so
     // that exposure × radiance is exact and the stored bits are the unscaled frame's. At
     // exposure 1 the display value is monotone in emittance pixel by pixel, and at 2²⁰ every

@@ -29,8 +29,8 @@ fn sampling(method: Method, ss: u32, levels: u32, threshold: f32) -> SamplingSet
     params(method, ss, levels, threshold).settings().unwrap()
 }
 
-/// The formula of sampling/memory.rs written out for one shape: screen W·H·20, RGB9E5 levels
-/// above the finest, the finest level's strip, 8 bytes an 8×8 block for traced bits (levels ≥ 1)
+/// The formula of sampling/memory.rs written out for one shape: screen W·H·20, levels above the
+/// finest at 8 bytes a sample (three half floats), the finest level's strip, 8 bytes an 8×8 block for traced bits (levels ≥ 1)
 /// and decision flags (levels < L − 1), a bit an 8×8 block of the finer level for the blocks the
 /// flags reach, the trace list (4 bytes an entry, as many as the largest refinement) and its
 /// 16-byte arguments.
@@ -47,8 +47,8 @@ fn level_bytes_follow_the_documented_formula() {
     let bit_bytes = |(w, h): (u64, u64)| (8 * blocks(w) * blocks(h)).max(16);
     let map_bytes = |(w, h): (u64, u64)| (4 * (blocks(w) * blocks(h)).div_ceil(32)).max(16);
     let expect = 512 * 512 * 20
-        + (259 * 257 + 514 * 513) * 4
-        + 1024 * 256 * 4
+        + (259 * 257 + 514 * 513) * 8
+        + 1024 * 256 * 8
         + bit_bytes(dims[1])
         + bit_bytes(dims[2])
         + bit_bytes(dims[0])
@@ -66,6 +66,7 @@ fn level_bytes_follow_the_documented_formula() {
     assert!(expect * 10 <= 25 * 512 * 512 * 20, "{expect} bytes at S = 2");
     let uhd = plan_frame(3840, 2160, &sampling(Method::Tri, 4, 4, 0.05)).unwrap();
     let uhd_bytes = level_bytes(&uhd, 3840, 2160);
+    eprintln!("level bytes: 512² S=2 L=3 tri {expect}, 3840x2160 S=4 L=4 tri {uhd_bytes}");
     assert!(uhd_bytes <= 3 << 29, "3840x2160 S=4 L=4: {uhd_bytes} bytes");
     // What the renderer allocates and reports is the formula (small frames, every shape).
     let mut r = renderer(BackendChoice::Bvh, cornell_box());

@@ -6,7 +6,8 @@
 use super::timing::{time_frames, Timing};
 use crate::gpu::GpuDesc;
 use crate::render::{BackendChoice, FrameStats, RenderSettings, Renderer};
-use crate::sampling::{plan_frame, FramePlan, Method, SamplingParams, SamplingSettings, Step};
+use crate::sampling::memory::COLOR_BYTES;
+use crate::sampling::{plan_frame, Coverage, Finest, FramePlan, Method, SamplingParams, SamplingSettings, Step};
 use crate::scene::cornell_box;
 use anyhow::Result;
 use std::fmt::Write as _;
@@ -20,27 +21,29 @@ pub struct Traffic {
     pub written_per_pixel: f64,
 }
 
-/// The model: a trace writes 4 B a traced sample (RGB9E5; 20 B when classic writes the screen:
-/// RGBA32F radiance + RGBA8 display) and reads a 4 B list entry when it follows a list; a
-/// refinement workgroup reads its 10×10 coarse tile (4 B a cell) for 64 fine samples (an upper
-/// bound: a block no flag reaches reads none), writes a 4 B list entry for each sample it traces,
-/// 8 B of traced bits, and 4 B for each it does not — except on the finest level, which is lazy:
-/// the resolve reads, for each finest sample it visits (S² a pixel, S/2 more for tri's odd rows),
-/// 4 B where it was traced and else its taps (4 B each, 4 for quad, 3 for tri; a reused one reads
-/// 1, counted as the full support), plus 4 B of traced bits a pixel, and writes 20 B.
+/// The model, with C = 8 B a stored colour (three half floats, `memory::COLOR_BYTES`): a trace
+/// writes C a traced sample (20 B when classic writes the screen: RGBA32F radiance + RGBA8
+/// display) and reads a 4 B list entry when it follows a list; a refinement workgroup reads its
+/// 10×10 coarse tile (C a cell) for 64 fine samples (an upper bound: a block no flag reaches reads
+/// none), writes a 4 B list entry for each sample it traces, 8 B of traced bits, and C for each it
+/// does not — except on the finest level, which is lazy: the resolve reads, for each finest sample
+/// it visits (S² a pixel, S/2 more for tri's odd rows), C where it was traced and else its taps
+/// (C each, 4 for quad, 3 for tri; a reused one reads 1, counted as the full support), plus 4 B
+/// of traced bits a pixel, and writes 20 B. (Before 2026-12-24 colours were RGB9E5, C = 4 B.)
 pub fn traffic(plan: &FramePlan, stats: &FrameStats, width: u32, height: u32) -> Traffic {
     let px = f64::from(width) * f64::from(height);
     let (mut read, mut written) = (0.0f64, 0.0f64);
     let finest = stats.levels.len().saturating_sub(1);
     let lazy = plan.lazy_finest();
+    let c = COLOR_BYTES as f64;
     for (l, ls) in stats.levels.iter().enumerate() {
         let traced = ls.traced as f64;
-        written += traced * if plan.direct { 20.0 } else { 4.0 };
+        written += traced * if plan.direct { 20.0 } else { c };
         if l > 0 {
             let samples = ls.samples as f64;
             let stored = if lazy && l == finest { 0.0 } else { samples - traced };
-            read += traced * 4.0 + samples / 64.0 * 100.0 * 4.0;
-            written += stored * 4.0 + traced * 4.0 + samples / 64.0 * 8.0;
+            read += traced * 4.0 + samples / 64.0 * 100.0 * c;
+            written += stored * c + traced * 4.0 + samples / 64.0 * 8.0;
         }
     }
     if plan.steps.iter().any(|s| matches!(s, Step::Resolve { .. })) {
@@ -53,9 +56,9 @@ pub fn traffic(plan: &FramePlan, stats: &FrameStats, width: u32, height: u32) ->
             let f = &stats.levels[finest];
             let traced_share = f.traced as f64 / (f.samples as f64).max(1.0);
             let taps = if tri { 3.0 } else { 4.0 };
-            visited * (traced_share * 4.0 + (1.0 - traced_share) * taps * 4.0) + px * 4.0
+            visited * (traced_share * c + (1.0 - traced_share) * taps * c) + px * 4.0
         } else {
-            visited * 4.0
+            visited * c
         };
         written += px * 20.0;
     }
@@ -83,7 +86,10 @@ pub struct OverheadRow {
 /// The configurations: classic, ssaa at `p`'s S, then quad and tri (L, rule, lattice from `p`)
 /// at τ = 0, 0.05, 0.2.
 pub fn configs(p: &SamplingParams) -> Result<Vec<(String, SamplingSettings)>> {
-    let with = |method, threshold| SamplingParams { method, threshold, ..p.clone() }.settings();
+    // The lattice without coverage (the traffic model below has no cover pass): the
+    // configuration frame-cost.md's figures measure, whatever the CLI's defaults.
+    let (finest, coverage) = (Some(Finest::Lattice), Some(Coverage::Off));
+    let with = |method, threshold| SamplingParams { method, threshold, finest, coverage, ..p.clone() }.settings();
     let mut out = vec![
         ("classic".to_string(), with(Method::Classic, p.threshold)?),
         (format!("ssaa S={}", p.ss), with(Method::Ssaa, p.threshold)?),

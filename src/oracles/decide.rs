@@ -1,6 +1,6 @@
 //! Host twin of shaders/decide.comp: every sample's contrast against τ under each metric, with
 //! the geometric edges of geometry.glsl. Colours are what level images store: exposure-scaled
-//! radiance, RGB9E5-quantized (`sampling::pack`), so the twin decides on what the GPU decided on.
+//! radiance, quantized as a level stores it (`sampling::pack`), so the twin decides on what the GPU decided on.
 
 use super::geometry::has_geometric_edge;
 use crate::sampling::geometry::PackedGeo;

@@ -1,7 +1,7 @@
 //! Host twins of the shaders, kept as test oracles. Each module is named after the shader it
 //! mirrors and follows its formulas in its order, so a test can run the twin on what the GPU read
 //! and compare it with what the GPU wrote. No frame calls them. Twins that the renderer itself
-//! also needs stay beside their users: the RGB9E5 packing (`sampling::pack`), the per-sample bits
+//! also needs stay beside their users: the level colour packing (`sampling::pack`), the per-sample bits
 //! (`sampling::bits`), the lattices and support tables (`sampling::lattice`), the tone curve
 //! (`tonemap`) and the BVH traversal's CPU side (`accel::bvh`).
 

@@ -8,7 +8,7 @@ use crate::gpu::{Binding, Buffer, BufferDesc, BufferUsage, Format, Gpu, ImageDes
 use crate::layout::{DecidePush, STATE_INTERPOLATED, STATE_REUSED, STATE_TRACED};
 use crate::sampling::geometry::{PackedGeo, MISS};
 use crate::sampling::lattice::coincident;
-use crate::sampling::pack::{pack_rgb9e5, unpack_rgb9e5};
+use crate::sampling::pack::{pack_level, unpack_level};
 use crate::sampling::sample_map::LevelStates;
 use crate::sampling::{bits, Lattice, Level, Metric};
 use anyhow::{ensure, Context, Result};
@@ -17,7 +17,7 @@ use anyhow::{ensure, Context, Result};
 #[derive(Clone, Debug)]
 pub struct LevelCapture {
     pub level: Level,
-    /// What the level image stores per sample (exposure-scaled radiance, RGB9E5-quantized;
+    /// What the level image stores per sample (exposure-scaled radiance, quantized as `sampling::pack` stores it;
     /// alpha 1), row-major.
     pub color: Vec<[f32; 4]>,
     /// First-hit data of every sample traced at this level: (distance, octahedral normal x, y,
@@ -116,7 +116,7 @@ impl Renderer {
                             })
                             .transpose()
                     };
-                let color = image(lt.color.as_ref(), "color", 4, rec)?;
+                let color = image(lt.color.as_ref(), "color", 8, rec)?;
                 let geo = image(lt.geo.as_ref(), "geo", 8, rec)?;
                 let copy =
                     |src: Option<&Buffer>, what: &str, rec: &mut crate::gpu::Recorder| -> Result<Option<Buffer>> {
@@ -139,7 +139,7 @@ impl Renderer {
         for (l, (level, rb)) in t.plan.levels.iter().zip(&copies).enumerate() {
             let n = level.samples() as usize;
             let color = match &rb.color {
-                Some(b) => b.read::<u32>()?[..n].iter().map(|&v| unpack_rgba(v)).collect(),
+                Some(b) => b.read::<[u32; 2]>()?[..n].iter().map(|&v| unpack_rgba(v)).collect(),
                 // Classic at S = 1 has no level image: its samples are the screen's pixels.
                 None => direct.to_vec(),
             };
@@ -170,7 +170,7 @@ impl Renderer {
     }
 
     /// Runs the decision pass alone on a given coarse level (`colors` as level images store
-    /// them: they are packed RGB9E5 on the way, so compare against `sampling::pack::quantize` of
+    /// them: they are packed as a level on the way, so compare against `sampling::pack::quantize` of
     /// them; `geo` its packed first hits, needed unless the metric is colour): returns (contrast,
     /// flagged) per sample.
     pub fn gpu_decide(&self, input: &DecideInput, threshold: f32) -> Result<Vec<(f32, bool)>> {
@@ -183,7 +183,7 @@ impl Renderer {
             let usage = ImageUsage::STORAGE | ImageUsage::TRANSFER_DST;
             gpu.create_image(&ImageDesc { mip_levels: 1, name, width, height, format, usage })
         };
-        let coarse = image("decide_check.coarse", Format::R32Uint)?;
+        let coarse = image("decide_check.coarse", Format::Rg32Uint)?;
         let coarse_geo = image("decide_check.geo", Format::Rg32Uint)?;
         let mut geo_input = staging(gpu, "decide_check.geo_input", n * 8)?;
         geo_input.write(geo.unwrap_or(&vec![[MISS, 0]; n as usize]))?;
@@ -195,8 +195,8 @@ impl Renderer {
         // No finer level here (push.fine_blocks = 0): its block map is never written.
         let no_blocks = storage("decide_check.block_map", 16)?;
         let decisions = storage("decide_check.decisions", n * 8)?;
-        let mut input = staging(gpu, "decide_check.input", n * 4)?;
-        input.write(&colors.iter().map(|c| pack_rgb9e5([c[0], c[1], c[2]])).collect::<Vec<u32>>())?;
+        let mut input = staging(gpu, "decide_check.input", n * 8)?;
+        input.write(&colors.iter().map(|c| pack_level([c[0], c[1], c[2]])).collect::<Vec<[u32; 2]>>())?;
         let out = readback(gpu, "decide_check.out", n * 8)?;
         let flags_out = readback(gpu, "decide_check.flags_out", flags.size)?;
         let set = gpu.create_descriptor_set(
@@ -281,8 +281,8 @@ fn flag_states(level: &Level, words: &[u32]) -> Vec<bool> {
     (0..level.height).flat_map(|j| (0..level.width).map(move |i| bits::traced(words, i, j, level.width))).collect()
 }
 
-fn unpack_rgba(v: u32) -> [f32; 4] {
-    let [r, g, b] = unpack_rgb9e5(v);
+fn unpack_rgba(v: [u32; 2]) -> [f32; 4] {
+    let [r, g, b] = unpack_level(v);
     [r, g, b, 1.0]
 }
 

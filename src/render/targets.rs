@@ -230,10 +230,10 @@ impl Targets {
                 &format!("level{l}.strip"),
                 level.width,
                 self.plan.strip_rows,
-                Format::R32Uint,
+                Format::Rg32Uint,
             )?),
             (false, false) => {
-                Some(storage_image(gpu, &format!("level{l}.color"), level.width, level.height, Format::R32Uint)?)
+                Some(storage_image(gpu, &format!("level{l}.color"), level.width, level.height, Format::Rg32Uint)?)
             }
         };
         let bit_words = 4 * bits::words(level.width, level.height);

@@ -2,8 +2,8 @@
 //! in bytes, for a W×H screen:
 //!
 //! - the screen: W·H·(16 + 4) — linear radiance (RGBA32F) and display colour (packed RGBA8);
-//! - each level above the finest: w_l·h_l·4 (RGB9E5 colour);
-//! - the finest level's strip: w_f·strip_rows·4 (none when the trace writes the screen directly);
+//! - each level above the finest: w_l·h_l·8 (colour: three half floats, `pack.rs`);
+//! - the finest level's strip: w_f·strip_rows·8 (none when the trace writes the screen directly);
 //! - each refined level (l ≥ 1): its traced bits, 8 bytes an 8×8 block; each level a finer one is
 //!   decided from (l < L − 1): its decision flags, the same, and a map of the blocks of the
 //!   finer level those flags reach, one bit an 8×8 block of it (4-byte words);
@@ -21,13 +21,16 @@
 //! - the baselines: fxaa and upscale keep the traced frame before their pass (its
 //!   pixels × 20), the edge upscaler EASU's output (W·H·4) for the sharpening; selective a list
 //!   of W·H pixels (4 bytes each), 32 bytes of dispatch arguments and the supersamples
-//!   (W·H·N·4).
+//!   (W·H·N·8, packed as a level).
 //!
 //! Fixed-size buffers (per-level counters, the frame's uniforms, 16-byte placeholders bound where
 //! a pass has nothing to bind) do not grow with the frame and are not counted.
 
 use super::bits;
 use super::plan::{FramePlan, Post};
+
+/// A stored sample's colour: three half floats in two words (shaders/pack.glsl).
+pub const COLOR_BYTES: u64 = 8;
 
 /// A buffer of `bytes` as allocated (never below 16 bytes).
 pub fn buffer_bytes(bytes: u64) -> u64 {
@@ -41,10 +44,10 @@ pub fn level_bytes(plan: &FramePlan, width: u32, height: u32) -> u64 {
     let n = plan.levels.len();
     let mut bytes = px * (16 + 4);
     if n > 1 {
-        bytes += plan.levels[..n - 1].iter().map(|l| samples(l.width, l.height) * 4).sum::<u64>();
+        bytes += plan.levels[..n - 1].iter().map(|l| samples(l.width, l.height) * COLOR_BYTES).sum::<u64>();
     }
     let strip = samples(plan.finest().width, plan.strip_rows);
-    bytes += strip * 4;
+    bytes += strip * COLOR_BYTES;
     let bit_bytes = |l: &super::Level| buffer_bytes(bits::words(l.width, l.height) * 4);
     bytes += plan.levels[1..].iter().map(bit_bytes).sum::<u64>();
     if n > 1 {
@@ -72,12 +75,12 @@ pub fn level_bytes(plan: &FramePlan, width: u32, height: u32) -> u64 {
     bytes + supersample_bytes(plan)
 }
 
-/// Bytes of selective supersampling's samples: W·H·N·4 (0 for every other method).
+/// Bytes of selective supersampling's samples: W·H·N·8 (0 for every other method).
 pub fn supersample_bytes(plan: &FramePlan) -> u64 {
     match plan.post {
         Post::Selective { samples } => {
             let l = &plan.levels[0];
-            buffer_bytes(4 * u64::from(l.width) * u64::from(l.height) * u64::from(samples))
+            buffer_bytes(COLOR_BYTES * u64::from(l.width) * u64::from(l.height) * u64::from(samples))
         }
         _ => 0,
     }

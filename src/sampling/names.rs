@@ -163,7 +163,8 @@ mod tests {
             (v["finest"].clone(), v["coverage"].clone())
         };
         assert_eq!(fields(&SamplingSettings::default()), ("lattice".into(), "off".into()));
-        let tri = SamplingSettings { scheme: Scheme::Adaptive(Adaptive::new(Grid::Tri)), ..SamplingSettings::default() };
+        let tri =
+            SamplingSettings { scheme: Scheme::Adaptive(Adaptive::new(Grid::Tri)), ..SamplingSettings::default() };
         assert_eq!(fields(&tri), ("rgss".into(), "thin".into()));
     }
 }
