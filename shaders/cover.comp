@@ -24,11 +24,10 @@ layout(set = 0, binding = 4, r32ui) uniform readonly uimage2D history_frames;
 #include "camera.glsl"
 #include "lattice.glsl"
 #include "flags.glsl"
+#include "history.glsl"
 
 bool history_complete(vec2 s) {
-    if (pc.history == 0u) return false;
-    ivec2 px = clamp(ivec2(floor(s)), ivec2(0), imageSize(history_frames) - 1);
-    return imageLoad(history_frames, px).r >= HISTORY_FRAMES;
+    return pc.history != 0u && history_frames_at(s) >= HISTORY_FRAMES;
 }
 
 // Screen position of a camera-relative point; false on or behind the eye plane (the inverse of

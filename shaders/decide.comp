@@ -46,11 +46,11 @@ bool flagged_nearby_before(ivec2 c) {
     return false;
 }
 
+#include "history.glsl"
+
 // Frames of history at sample c's pixel.
 uint history_at(ivec2 c) {
-    vec2 s = sample_position(uvec2(c), pc.spacing, pc.tri != 0u ? PATTERN_TRI : PATTERN_QUAD, pc.origin);
-    ivec2 px = clamp(ivec2(floor(s)), ivec2(0), imageSize(history_frames) - 1);
-    return imageLoad(history_frames, px).r;
+    return history_frames_at(sample_position(uvec2(c), pc.spacing, pc.tri != 0u ? PATTERN_TRI : PATTERN_QUAD, pc.origin));
 }
 
 const int TILE = 10;

@@ -20,7 +20,7 @@ use trisample::oracles::{
 };
 use trisample::render::{BackendChoice, Capture, Frame, RenderSettings, Renderer};
 use trisample::sampling::levels::max_levels;
-use trisample::sampling::{Coverage, Finest, Lattice, Method, SamplingParams, SamplingSettings};
+use trisample::sampling::{Lattice, Method, SamplingParams, SamplingSettings};
 use trisample::scene::{cornell_box, Camera, Instance, Material, Mesh, Scene};
 
 // ---------------------------------------------------------------------------------------------
@@ -34,8 +34,7 @@ fn report(case: &str, backend: BackendChoice, figure: impl std::fmt::Display) {
 fn params(method: Method, ss: u32, levels: u32, threshold: f32) -> SamplingParams {
     // The lattice finest level, not the CLI's rotated grid: at τ = 0 these frames must equal
     // ssaa's grid sample for sample. Coverage off: the host twins checked here are the decision's.
-    let (finest, coverage) = (Some(Finest::Lattice), Some(Coverage::Off));
-    SamplingParams { method, ss, levels, threshold, finest, coverage, ..SamplingParams::default() }
+    SamplingParams { method, ss, levels, threshold, ..SamplingParams::default() }.plain()
 }
 
 fn sampling(method: Method, ss: u32, levels: u32, threshold: f32) -> SamplingSettings {

@@ -9,9 +9,7 @@ mod common;
 use common::*;
 use trisample::gpu::{reflect_bindings, FRAMES_IN_FLIGHT};
 use trisample::render::{BackendChoice, Readback, RenderSettings};
-use trisample::sampling::{
-    level_bytes, plan_frame, Coverage, Finest, Lattice, Method, SamplingParams, SamplingSettings,
-};
+use trisample::sampling::{level_bytes, plan_frame, Coverage, Lattice, Method, SamplingParams, SamplingSettings};
 use trisample::scene::cornell_box;
 
 fn bits(hdr: &[[f32; 4]]) -> Vec<[u32; 4]> {
@@ -21,8 +19,7 @@ fn bits(hdr: &[[f32; 4]]) -> Vec<[u32; 4]> {
 fn params(method: Method, ss: u32, levels: u32, threshold: f32) -> SamplingParams {
     // The lattice finest level, not the CLI's rotated grid: at τ = 0 these frames must equal
     // ssaa's grid sample for sample. Coverage off: the host twins checked here are the decision's.
-    let (finest, coverage) = (Some(Finest::Lattice), Some(Coverage::Off));
-    SamplingParams { method, ss, levels, threshold, finest, coverage, ..SamplingParams::default() }
+    SamplingParams { method, ss, levels, threshold, ..SamplingParams::default() }.plain()
 }
 
 fn sampling(method: Method, ss: u32, levels: u32, threshold: f32) -> SamplingSettings {

@@ -7,7 +7,7 @@ use super::timing::{time_frames, Timing};
 use crate::gpu::GpuDesc;
 use crate::render::{BackendChoice, FrameStats, RenderSettings, Renderer};
 use crate::sampling::memory::COLOR_BYTES;
-use crate::sampling::{plan_frame, Coverage, Finest, FramePlan, Method, SamplingParams, SamplingSettings, Step};
+use crate::sampling::{plan_frame, FramePlan, Method, SamplingParams, SamplingSettings, Step};
 use crate::scene::cornell_box;
 use anyhow::Result;
 use std::fmt::Write as _;
@@ -88,8 +88,7 @@ pub struct OverheadRow {
 pub fn configs(p: &SamplingParams) -> Result<Vec<(String, SamplingSettings)>> {
     // The lattice without coverage (the traffic model below has no cover pass): the
     // configuration frame-cost.md's figures measure, whatever the CLI's defaults.
-    let (finest, coverage) = (Some(Finest::Lattice), Some(Coverage::Off));
-    let with = |method, threshold| SamplingParams { method, threshold, finest, coverage, ..p.clone() }.settings();
+    let with = |method, threshold| SamplingParams { method, threshold, ..p.clone() }.plain().settings();
     let mut out = vec![
         ("classic".to_string(), with(Method::Classic, p.threshold)?),
         (format!("ssaa S={}", p.ss), with(Method::Ssaa, p.threshold)?),

@@ -5,7 +5,7 @@
 use super::timing::{time_frames, Timing};
 use crate::gpu::GpuDesc;
 use crate::render::{BackendChoice, RenderSettings, Renderer};
-use crate::sampling::{Coverage, Finest, Method, SamplingParams, TraceMode};
+use crate::sampling::{Method, SamplingParams, TraceMode};
 use crate::scene::{cornell_box, heavy_scene, Scene, ShadingFeatures};
 use crate::shaders::Backend;
 use anyhow::Result;
@@ -150,8 +150,7 @@ pub fn compaction(
         for &tau in thresholds {
             for mode in [TraceMode::List, TraceMode::Flags] {
                 // The lattice without coverage: the configuration frame-cost.md's figures measure.
-                let (finest, coverage) = (Some(Finest::Lattice), Some(Coverage::Off));
-                let params = SamplingParams { method, threshold: tau, trace_mode: mode, finest, coverage, ..p.clone() };
+                let params = SamplingParams { method, threshold: tau, trace_mode: mode, ..p.clone() }.plain();
                 let settings = RenderSettings { sampling: params.settings()?, ..s.clone() };
                 rows.push(row(&format!("{} τ={tau} {mode:?}", method.name()), &mut r, &settings, warmup, frames)?);
             }

@@ -113,7 +113,7 @@ impl Finest {
     /// 3.7× rgss's rays on the stripes, and ahead of the offset-row lattice for tri on four
     /// scenes of five (docs/performance/quality.md, 2026-12-24) — and the lattice otherwise.
     pub fn default_for(method: Method, ss: u32) -> Finest {
-        if matches!(method, Method::Quad | Method::Tri) && ss == 2 {
+        if method.is_adaptive() && ss == 2 {
             Finest::Rgss
         } else {
             Finest::Lattice
@@ -194,7 +194,7 @@ impl Coverage {
     /// quality costs about 5 % more rays (docs/performance/quality.md, "Defaults: coverage for
     /// thin features on, tri on the rotated grid").
     pub fn default_for(method: Method) -> Coverage {
-        if matches!(method, Method::Quad | Method::Tri) {
+        if method.is_adaptive() {
             Coverage::Thin
         } else {
             Coverage::Off

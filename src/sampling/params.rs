@@ -156,6 +156,12 @@ impl SamplingParams {
         self.finest.unwrap_or_else(|| Finest::default_for(self.method, self.ss))
     }
 
+    /// The paper's plain adaptive configuration whatever the CLI's defaults: the lattice finest
+    /// level and no coverage (what frame-cost.md's perf figures measure).
+    pub fn plain(self) -> SamplingParams {
+        SamplingParams { finest: Some(Finest::Lattice), coverage: Some(Coverage::Off), ..self }
+    }
+
     /// Coverage for thin features: the mode given, else thin for quad and tri and off otherwise.
     pub fn coverage(&self) -> Coverage {
         self.coverage.unwrap_or_else(|| Coverage::default_for(self.method))

@@ -364,7 +364,7 @@ mod tests {
         for (k, m) in [("2", Method::Ssaa), ("3", Method::Quad), ("4", Method::Tri), ("1", Method::Classic)] {
             assert_eq!(v.key(map_key(&Key::Character(k.into())).unwrap()), Action::Changed);
             assert_eq!(v.settings().sampling.method(), m);
-            let rotated = matches!(m, Method::Quad | Method::Tri) && v.settings().sampling.effective_ss() == 2;
+            let rotated = m.is_adaptive() && v.settings().sampling.effective_ss() == 2;
             let finest = v.settings().sampling.adaptive().map(|a| a.finest);
             assert_eq!(finest == Some(Finest::Rgss), rotated, "{m:?}");
         }
