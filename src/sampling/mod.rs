@@ -188,7 +188,7 @@ impl Coverage {
 
     /// The CLI's default: thin for quad and tri, off otherwise. On the suite (256², quad and tri
     /// rgss, L = 3) it turns the thin features from never reaching rgss's quality (FLIP 1.7×
-    /// rgss's at τ 0.005) into reaching it at 42–43 % of rgss's rays, removes a 0.1–0.5 dB PSNR
+    /// rgss's at τ 0.005) into a tie with it, within the reference's floor, at 42–43 % of rgss's rays, removes a 0.1–0.5 dB PSNR
     /// loss on the checker and the highlights, and changes nothing on the Cornell box and the
     /// stripes, for 2–6 % of rgss's rays at equal τ; on a dense real mesh (DamagedHelmet) the same
     /// quality costs about 5 % more rays (docs/performance/quality.md, "Defaults: coverage for
