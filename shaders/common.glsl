@@ -154,7 +154,7 @@ struct Counters {
 struct TracePush {
     uvec2 dims;          // samples in x and y at this level
     float spacing;       // h: distance between samples, in screen pixels
-    uint pattern;        // PATTERN_QUAD, PATTERN_TRI (odd rows shifted right by h/2), PATTERN_RGSS, PATTERN_NROOKS16
+    uint pattern;        // PATTERN_QUAD, PATTERN_TRI (odd rows shifted right by h/2), PATTERN_RGSS, PATTERN_NROOKS16, PATTERN_NROOKS8
     vec2 origin;         // screen offset of the lattice: sample (i, j) at origin + (i + ½, j + ½)·h
     uint counter;        // which Counters slot this pass adds to
     uint mode;           // TRACE_ALL, TRACE_LIST (compacted, indirect) or TRACE_FLAGS
@@ -174,6 +174,7 @@ struct TracePush {
 #define PATTERN_TRI  1u
 #define PATTERN_RGSS 2u
 #define PATTERN_NROOKS16 3u
+#define PATTERN_NROOKS8 4u
 
 #define TRACE_ALL     0u
 #define TRACE_LIST    1u
@@ -240,7 +241,8 @@ struct SupportClass {
     ivec2 coincident;    // its offset
     ivec4 row_taps;      // tri, a triangle tap on a row outside the level: linear along the
     vec2 row_weights;    // nearest row instead (sampling/lattice.rs `tri_row_taps`)
-    uvec2 pad;
+    uint empty;          // 1: the fine level's pattern holds no sample here (N-rooks 8): never traced
+    uint pad;
 };
 
 #define SUPPORT_CLASSES 16

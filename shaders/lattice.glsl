@@ -23,6 +23,20 @@ uvec2 nrooks16_cell(uint k) {
     return uvec2(k >> 2, ((k >> 2) + (k & 3u)) & 3u);
 }
 
+// The cell of a pixel's 4×4 that N-rooks 8 sample k (g = 3) lies in: (k / 2, (3k mod 8) / 2), 8
+// distinct cells, two in every row and column of cells (host twin: sampling/levels.rs).
+uvec2 nrooks8_cell(uint k) {
+    return uvec2(k >> 1, ((3u * k) & 7u) >> 1);
+}
+
+// The N-rooks 8 sample in cell c, or 8 where the cell holds none (host twin `nrooks8_sample`).
+uint nrooks8_sample(uvec2 c) {
+    for (uint k = 2u * c.x; k < 2u * c.x + 2u; k++) {
+        if (all(equal(nrooks8_cell(k), c))) return k;
+    }
+    return 8u;
+}
+
 // Screen position (pixels, origin top-left) of sample (i, j) of a level with spacing h:
 // quad x = (i + ½)·h, tri x = (i + ½ + ½·(j mod 2))·h; y = (j + ½)·h; plus the lattice origin.
 // RGSS (h = ½): four samples per pixel at the rotated-grid offsets. N-rooks 16 (h = ¼): sample
@@ -34,6 +48,11 @@ vec2 sample_position(uvec2 ij, float h, uint pattern, vec2 origin) {
     }
     if (pattern == PATTERN_NROOKS16) {
         return origin + (vec2(ij / 4u) + 0.5) + supersample_offset(nrooks16_sample(ij & 3u), 16u);
+    }
+    // N-rooks 8 (h = ¼): sample `nrooks8_sample` of the pixel where its cell holds one; a cell
+    // without keeps its centre (never traced nor resolved).
+    if (pattern == PATTERN_NROOKS8 && nrooks8_sample(ij & 3u) < 8u) {
+        return origin + (vec2(ij / 4u) + 0.5) + supersample_offset(nrooks8_sample(ij & 3u), 8u);
     }
     float shift = (pattern == PATTERN_TRI && (ij.y & 1u) == 1u) ? 0.5 : 0.0;
     return origin + vec2((float(ij.x) + 0.5 + shift) * h, (float(ij.y) + 0.5) * h);

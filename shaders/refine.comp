@@ -67,8 +67,8 @@ uint fate(ivec2 p, bool may_trace, out uvec2 packed, out uvec2 geo) {
         if (pc.fine_geo != 0u) geo = imageLoad(coarse_geo, s.at).rg;
         return STATE_REUSED;
     }
-    bool trace_it = may_trace && flagged(s.parent);
-    if (may_trace && pc.rule == RULE_SUPPORT) {
+    bool trace_it = may_trace && !s.empty && flagged(s.parent);
+    if (may_trace && !s.empty && pc.rule == RULE_SUPPORT) {
         for (int k = 0; k < 4; k++) {
             if (s.weights[k] > 0.0 && flagged(s.tap[k])) trace_it = true;
         }

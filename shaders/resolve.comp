@@ -59,11 +59,26 @@ vec3 nrooks16_sum(uvec2 p) {
     return sum;
 }
 
+// An N-rooks 8 pixel: its 8 samples (half its 4×4 cells) summed in the pattern's order, as
+// selective supersampling sums them.
+vec3 nrooks8_sum(uvec2 p) {
+    vec3 sum = vec3(0.0);
+    for (uint k = 0u; k < 8u; k++) {
+        uvec2 cell = nrooks8_cell(k);
+        sum += fine_sample(int(p.x * 4u + cell.x), int(p.y * 4u + cell.y));
+    }
+    return sum;
+}
+
 void main() {
     uvec2 p = uvec2(gl_GlobalInvocationID.x, pc.row0 + gl_GlobalInvocationID.y);
     if (p.x >= pc.screen.x || p.y >= pc.screen.y || gl_GlobalInvocationID.y >= pc.rows) return;
     if (pc.pattern == PATTERN_NROOKS16) {
         write_pixel(p, nrooks16_sum(p) / 16.0);
+        return;
+    }
+    if (pc.pattern == PATTERN_NROOKS8) {
+        write_pixel(p, nrooks8_sum(p) / 8.0);
         return;
     }
     int s = int(pc.ss);

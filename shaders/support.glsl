@@ -8,6 +8,7 @@
 #define TRISAMPLE_SUPPORT_GLSL
 
 struct FineSupport {
+    bool empty;       // the fine pattern holds no sample here (N-rooks 8): never traced
     bool reused;      // nested: the coarse sample `at` sits at the very position
     ivec2 at;
     ivec2 tap[4];
@@ -20,6 +21,7 @@ FineSupport fine_support(ivec2 p, uint table_base, uvec2 coarse_dims, bool tri, 
     SupportClass sc = support_table[table_base + uint((p.x & 3) | ((p.y & 3) << 2))];
     ivec2 base = p >> 1;
     ivec2 last = ivec2(coarse_dims) - 1;
+    s.empty = sc.empty != 0u;
     s.reused = false;
     s.at = base;
     if (nested && sc.has_coincident != 0) {

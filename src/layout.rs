@@ -297,7 +297,9 @@ pub struct GpuSupportClass {
     pub coincident: [i32; 2],
     pub row_taps: [i32; 4],
     pub row_weights: [f32; 2],
-    pub pad: [u32; 2],
+    /// 1: the fine level's pattern holds no sample in this class (N-rooks 8): never traced.
+    pub empty: u32,
+    pub pad: u32,
 }
 
 /// Push constants of the temporal pass (`TemporalPush` in common.glsl).

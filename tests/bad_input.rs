@@ -371,11 +371,13 @@ fn impossible_frame_values() {
     };
     assert_fails(&render(&["--method", "quad", "--levels", "99"]), 1, &["--levels 99", "stops shrinking at"]);
     assert_fails(&render(&["--method", "tri", "--levels", "99"]), 1, &["--levels 99", "stops shrinking at"]);
-    let rotated = ["--finest rgss", "2×2 samples a pixel", "(--method quad or tri --ss 2)"];
+    let rotated = ["--finest rgss", "2×2 cells a pixel", "(--method quad or tri --ss 2)"];
     assert_fails(&render(&["--method", "tri", "--ss", "4", "--finest", "rgss"]), 1, &rotated);
     assert_fails(&render(&["--method", "ssaa", "--finest", "rgss"]), 1, &rotated);
     let rooks = ["--finest nrooks16 with --method quad --ss 2", "(--method quad or tri --ss 4)"];
     assert_fails(&render(&["--method", "quad", "--finest", "nrooks16"]), 1, &rooks);
+    let rooks8 = ["--finest nrooks8 with --method tri --ss 8", "4×4 cells a pixel", "(--method quad or tri --ss 4)"];
+    assert_fails(&render(&["--method", "tri", "--ss", "8", "--finest", "nrooks8"]), 1, &rooks8);
     let coverage = ["--coverage thin with --method ssaa", "(--method quad or tri)"];
     assert_fails(&render(&["--method", "ssaa", "--coverage", "thin"]), 1, &coverage);
     assert_fails(&render(&["--method", "tri", "--coverage", "wide"]), 2, &["'wide'", "[possible values: off, thin]"]);

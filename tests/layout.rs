@@ -178,7 +178,7 @@ fn host_structs_match_glsl() {
         r,
         "SupportClass",
         GpuSupportClass,
-        [taps01, taps23, weights, parent, has_coincident, coincident, row_taps, row_weights, pad]
+        [taps01, taps23, weights, parent, has_coincident, coincident, row_taps, row_weights, empty, pad]
     );
     check_layout!(
         r,

@@ -58,10 +58,16 @@ fn nested_full_samples(s: &RenderSettings) -> u64 {
         let (f, c) = (&l[k], &l[k - 1]);
         (0..f.height as i32)
             .flat_map(|j| (0..f.width as i32).map(move |i| (i, j)))
-            .filter(|&(i, j)| coincident(f, c, i, j).is_none())
+            .filter(|&(i, j)| f.holds(i, j) && coincident(f, c, i, j).is_none())
             .count() as u64
     };
     u64::from(l[0].width * l[0].height) + (1..l.len()).map(fresh).sum::<u64>()
+}
+
+/// The samples of a level's pattern (all but the empty cells of N-rooks 8).
+fn held_samples(l: &trisample::sampling::Level) -> u64 {
+    (0..l.height as i32).flat_map(|j| (0..l.width as i32).map(move |i| (i, j))).filter(|&(i, j)| l.holds(i, j)).count()
+        as u64
 }
 
 fn bits(hdr: &[[f32; 4]]) -> Vec<[u32; 4]> {
@@ -113,6 +119,7 @@ fn tau_zero_equals_full_sampling_at_the_finest_level() {
         // coarse rays land on a pattern's sample (odd rows sit half a spacing off), but τ = 0
         // still traces every finest position.
         let n16 = r.render(&selective_everywhere(16)).unwrap();
+        let n8 = r.render(&selective_everywhere(8)).unwrap();
         for method in [Method::Quad, Method::Tri] {
             for lattice in [Lattice::Centred, Lattice::Nested] {
                 let s = rgss_finest(settings(method, 3, 2, 0.0, Rule::Support, lattice));
@@ -125,6 +132,12 @@ fn tau_zero_equals_full_sampling_at_the_finest_level() {
                 let t = r.render(&s).unwrap();
                 assert_eq!(bits(&t.hdr), bits(&n16.hdr), "{backend:?} {method:?} {lattice:?}: N-rooks 16 τ=0");
                 assert_eq!(t.stats.samples_traced, nested_or_every(&s, lattice), "{method:?} {lattice:?} N-rooks");
+                // N-rooks 8 at S = 4: selective's 8 positions in half the pixel's cells, with
+                // their footprint (1/√8 pixel); the empty cells are never traced.
+                let s = with_finest(settings(method, 3, 4, 0.0, Rule::Support, lattice), Finest::NRooks8);
+                let t = r.render(&s).unwrap();
+                assert_eq!(bits(&t.hdr), bits(&n8.hdr), "{backend:?} {method:?} {lattice:?}: N-rooks 8 τ=0");
+                assert_eq!(t.stats.samples_traced, nested_or_every(&s, lattice), "{method:?} {lattice:?} N-rooks 8");
             }
         }
         assert_no_validation_messages(&r);
@@ -136,7 +149,7 @@ fn nested_or_every(s: &RenderSettings, lattice: Lattice) -> u64 {
     let plan = plan_frame(s.width, s.height, &s.sampling).unwrap();
     match lattice {
         Lattice::Nested => nested_full_samples(s),
-        Lattice::Centred => plan.levels.iter().map(|l| l.samples()).sum(),
+        Lattice::Centred => plan.levels.iter().map(held_samples).sum(),
     }
 }
 
@@ -194,6 +207,7 @@ fn tau_infinite_shoots_nothing_after_level_0_and_equals_level_0_interpolated_up(
             (Method::Tri, Lattice::Nested, Finest::Rgss),
             (Method::Quad, Lattice::Centred, Finest::NRooks16),
             (Method::Tri, Lattice::Nested, Finest::NRooks16),
+            (Method::Quad, Lattice::Nested, Finest::NRooks8),
         ] {
             let ss = finest.ss().unwrap_or(2);
             let s = with_finest(settings(method, 3, ss, f32::INFINITY, Rule::Support, lattice), finest);
@@ -277,6 +291,7 @@ fn gpu_refinement_matches_the_host_rule_and_counts_every_ray() {
                     (Lattice::Centred, Finest::Rgss),
                     (Lattice::Nested, Finest::Rgss),
                     (Lattice::Nested, Finest::NRooks16),
+                    (Lattice::Nested, Finest::NRooks8),
                 ] {
                     let ss = finest.ss().unwrap_or(2);
                     let mut s = with_finest(settings(method, 3, ss, 0.05, rule, lattice), finest);

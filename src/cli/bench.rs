@@ -41,7 +41,7 @@ pub struct BenchArgs {
     #[arg(long, value_parser = named(&TraceMode::ALL, TraceMode::name), default_value = TraceMode::List.name())]
     pub trace_mode: TraceMode,
     /// The finest patterns to sweep for quad and tri, comma-separated: lattice (at --ss), rgss (the
-    /// rotated grid, at S = 2), nrooks16 (N-rooks 16, at S = 4). Default: lattice and rgss at --ss 2,
+    /// rotated grid, at S = 2), nrooks16 (N-rooks 16, at S = 4), nrooks8 (N-rooks 8, at S = 4). Default: lattice and rgss at --ss 2,
     /// lattice otherwise.
     #[arg(long, value_parser = named(&Finest::ALL, Finest::name), value_delimiter = ',')]
     pub finests: Vec<Finest>,

@@ -24,10 +24,11 @@ pub fn refine(fine: &Level, coarse: &Level, flags: &[bool], rule: Rule, lattice:
                 continue;
             }
             let s = support(fine, coarse, i, j);
-            let traced = match rule {
-                Rule::Parent => flagged(s.parent),
-                Rule::Support => flagged(s.parent) || s.contributing().any(flagged),
-            };
+            let traced = fine.holds(i, j)
+                && match rule {
+                    Rule::Parent => flagged(s.parent),
+                    Rule::Support => flagged(s.parent) || s.contributing().any(flagged),
+                };
             fates.push(if traced { Fate::Traced } else { Fate::Interpolated });
         }
     }

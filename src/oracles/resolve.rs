@@ -1,13 +1,17 @@
 //! Host twin of shaders/resolve.comp: the finest level to the screen's linear radiance.
 
-use crate::sampling::levels::nrooks16_cell;
+use crate::sampling::levels::{nrooks16_cell, nrooks8_cell};
 use crate::sampling::{Level, Pattern};
 
 /// The order a pixel's S×S samples are summed in: rows then columns, or an N-rooks 16 level's
-/// pattern order (sample k in cell (k / 4, (k / 4 + k mod 4) mod 4)), as selective sums them.
+/// pattern order (sample k in cell (k / 4, (k / 4 + k mod 4) mod 4)), or an N-rooks 8 level's
+/// 8 cells in its order, as selective sums them.
 fn box_order(fine: &Level, ss: u32) -> Vec<(u32, u32)> {
     if fine.pattern == Pattern::NRooks16 {
         return (0..16).map(nrooks16_cell).collect();
+    }
+    if fine.pattern == Pattern::NRooks8 {
+        return (0..8).map(nrooks8_cell).collect();
     }
     (0..ss).flat_map(|b| (0..ss).map(move |a| (a, b))).collect()
 }

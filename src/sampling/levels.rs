@@ -38,6 +38,11 @@ pub enum Pattern {
     /// 4×4 cells (`nrooks16_sample`), so sample (i, j) still names a cell of the S = 4 grid.
     #[serde(rename = "nrooks16")]
     NRooks16,
+    /// N-rooks 8 (h = ¼): selective supersampling's 8 positions a pixel on the S = 4 grid, one in
+    /// each of 8 of its 4×4 cells (`nrooks8_cell`); the other 8 cells hold no sample of the
+    /// pattern (`Level::holds`): never traced, never resolved.
+    #[serde(rename = "nrooks8")]
+    NRooks8,
 }
 
 impl Level {
@@ -47,6 +52,22 @@ impl Level {
 
     pub fn samples(&self) -> u64 {
         u64::from(self.width) * u64::from(self.height)
+    }
+
+    /// Whether sample (i, j) is one of the level's pattern: every sample but the cells of an
+    /// N-rooks 8 pixel that hold none of its 8.
+    pub fn holds(&self, i: i32, j: i32) -> bool {
+        self.pattern != Pattern::NRooks8 || nrooks8_sample((i & 3) as u32, (j & 3) as u32).is_some()
+    }
+
+    /// The ray-cone width its samples take for textures, in pixels: the spacing, but for N-rooks
+    /// 8, whose 8 samples a pixel each stand for an eighth of it, 1/√8 as selective's do.
+    pub fn footprint(&self) -> f32 {
+        if self.pattern == Pattern::NRooks8 {
+            1.0 / 8f32.sqrt()
+        } else {
+            self.spacing
+        }
     }
 }
 
@@ -64,6 +85,19 @@ pub fn nrooks16_sample(c: u32, r: u32) -> u32 {
 /// `nrooks16_cell`), the order a pixel's samples are summed in.
 pub fn nrooks16_cell(k: u32) -> (u32, u32) {
     (k >> 2, ((k >> 2) + (k & 3)) & 3)
+}
+
+/// The cell (c, r) of a pixel's 4×4 that N-rooks 8 sample k (g = 3: ((k + ½)/8, ((3k mod 8) + ½)/8))
+/// lies in: (k / 2, (3k mod 8) / 2). The 8 cells are distinct, two in every row and column of
+/// cells (lattice.glsl `nrooks8_cell`).
+pub fn nrooks8_cell(k: u32) -> (u32, u32) {
+    (k >> 1, ((3 * k) & 7) >> 1)
+}
+
+/// The N-rooks 8 sample in cell (c, r) of a pixel's 4×4 cells, if the cell holds one: the inverse
+/// of `nrooks8_cell` (lattice.glsl `nrooks8_sample`).
+pub fn nrooks8_sample(c: u32, r: u32) -> Option<u32> {
+    (2 * c..2 * c + 2).find(|&k| nrooks8_cell(k) == (c, r))
 }
 
 /// A frame's finest level on another pattern than its lattice's: the rotated grid (S = 2) or

@@ -95,7 +95,9 @@ pub enum Lattice {
 /// sample of the pattern, so coarse rays are still reused where they land on it (every
 /// rotated-grid coarse sample of quad; under N-rooks half the next-coarser level's on quad, a
 /// quarter on tri).
-/// N-rooks 8 is no such pattern: 8 samples a pixel fill no square S×S grid of cells.
+/// N-rooks 8 (S = 4) is selective's 8 positions a pixel, one in each of 8 of its 4×4 cells: the
+/// other 8 cells hold none, are never traced and never resolved, so a refined pixel costs 8
+/// rays where N-rooks 16 costs 16.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Finest {
@@ -103,10 +105,12 @@ pub enum Finest {
     Rgss,
     #[serde(rename = "nrooks16")]
     NRooks16,
+    #[serde(rename = "nrooks8")]
+    NRooks8,
 }
 
 impl Finest {
-    pub const ALL: [Finest; 3] = [Finest::Lattice, Finest::Rgss, Finest::NRooks16];
+    pub const ALL: [Finest; 4] = [Finest::Lattice, Finest::Rgss, Finest::NRooks16, Finest::NRooks8];
 
     /// The CLI's default: the rotated grid at S = 2, for both grids — at rgss's quality quad's
     /// best pattern on two suite scenes and never far behind, where N-rooks 16 (best on two) costs
@@ -125,6 +129,7 @@ impl Finest {
             Finest::Lattice => "lattice",
             Finest::Rgss => "rgss",
             Finest::NRooks16 => "nrooks16",
+            Finest::NRooks8 => "nrooks8",
         }
     }
 
@@ -134,6 +139,7 @@ impl Finest {
             Finest::Lattice => None,
             Finest::Rgss => Some((Pattern::Rgss, 2)),
             Finest::NRooks16 => Some((Pattern::NRooks16, 4)),
+            Finest::NRooks8 => Some((Pattern::NRooks8, 4)),
         }
     }
 

@@ -77,8 +77,8 @@ pub struct SamplingParams {
     /// (0 all, inf none).
     #[arg(long, default_value_t = SEL.mask_threshold, allow_negative_numbers = true)]
     pub mask_threshold: f32,
-    /// quad, tri: the finest level's pattern — the lattice, the rotated grid (rgss; --ss 2) or
-    /// N-rooks 16 (nrooks16; --ss 4). Default: rgss for quad and tri at --ss 2 (measured best), lattice
+    /// quad, tri: the finest level's pattern — the lattice, the rotated grid (rgss; --ss 2),
+    /// N-rooks 16 (nrooks16; --ss 4) or N-rooks 8 (nrooks8; --ss 4, in half the cells). Default: rgss for quad and tri at --ss 2 (measured best), lattice
     /// otherwise.
     #[arg(long, value_parser = named(&Finest::ALL, Finest::name))]
     pub finest: Option<Finest>,
@@ -251,8 +251,8 @@ impl SamplingParams {
         let finest = self.finest();
         if let Some(ss) = finest.ss().filter(|&ss| ss != self.ss || !self.method.is_adaptive()) {
             bail!(
-                "--finest {} with --method {} --ss {}: the pattern is {ss}×{ss} samples a pixel of the adaptive \
-                 methods' finest level (--method quad or tri --ss {ss})",
+                "--finest {} with --method {} --ss {}: the pattern lies on the {ss}×{ss} cells a pixel of the \
+                 adaptive methods' finest level (--method quad or tri --ss {ss})",
                 finest.name(),
                 self.method.name(),
                 self.ss

@@ -93,6 +93,7 @@ pub(super) fn pattern_code(pattern: Pattern) -> u32 {
         Pattern::Tri => PATTERN_TRI,
         Pattern::Rgss => PATTERN_RGSS,
         Pattern::NRooks16 => PATTERN_NROOKS16,
+        Pattern::NRooks8 => PATTERN_NROOKS8,
     }
 }
 
@@ -108,7 +109,7 @@ pub(super) fn push(level: &Level, index: usize, mode: u32, rows: Rows, store_row
         rows: rows.count,
         store_row0,
         output_kind: OUTPUT_LEVEL,
-        cone_spacing: level.spacing,
+        cone_spacing: level.footprint(),
         ..Default::default()
     }
 }
@@ -140,7 +141,7 @@ fn level_push(f: &FrameContext, level: usize, mode: u32, rows: Rows) -> TracePus
     p.write_geo = t.levels[level].geo.is_some() as u32;
     if f.settings.sampling.lattice() == Lattice::Nested {
         // Nested samples may be reused at the finest level: its footprint for textures.
-        p.cone_spacing = plan.finest().spacing;
+        p.cone_spacing = plan.finest().footprint();
     }
     p.cone_spacing = f.settings.sampling.footprint.unwrap_or(p.cone_spacing);
     p
