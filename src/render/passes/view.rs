@@ -41,6 +41,8 @@ fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
         screen: [s.width, s.height],
         source: [fine.width, fine.height],
         sample_count: f.targets.plan.ss,
+        // The finest pattern: an N-rooks 8 pixel's share is of its 8 samples, not its 16 cells.
+        mode: super::trace::pattern_code(fine.pattern),
         bgra: f.bgra as u32,
         ..Default::default()
     };
