@@ -315,7 +315,7 @@ struct ResolvePush {
     uint nested;         // 1: coincident coarse samples are reused (lazy)
     uint table_base;     // the finest level's first SupportClass in the table (lazy)
     uint pattern;        // the finest level's PATTERN_*: tri maps odd rows back to square, N-rooks
-                         // sums its 16 samples a pixel in the pattern's order
+                         // sums its 16 (or 8) samples a pixel in the pattern's order
 };
 
 // Push constants of the passes of the methods users pick instead: fxaa, upscale,

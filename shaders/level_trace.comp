@@ -86,7 +86,9 @@ bool select_sample(out uvec2 ij, out uint slot) {
     ij = uvec2(gl_GlobalInvocationID.x, pc.row0 + gl_GlobalInvocationID.y);
     if (ij.x >= pc.dims.x || ij.y >= pc.dims.y || gl_GlobalInvocationID.y >= pc.rows) return false;
     if (pc.mode == TRACE_CHECKER) return ((ij.x + ij.y) & 1u) == 0u;
-    return pc.mode == TRACE_ALL || (traced_bits[traced_word(ivec2(ij), pc.dims.x)] & traced_bit(ivec2(ij))) != 0u;
+    // A level traced in full traces the samples of its pattern: not an N-rooks 8 pixel's empty cells.
+    if (pc.mode == TRACE_ALL) return pc.pattern != PATTERN_NROOKS8 || nrooks8_sample(ij & 3u) < 8u;
+    return (traced_bits[traced_word(ivec2(ij), pc.dims.x)] & traced_bit(ivec2(ij))) != 0u;
 }
 
 void main() {

@@ -3,7 +3,7 @@
 // the screen. A tri level is first mapped to the square grid (even rows copy; odd rows, shifted
 // right by h/2, average the two samples either side of the square position, one-sided at the left
 // edge), then an S×S box filter downsamples to the screen (an N-rooks 16 level: the mean of each
-// pixel's 16 samples). Sums run in a fixed order so equal
+// pixel's 16 samples; N-rooks 8: of its 8, half its cells). Sums run in a fixed order so equal
 // inputs give bit-equal outputs. Writes the screen's display colour (ACES, sRGB; tonemap.glsl)
 // and, when the frame is asked for it, its linear radiance (level colours are exposure-scaled;
 // the radiance is not). The finest level is lazy where it has a coarser one (pc.lazy): its image

@@ -135,6 +135,7 @@ fn lazy_equals_stored(r: &mut trisample::render::Renderer) {
         (Method::Quad, Finest::NRooks16, 4, 3),
         (Method::Tri, Finest::NRooks16, 4, 3),
         (Method::Quad, Finest::NRooks8, 4, 3),
+        (Method::Tri, Finest::NRooks8, 4, 3),
         (Method::Tri, Finest::Lattice, 4, 2),
         (Method::Tri, Finest::Lattice, 8, 4),
     ] {

@@ -60,6 +60,7 @@ fn every_method() -> Vec<SamplingSettings> {
         for lattice in [Lattice::Centred, Lattice::Nested] {
             p.push(SamplingParams { method, ss: 2, levels: 3, lattice, finest: Some(Finest::Rgss), ..base() });
             p.push(SamplingParams { method, ss: 4, levels: 4, lattice, finest: Some(Finest::NRooks16), ..base() });
+            p.push(SamplingParams { method, ss: 4, levels: 4, lattice, finest: Some(Finest::NRooks8), ..base() });
         }
     }
     p.push(SamplingParams { method: Method::Checkerboard, ..base() });

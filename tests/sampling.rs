@@ -139,6 +139,11 @@ fn tau_zero_equals_full_sampling_at_the_finest_level() {
                 assert_eq!(bits(&t.hdr), bits(&n8.hdr), "{backend:?} {method:?} {lattice:?}: N-rooks 8 τ=0");
                 assert_eq!(t.stats.samples_traced, nested_or_every(&s, lattice), "{method:?} {lattice:?} N-rooks 8");
             }
+            // One level, traced in full: the pattern's 8 samples a pixel, not its 16 cells.
+            let s = with_finest(settings(method, 1, 4, 0.0, Rule::Support, Lattice::Centred), Finest::NRooks8);
+            let t = r.render(&s).unwrap();
+            assert_eq!(bits(&t.hdr), bits(&n8.hdr), "{backend:?} {method:?}: N-rooks 8 at L = 1");
+            assert_eq!(t.stats.samples_traced, u64::from(s.width * s.height) * 8, "{method:?}: N-rooks 8 at L = 1");
         }
         assert_no_validation_messages(&r);
     }
@@ -208,6 +213,7 @@ fn tau_infinite_shoots_nothing_after_level_0_and_equals_level_0_interpolated_up(
             (Method::Quad, Lattice::Centred, Finest::NRooks16),
             (Method::Tri, Lattice::Nested, Finest::NRooks16),
             (Method::Quad, Lattice::Nested, Finest::NRooks8),
+            (Method::Tri, Lattice::Centred, Finest::NRooks8),
         ] {
             let ss = finest.ss().unwrap_or(2);
             let s = with_finest(settings(method, 3, ss, f32::INFINITY, Rule::Support, lattice), finest);

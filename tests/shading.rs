@@ -392,9 +392,9 @@ fn a_minified_checker_uses_a_coarse_mip_and_matches_uniform_grey() {
     }
 }
 
-/// Every sample takes its own spacing as its texture footprint: N-rooks 16's finest samples and
-/// selective's 16 take ¼ pixel, so on the textured stripes τ = 0 equals selective with every pixel
-/// flagged; and the footprint setting reaches the GPU (the reference's 1/16 changes a classic
+/// Every sample takes its own footprint on textures: N-rooks 16's finest samples and selective's
+/// 16 take ¼ pixel, N-rooks 8's and selective's 8 1/√8, so on the textured stripes τ = 0 equals
+/// selective with every pixel flagged; and the footprint setting reaches the GPU (the reference's 1/16 changes a classic
 /// frame of the stripes). Here rather than in tests/sampling.rs: scripts/test reruns that file
 /// under GPU-assisted validation, whose Debian 12 layer crashes on texture-array pipelines.
 #[test]
@@ -413,7 +413,7 @@ fn samples_take_their_own_footprint_on_textures() {
         mask_threshold: 0.0,
         ..SamplingParams::default()
     };
-    let n16 = r.render(&frame(selective)).unwrap();
+    let n16 = r.render(&frame(selective.clone())).unwrap();
     let tri = SamplingParams {
         method: Method::Tri,
         ss: 4,
@@ -422,8 +422,14 @@ fn samples_take_their_own_footprint_on_textures() {
         finest: Some(Finest::NRooks16),
         ..SamplingParams::default()
     };
-    let t = r.render(&frame(tri)).unwrap();
+    let t = r.render(&frame(tri.clone())).unwrap();
     assert!(n16.hdr.iter().zip(&t.hdr).all(|(a, b)| a.map(f32::to_bits) == b.map(f32::to_bits)), "tri N-rooks 16 τ=0");
+    // N-rooks 8's samples stand for an eighth of a pixel each: 1/√8, selective N = 8's footprint,
+    // not its cells' quarter.
+    let n8 = r.render(&frame(SamplingParams { selective_samples: 8, ..selective })).unwrap();
+    let quad = SamplingParams { method: Method::Quad, finest: Some(Finest::NRooks8), ..tri };
+    let q = r.render(&frame(quad)).unwrap();
+    assert!(n8.hdr.iter().zip(&q.hdr).all(|(a, b)| a.map(f32::to_bits) == b.map(f32::to_bits)), "quad N-rooks 8 τ=0");
     let classic = frame(SamplingParams::default());
     let mut fine = classic.clone();
     fine.sampling.footprint = Some(1.0 / 16.0);

@@ -61,7 +61,7 @@ fn the_view_tints_each_pixel_by_its_share_of_traced_samples_as_the_twin_does() {
         let s = settings(method, pattern, ss);
         let (plain, capture) = r.render_captured(&s).unwrap();
         let (view, view_capture) = r.render_captured(&RenderSettings { view: View::Traced, ..s.clone() }).unwrap();
-        save_for_inspection(&view.image, &format!("view_traced_{}", method.name()));
+        save_for_inspection(&view.image, &format!("view_traced_{}_{}", method.name(), pattern.name()));
         assert!(plain.hdr == view.hdr, "{method:?} {pattern:?}: the view changed the radiance");
         let finest = capture.levels.last().unwrap();
         assert_eq!(

@@ -51,7 +51,8 @@ pub fn traffic(plan: &FramePlan, stats: &FrameStats, width: u32, height: u32) ->
         // An offset-row finest level fetches one more sample on odd rows; a tri frame's supports
         // (the coarse lattice's, whatever the finest pattern) have 3 taps.
         let tri = plan.levels[0].is_tri();
-        let visited = px * (ss * ss + if plan.finest().is_tri() { ss / 2.0 } else { 0.0 });
+        // The resolve reads each finest sample of the pattern (S² a pixel, an N-rooks 8 pixel's 8).
+        let visited = plan.finest().held_samples() as f64 + if plan.finest().is_tri() { px * ss / 2.0 } else { 0.0 };
         read += if lazy {
             let f = &stats.levels[finest];
             let traced_share = f.traced as f64 / (f.samples as f64).max(1.0);

@@ -149,7 +149,8 @@ impl Renderer {
             };
             let state = match &rb.traced {
                 Some(b) => states(level, l, &t.plan.levels, &b.read::<u32>()?, lattice),
-                None => vec![STATE_TRACED; n],
+                // Traced in full: every sample of the pattern (not an N-rooks 8 pixel's empty cells).
+                None => held_states(level),
             };
             let decision = match &rb.decisions {
                 Some(b) => Some(decisions_of(&b.read::<[u32; 2]>()?[..n])),
@@ -288,6 +289,14 @@ fn unpack_rgba(v: [u32; 2]) -> [f32; 4] {
 
 /// STATE_* of every sample of level `l` from its traced bits; reused where a nested lattice puts
 /// a coarse sample at the very position.
+fn held_states(level: &Level) -> Vec<u32> {
+    let held = |i: u32, j: u32| level.holds(i as i32, j as i32);
+    (0..level.height)
+        .flat_map(|j| (0..level.width).map(move |i| (i, j)))
+        .map(|(i, j)| if held(i, j) { STATE_TRACED } else { STATE_INTERPOLATED })
+        .collect()
+}
+
 fn states(level: &Level, l: usize, levels: &[Level], traced: &[u32], lattice: Lattice) -> Vec<u32> {
     let mut out = Vec::with_capacity(level.samples() as usize);
     for j in 0..level.height {

@@ -177,16 +177,20 @@ fn nrooks8_finest_holds_selectives_eight_positions_in_half_the_cells() {
         let l = frame_levels((5, 3, 4, 3), tri, lattice, Finest::NRooks8).unwrap();
         let (fine, coarse) = (l[2], l[1]);
         let table = support_table(&fine, &coarse);
-        let mut held = 0;
+        // Written out: the cells of selective's ((k + ½)/8, ((3k mod 8) + ½)/8) that hold no sample.
+        let empty = [(2, 0), (3, 0), (1, 1), (2, 1), (0, 2), (1, 2), (0, 3), (3, 3)];
         for (c, r) in (0..4).flat_map(|r| (0..4).map(move |c| (c, r))) {
             let (i, j) = (4 * 3 + c as i32, 4 * 2 + r as i32);
-            assert_eq!(table[support_class(i, j)].empty, !fine.holds(i, j));
+            let is_empty = empty.contains(&(c, r));
+            assert_eq!((table[support_class(i, j)].empty, fine.holds(i, j)), (is_empty, !is_empty), "cell ({c},{r})");
             let Some(k) = nrooks8_sample(c, r) else { continue };
-            held += 1;
             let o = supersample_offset(k, 8);
-            assert_eq!(position(&fine, i, j), [3.5 + o[0], 2.5 + o[1]], "cell ({c},{r})");
+            let p = position(&fine, i, j);
+            assert_eq!(p, [3.5 + o[0], 2.5 + o[1]], "cell ({c},{r})");
+            // Within its cell of the pixel's 4×4.
+            assert_eq!((((p[0] - 3.0) * 4.0).floor() as u32, ((p[1] - 2.0) * 4.0).floor() as u32), (c, r));
         }
-        assert_eq!(held, 8);
+        assert_eq!(fine.held_samples() * 2, fine.samples(), "half the cells hold a sample");
     }
     assert_eq!(
         frame_levels((5, 3, 4, 3), false, Lattice::Nested, Finest::NRooks8).unwrap()[2].footprint(),

@@ -60,6 +60,16 @@ impl Level {
         self.pattern != Pattern::NRooks8 || nrooks8_sample((i & 3) as u32, (j & 3) as u32).is_some()
     }
 
+    /// The samples of its pattern (`holds`): all of them but an N-rooks 8 level's empty cells.
+    pub fn held_samples(&self) -> u64 {
+        if self.pattern != Pattern::NRooks8 {
+            return self.samples();
+        }
+        // Samples along each axis in each residue mod 4, paired over the cells that hold one.
+        let along = |n: u32, c: u32| u64::from(n.saturating_sub(c).div_ceil(4));
+        (0..8).map(nrooks8_cell).map(|(c, r)| along(self.width, c) * along(self.height, r)).sum()
+    }
+
     /// The ray-cone width its samples take for textures, in pixels: the spacing, but for N-rooks
     /// 8, whose 8 samples a pixel each stand for an eighth of it, 1/√8 as selective's do.
     pub fn footprint(&self) -> f32 {

@@ -128,7 +128,7 @@ impl FramePlan {
         let mut out: Vec<CountedLevel> = self
             .levels
             .iter()
-            .map(|l| CountedLevel { index: l.index, width: l.width, height: l.height, samples: l.samples() })
+            .map(|l| CountedLevel { index: l.index, width: l.width, height: l.height, samples: l.held_samples() })
             .collect();
         let l0 = self.levels[0];
         match self.post {

@@ -358,7 +358,11 @@ fn validate_adaptive(a: &Adaptive) -> Result<()> {
         bail!("0 levels: at least one level is needed");
     }
     if let Some(ss) = a.finest.ss().filter(|&ss| ss != a.ss) {
-        bail!("the {} finest pattern at S = {}: it is {ss}×{ss} samples a pixel (S = {ss})", a.finest.name(), a.ss);
+        bail!(
+            "the {} finest pattern at S = {}: it lies on the {ss}×{ss} cells a pixel (S = {ss})",
+            a.finest.name(),
+            a.ss
+        );
     }
     Ok(())
 }

@@ -1,5 +1,6 @@
 //! The traced-samples view (`traced_view.comp`, `View::Traced`), a debug pass after the frame:
-//! each pixel in grey, tinted red by the share of its S×S finest-level samples that were traced
+//! each pixel in grey, tinted red by the share of its S×S finest-level samples (an N-rooks 8
+//! pixel's 8) that were traced
 //! this frame (the others reused from the coarser level or interpolated). It reads the finest
 //! level's traced bits, which every refining frame keeps whole (strips only add to them), so it
 //! works on timed frames, unlike the sample map's capture.
