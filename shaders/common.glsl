@@ -168,6 +168,9 @@ struct TracePush {
     float cone_spacing;  // the spacing a sample's texture footprint is taken at (see level_trace)
     uint sample_count;   // TRACE_SAMPLES: supersamples a listed pixel (4: rotated grid, 8/16: N-rooks)
     uint write_geo;      // 1: write each sample's packed first hit (geometry-aware decisions)
+    float detail_spacing; // > 0 (the texture metric): the second footprint, in pixels, a sample's
+                          // texture detail is measured against (pack.glsl, level_detail)
+    uint pad;            // the struct's size a multiple of its vec2 alignment
 };
 
 #define PATTERN_QUAD 0u
@@ -206,7 +209,7 @@ struct DecidePush {
     uint tri;            // 1: offset-row lattice
     float threshold;     // τ: flag when d >= τ
     uint record_decisions; // 1: write (contrast, flag) of every sample (captures)
-    uint metric;         // METRIC_COLOUR, METRIC_GEOMETRY or METRIC_BOTH
+    uint metric;         // METRIC_COLOUR, METRIC_GEOMETRY, METRIC_BOTH or METRIC_TEXTURE
     float spacing;       // h of the coarse level and its lattice origin (screen pixels): where
     uint history;        // 1: refine every sample whose pixel lost its history (temporal.comp's check)
     vec2 origin;         //    a sample's pixel is, for the history test
@@ -229,6 +232,7 @@ struct CoverPush {
 #define METRIC_COLOUR   0u
 #define METRIC_GEOMETRY 1u
 #define METRIC_BOTH     2u
+#define METRIC_TEXTURE  3u
 
 // The support of one class of fine samples (sample (i, j) is class (i & 3) + 4·(j & 3)),
 // relative to its base coarse sample (i >> 1, j >> 1); src/sampling/lattice.rs `support_table`.

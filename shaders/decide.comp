@@ -6,7 +6,8 @@
 // workgroup decides an 8×8 block from a shared-memory tile with a one-sample halo, so every
 // colour is unpacked and tone-mapped once a workgroup rather than once a pair. Geometry-aware
 // metrics add the level's first hits: a geometric edge (geometry.glsl) between a
-// sample and a pair counts as contrast 1.
+// sample and a pair counts as contrast 1. The texture metric adds each traced sample's texture
+// detail (pack.glsl) to the colour contrast, taking the larger.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 #include "pack.glsl"
@@ -64,7 +65,7 @@ void main() {
         uvec2 packed = inside_level(c, pc.dims) ? imageLoad(coarse_color, c).rg : uvec2(0u);
         // Level colours are exposure-scaled already: the feature is their display colour.
         s_feature[k] = display_rgb(unpack_level(packed), 1.0);
-        if (pc.metric != METRIC_COLOUR) s_geo[k] = inside_level(c, pc.dims) ? imageLoad(coarse_geo, c).rg : uvec2(GEO_MISS, 0u);
+        if (pc.metric == METRIC_GEOMETRY || pc.metric == METRIC_BOTH) s_geo[k] = inside_level(c, pc.dims) ? imageLoad(coarse_geo, c).rg : uvec2(GEO_MISS, 0u);
     }
     barrier();
     ivec2 c = ivec2(gl_GlobalInvocationID.xy);
@@ -87,12 +88,15 @@ void main() {
         vec3 d = abs(fc - 0.5 * (s_feature[ta] + s_feature[tb]));
         sum += d.x + d.y + d.z;
         pairs++;
-        if (pc.metric != METRIC_COLOUR) edge = edge || geometric_edge(s_geo[tc], s_geo[ta], s_geo[tb]);
+        if (pc.metric == METRIC_GEOMETRY || pc.metric == METRIC_BOTH) edge = edge || geometric_edge(s_geo[tc], s_geo[ta], s_geo[tb]);
     }
     // Geometry: a geometric edge has contrast 1 (flagged for every τ <= 1; τ = inf flags
     // nothing), else 0; both: the larger of it and the colour contrast.
     float colour = pc.metric == METRIC_GEOMETRY || pairs == 0u ? 0.0 : sum / float(pairs);
     float contrast = edge ? max(colour, 1.0) : colour;
+    // Texture: detail the level's spacing cannot interpolate (level_trace.comp) counts as
+    // contrast, whatever the neighbours say.
+    if (pc.metric == METRIC_TEXTURE) contrast = max(contrast, level_detail(imageLoad(coarse_color, c).rg));
     uint held = pc.history != 0u ? history_at(c) : 1u;
     // Rays only where history fails: a sample whose pixel lost its history is refined whatever
     // its contrast; one whose pixel's history is complete (a still camera) is not refined.

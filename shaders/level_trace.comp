@@ -60,6 +60,17 @@ bool view_dependent(Surface s, Hit h, vec3 dir) {
         || (FEATURE_REFRACTION && max(sp.trans.r, max(sp.trans.g, sp.trans.b)) > MIN_WEIGHT);
 }
 
+// The texture metric: how far the sample's display colour moves when its base-colour texture is
+// taken at the second footprint (the level's spacing against the finest level's), summed over
+// R, G and B like the decision's contrast. Texture detail between the two scales is what this
+// level's interpolation cannot reproduce, though the colours around it may agree.
+float texture_detail(vec3 L) {
+    vec3 now = display_rgb(L, frame.exposure);
+    vec3 other = display_rgb(max(L + g_detail_delta, vec3(0.0)), frame.exposure);
+    vec3 d = abs(now - other);
+    return d.x + d.y + d.z;
+}
+
 // One primary ray at pixel ij's centre, unjittered (reprojection moves pixel centres).
 void trace_pixel_hit(uvec2 ij) {
     vec3 dir = camera_dir(vec2(ij) + 0.5);
@@ -111,7 +122,9 @@ void main() {
         // distance 1 (2·|cam_up| spans the screen height). h is the level's spacing on the
         // centred lattice; on the nested one every sample may be reused as a finest-level sample,
         // so every level takes the finest spacing (a coarse footprint would blur textures there).
-        float spread = 2.0 * length(frame.cam_up.xyz) / float(frame.screen.y) * pc.cone_spacing;
+        float pixel_angle = 2.0 * length(frame.cam_up.xyz) / float(frame.screen.y);
+        float spread = pixel_angle * pc.cone_spacing;
+        g_detail_spread = pixel_angle * pc.detail_spacing;
         vec3 L = radiance(frame.cam_eye.xyz, camera_dir(screen), spread, info);
         if (pc.mode == TRACE_SAMPLES) {
             samples[slot] = pack_level(L * frame.exposure);
@@ -119,7 +132,9 @@ void main() {
             if (pc.write_radiance != 0u) imageStore(screen_radiance, ivec2(ij), vec4(L, 1.0));
             imageStore(screen_display, ivec2(ij), uvec4(pack_display(display_rgb(L, frame.exposure), pc.bgra != 0u)));
         } else {
-            imageStore(level_color, ivec2(ij.x, ij.y - pc.store_row0), uvec4(pack_level(L * frame.exposure), 0u, 0u));
+            uvec2 packed = pack_level(L * frame.exposure);
+            if (pc.detail_spacing > 0.0) packed = with_detail(packed, texture_detail(L));
+            imageStore(level_color, ivec2(ij.x, ij.y - pc.store_row0), uvec4(packed, 0u, 0u));
         }
         if (pc.write_geo != 0u) {
             uint object = info.triangle == NO_HIT ? GEO_MISS : object_keys[info.triangle];

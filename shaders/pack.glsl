@@ -39,6 +39,23 @@ vec3 unpack_level(uvec2 v) {
     return vec3(half_value(v.x), half_value(v.x >> 16), half_value(v.y));
 }
 
+// The texture metric: a traced sample's texture detail (level_trace.comp), a half float in the
+// high half of the second word, which the colour leaves free (unpack_level ignores it). Only
+// traced samples of a decided level carry one; every other sample stores 0 there.
+uvec2 with_detail(uvec2 packed, float detail) {
+    return uvec2(packed.x, (packed.y & 0xffffu) | (half_bits(level_clamp(detail)) << 16));
+}
+
+float level_detail(uvec2 v) {
+    return half_value(v.y >> 16);
+}
+
+// A sample's colour without its detail (a coarse sample reused at a finer level: its detail was
+// measured at the coarse spacing).
+uvec2 colour_only(uvec2 v) {
+    return uvec2(v.x, v.y & 0xffffu);
+}
+
 // The display image: tone-mapped sRGB bytes in one uint, R in the low byte, or B there when the
 // window's swapchain is BGRA (the copy to it moves bytes, not colours).
 uint pack_display(vec3 display, bool bgra) {

@@ -63,7 +63,7 @@ uint fate(ivec2 p, bool may_trace, out uvec2 packed, out uvec2 geo) {
     geo = uvec2(GEO_MISS, 0u);
     FineSupport s = fine_support(p, pc.table_base, pc.coarse_dims, pc.tri != 0u, pc.nested != 0u);
     if (s.reused) {
-        if (pc.lazy == 0u) packed = imageLoad(coarse_color, s.at).rg;
+        if (pc.lazy == 0u) packed = colour_only(imageLoad(coarse_color, s.at).rg);
         if (pc.fine_geo != 0u) geo = imageLoad(coarse_geo, s.at).rg;
         return STATE_REUSED;
     }

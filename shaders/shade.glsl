@@ -219,18 +219,32 @@ struct Inputs {
     float occlusion; // of the sky and ground light
 };
 
+// The base colour factor × vertex colour: the base colour before its texture.
+vec3 untextured_base(Material m, Hit h) {
+    vec3 base = m.base_color.rgb;
+    if (FEATURE_VERTEX_COLORS && (tri_flags(h.triangle) & TRI_HAS_COLORS) != 0u) {
+        base *= interp_vec4(tri_colors[h.triangle], h.bary).rgb;
+    }
+    return base;
+}
+
+// The base colour at hit h with the base-colour texture taken at another cone width (the texture
+// metric's second footprint); `base` is what shade_inputs found, returned where nothing is mapped.
+vec3 base_at_footprint(Material m, Hit h, vec3 d, float cone_width, vec3 base) {
+    if (!FEATURE_TEXTURES || m.base_color_tex.slot < 0) return base;
+    TexCoords tc = tex_coords(h.triangle, h.bary, d, cone_width);
+    return untextured_base(m, h) * sample_ref(m.base_color_tex, tc).rgb;
+}
+
 // The material's inputs at hit h (ray direction d; cone_width as in uv_lod) and, with a normal
 // map, the surface's shading normal bent by it.
 Inputs shade_inputs(Material m, Hit h, vec3 d, float cone_width, inout Surface s) {
     Inputs in_;
-    in_.base = m.base_color.rgb;
     in_.roughness = m.roughness;
     in_.reflectance = m.reflectance;
     in_.emission = m.emittance.rgb;
     in_.occlusion = 1.0;
-    if (FEATURE_VERTEX_COLORS && (tri_flags(h.triangle) & TRI_HAS_COLORS) != 0u) {
-        in_.base *= interp_vec4(tri_colors[h.triangle], h.bary).rgb;
-    }
+    in_.base = untextured_base(m, h);
     if (!FEATURE_TEXTURES) return in_;
     TexCoords tc = tex_coords(h.triangle, h.bary, d, cone_width);
     if (m.base_color_tex.slot >= 0) in_.base *= sample_ref(m.base_color_tex, tc).rgb;
@@ -487,6 +501,14 @@ struct PrimaryInfo {
     uint triangle;   // world triangle of the first hit, NO_HIT on a miss
 };
 
+// The texture metric (level_trace.comp sets it before `radiance`): the cone angle of a second
+// footprint at which the first hit's base-colour texture is also taken, 0 for none; `radiance`
+// leaves in g_detail_delta what the first hit's diffuse radiance would gain with it. Diffuse
+// only: the base colour scales it linearly, so the change is exact there; emission, normal and
+// metal-roughness maps are not measured.
+float g_detail_spread = 0.0;
+vec3 g_detail_delta = vec3(0.0);
+
 struct Branch {
     vec3 o;
     vec3 d;
@@ -549,6 +571,7 @@ vec3 radiance(vec3 origin, vec3 dir, float spread, out PrimaryInfo primary) {
     primary.normal = vec3(0.0);
     primary.material = -1.0;
     primary.triangle = NO_HIT;
+    g_detail_delta = vec3(0.0);
     Branch stack[BRANCH_STACK];
     int top = 0;
     Branch cur = Branch(origin, dir, vec3(1.0), 0u);
@@ -583,6 +606,11 @@ vec3 radiance(vec3 origin, vec3 dir, float spread, out PrimaryInfo primary) {
                 if (diffuse) {
                     vec3 ambient = in_.occlusion * (dl.sky + ground_light(s.ns));
                     L += cur.weight * kd * (in_.base / PI) * (dl.diffuse + ambient);
+                    if (first && g_detail_spread > 0.0) {
+                        float width = g_detail_spread * h.t * length(cur.d);
+                        vec3 other = base_at_footprint(m, h, cur.d, width, in_.base);
+                        g_detail_delta = kd * ((other - in_.base) / PI) * (dl.diffuse + ambient);
+                    }
                 }
                 if (glossy) L += cur.weight * sp.spec * in_.roughness * (dl.glossy + in_.occlusion * dl.sky_glossy);
             }

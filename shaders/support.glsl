@@ -64,7 +64,7 @@ uvec2 interpolate_support(FineSupport s) {
 // What the level stores for an untraced fine sample: the reused coarse value or the
 // interpolated one.
 uvec2 untraced_value(FineSupport s) {
-    return s.reused ? imageLoad(coarse_color, s.at).rg : interpolate_support(s);
+    return s.reused ? colour_only(imageLoad(coarse_color, s.at).rg) : interpolate_support(s);
 }
 
 #endif

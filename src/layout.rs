@@ -220,6 +220,8 @@ pub struct TracePush {
     pub cone_spacing: f32,
     pub sample_count: u32,
     pub write_geo: u32,
+    pub detail_spacing: f32,
+    pub pad: u32,
 }
 
 /// The indirect dispatch of a level's trace pass and its sample-list length.

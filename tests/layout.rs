@@ -164,7 +164,9 @@ fn host_structs_match_glsl() {
             write_radiance,
             cone_spacing,
             sample_count,
-            write_geo
+            write_geo,
+            detail_spacing,
+            pad
         ]
     );
     check_layout!(r, "DispatchArgs", DispatchArgs, [x, y, z, count]);

@@ -8,7 +8,7 @@ use crate::gpu::{Binding, Buffer, BufferDesc, BufferUsage, Format, Gpu, ImageDes
 use crate::layout::{DecidePush, STATE_INTERPOLATED, STATE_REUSED, STATE_TRACED};
 use crate::sampling::geometry::{PackedGeo, MISS};
 use crate::sampling::lattice::coincident;
-use crate::sampling::pack::{pack_level, unpack_level};
+use crate::sampling::pack::{level_detail, pack_level, unpack_level};
 use crate::sampling::sample_map::LevelStates;
 use crate::sampling::{bits, Lattice, Level, Metric};
 use anyhow::{ensure, Context, Result};
@@ -20,6 +20,9 @@ pub struct LevelCapture {
     /// What the level image stores per sample (exposure-scaled radiance, quantized as `sampling::pack` stores it;
     /// alpha 1), row-major.
     pub color: Vec<[f32; 4]>,
+    /// The texture metric: each sample's texture detail as its level image stores it (0 for
+    /// untraced samples, the finest level and the other metrics), row-major.
+    pub detail: Vec<f32>,
     /// First-hit data of every sample traced at this level: (distance, octahedral normal x, y,
     /// material; -1 on a miss); zeros where the sample was not traced here.
     pub hit: Vec<[f32; 4]>,
@@ -138,10 +141,13 @@ impl Renderer {
         let mut levels = Vec::new();
         for (l, (level, rb)) in t.plan.levels.iter().zip(&copies).enumerate() {
             let n = level.samples() as usize;
-            let color = match &rb.color {
-                Some(b) => b.read::<[u32; 2]>()?[..n].iter().map(|&v| unpack_rgba(v)).collect(),
+            let (color, detail) = match &rb.color {
+                Some(b) => {
+                    let words = &b.read::<[u32; 2]>()?[..n];
+                    (words.iter().map(|&v| unpack_rgba(v)).collect(), words.iter().map(|&v| level_detail(v)).collect())
+                }
                 // Classic at S = 1 has no level image: its samples are the screen's pixels.
-                None => direct.to_vec(),
+                None => (direct.to_vec(), vec![0.0; n]),
             };
             let hit = match &rb.hits {
                 Some(b) => b.read::<[f32; 4]>()?[..n].to_vec(),
@@ -165,7 +171,7 @@ impl Renderer {
                 None => None,
             };
             let block_map = rb.block_map.as_ref().map(|b| b.read::<u32>()).transpose()?;
-            levels.push(LevelCapture { level: *level, color, hit, state, decision, flags, geo, block_map });
+            levels.push(LevelCapture { level: *level, color, detail, hit, state, decision, flags, geo, block_map });
         }
         Ok(Capture { levels })
     }

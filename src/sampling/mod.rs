@@ -151,29 +151,40 @@ impl Finest {
 
 /// What the decision pass reads (docs/ALGORITHM.md §2 allows hit data in the metric): the
 /// colour contrast alone; geometric edges alone (another object or material, a normal more than
-/// 25° off, a depth step: `oracles/geometry.rs`), each counting as contrast 1; or both.
+/// 25° off, a depth step: `oracles/geometry.rs`), each counting as contrast 1; or both; or the
+/// colour contrast with texture detail: a traced sample whose display colour moves by d when its
+/// base-colour texture is taken at the level's spacing rather than the finest level's has
+/// contrast at least d, since the level's interpolation cannot reproduce detail between the two
+/// scales however alike its neighbours look (docs/ALGORITHM.md, "Texture detail").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Metric {
     Colour,
     Geometry,
     Both,
+    Texture,
 }
 
 impl Metric {
-    pub const ALL: [Metric; 3] = [Metric::Colour, Metric::Geometry, Metric::Both];
+    pub const ALL: [Metric; 4] = [Metric::Colour, Metric::Geometry, Metric::Both, Metric::Texture];
 
     pub const fn name(self) -> &'static str {
         match self {
             Metric::Colour => "colour",
             Metric::Geometry => "geometry",
             Metric::Both => "both",
+            Metric::Texture => "texture",
         }
     }
 
     /// Levels a finer one is decided from keep their first hits.
     pub fn uses_geometry(self) -> bool {
-        self != Metric::Colour
+        matches!(self, Metric::Geometry | Metric::Both)
+    }
+
+    /// Traced samples of the levels a finer one is decided from carry their texture detail.
+    pub fn uses_texture_detail(self) -> bool {
+        self == Metric::Texture
     }
 }
 

@@ -50,6 +50,12 @@ pub fn unpack_level(v: [u32; 2]) -> [f32; 3] {
     [half_value(v[0] & 0xffff), half_value(v[0] >> 16), half_value(v[1] & 0xffff)]
 }
 
+/// The texture metric's detail a traced sample of a decided level carries in the high half of
+/// its second word (pack.glsl `with_detail`); 0 for every other sample.
+pub fn level_detail(v: [u32; 2]) -> f32 {
+    half_value(v[1] >> 16)
+}
+
 /// A colour as a level image stores it (RGB, alpha 1).
 pub fn quantize(rgba: [f32; 4]) -> [f32; 4] {
     let [r, g, b] = unpack_level(pack_level([rgba[0], rgba[1], rgba[2]]));

@@ -5,7 +5,7 @@
 
 use super::{begin, block_map_of, groups, not_mine, FrameContext, Groups, PassModule};
 use crate::gpu::{Binding, Recorder};
-use crate::layout::{DecidePush, METRIC_BOTH, METRIC_COLOUR, METRIC_GEOMETRY};
+use crate::layout::{DecidePush, METRIC_BOTH, METRIC_COLOUR, METRIC_GEOMETRY, METRIC_TEXTURE};
 use crate::render::pass::PassKind;
 use crate::render::pipelines::{PipelineContext, PipelineEntry};
 use crate::render::sets::{SetKey, Sets};
@@ -60,6 +60,7 @@ pub(crate) fn metric_code(m: Metric) -> u32 {
         Metric::Colour => METRIC_COLOUR,
         Metric::Geometry => METRIC_GEOMETRY,
         Metric::Both => METRIC_BOTH,
+        Metric::Texture => METRIC_TEXTURE,
     }
 }
 

@@ -144,7 +144,22 @@ fn level_push(f: &FrameContext, level: usize, mode: u32, rows: Rows) -> TracePus
         p.cone_spacing = plan.finest().footprint();
     }
     p.cone_spacing = f.settings.sampling.footprint.unwrap_or(p.cone_spacing);
+    if f.settings.sampling.metric().uses_texture_detail() && level < finest {
+        p.detail_spacing = detail_spacing(&plan.levels[level], plan.finest(), p.cone_spacing);
+    }
     p
+}
+
+/// The texture metric's second footprint for a decided level's samples: the level's spacing
+/// where they take a finer footprint (nested: the finest level's), the finest level's where they
+/// take their own (centred); 0 where the two coincide.
+fn detail_spacing(level: &Level, finest: &Level, own: f32) -> f32 {
+    let other = if own < level.spacing { level.spacing } else { finest.footprint() };
+    if other == own {
+        0.0
+    } else {
+        other
+    }
 }
 
 fn all(rec: &mut Recorder, f: &FrameContext, step: Step, level: usize, rows: Rows) -> Result<()> {

@@ -1,0 +1,150 @@
+//! The texture metric (`--metric texture`): a traced coarse sample's texture detail — how far its
+//! display colour moves when its base-colour texture is taken at the level's spacing rather than
+//! the finest level's — counts as contrast. The GPU's decisions against the host twin on what the
+//! frame stored, nothing changed on an untextured scene, and on the textured stripes more
+//! refinement where it was missing, with error that does not fall as τ rises.
+
+mod common;
+
+use common::*;
+use trisample::bench::reference::reference_image;
+use trisample::layout::STATE_TRACED;
+use trisample::metrics::compare;
+use trisample::oracles::decide;
+use trisample::render::{BackendChoice, Capture, RenderSettings};
+use trisample::sampling::{Coverage, Lattice, Method, Metric, Rule, SamplingParams};
+use trisample::scene::suite::stripes_scene;
+use trisample::scene::{cornell_box, Scene};
+
+/// The suite's stripes with their texture scaled so that a `size`² frame sees them as a `like`²
+/// frame sees the suite's: periods of 0.4–3.8 px at 512², 0.2–1.9 px at 256² (suite.rs). Small
+/// test frames of the suite's own stripes see them finer than the finest level's footprint,
+/// where every mip the two footprints reach is the same grey and there is no detail to find.
+fn stripes_as_at(size: u32, like: u32) -> Scene {
+    let mut scene = stripes_scene();
+    for mesh in &mut scene.meshes {
+        for uv in &mut mesh.uvs {
+            *uv *= size as f32 / like as f32;
+        }
+    }
+    scene
+}
+
+fn settings(size: u32, method: Method, metric: Metric, lattice: Lattice, threshold: f32) -> RenderSettings {
+    let s = small_settings(size, size);
+    let sampling = SamplingParams {
+        method,
+        ss: 2,
+        levels: 3,
+        threshold,
+        rule: Rule::Support,
+        lattice,
+        metric,
+        // Coverage off: the flags checked here are the decision's alone.
+        coverage: Some(Coverage::Off),
+        ..SamplingParams::from(&s.sampling)
+    }
+    .settings()
+    .unwrap();
+    RenderSettings { sampling, ..s }
+}
+
+/// Each level's share of samples with a texture detail above 0.
+fn detailed_share(cap: &Capture, l: usize) -> f64 {
+    let d = &cap.levels[l].detail;
+    d.iter().filter(|&&v| v > 0.0).count() as f64 / d.len() as f64
+}
+
+#[test]
+fn gpu_texture_decisions_match_the_host_twin() {
+    const TAU: f32 = 0.1;
+    for backend in BACKENDS {
+        let mut r = renderer(backend, stripes_as_at(64, 512));
+        for method in [Method::Quad, Method::Tri] {
+            for lattice in [Lattice::Centred, Lattice::Nested] {
+                let what = format!("{backend:?} {method:?} {lattice:?}");
+                let (_, cap) = r.render_captured(&settings(64, method, Metric::Texture, lattice, TAU)).unwrap();
+                for l in 0..2 {
+                    let lc = &cap.levels[l];
+                    let gpu = lc.decision.as_ref().expect("decided");
+                    let twin =
+                        decide::decide_detailed(&lc.level, &lc.color, None, Some(&lc.detail), Metric::Texture, TAU);
+                    for (k, (g, t)) in gpu.iter().zip(&twin).enumerate() {
+                        // The GPU's tone curve may round 1e-5 away from the host's; the detail is
+                        // the stored half float on both sides, so a flag may differ only at τ.
+                        assert!((g.0 - t.0).abs() <= 1e-5, "{what} level {l} sample {k}: {g:?} {t:?}");
+                        if (t.0 - TAU).abs() > 1e-5 {
+                            assert_eq!(g.1, t.1, "{what} level {l} sample {k}");
+                        }
+                    }
+                    // Only samples traced at this level carry a detail: reused ones were measured
+                    // at the coarser spacing and interpolated ones not at all.
+                    for (k, (&d, &s)) in lc.detail.iter().zip(&lc.state).enumerate() {
+                        assert!(d == 0.0 || s == STATE_TRACED, "{what} level {l} sample {k}: detail {d}, state {s}");
+                    }
+                }
+                // The stripes are finer than level 0's 2-pixel spacing on most of the plane, so
+                // most of level 0 sees detail; the finest level, never decided from, stores none.
+                let share = detailed_share(&cap, 0);
+                eprintln!("{what}: level 0 {share:.3}, level 1 {:.3}", detailed_share(&cap, 1));
+                assert!(share > 0.3, "{what}: {share:.3} of level 0 sees texture detail");
+                assert!(cap.levels[2].detail.iter().all(|&d| d == 0.0), "{what}: the finest level has detail");
+                // The colour metric writes no detail anywhere.
+                let (_, colour) = r.render_captured(&settings(64, method, Metric::Colour, lattice, TAU)).unwrap();
+                assert!((0..3).all(|l| detailed_share(&colour, l) == 0.0), "{what}: colour stored a detail");
+            }
+        }
+        assert_no_validation_messages(&r);
+    }
+}
+
+/// The Cornell box has no textures: its samples have no detail, so the texture metric decides
+/// exactly as the colour metric does.
+#[test]
+fn texture_changes_nothing_without_textures() {
+    for backend in BACKENDS {
+        let mut r = renderer(backend, cornell_box());
+        for method in [Method::Quad, Method::Tri] {
+            let colour = r.render(&settings(48, method, Metric::Colour, Lattice::Nested, 0.05)).unwrap();
+            let texture = r.render(&settings(48, method, Metric::Texture, Lattice::Nested, 0.05)).unwrap();
+            assert!(colour.image == texture.image, "{backend:?} {method:?}: the image changed");
+            assert_eq!(colour.stats.rays, texture.stats.rays, "{backend:?} {method:?}");
+        }
+        assert_no_validation_messages(&r);
+    }
+}
+
+/// On the stripes at τ = 0.2 the colour metric leaves aliased level-0 samples alone wherever
+/// their neighbours happen to agree; the texture metric refines them: more finest samples traced
+/// and a lower FLIP. Across τ its error does not fall as τ rises, beyond 1 % (an interpolated
+/// sample can land nearer the reference's box average than the traced point it replaces; the
+/// image is deterministic, so this is not noise).
+#[test]
+fn texture_detail_refines_what_colour_interpolates() {
+    let mut r = renderer(BackendChoice::Bvh, stripes_as_at(96, 256));
+    let base = small_settings(96, 96);
+    let dir = std::env::temp_dir().join(format!("trisample-texture-{}", std::process::id()));
+    let (reference, _) = reference_image(&mut r, &base, 8, &dir).unwrap();
+    for method in [Method::Quad, Method::Tri] {
+        let mut run = |metric, tau| {
+            let f = r.render(&settings(96, method, metric, Lattice::Nested, tau)).unwrap();
+            (compare(&f.image, &reference).unwrap().flip_mean, f.stats.levels[2].traced, f)
+        };
+        let (colour, colour_traced, _) = run(Metric::Colour, 0.2);
+        let (texture, texture_traced, frame) = run(Metric::Texture, 0.2);
+        save_for_inspection(&frame.image, &format!("texture-metric-stripes-{method:?}"));
+        eprintln!(
+            "{method:?} τ 0.2: FLIP {colour:.4} → {texture:.4}, finest traced {colour_traced} → {texture_traced}"
+        );
+        assert!(texture_traced > colour_traced, "{method:?}: the texture metric traced no more");
+        assert!(texture < colour, "{method:?}: FLIP {texture} with texture detail, {colour} without");
+        let mut last = 0.0f64;
+        for tau in [0.0f32, 0.02, 0.05, 0.1, 0.2, 0.5, f32::INFINITY] {
+            let (err, _, _) = run(Metric::Texture, tau);
+            assert!(err >= last * 0.99, "{method:?}: FLIP fell from {last} to {err} as τ rose to {tau}");
+            last = err;
+        }
+    }
+    let _ = std::fs::remove_dir_all(dir);
+    assert_no_validation_messages(&r);
+}
