@@ -504,8 +504,9 @@ struct PrimaryInfo {
 // The texture metric (level_trace.comp sets it before `radiance`): the cone angle of a second
 // footprint at which the first hit's base-colour texture is also taken, 0 for none; `radiance`
 // leaves in g_detail_delta what the first hit's diffuse radiance would gain with it. Diffuse
-// only: the base colour scales it linearly, so the change is exact there; emission, normal and
-// metal-roughness maps are not measured.
+// only: the base colour scales it linearly, so the change is exact there. Not measured: the tint
+// base colour gives a metal's reflection (a fully metallic hit has no diffuse term), emission,
+// normal and metal-roughness maps.
 float g_detail_spread = 0.0;
 vec3 g_detail_delta = vec3(0.0);
 
@@ -595,6 +596,12 @@ vec3 radiance(vec3 origin, vec3 dir, float spread, out PrimaryInfo primary) {
             if (s.emit_cos > 0.0) L += cur.weight * in_.emission;
             float kd = (1.0 - in_.reflectance) * (1.0 - m.transparency);
             bool diffuse = kd > 0.0 && dot(in_.base, in_.base) > 0.0;
+            // The texture metric's base colour at the second footprint. A black texel at one
+            // footprint may be grey at the other, so the diffuse term is then lit too (it adds
+            // exactly 0 to L: only its shadow rays are extra).
+            bool detail = first && g_detail_spread > 0.0 && kd > 0.0;
+            vec3 other = detail ? base_at_footprint(m, h, cur.d, g_detail_spread * h.t * length(cur.d), in_.base) : in_.base;
+            diffuse = diffuse || (detail && dot(other, other) > 0.0);
             Specular sp;
             sp.spec = vec3(0.0);
             sp.trans = vec3(0.0);
@@ -606,11 +613,7 @@ vec3 radiance(vec3 origin, vec3 dir, float spread, out PrimaryInfo primary) {
                 if (diffuse) {
                     vec3 ambient = in_.occlusion * (dl.sky + ground_light(s.ns));
                     L += cur.weight * kd * (in_.base / PI) * (dl.diffuse + ambient);
-                    if (first && g_detail_spread > 0.0) {
-                        float width = g_detail_spread * h.t * length(cur.d);
-                        vec3 other = base_at_footprint(m, h, cur.d, width, in_.base);
-                        g_detail_delta = kd * ((other - in_.base) / PI) * (dl.diffuse + ambient);
-                    }
+                    if (detail) g_detail_delta = kd * ((other - in_.base) / PI) * (dl.diffuse + ambient);
                 }
                 if (glossy) L += cur.weight * sp.spec * in_.roughness * (dl.glossy + in_.occlusion * dl.sky_glossy);
             }

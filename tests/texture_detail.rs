@@ -98,6 +98,33 @@ fn gpu_texture_decisions_match_the_host_twin() {
     }
 }
 
+/// Black and white stripes: a sample on a black texel has no diffuse term at its own footprint
+/// (its radiance is exactly 0), but the coarse footprint's grey has one, so it carries detail
+/// too, unless both footprints resolve the stripe (near the bottom of the plane). Were black
+/// texels skipped, none of them would.
+#[test]
+fn black_texels_carry_detail() {
+    let mut scene = stripes_as_at(64, 512);
+    for texture in &mut scene.textures {
+        for texel in texture.rgba8.chunks_exact_mut(4) {
+            let v = if texel[0] < 128 { 0 } else { 255 };
+            texel[..3].fill(v);
+        }
+    }
+    let mut r = renderer(BackendChoice::Bvh, scene);
+    for method in [Method::Quad, Method::Tri] {
+        let (_, cap) = r.render_captured(&settings(64, method, Metric::Texture, Lattice::Nested, 0.1)).unwrap();
+        let lc = &cap.levels[0];
+        let black: Vec<f32> =
+            lc.color.iter().zip(&lc.detail).filter(|(c, _)| c[..3] == [0.0; 3]).map(|(_, &d)| d).collect();
+        let detailed = black.iter().filter(|&&d| d > 0.0).count();
+        eprintln!("{method:?}: {detailed} of {} black level-0 samples carry detail", black.len());
+        assert!(black.len() >= 20, "{method:?}: only {} samples on black texels", black.len());
+        assert!(detailed * 2 > black.len(), "{method:?}: {detailed} of {} black samples carry detail", black.len());
+    }
+    assert_no_validation_messages(&r);
+}
+
 /// The Cornell box has no textures: its samples have no detail, so the texture metric decides
 /// exactly as the colour metric does.
 #[test]

@@ -148,7 +148,7 @@ impl FrameRecord {
             rule: p.rule,
             lattice: p.lattice,
             finest: Some(p.finest()),
-            metric: p.metric,
+            metric: s.sampling.metric(),
             temporal: p.temporal,
             hysteresis: p.hysteresis,
             coverage: p.coverage(),

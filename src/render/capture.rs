@@ -178,13 +178,15 @@ impl Renderer {
 
     /// Runs the decision pass alone on a given coarse level (`colors` as level images store
     /// them: they are packed as a level on the way, so compare against `sampling::pack::quantize` of
-    /// them; `geo` its packed first hits, needed unless the metric is colour): returns (contrast,
-    /// flagged) per sample.
+    /// them; `geo` its packed first hits, needed for geometry and both; texture, whose detail only
+    /// the trace pass writes, is refused): returns (contrast, flagged) per sample.
     pub fn gpu_decide(&self, input: &DecideInput, threshold: f32) -> Result<Vec<(f32, bool)>> {
         let DecideInput { tri, width, height, colors, geo, metric } = *input;
         let n = u64::from(width) * u64::from(height);
         ensure!(colors.len() as u64 == n, "{} colours for a {width}x{height} texture", colors.len());
         ensure!(geo.is_some() || !metric.uses_geometry(), "metric {} without hits", metric.name());
+        // Texture detail comes from the trace pass; colours given here carry none.
+        ensure!(!metric.uses_texture_detail(), "metric {}: the decision check takes no texture detail", metric.name());
         let gpu = &self.gpu;
         let image = |name: &str, format: Format| {
             let usage = ImageUsage::STORAGE | ImageUsage::TRANSFER_DST;

@@ -143,18 +143,21 @@ fn level_push(f: &FrameContext, level: usize, mode: u32, rows: Rows) -> TracePus
         // Nested samples may be reused at the finest level: its footprint for textures.
         p.cone_spacing = plan.finest().footprint();
     }
-    p.cone_spacing = f.settings.sampling.footprint.unwrap_or(p.cone_spacing);
+    let footprint = f.settings.sampling.footprint;
+    p.cone_spacing = footprint.unwrap_or(p.cone_spacing);
     if f.settings.sampling.metric().uses_texture_detail() && level < finest {
-        p.detail_spacing = detail_spacing(&plan.levels[level], plan.finest(), p.cone_spacing);
+        let finest_footprint = footprint.unwrap_or(plan.finest().footprint());
+        p.detail_spacing = detail_spacing(&plan.levels[level], finest_footprint, p.cone_spacing);
     }
     p
 }
 
 /// The texture metric's second footprint for a decided level's samples: the level's spacing
-/// where they take a finer footprint (nested: the finest level's), the finest level's where they
-/// take their own (centred); 0 where the two coincide.
-fn detail_spacing(level: &Level, finest: &Level, own: f32) -> f32 {
-    let other = if own < level.spacing { level.spacing } else { finest.footprint() };
+/// where they take a finer footprint (nested: the finest level's), the finest level's footprint
+/// where they take their own (centred); 0 where the two coincide (a footprint set for every
+/// level at least the level's spacing: no level resolves finer detail).
+fn detail_spacing(level: &Level, finest_footprint: f32, own: f32) -> f32 {
+    let other = if own < level.spacing { level.spacing } else { finest_footprint };
     if other == own {
         0.0
     } else {
