@@ -152,7 +152,10 @@ fn check_against_host(frame: &Frame, cap: &Capture, s: &RenderSettings, what: &s
     for l in 1..cap.levels.len() {
         let (coarse, fine) = (&cap.levels[l - 1], &cap.levels[l]);
         let gpu_decision = coarse.decision.as_ref().expect("decided level");
-        let host_decision = decide::decide(&coarse.level, &coarse.color, sampling.threshold);
+        // The frame's own metric (the default's texture detail is the stored one, 0 where untextured).
+        let (geo, detail) = (coarse.geo.as_deref(), Some(coarse.detail.as_slice()));
+        let host_decision =
+            decide::decide_detailed(&coarse.level, &coarse.color, geo, detail, sampling.metric, sampling.threshold);
         for (k, (g, h)) in gpu_decision.iter().zip(&host_decision).enumerate() {
             assert!(g.0.is_finite(), "{what} level {}: contrast {} of sample {k}", l - 1, g.0);
             assert!((g.0 - h.0).abs() <= 1e-5, "{what} level {}: contrast of {k}: gpu {} host {}", l - 1, g.0, h.0);

@@ -437,8 +437,8 @@ fn bench_path_writes_every_file_and_field() {
     let files: Vec<&str> = v["files"].as_array().unwrap().iter().map(|f| f.as_str().unwrap()).collect();
     assert!(
         files.contains(&"gif/reference.gif")
-            && files.contains(&"gif/tri-cover-support-l3-t0.05-flip.gif")
-            && files.contains(&"gif/quad-rgss-cover-support-l3-t0.05.gif"),
+            && files.contains(&"gif/tri-texture-cover-support-l3-t0.05-flip.gif")
+            && files.contains(&"gif/quad-rgss-texture-cover-support-l3-t0.05.gif"),
         "{files:?}"
     );
     for f in files {

@@ -45,8 +45,9 @@ pub struct BenchArgs {
     /// lattice otherwise.
     #[arg(long, value_parser = named(&Finest::ALL, Finest::name), value_delimiter = ',')]
     pub finests: Vec<Finest>,
-    /// Decision metrics to sweep, comma-separated: colour, geometry, both.
-    #[arg(long, value_parser = named(&Metric::ALL, Metric::name), value_delimiter = ',', default_value = "colour")]
+    /// Decision metrics to sweep, comma-separated: colour, geometry, both, texture (the CLI's
+    /// default).
+    #[arg(long, value_parser = named(&Metric::ALL, Metric::name), value_delimiter = ',', default_value = "texture")]
     pub metrics: Vec<Metric>,
     /// Coverage modes to sweep (quad and tri), comma-separated: off, thin (the CLI's default).
     #[arg(long, value_parser = named(&Coverage::ALL, Coverage::name), value_delimiter = ',', default_value = "thin")]

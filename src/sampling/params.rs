@@ -83,7 +83,7 @@ pub struct SamplingParams {
     #[arg(long, value_parser = named(&Finest::ALL, Finest::name))]
     pub finest: Option<Finest>,
     /// quad, tri: what decides refinement — colour contrast, geometric edges (object, normal,
-    /// depth), or both.
+    /// depth), both, or colour contrast with texture detail (texture: the measured best).
     #[arg(long, value_parser = named(&Metric::ALL, Metric::name), default_value = A.metric.name())]
     pub metric: Metric,
     /// quad, tri: coverage for thin features — off, or thin (after each decision, every projected
@@ -157,9 +157,9 @@ impl SamplingParams {
     }
 
     /// The paper's plain adaptive configuration whatever the CLI's defaults: the lattice finest
-    /// level and no coverage (what frame-cost.md's perf figures measure).
+    /// level, colour contrast and no coverage (what frame-cost.md's perf figures measure).
     pub fn plain(self) -> SamplingParams {
-        SamplingParams { finest: Some(Finest::Lattice), coverage: Some(Coverage::Off), ..self }
+        SamplingParams { finest: Some(Finest::Lattice), metric: Metric::Colour, coverage: Some(Coverage::Off), ..self }
     }
 
     /// Coverage for thin features: the mode given, else thin for quad and tri and off otherwise.

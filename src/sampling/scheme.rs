@@ -58,7 +58,11 @@ impl Adaptive {
         rule: Rule::Support,
         lattice: Lattice::Nested,
         finest: Finest::Rgss,
-        metric: Metric::Colour,
+        // Texture detail: the same decisions as colour contrast where nothing is textured (the
+        // suite's other four scenes, bit for bit), on the stripes 47 % of rgss's rays at its
+        // quality where colour needed 58 %, on DamagedHelmet the same rays (+0.1 %) and error, at
+        // no measurable cost a frame (docs/performance/quality.md, "Texture detail").
+        metric: Metric::Texture,
         coverage: Coverage::Thin,
     };
 
