@@ -14,7 +14,7 @@ use trisample::oracles::{
 use trisample::render::{DecideInput, RenderSettings};
 use trisample::sampling::geometry::{PackedGeo, MISS};
 use trisample::sampling::lattice::support;
-use trisample::sampling::{plan_levels, Coverage, Lattice, Method, Metric, Rule, SamplingParams};
+use trisample::sampling::{plan_levels, Lattice, Method, Metric, Rule};
 use trisample::scene::{cornell_box, Camera, Instance, Material, Mesh, Scene};
 
 /// A unit normal packed as the trace pass packs it (octahedral, snorm8) with inverse distance w.
@@ -121,20 +121,8 @@ fn settings(method: Method, metric: Metric, lattice: Lattice, threshold: f32) ->
         width: 48,
         height: 40,
         light_samples: 0,
-        sampling: SamplingParams {
-            method,
-            ss: 2,
-            levels: 3,
-            threshold,
-            rule: Rule::Support,
-            lattice,
-            metric,
-            // Coverage off: the fates checked here follow the decision alone.
-            coverage: Some(Coverage::Off),
-            ..SamplingParams::default()
-        }
-        .settings()
-        .unwrap(),
+        // Coverage off: the fates checked here follow the decision alone.
+        sampling: decided_sampling(method, metric, lattice, threshold),
         ..RenderSettings::default()
     }
 }

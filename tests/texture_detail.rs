@@ -12,7 +12,7 @@ use trisample::layout::STATE_TRACED;
 use trisample::metrics::compare;
 use trisample::oracles::decide;
 use trisample::render::{BackendChoice, Capture, RenderSettings};
-use trisample::sampling::{Coverage, Lattice, Method, Metric, Rule, SamplingParams};
+use trisample::sampling::{Lattice, Method, Metric};
 use trisample::scene::suite::stripes_scene;
 use trisample::scene::{cornell_box, Scene};
 
@@ -31,22 +31,8 @@ fn stripes_as_at(size: u32, like: u32) -> Scene {
 }
 
 fn settings(size: u32, method: Method, metric: Metric, lattice: Lattice, threshold: f32) -> RenderSettings {
-    let s = small_settings(size, size);
-    let sampling = SamplingParams {
-        method,
-        ss: 2,
-        levels: 3,
-        threshold,
-        rule: Rule::Support,
-        lattice,
-        metric,
-        // Coverage off: the flags checked here are the decision's alone.
-        coverage: Some(Coverage::Off),
-        ..SamplingParams::from(&s.sampling)
-    }
-    .settings()
-    .unwrap();
-    RenderSettings { sampling, ..s }
+    // Coverage off: the flags checked here are the decision's alone.
+    RenderSettings { sampling: decided_sampling(method, metric, lattice, threshold), ..small_settings(size, size) }
 }
 
 /// Each level's share of samples with a texture detail above 0.

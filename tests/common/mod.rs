@@ -48,6 +48,30 @@ pub fn small_settings(width: u32, height: u32) -> RenderSettings {
     RenderSettings { width, height, ..RenderSettings::default() }
 }
 
+/// quad or tri at S = 2, L = 3, the support rule, with `metric`, `lattice` and τ, and coverage
+/// off: the flags follow the decision alone.
+pub fn decided_sampling(
+    method: trisample::sampling::Method,
+    metric: trisample::sampling::Metric,
+    lattice: trisample::sampling::Lattice,
+    threshold: f32,
+) -> trisample::sampling::SamplingSettings {
+    use trisample::sampling::{Coverage, Rule, SamplingParams};
+    SamplingParams {
+        method,
+        ss: 2,
+        levels: 3,
+        threshold,
+        rule: Rule::Support,
+        lattice,
+        metric,
+        coverage: Some(Coverage::Off),
+        ..SamplingParams::default()
+    }
+    .settings()
+    .unwrap()
+}
+
 pub fn render_cornell(backend: BackendChoice, settings: &RenderSettings) -> Frame {
     let mut r = renderer(backend, cornell_box());
     let frame = r.render(settings).expect("render");
