@@ -1087,3 +1087,42 @@ fn lights_and_background_choices() {
     assert!("1,2".parse::<BackgroundChoice>().unwrap_err().contains("three finite non-negative numbers"));
     assert!("purple".parse::<BackgroundChoice>().is_err());
 }
+
+/// A file whose only light is an emitter inside a closed, opaque shell (a sky lantern's candle)
+/// is black outside under its own lights: `render` says so and names what lights it, in the
+/// warnings on stderr and in the JSON; with the rig added the warning goes.
+#[test]
+fn a_frame_black_under_the_files_own_lights_is_flagged() {
+    let dir = tmp_dir("cli_dark");
+    let mut candle = uv_sphere("candle", 8, 12, 1);
+    candle.positions.iter_mut().for_each(|p| *p *= 0.2);
+    let scene = Scene {
+        name: "lantern".into(),
+        meshes: vec![uv_sphere("shell", 16, 24, 0), candle],
+        instances: (0..2).map(|mesh| Instance { mesh, transform: glam::Mat4::IDENTITY }).collect(),
+        materials: vec![Material::diffuse("shell", Vec3::splat(0.8)), emitter(20.0)],
+        camera: Camera { eye: Vec3::new(0.0, 0.0, 4.0), target: Vec3::ZERO, up: Vec3::Y, fov_y_deg: 40.0 },
+        background: Vec3::ZERO,
+        punctual_lights: Vec::new(),
+        textures: Vec::new(),
+        sky: None,
+    };
+    let path = dir.join("lantern.gltf");
+    write_gltf_with(&scene, &path, BufferMode::Embedded).unwrap();
+    let out = dir.join("out.png");
+    let run = |lights: &str| {
+        let args = ["render", "--scene", path.to_str().unwrap(), "--lights", lights, "--json", "--width", "32"];
+        let o = trisample(&[&args[..], &["--height", "24", "--out", out.to_str().unwrap()]].concat());
+        let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert!(o.status.success(), "{stderr}");
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        (stderr, v["lighting"]["warnings"].to_string())
+    };
+    let (stderr, json) = run("auto");
+    for text in [&stderr, &json] {
+        assert!(text.contains("of the frame is black under the file's own lights"), "{text}");
+        assert!(text.contains("--lights both adds the default rig"), "{text}");
+    }
+    let (stderr, json) = run("both");
+    assert!(!stderr.contains("is black") && !json.contains("is black"), "{stderr}");
+}

@@ -107,7 +107,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     let mut renderer = Renderer::new(&args.gpu.desc(), args.frame.backend, loaded.scene.clone())?;
     let budget = choose_budget(&mut renderer, &mut settings, args)?;
     // What the file brought and how it was lit and exposed: in the JSON of a frame and of a path.
-    let loaded_json = LoadedJson {
+    let mut loaded_json = LoadedJson {
         ignored: loaded.ignored.clone(),
         lighting: loaded.lighting.clone(),
         exposure: ExposureRecord {
@@ -130,6 +130,10 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         None => renderer.render(&settings)?,
     };
     crate::image_io::save_frame(&frame.image, &frame.hdr, &args.out)?;
+    if let Some(w) = super::scene::dark_frame_warning(&frame.image, &loaded.lighting, &loaded.scene.name) {
+        eprintln!("warning: {w}");
+        loaded_json.lighting.warnings.push(w);
+    }
     let validation = renderer.gpu().validation().count();
     if args.gpu.json {
         let record = FrameRecord { budget, ..FrameRecord::of(&renderer, &settings, &frame, validation) }

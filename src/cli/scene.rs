@@ -1,9 +1,10 @@
 //! Scene choice on the command line: the built-in Cornell box, or a glTF file with a camera by
 //! index or given by eye, target and field of view; which lights and background it gets.
 
+use crate::image_io::Rgba8Image;
 use crate::scene::{
-    apply_lighting, auto_exposure, cornell_box, describe_file, load_scene_with, BackgroundChoice, LightsChoice,
-    LoadOptions, Loaded, Scene, ShadingFeatures,
+    apply_lighting, auto_exposure, cornell_box, describe_file, load_scene_with, BackgroundChoice, Lighting,
+    LightsChoice, LoadOptions, Loaded, Scene, ShadingFeatures,
 };
 use anyhow::{bail, Result};
 use clap::Args;
@@ -127,6 +128,25 @@ pub fn choose_exposure(given: Option<f32>, scene: &Scene) -> f32 {
         );
     }
     exposure.exposure
+}
+
+/// A display value at or under which a pixel counts as black: 2 % of white, about where sRGB's
+/// tone curve leaves what a monitor shows as black.
+const BLACK_LEVEL: u8 = 5;
+
+/// A warning when nearly the whole frame (99 % of its pixels) is black under the file's own
+/// lights alone: they light little of what the camera sees, as when the only emitter sits inside
+/// a closed, opaque shell (the meter, which ignores occlusion, then still finds light).
+pub fn dark_frame_warning(image: &Rgba8Image, lighting: &Lighting, name: &str) -> Option<String> {
+    let black = image.pixels.iter().filter(|p| p[..3].iter().all(|&c| c <= BLACK_LEVEL)).count();
+    let share = black as f64 / image.pixels.len().max(1) as f64;
+    (lighting.lights == "scene" && share >= 0.99).then(|| {
+        format!(
+            "'{name}': {:.1} % of the frame is black under the file's own lights (an emitter enclosed by \
+             opaque geometry, or lights far from what the camera sees); --lights both adds the default rig",
+            100.0 * share
+        )
+    })
 }
 
 /// Prints the lighting warnings and what the file used that was ignored or approximated, on
