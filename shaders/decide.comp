@@ -59,13 +59,15 @@ shared vec3 s_feature[TILE * TILE];
 shared uvec2 s_geo[TILE * TILE];
 
 void main() {
+    // Geometry-aware metrics read the level's first hits.
+    bool geometry = pc.metric == METRIC_GEOMETRY || pc.metric == METRIC_BOTH;
     ivec2 origin = ivec2(gl_WorkGroupID.xy) * 8 - 1;
     for (uint k = gl_LocalInvocationIndex; k < uint(TILE * TILE); k += 64u) {
         ivec2 c = origin + ivec2(int(k) % TILE, int(k) / TILE);
         uvec2 packed = inside_level(c, pc.dims) ? imageLoad(coarse_color, c).rg : uvec2(0u);
         // Level colours are exposure-scaled already: the feature is their display colour.
         s_feature[k] = display_rgb(unpack_level(packed), 1.0);
-        if (pc.metric == METRIC_GEOMETRY || pc.metric == METRIC_BOTH) s_geo[k] = inside_level(c, pc.dims) ? imageLoad(coarse_geo, c).rg : uvec2(GEO_MISS, 0u);
+        if (geometry) s_geo[k] = inside_level(c, pc.dims) ? imageLoad(coarse_geo, c).rg : uvec2(GEO_MISS, 0u);
     }
     barrier();
     ivec2 c = ivec2(gl_GlobalInvocationID.xy);
@@ -88,7 +90,7 @@ void main() {
         vec3 d = abs(fc - 0.5 * (s_feature[ta] + s_feature[tb]));
         sum += d.x + d.y + d.z;
         pairs++;
-        if (pc.metric == METRIC_GEOMETRY || pc.metric == METRIC_BOTH) edge = edge || geometric_edge(s_geo[tc], s_geo[ta], s_geo[tb]);
+        if (geometry) edge = edge || geometric_edge(s_geo[tc], s_geo[ta], s_geo[tb]);
     }
     // Geometry: a geometric edge has contrast 1 (flagged for every τ <= 1; τ = inf flags
     // nothing), else 0; both: the larger of it and the colour contrast.

@@ -595,13 +595,12 @@ vec3 radiance(vec3 origin, vec3 dir, float spread, out PrimaryInfo primary) {
             }
             if (s.emit_cos > 0.0) L += cur.weight * in_.emission;
             float kd = (1.0 - in_.reflectance) * (1.0 - m.transparency);
-            bool diffuse = kd > 0.0 && dot(in_.base, in_.base) > 0.0;
             // The texture metric's base colour at the second footprint. A black texel at one
             // footprint may be grey at the other, so the diffuse term is then lit too (it adds
             // exactly 0 to L: only its shadow rays are extra).
             bool detail = first && g_detail_spread > 0.0 && kd > 0.0;
             vec3 other = detail ? base_at_footprint(m, h, cur.d, g_detail_spread * h.t * length(cur.d), in_.base) : in_.base;
-            diffuse = diffuse || (detail && dot(other, other) > 0.0);
+            bool diffuse = kd > 0.0 && (dot(in_.base, in_.base) > 0.0 || dot(other, other) > 0.0);
             Specular sp;
             sp.spec = vec3(0.0);
             sp.trans = vec3(0.0);
