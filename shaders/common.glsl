@@ -170,7 +170,8 @@ struct TracePush {
     uint write_geo;      // 1: write each sample's packed first hit (geometry-aware decisions)
     float detail_spacing; // > 0 (the texture metric): the second footprint, in pixels, a sample's
                           // texture detail is measured against (pack.glsl, level_detail)
-    uint pad;            // the struct's size a multiple of its vec2 alignment
+    uint write_prefiltered; // 1: also store each sample's colour at its level's own footprint
+                            // (level_prefiltered: what finer levels interpolate)
 };
 
 #define PATTERN_QUAD 0u
@@ -271,6 +272,8 @@ struct RefinePush {
     uint fine_geo;       // 1: the fine level is decided from too: write its non-traced samples' hits
     uint lazy;           // 1: the finest level of a frame that does not keep what it can recompute:
                          // only traced samples are marked, the resolve computes the others
+    uint fine_prefiltered; // 1: the fine level keeps its prefiltered colours too (fine_prefiltered)
+    uint pad;            // the struct's size a multiple of its vec2 alignment
 };
 
 #define RULE_PARENT  0u

@@ -45,6 +45,10 @@ layout(std430, set = 0, binding = 25) readonly buffer ObjectKeys { uint object_k
 // miss), distance along the normalised ray (-1 on a miss), snorm16 octahedral shading normal,
 // and 1 where its radiance depends on the view (a mirror or refracted ray follows), else 0.
 layout(set = 0, binding = 27, rgba32ui) uniform writeonly uimage2D pixel_hits;
+// Texture detail on the nested lattice (write_prefiltered): each sample's colour with its
+// base-colour texture at the level's own footprint, which finer levels interpolate (docs/
+// ALGORITHM.md, texture detail); level_color keeps the finest footprint's, which they reuse.
+layout(set = 0, binding = 28, rg32ui) uniform writeonly uimage2D level_prefiltered;
 
 // Whether a first hit's radiance follows a mirror or refracted ray (radiance's continue_chain
 // at depth 0): what it shows moves with the view, not with the surface.
@@ -135,6 +139,11 @@ void main() {
             uvec2 packed = pack_level(L * frame.exposure);
             if (pc.detail_spacing > 0.0) packed = with_detail(packed, texture_detail(L));
             imageStore(level_color, ivec2(ij.x, ij.y - pc.store_row0), uvec4(packed, 0u, 0u));
+            if (pc.write_prefiltered != 0u) {
+                // The second footprint is the level's own where it is the coarser of the two.
+                vec3 own = pc.detail_spacing > pc.cone_spacing ? max(L + g_detail_delta, vec3(0.0)) : L;
+                imageStore(level_prefiltered, ivec2(ij), uvec4(pack_level(own * frame.exposure), 0u, 0u));
+            }
         }
         if (pc.write_geo != 0u) {
             uint object = info.triangle == NO_HIT ? GEO_MISS : object_keys[info.triangle];

@@ -31,6 +31,10 @@ layout(set = 0, binding = 7, rg32ui) uniform readonly uimage2D coarse_geo;
 layout(set = 0, binding = 8, rg32ui) uniform writeonly uimage2D fine_geo;
 // The blocks of this level a coarse flag reaches (flags.glsl).
 layout(std430, set = 0, binding = 9) readonly buffer BlockBits { uint block_bits[]; };
+// What interpolation reads: the coarse level's prefiltered colours (texture detail, nested), else
+// coarse_color itself; and, where the fine level keeps them too (pc.fine_prefiltered), its own.
+layout(set = 0, binding = 10, rg32ui) uniform readonly uimage2D coarse_prefiltered;
+layout(set = 0, binding = 11, rg32ui) uniform writeonly uimage2D fine_prefiltered;
 
 #include "support.glsl"
 
@@ -56,14 +60,17 @@ uvec2 interpolated_geo(ivec2 tap[4], vec4 weights, ivec2 parent) {
 }
 
 // What becomes of fine sample p: STATE_*; reused and interpolated samples get their value (and,
-// with fine_geo, their first hit) unless the level is lazy (the resolve computes them). A sample
-// of a block no flag reaches (may_trace false) is not traced, without testing the flags.
-uint fate(ivec2 p, bool may_trace, out uvec2 packed, out uvec2 geo) {
+// with fine_geo, their first hit; with fine_prefiltered, their prefiltered colour) unless the
+// level is lazy (the resolve computes them). A sample of a block no flag reaches (may_trace
+// false) is not traced, without testing the flags.
+uint fate(ivec2 p, bool may_trace, out uvec2 packed, out uvec2 geo, out uvec2 prefiltered) {
     packed = uvec2(0u);
     geo = uvec2(GEO_MISS, 0u);
+    prefiltered = uvec2(0u);
     FineSupport s = fine_support(p, pc.table_base, pc.coarse_dims, pc.tri != 0u, pc.nested != 0u);
     if (s.reused) {
         if (pc.lazy == 0u) packed = colour_only(imageLoad(coarse_color, s.at).rg);
+        if (pc.fine_prefiltered != 0u) prefiltered = imageLoad(coarse_prefiltered, s.at).rg;
         if (pc.fine_geo != 0u) geo = imageLoad(coarse_geo, s.at).rg;
         return STATE_REUSED;
     }
@@ -76,6 +83,7 @@ uint fate(ivec2 p, bool may_trace, out uvec2 packed, out uvec2 geo) {
     if (trace_it) return STATE_TRACED;
     if (pc.lazy != 0u) return STATE_INTERPOLATED;
     packed = interpolate_support(s);
+    prefiltered = packed;
     if (pc.fine_geo != 0u) geo = interpolated_geo(s.tap, s.weights, s.parent);
     return STATE_INTERPOLATED;
 }
@@ -101,12 +109,14 @@ void main() {
     if (in_level) {
         uvec2 packed;
         uvec2 geo;
-        traced = fate(p, may_trace, packed, geo) == STATE_TRACED;
+        uvec2 prefiltered;
+        traced = fate(p, may_trace, packed, geo, prefiltered) == STATE_TRACED;
         if (traced) {
             atomicOr(traced_bits[traced_word(p, pc.fine_dims.x)], traced_bit(p));
         } else {
             if (pc.lazy == 0u) imageStore(fine_color, ivec2(p.x, p.y - int(pc.store_row0)), uvec4(packed, 0u, 0u));
             if (pc.fine_geo != 0u) imageStore(fine_geo, p, uvec4(geo, 0u, 0u));
+            if (pc.fine_prefiltered != 0u) imageStore(fine_prefiltered, p, uvec4(prefiltered, 0u, 0u));
         }
     }
     // Uniform across the workgroup: a block without flags has nothing to list.

@@ -22,6 +22,9 @@ layout(set = 0, binding = 2, r32ui) uniform writeonly uimage2D screen_display;
 layout(set = 0, binding = 3, rg32ui) uniform readonly uimage2D coarse_color;
 layout(std430, set = 0, binding = 4) readonly buffer Traced { uint traced_bits[]; };
 layout(std430, set = 0, binding = 5) readonly buffer SupportTable { SupportClass support_table[]; };
+// What the lazy finest level interpolates: the coarser level's prefiltered colours (texture
+// detail, nested), else coarse_color itself.
+layout(set = 0, binding = 6, rg32ui) uniform readonly uimage2D coarse_prefiltered;
 
 #include "lattice.glsl"
 #include "support.glsl"

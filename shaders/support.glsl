@@ -56,7 +56,7 @@ FineSupport fine_support(ivec2 p, uint table_base, uvec2 coarse_dims, bool tri, 
 uvec2 interpolate_support(FineSupport s) {
     precise vec3 color = vec3(0.0);
     for (int k = 0; k < 4; k++) {
-        if (s.weights[k] > 0.0) color += s.weights[k] * unpack_level(imageLoad(coarse_color, s.tap[k]).rg);
+        if (s.weights[k] > 0.0) color += s.weights[k] * unpack_level(imageLoad(coarse_prefiltered, s.tap[k]).rg);
     }
     return pack_level(color);
 }

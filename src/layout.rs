@@ -221,7 +221,7 @@ pub struct TracePush {
     pub sample_count: u32,
     pub write_geo: u32,
     pub detail_spacing: f32,
-    pub pad: u32,
+    pub write_prefiltered: u32,
 }
 
 /// The indirect dispatch of a level's trace pass and its sample-list length.
@@ -284,6 +284,8 @@ pub struct RefinePush {
     pub table_base: u32,
     pub fine_geo: u32,
     pub lazy: u32,
+    pub fine_prefiltered: u32,
+    pub pad: u32,
 }
 
 /// The support of one class of fine samples (`SupportClass` in common.glsl;

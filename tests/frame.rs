@@ -322,7 +322,9 @@ fn descriptor_bindings_come_from_the_shaders() {
             ("SupportTable", 6),
             ("coarse_geo", 7),
             ("fine_geo", 8),
-            ("BlockBits", 9)
+            ("BlockBits", 9),
+            ("coarse_prefiltered", 10),
+            ("fine_prefiltered", 11)
         ]
     );
     let trace = reflect_bindings(trisample::shaders::level_trace(trisample::shaders::Backend::Bvh)).unwrap();

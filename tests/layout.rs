@@ -166,7 +166,7 @@ fn host_structs_match_glsl() {
             sample_count,
             write_geo,
             detail_spacing,
-            pad
+            write_prefiltered
         ]
     );
     check_layout!(r, "DispatchArgs", DispatchArgs, [x, y, z, count]);
@@ -209,7 +209,9 @@ fn host_structs_match_glsl() {
             max_groups_x,
             table_base,
             fine_geo,
-            lazy
+            lazy,
+            fine_prefiltered,
+            pad
         ]
     );
     check_layout!(

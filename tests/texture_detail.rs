@@ -8,9 +8,9 @@ mod common;
 
 use common::*;
 use trisample::bench::reference::reference_image;
-use trisample::layout::STATE_TRACED;
+use trisample::layout::{STATE_INTERPOLATED, STATE_REUSED, STATE_TRACED};
 use trisample::metrics::compare;
-use trisample::oracles::decide;
+use trisample::oracles::{decide, refine};
 use trisample::render::{BackendChoice, Capture, RenderSettings};
 use trisample::sampling::{Lattice, Method, Metric};
 use trisample::scene::suite::stripes_scene;
@@ -124,6 +124,51 @@ fn texture_changes_nothing_without_textures() {
             assert_eq!(colour.stats.rays, texture.stats.rays, "{backend:?} {method:?}");
         }
         assert_no_validation_messages(&r);
+    }
+}
+
+/// On a textured scene the nested lattice's coarse levels also keep each sample's colour at the
+/// level's own texture footprint, and that is what the finer level interpolates, alias-free; a
+/// reused sample keeps the finest footprint's colour, which it is. On the stripes, against the
+/// host twin bit for bit: every interpolated sample is the twin's interpolation of the coarser
+/// level's prefiltered colours, every reused one the coarser colour; and interpolating the
+/// colours instead would differ somewhere, so the test sees which image was read. Neither the
+/// untextured Cornell box nor the colour metric keeps prefiltered colours.
+#[test]
+fn finer_levels_interpolate_the_coarse_footprint() {
+    let prefiltered_levels = |cap: &Capture| cap.levels.iter().filter(|l| l.prefiltered.is_some()).count();
+    for backend in BACKENDS {
+        let mut r = renderer(backend, stripes_as_at(64, 512));
+        for method in [Method::Quad, Method::Tri] {
+            let what = format!("{backend:?} {method:?}");
+            let (_, cap) = r.render_captured(&settings(64, method, Metric::Texture, Lattice::Nested, 0.1)).unwrap();
+            let n = cap.levels.len();
+            assert_eq!(prefiltered_levels(&cap), n - 1, "{what}: every level but the finest keeps them");
+            let mut differs = 0;
+            for l in 1..n {
+                let (coarse, fine) = (&cap.levels[l - 1], &cap.levels[l]);
+                let pre = coarse.prefiltered.as_ref().unwrap();
+                let from_pre = refine::interpolate(&fine.level, &coarse.level, pre, Lattice::Nested);
+                let from_colour = refine::interpolate(&fine.level, &coarse.level, &coarse.color, Lattice::Nested);
+                for (k, &state) in fine.state.iter().enumerate() {
+                    if state == STATE_INTERPOLATED {
+                        assert_eq!(fine.color[k], from_pre[k], "{what} level {l} sample {k}");
+                        differs += usize::from(from_colour[k] != from_pre[k]);
+                    } else if state == STATE_REUSED {
+                        assert_eq!(fine.color[k], from_colour[k], "{what} level {l} sample {k}: reused");
+                    }
+                }
+            }
+            eprintln!("{what}: {differs} interpolated samples differ from the colours' interpolation");
+            assert!(differs > 100, "{what}: only {differs} samples tell the two images apart");
+            let (_, colour) = r.render_captured(&settings(64, method, Metric::Colour, Lattice::Nested, 0.1)).unwrap();
+            assert_eq!(prefiltered_levels(&colour), 0, "{what}: the colour metric");
+        }
+        assert_no_validation_messages(&r);
+        let mut cornell = renderer(backend, cornell_box());
+        let (_, cap) =
+            cornell.render_captured(&settings(48, Method::Quad, Metric::Texture, Lattice::Nested, 0.1)).unwrap();
+        assert_eq!(prefiltered_levels(&cap), 0, "{backend:?}: the untextured Cornell box");
     }
 }
 

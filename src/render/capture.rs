@@ -36,6 +36,10 @@ pub struct LevelCapture {
     /// Geometry-aware decisions: every sample's packed first hit (`sampling::geometry`), for the
     /// levels a finer one is decided from.
     pub geo: Option<Vec<PackedGeo>>,
+    /// Texture detail, nested, on a textured scene: every sample's colour at the level's own
+    /// texture footprint (what the finer level interpolates), as `color` is stored, for the
+    /// levels a finer one is refined from.
+    pub prefiltered: Option<Vec<[f32; 4]>>,
     /// The levels a finer one is decided from: the words of the finer level's block map, the 8×8
     /// blocks this level's flags reach (`sampling::bits::block_set`).
     pub block_map: Option<Vec<u32>>,
@@ -73,6 +77,7 @@ struct LevelReadback {
     hits: Option<Buffer>,
     geo: Option<Buffer>,
     block_map: Option<Buffer>,
+    prefiltered: Option<Buffer>,
 }
 
 fn decisions_of(words: &[[u32; 2]]) -> Vec<(f32, bool)> {
@@ -121,6 +126,7 @@ impl Renderer {
                     };
                 let color = image(lt.color.as_ref(), "color", 8, rec)?;
                 let geo = image(lt.geo.as_ref(), "geo", 8, rec)?;
+                let prefiltered = image(lt.prefiltered.as_ref(), "prefiltered", 8, rec)?;
                 let copy =
                     |src: Option<&Buffer>, what: &str, rec: &mut crate::gpu::Recorder| -> Result<Option<Buffer>> {
                         let Some(src) = src else { return Ok(None) };
@@ -133,7 +139,7 @@ impl Renderer {
                 let flags = copy(lt.flags.as_ref(), "flags", rec)?;
                 let hits = copy(lt.hits.as_ref(), "hits", rec)?;
                 let block_map = copy(lt.block_bits.as_ref(), "block_map", rec)?;
-                copies.push(LevelReadback { color, traced, decisions, flags, hits, geo, block_map });
+                copies.push(LevelReadback { color, traced, decisions, flags, hits, geo, block_map, prefiltered });
             }
             rec.barrier_to_host();
             Ok(())
@@ -171,7 +177,22 @@ impl Renderer {
                 None => None,
             };
             let block_map = rb.block_map.as_ref().map(|b| b.read::<u32>()).transpose()?;
-            levels.push(LevelCapture { level: *level, color, detail, hit, state, decision, flags, geo, block_map });
+            let prefiltered = match &rb.prefiltered {
+                Some(b) => Some(b.read::<[u32; 2]>()?[..n].iter().map(|&v| unpack_rgba(v)).collect()),
+                None => None,
+            };
+            levels.push(LevelCapture {
+                level: *level,
+                color,
+                detail,
+                hit,
+                state,
+                decision,
+                flags,
+                geo,
+                block_map,
+                prefiltered,
+            });
         }
         Ok(Capture { levels })
     }

@@ -426,6 +426,8 @@ impl Renderer {
     /// Makes the targets of this frame's shape.
     fn prepare_targets(&mut self, settings: &RenderSettings, capture: bool) -> Result<()> {
         let mut plan = plan_frame(settings.width, settings.height, &settings.sampling)?;
+        // Without a base-colour texture a sample's colour is the same at every footprint.
+        plan.prefiltered &= self.features.textures;
         if settings.view == View::Traced {
             plan.show_traced()?;
         }

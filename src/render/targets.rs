@@ -42,6 +42,9 @@ pub(crate) struct LevelTargets {
     /// Geometry-aware decisions: every sample's packed first hit (levels a finer one is decided
     /// from).
     pub geo: Option<Image>,
+    /// Texture detail, nested: every sample's colour at the level's own texture footprint, which
+    /// the finer level interpolates (levels a finer one is refined from).
+    pub prefiltered: Option<Image>,
 }
 
 pub(crate) struct Targets {
@@ -213,6 +216,7 @@ impl Targets {
         let mut bytes = image(&self.radiance) + image(&self.display);
         for lt in &self.levels {
             bytes += lt.color.as_ref().map_or(0, image) + lt.geo.as_ref().map_or(0, image);
+            bytes += lt.prefiltered.as_ref().map_or(0, image);
             bytes += lt.traced.as_ref().map_or(0, |b| b.size) + lt.flags.as_ref().map_or(0, |b| b.size);
             bytes += lt.flags_before.as_ref().map_or(0, |b| b.size) + lt.block_bits.as_ref().map_or(0, |b| b.size);
         }
@@ -251,9 +255,13 @@ impl Targets {
             .then(|| storage_buffer(gpu, &format!("level{l}.decisions"), samples * 8))
             .transpose()?;
         let hits = capture.then(|| storage_buffer(gpu, &format!("level{l}.hits"), samples * 16)).transpose()?;
-        let geo = (self.plan.geometry && !finest)
-            .then(|| storage_image(gpu, &format!("level{l}.geo"), level.width, level.height, Format::Rg32Uint))
-            .transpose()?;
-        Ok(LevelTargets { color, traced, flags, block_bits, flags_before, decisions, hits, geo })
+        let coarse_image = |on: bool, what: &str| {
+            (on && !finest)
+                .then(|| storage_image(gpu, &format!("level{l}.{what}"), level.width, level.height, Format::Rg32Uint))
+                .transpose()
+        };
+        let geo = coarse_image(self.plan.geometry, "geo")?;
+        let prefiltered = coarse_image(self.plan.prefiltered, "prefiltered")?;
+        Ok(LevelTargets { color, traced, flags, block_bits, flags_before, decisions, hits, geo, prefiltered })
     }
 }

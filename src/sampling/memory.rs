@@ -12,6 +12,8 @@
 //!   16-byte dispatch arguments;
 //! - geometry-aware decisions (`--metric geometry|both`): each level a finer one is decided from
 //!   (l < L − 1) keeps its first hits, w_l·h_l·8 (object key, packed normal and inverse depth);
+//! - prefiltered interpolation (texture detail on the nested lattice, a textured scene): each
+//!   level a finer one is refined from keeps its colours at its own footprint, w_l·h_l·8;
 //! - temporal reuse (`--temporal`): W·H·68 — this frame's and the previous frame's pixel hits
 //!   (16 bytes each), history before and after the blend (RGBA32F each) and the frames of
 //!   history each pixel keeps (4 bytes, read by the decisions);
@@ -59,6 +61,9 @@ pub fn level_bytes(plan: &FramePlan, width: u32, height: u32) -> u64 {
     bytes += plan.remembered_levels().map(|l| bit_bytes(&plan.levels[l])).sum::<u64>();
     if plan.geometry {
         bytes += plan.levels[..n - 1].iter().map(|l| samples(l.width, l.height) * 8).sum::<u64>();
+    }
+    if plan.prefiltered {
+        bytes += plan.levels[..n - 1].iter().map(|l| samples(l.width, l.height) * COLOR_BYTES).sum::<u64>();
     }
     if list_entries(plan) > 0 {
         bytes += buffer_bytes(4 * list_entries(plan)) + args_bytes(plan);

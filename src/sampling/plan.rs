@@ -104,6 +104,10 @@ pub struct FramePlan {
     pub post: Post,
     /// Geometry-aware decisions: the levels a finer one is decided from keep their first hits.
     pub geometry: bool,
+    /// Texture detail on the nested lattice: the levels a finer one is interpolated from also keep
+    /// each sample's colour with its texture at the level's own footprint, which the finer level
+    /// interpolates (the finest footprint's colour is what it reuses).
+    pub prefiltered: bool,
     /// Reuse across frames: the frame ends with `PixelHits` and `Temporal`.
     pub temporal: bool,
     /// The screen, in pixels.
@@ -245,6 +249,7 @@ fn baseline_plan(width: u32, height: u32, s: &SamplingSettings) -> Result<FrameP
         strip_rows: 0,
         post,
         geometry: false,
+        prefiltered: false,
         temporal: false,
         screen: [width, height],
     })
@@ -286,6 +291,7 @@ pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<Frame
             strip_rows: 0,
             post: Post::None,
             geometry: false,
+            prefiltered: false,
             temporal: false,
             screen: [width, height],
         };
@@ -297,6 +303,7 @@ pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<Frame
     let strip = strip_rows(&finest, ss, budget);
     push_finest_strips(&mut steps, &finest, n, ss, strip);
     let geometry = n > 1 && s.metric().uses_geometry();
+    let prefiltered = n > 1 && s.metric().uses_texture_detail() && s.lattice() == Lattice::Nested;
     let plan = FramePlan {
         levels,
         steps,
@@ -305,6 +312,7 @@ pub fn plan_frame(width: u32, height: u32, s: &SamplingSettings) -> Result<Frame
         strip_rows: strip,
         post: Post::None,
         geometry,
+        prefiltered,
         temporal: false,
         screen: [width, height],
     };

@@ -3,7 +3,7 @@
 //! by the decision rule. One set for each refined level, binding it and the level above it.
 
 use super::{groups, max_groups_x, not_mine, FrameContext, Groups, PassModule};
-use crate::gpu::{Binding, DescriptorSet, Recorder};
+use crate::gpu::{Binding, DescriptorSet, Image, Recorder};
 use crate::layout::{DispatchArgs, RefinePush, RULE_PARENT, RULE_SUPPORT};
 use crate::render::pass::PassKind;
 use crate::render::pipelines::{PipelineContext, PipelineEntry};
@@ -48,8 +48,20 @@ fn refine_set(sh: &Shared, t: &Targets, coarse: &LevelTargets, fine: &LevelTarge
             ("coarse_geo", Binding::Image(coarse.geo.as_ref().unwrap_or(unused_geo))),
             ("fine_geo", Binding::Image(fine.geo.as_ref().unwrap_or(unused_geo))),
             ("BlockBits", storage(need(coarse.block_bits.as_ref(), l, "coarse level's block map")?)),
+            ("coarse_prefiltered", Binding::Image(prefiltered_or_colour(coarse, l)?)),
+            ("fine_prefiltered", Binding::Image(fine.prefiltered.as_ref().unwrap_or(unused_geo))),
         ],
     )
+}
+
+/// What a finer level interpolates from a coarse one: its colours at its own texture footprint
+/// where it keeps them (texture detail, nested), else its colours.
+pub(super) fn prefiltered_or_colour(coarse: &LevelTargets, l: usize) -> Result<&Image> {
+    coarse
+        .prefiltered
+        .as_ref()
+        .or(coarse.color.as_ref())
+        .with_context(|| format!("level {l}: a refined level without its coarse level's colour"))
 }
 
 fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
@@ -84,6 +96,8 @@ fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
         table_base: (level * SUPPORT_CLASSES) as u32,
         fine_geo: t.levels[level].geo.is_some() as u32,
         lazy: (t.lazy_finest && level == finest) as u32,
+        fine_prefiltered: t.levels[level].prefiltered.is_some() as u32,
+        pad: 0,
     };
     let groups = Groups::Grid(groups(fine.width, rows.count));
     f.dispatch(rec, step, (PassKind::Refine, level), bytemuck::bytes_of(&push), groups)

@@ -29,6 +29,8 @@ fn sets(sh: &Shared, t: &Targets, sets: &mut Sets) -> Result<()> {
     let strip = t.levels[n - 1].color.as_ref().context("the finest level without its strip")?;
     // A lazy finest level's untraced samples come from the coarser level.
     let coarse = (n > 1).then(|| t.levels[n - 2].color.as_ref()).flatten();
+    let coarse_prefiltered =
+        (n > 1).then(|| super::refine::prefiltered_or_colour(&t.levels[n - 2], n - 1)).transpose()?;
     let traced = t.levels[n - 1].traced.as_ref();
     let set = sh.gpu.create_descriptor_set(
         "resolve",
@@ -38,6 +40,7 @@ fn sets(sh: &Shared, t: &Targets, sets: &mut Sets) -> Result<()> {
             ("screen_radiance", Binding::Image(&t.radiance)),
             ("screen_display", Binding::Image(&t.display)),
             ("coarse_color", Binding::Image(coarse.unwrap_or(&unused.image))),
+            ("coarse_prefiltered", Binding::Image(coarse_prefiltered.unwrap_or(&unused.geo))),
             ("Traced", Binding::Storage(traced.unwrap_or(&unused.buffer))),
             ("SupportTable", Binding::Storage(t.support.as_ref().unwrap_or(&unused.buffer))),
         ],

@@ -39,6 +39,7 @@ fn sets(sh: &Shared, t: &Targets, sets: &mut Sets) -> Result<()> {
             ("CounterBlock", Binding::Storage(sh.counters)),
             ("level_color", Binding::Image(lt.color.as_ref().unwrap_or(&unused.image))),
             ("level_geo", Binding::Image(lt.geo.as_ref().unwrap_or(&unused.geo))),
+            ("level_prefiltered", Binding::Image(lt.prefiltered.as_ref().unwrap_or(&unused.geo))),
             ("ObjectKeys", Binding::Storage(sh.object_keys)),
             ("pixel_hits", Binding::Image(t.temporal.as_ref().map_or(&unused.hits, |t| &t.hits_now))),
             ("screen_radiance", Binding::Image(out_radiance)),
@@ -139,6 +140,7 @@ fn level_push(f: &FrameContext, level: usize, mode: u32, rows: Rows) -> TracePus
     let mut p = push(&plan.levels[level], level, mode, rows, store_row0);
     p.record_hits = t.levels[level].hits.is_some() as u32;
     p.write_geo = t.levels[level].geo.is_some() as u32;
+    p.write_prefiltered = t.levels[level].prefiltered.is_some() as u32;
     if f.settings.sampling.lattice() == Lattice::Nested {
         // Nested samples may be reused at the finest level: its footprint for textures.
         p.cone_spacing = plan.finest().footprint();
