@@ -3,7 +3,9 @@
 // reuses on a nested lattice, else the taps and weights it is interpolated from and the parent
 // the refinement rule tests. Shared by refine.comp (which decides and stores) and resolve.comp
 // (which computes the finest level's untraced samples on the fly), so the two cannot differ.
-// The includer declares `coarse_color` (rg32ui image, pack.glsl's level colour) and `support_table` (SupportClass[]).
+// The includer declares `coarse_color` (rg32ui image, pack.glsl's level colour: what a reused
+// sample takes), `coarse_prefiltered` (the same format: what interpolation reads, the coarse
+// level's prefiltered colours or its colours again) and `support_table` (SupportClass[]).
 #ifndef TRISAMPLE_SUPPORT_GLSL
 #define TRISAMPLE_SUPPORT_GLSL
 

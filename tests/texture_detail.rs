@@ -132,7 +132,9 @@ fn texture_changes_nothing_without_textures() {
 /// reused sample keeps the finest footprint's colour, which it is. On the stripes, against the
 /// host twin bit for bit: every interpolated sample is the twin's interpolation of the coarser
 /// level's prefiltered colours, every reused one the coarser colour; and interpolating the
-/// colours instead would differ somewhere, so the test sees which image was read. Neither the
+/// colours instead would differ somewhere, so the test sees which image was read. The
+/// prefiltered images hold what they should: a traced sample's own (its colour where it has no
+/// detail), an intermediate level's interpolated or reused value. Neither the
 /// untextured Cornell box nor the colour metric keeps prefiltered colours.
 #[test]
 fn finer_levels_interpolate_the_coarse_footprint() {
@@ -144,7 +146,7 @@ fn finer_levels_interpolate_the_coarse_footprint() {
             let (_, cap) = r.render_captured(&settings(64, method, Metric::Texture, Lattice::Nested, 0.1)).unwrap();
             let n = cap.levels.len();
             assert_eq!(prefiltered_levels(&cap), n - 1, "{what}: every level but the finest keeps them");
-            let mut differs = 0;
+            let (mut differs, mut traced_apart) = (0, 0);
             for l in 1..n {
                 let (coarse, fine) = (&cap.levels[l - 1], &cap.levels[l]);
                 let pre = coarse.prefiltered.as_ref().unwrap();
@@ -158,9 +160,32 @@ fn finer_levels_interpolate_the_coarse_footprint() {
                         assert_eq!(fine.color[k], from_colour[k], "{what} level {l} sample {k}: reused");
                     }
                 }
+                // What the coarse level's prefiltered image itself holds: a traced sample without
+                // detail its colour (nothing moved between the footprints), an interpolated one
+                // its interpolated colour, a reused one the coarser level's prefiltered colour.
+                for (k, &state) in coarse.state.iter().enumerate() {
+                    let at = format!("{what} level {} sample {k}", l - 1);
+                    if state == STATE_TRACED {
+                        assert!(coarse.detail[k] > 0.0 || pre[k] == coarse.color[k], "{at}: no detail");
+                        traced_apart += usize::from(pre[k] != coarse.color[k]);
+                    } else if state == STATE_INTERPOLATED {
+                        assert_eq!(pre[k], coarse.color[k], "{at}: interpolated");
+                    } else if state == STATE_REUSED {
+                        let coarser = &cap.levels[l - 2];
+                        let theirs = coarser.prefiltered.as_ref().unwrap();
+                        let copied = refine::interpolate(&coarse.level, &coarser.level, theirs, Lattice::Nested);
+                        assert_eq!(pre[k], copied[k], "{at}: reused");
+                    }
+                }
             }
-            eprintln!("{what}: {differs} interpolated samples differ from the colours' interpolation");
+            eprintln!(
+                "{what}: {differs} interpolated samples differ from the colours' interpolation, {traced_apart} traced"
+            );
             assert!(differs > 100, "{what}: only {differs} samples tell the two images apart");
+            assert!(
+                traced_apart > 100,
+                "{what}: only {traced_apart} traced samples have a prefiltered colour of their own"
+            );
             let (_, colour) = r.render_captured(&settings(64, method, Metric::Colour, Lattice::Nested, 0.1)).unwrap();
             assert_eq!(prefiltered_levels(&colour), 0, "{what}: the colour metric");
         }

@@ -426,8 +426,9 @@ impl Renderer {
     /// Makes the targets of this frame's shape.
     fn prepare_targets(&mut self, settings: &RenderSettings, capture: bool) -> Result<()> {
         let mut plan = plan_frame(settings.width, settings.height, &settings.sampling)?;
-        // Without a base-colour texture a sample's colour is the same at every footprint.
-        plan.prefiltered &= self.features.textures;
+        // Without a base-colour texture a sample's colour is the same at every footprint (other
+        // maps do not change with it: the texture detail measures the base colour alone).
+        plan.prefiltered &= self.scene.materials.iter().any(|m| m.base_color_texture.is_some());
         if settings.view == View::Traced {
             plan.show_traced()?;
         }

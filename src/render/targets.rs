@@ -140,11 +140,12 @@ pub(crate) fn check_limits(plan: &FramePlan, width: u32, height: u32, limits: &D
             return Err(LimitError::new(problem, &[Setting::Supersampling]).into());
         }
         if l + 1 < n {
-            image(format!("level {l}"), level.width, level.height, 4)?;
+            image(format!("level {l}"), level.width, level.height, memory::COLOR_BYTES)?;
         }
     }
     if !plan.direct {
-        image(format!("the finest level's strip (level {})", n - 1), plan.finest().width, plan.strip_rows, 4)?;
+        let what = format!("the finest level's strip (level {})", n - 1);
+        image(what, plan.finest().width, plan.strip_rows, memory::COLOR_BYTES)?;
     }
     let buffer = |what: &str, bytes: u64| -> Result<()> {
         let limit = limits.max_storage_buffer_range.min(limits.max_memory_allocation_size);

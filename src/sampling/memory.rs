@@ -12,8 +12,9 @@
 //!   16-byte dispatch arguments;
 //! - geometry-aware decisions (`--metric geometry|both`): each level a finer one is decided from
 //!   (l < L − 1) keeps its first hits, w_l·h_l·8 (object key, packed normal and inverse depth);
-//! - prefiltered interpolation (texture detail on the nested lattice, a textured scene): each
-//!   level a finer one is refined from keeps its colours at its own footprint, w_l·h_l·8;
+//! - prefiltered interpolation (texture detail on the nested lattice; the renderer drops it from
+//!   the plan of a scene without base-colour textures): each level a finer one is refined from
+//!   keeps its colours at its own footprint, w_l·h_l·8;
 //! - temporal reuse (`--temporal`): W·H·68 — this frame's and the previous frame's pixel hits
 //!   (16 bytes each), history before and after the blend (RGBA32F each) and the frames of
 //!   history each pixel keeps (4 bytes, read by the decisions);

@@ -106,7 +106,9 @@ pub struct FramePlan {
     pub geometry: bool,
     /// Texture detail on the nested lattice: the levels a finer one is interpolated from also keep
     /// each sample's colour with its texture at the level's own footprint, which the finer level
-    /// interpolates (the finest footprint's colour is what it reuses).
+    /// interpolates (the finest footprint's colour is what it reuses). Set from the settings; the
+    /// renderer clears it for a scene without base-colour textures, where every footprint gives
+    /// the same colour, before it allocates (so `level_bytes` of such a frame counts none).
     pub prefiltered: bool,
     /// Reuse across frames: the frame ends with `PixelHits` and `Temporal`.
     pub temporal: bool,
