@@ -64,14 +64,19 @@ bool view_dependent(Surface s, Hit h, vec3 dir) {
         || (FEATURE_REFRACTION && max(sp.trans.r, max(sp.trans.g, sp.trans.b)) > MIN_WEIGHT);
 }
 
-// The texture metric: how far the sample's display colour moves when its base-colour texture is
-// taken at the second footprint (the level's spacing against the finest level's), summed over
-// R, G and B like the decision's contrast. Texture detail between the two scales is what this
-// level's interpolation cannot reproduce, though the colours around it may agree.
-float texture_detail(vec3 L) {
-    vec3 now = display_rgb(L, frame.exposure);
-    vec3 other = display_rgb(max(L + g_detail_delta, vec3(0.0)), frame.exposure);
-    vec3 d = abs(now - other);
+// The sample's radiance with its base-colour texture taken at the texture metric's second
+// footprint (the level's spacing against the finest level's; `radiance` leaves the change in
+// g_detail_delta).
+vec3 at_second_footprint(vec3 L) {
+    return max(L + g_detail_delta, vec3(0.0));
+}
+
+// The texture metric: how far the sample's display colour moves between its radiance L and
+// `second` (at_second_footprint), summed over R, G and B like the decision's contrast. Texture
+// detail between the two scales is what this level's interpolation cannot reproduce, though the
+// colours around it may agree.
+float texture_detail(vec3 L, vec3 second) {
+    vec3 d = abs(display_rgb(L, frame.exposure) - display_rgb(second, frame.exposure));
     return d.x + d.y + d.z;
 }
 
@@ -136,12 +141,13 @@ void main() {
             if (pc.write_radiance != 0u) imageStore(screen_radiance, ivec2(ij), vec4(L, 1.0));
             imageStore(screen_display, ivec2(ij), uvec4(pack_display(display_rgb(L, frame.exposure), pc.bgra != 0u)));
         } else {
+            vec3 second = at_second_footprint(L);
             uvec2 packed = pack_level(L * frame.exposure);
-            if (pc.detail_spacing > 0.0) packed = with_detail(packed, texture_detail(L));
+            if (pc.detail_spacing > 0.0) packed = with_detail(packed, texture_detail(L, second));
             imageStore(level_color, ivec2(ij.x, ij.y - pc.store_row0), uvec4(packed, 0u, 0u));
             if (pc.write_prefiltered != 0u) {
                 // The second footprint is the level's own where it is the coarser of the two.
-                vec3 own = pc.detail_spacing > pc.cone_spacing ? max(L + g_detail_delta, vec3(0.0)) : L;
+                vec3 own = pc.detail_spacing > pc.cone_spacing ? second : L;
                 imageStore(level_prefiltered, ivec2(ij), uvec4(pack_level(own * frame.exposure), 0u, 0u));
             }
         }

@@ -147,34 +147,38 @@ fn finer_levels_interpolate_the_coarse_footprint() {
             let n = cap.levels.len();
             assert_eq!(prefiltered_levels(&cap), n - 1, "{what}: every level but the finest keeps them");
             let (mut differs, mut traced_apart) = (0, 0);
-            for l in 1..n {
-                let (coarse, fine) = (&cap.levels[l - 1], &cap.levels[l]);
-                let pre = coarse.prefiltered.as_ref().unwrap();
-                let from_pre = refine::interpolate(&fine.level, &coarse.level, pre, Lattice::Nested);
-                let from_colour = refine::interpolate(&fine.level, &coarse.level, &coarse.color, Lattice::Nested);
-                for (k, &state) in fine.state.iter().enumerate() {
-                    if state == STATE_INTERPOLATED {
-                        assert_eq!(fine.color[k], from_pre[k], "{what} level {l} sample {k}");
-                        differs += usize::from(from_colour[k] != from_pre[k]);
-                    } else if state == STATE_REUSED {
-                        assert_eq!(fine.color[k], from_colour[k], "{what} level {l} sample {k}: reused");
+            for (l, lc) in cap.levels.iter().enumerate() {
+                // The level's own prefiltered image (every level but the finest): a traced sample
+                // without detail holds its colour (nothing moved between the footprints), an
+                // interpolated one its interpolated colour, a reused one the coarser level's
+                // prefiltered colour.
+                let own = lc.prefiltered.as_ref();
+                let Some(coarse) = l.checked_sub(1).map(|c| &cap.levels[c]) else {
+                    // Level 0 is traced whole.
+                    for (k, (&pre, &color)) in own.unwrap().iter().zip(&lc.color).enumerate() {
+                        assert!(lc.detail[k] > 0.0 || pre == color, "{what} level 0 sample {k}: no detail");
+                        traced_apart += usize::from(pre != color);
                     }
-                }
-                // What the coarse level's prefiltered image itself holds: a traced sample without
-                // detail its colour (nothing moved between the footprints), an interpolated one
-                // its interpolated colour, a reused one the coarser level's prefiltered colour.
-                for (k, &state) in coarse.state.iter().enumerate() {
-                    let at = format!("{what} level {} sample {k}", l - 1);
-                    if state == STATE_TRACED {
-                        assert!(coarse.detail[k] > 0.0 || pre[k] == coarse.color[k], "{at}: no detail");
-                        traced_apart += usize::from(pre[k] != coarse.color[k]);
-                    } else if state == STATE_INTERPOLATED {
-                        assert_eq!(pre[k], coarse.color[k], "{at}: interpolated");
+                    continue;
+                };
+                let pre = coarse.prefiltered.as_ref().unwrap();
+                let from_pre = refine::interpolate(&lc.level, &coarse.level, pre, Lattice::Nested);
+                let from_colour = refine::interpolate(&lc.level, &coarse.level, &coarse.color, Lattice::Nested);
+                for (k, &state) in lc.state.iter().enumerate() {
+                    if state == STATE_INTERPOLATED {
+                        assert_eq!(lc.color[k], from_pre[k], "{what} level {l} sample {k}");
+                        differs += usize::from(from_colour[k] != from_pre[k]);
+                        if let Some(own) = own {
+                            assert_eq!(own[k], lc.color[k], "{what} level {l} sample {k}: its prefiltered");
+                        }
                     } else if state == STATE_REUSED {
-                        let coarser = &cap.levels[l - 2];
-                        let theirs = coarser.prefiltered.as_ref().unwrap();
-                        let copied = refine::interpolate(&coarse.level, &coarser.level, theirs, Lattice::Nested);
-                        assert_eq!(pre[k], copied[k], "{at}: reused");
+                        assert_eq!(lc.color[k], from_colour[k], "{what} level {l} sample {k}: reused");
+                        if let Some(own) = own {
+                            assert_eq!(own[k], from_pre[k], "{what} level {l} sample {k}: reused, its prefiltered");
+                        }
+                    } else if let Some(own) = own {
+                        assert!(lc.detail[k] > 0.0 || own[k] == lc.color[k], "{what} level {l} sample {k}: no detail");
+                        traced_apart += usize::from(own[k] != lc.color[k]);
                     }
                 }
             }
