@@ -24,6 +24,7 @@
 //! `flag_slivers(−ε) ⊆ GPU ⊆ flag_slivers(+ε)` whatever the GPU's float rounding.
 
 use crate::sampling::{bits, lattice, Level};
+use crate::scene::Camera;
 use glam::{Vec2, Vec3};
 
 /// The frame camera as the GPU sees it (FrameUniforms: camera-relative eye, unit forward, right
@@ -38,6 +39,17 @@ pub struct ScreenCamera {
 }
 
 impl ScreenCamera {
+    /// The frame camera of `camera` at a `width`×`height` screen, its eye at `eye` (the
+    /// camera-relative eye the triangles are placed around): what the renderer uploads.
+    pub fn of(camera: &Camera, eye: Vec3, width: u32, height: u32) -> ScreenCamera {
+        let forward = (camera.target - camera.eye).normalize();
+        let right = forward.cross(camera.up).normalize();
+        let up = right.cross(forward);
+        let tan_half = (camera.fov_y_deg.to_radians() * 0.5).tan();
+        let aspect = width as f32 / height as f32;
+        ScreenCamera { eye, forward, right: right * tan_half * aspect, up: up * tan_half, screen: [width, height] }
+    }
+
     /// Screen position (pixels, origin top-left) of a point, None on or behind the eye plane:
     /// the inverse of camera.glsl `camera_dir`.
     pub fn project(&self, p: Vec3) -> Option<Vec2> {

@@ -370,15 +370,8 @@ impl Renderer {
     /// The camera the coverage pass projects with at `s`'s screen (the frame's uniforms), for
     /// its host twin `oracles::cover::flag_slivers`.
     pub fn screen_camera(&self, s: &RenderSettings) -> ScreenCamera {
-        let u = self.frame_uniforms(s);
-        let v3 = |v: [f32; 4]| Vec3::new(v[0], v[1], v[2]);
-        ScreenCamera {
-            eye: v3(u.cam_eye),
-            forward: v3(u.cam_forward),
-            right: v3(u.cam_right),
-            up: v3(u.cam_up),
-            screen: u.screen,
-        }
+        let geo = &self.scene_buffers.geo;
+        ScreenCamera::of(&self.scene.camera, geo.to_local(self.scene.camera.eye), s.width, s.height)
     }
 
     /// The world triangles as uploaded: camera-relative positions, instances flattened.
@@ -387,20 +380,14 @@ impl Renderer {
     }
 
     fn frame_uniforms(&self, s: &RenderSettings) -> FrameUniforms {
-        let cam = &self.scene.camera;
         let geo = &self.scene_buffers.geo;
-        let eye = geo.to_local(cam.eye);
-        let forward = (cam.target - cam.eye).normalize();
-        let right = forward.cross(cam.up).normalize();
-        let up = right.cross(forward);
-        let tan_half = (cam.fov_y_deg.to_radians() * 0.5).tan();
-        let aspect = s.width as f32 / s.height as f32;
+        let cam = ScreenCamera::of(&self.scene.camera, geo.to_local(self.scene.camera.eye), s.width, s.height);
         let v4 = |v: Vec3| [v.x, v.y, v.z, 0.0];
         FrameUniforms {
-            cam_eye: v4(eye),
-            cam_right: v4(right * tan_half * aspect),
-            cam_up: v4(up * tan_half),
-            cam_forward: v4(forward),
+            cam_eye: v4(cam.eye),
+            cam_right: v4(cam.right),
+            cam_up: v4(cam.up),
+            cam_forward: v4(cam.forward),
             background: v4(self.scene.background),
             screen: [s.width, s.height],
             // Without specular or transmissive materials no chain continues: no bounces.
