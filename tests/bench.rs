@@ -51,20 +51,20 @@ fn sub_frame_reference_is_the_mean_of_classic_frames_at_its_positions() {
     assert_no_validation_messages(&r);
 }
 
-#[test]
-fn confirmed_crossings_are_renders_at_their_threshold() {
-    use trisample::bench::{run_bench, Baselines, BenchSettings};
+/// A 32² sweep of quad and tri on the lattice at L = 3, colour contrast, no coverage or
+/// baselines, over `thresholds`, writing into `dir`.
+fn small_sweep(dir: &std::path::Path, thresholds: Vec<f32>) -> trisample::bench::BenchSettings {
+    use trisample::bench::{Baselines, BenchSettings};
     use trisample::sampling::{Coverage, Finest, Lattice, Metric, Rule};
-    let mut r = renderer(BackendChoice::Bvh, cornell_box());
-    let dir = std::env::temp_dir().join(format!("trisample-confirm-{}", std::process::id()));
-    let b = BenchSettings {
+    BenchSettings {
         frame: small_settings(32, 32),
         frames: 1,
         warmup: 0,
         reference_ss: 4,
         ss: 2,
-        thresholds: vec![0.0, 0.05, 0.2, f32::INFINITY],
+        thresholds,
         levels: vec![3],
+        levels_auto: false,
         rules: vec![Rule::Support],
         lattice: Lattice::Nested,
         finests: vec![Finest::Lattice],
@@ -74,7 +74,15 @@ fn confirmed_crossings_are_renders_at_their_threshold() {
         exposure_given: false,
         out_dir: dir.join("out"),
         cache_dir: dir.join("cache"),
-    };
+    }
+}
+
+#[test]
+fn confirmed_crossings_are_renders_at_their_threshold() {
+    use trisample::bench::run_bench;
+    let mut r = renderer(BackendChoice::Bvh, cornell_box());
+    let dir = std::env::temp_dir().join(format!("trisample-confirm-{}", std::process::id()));
+    let b = small_sweep(&dir, vec![0.0, 0.05, 0.2, f32::INFINITY]);
     let report = run_bench(&mut r, &b, false).unwrap();
     assert!(report.reference_floor.flip_mean.is_finite() && report.reference_floor.flip_mean > 0.0);
     let mut bisected = 0;
@@ -104,7 +112,7 @@ fn error_and_rays_follow_the_threshold() {
     let (reference, _) = reference_image(&mut r, &s, 4, &dir).unwrap();
     for method in [Method::Quad, Method::Tri] {
         let full = RenderSettings {
-            sampling: SamplingParams { method, levels: 1, ss: 2, ..SamplingParams::from(&s.sampling) }
+            sampling: SamplingParams { method, levels: 1.into(), ss: 2, ..SamplingParams::from(&s.sampling) }
                 .settings()
                 .unwrap(),
             ..s.clone()
@@ -116,7 +124,7 @@ fn error_and_rays_follow_the_threshold() {
             let a = RenderSettings {
                 sampling: SamplingParams {
                     method,
-                    levels: 3,
+                    levels: 3.into(),
                     ss: 2,
                     threshold: tau,
                     ..SamplingParams::from(&s.sampling)
@@ -293,4 +301,27 @@ fn budget_mode_picks_from_its_calibration() {
     s.sampling = SamplingParams { method: Method::Classic, ..SamplingParams::from(&s.sampling) }.settings().unwrap();
     assert!(choose(&mut r, &s, Goal::MaxError(0.1), 1, &dir).is_err());
     let _ = std::fs::remove_dir_all(dir);
+}
+
+/// `bench --levels auto` (the default) adds, for each finest pattern, the L that puts level 0 two
+/// pixels apart at its S, beside the numbers given: 3 for the lattice at S = 2, 4 for N-rooks 8
+/// at S = 4.
+#[test]
+fn levels_auto_sweeps_each_patterns_own_l() {
+    use trisample::bench::BenchSettings;
+    use trisample::sampling::Finest;
+    let b = BenchSettings {
+        levels: vec![2, 3],
+        levels_auto: true,
+        finests: vec![Finest::Lattice, Finest::NRooks8],
+        ..small_sweep(std::path::Path::new("unused"), vec![0.05])
+    };
+    let swept = |b: &BenchSettings, ss: u32| -> Vec<u32> {
+        b.specs().iter().filter_map(|s| s.0.adaptive().filter(|a| a.ss == ss).map(|a| a.levels)).collect()
+    };
+    // quad then tri, each over L ascending.
+    assert_eq!(swept(&b, 2), [2, 3, 2, 3]);
+    assert_eq!(swept(&b, 4), [2, 3, 4, 2, 3, 4]);
+    let given = BenchSettings { levels_auto: false, ..b };
+    assert_eq!(swept(&given, 4), [2, 3, 2, 3]);
 }

@@ -98,6 +98,7 @@ fn impossible_values_are_clear_errors() {
     assert_clear_error(&with(&["--threshold", "-0.1"]), "τ must be");
     assert_clear_error(&with(&["--threshold", "NaN"]), "τ must be");
     assert_clear_error(&with(&["--method", "quad", "--levels", "0"]), "--levels 0");
+    assert_clear_error(&with(&["--method", "quad", "--levels", "many"]), "a number of levels, or auto");
     assert_clear_error(
         &with(&["--method", "quad", "--width", "4", "--height", "4", "--levels", "9"]),
         "stops shrinking at",
@@ -275,4 +276,28 @@ fn perf_backends_reports_traversal_counts_on_the_bvh() {
             other => panic!("unexpected back-end {other:?}"),
         }
     }
+}
+
+/// `--levels auto` (the default) puts level 0 two pixels apart at the frame's S with at least 3
+/// levels: 3 at S = 2, 4 at S = 4 (N-rooks 8), 3 at S = 1; a number given is kept; the JSON counts the levels rendered
+/// and its settings name the number.
+#[test]
+fn levels_auto_puts_level_0_two_pixels_apart() {
+    let out = std::env::temp_dir().join(format!("trisample-levels-auto-{}.png", std::process::id()));
+    let levels = |extra: &[&str]| {
+        let base = ["render", "--backend", "bvh", "--width", "32", "--height", "24", "--method", "quad", "--json"];
+        let o = trisample(&[&base[..], extra, &["--out", out.to_str().unwrap()]].concat());
+        assert!(o.status.success(), "{extra:?}: {}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let counted = v["levels"].as_array().unwrap();
+        // Level 0 is 2 px apart: (32·S / 2^(L−1)) + 1 samples along x on the nested lattice.
+        (counted.len(), counted[0]["width"].as_u64().unwrap())
+    };
+    assert_eq!(levels(&[]), (3, 17));
+    assert_eq!(levels(&["--ss", "4", "--finest", "nrooks8"]), (4, 17));
+    assert_eq!(levels(&["--ss", "4", "--finest", "nrooks8", "--levels", "3"]), (3, 33));
+    assert_eq!(levels(&["--levels", "2"]), (2, 33));
+    // S = 1 keeps two refined levels: level 0 4 px apart.
+    assert_eq!(levels(&["--ss", "1"]), (3, 9));
+    let _ = std::fs::remove_file(out);
 }

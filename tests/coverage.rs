@@ -14,10 +14,15 @@ use trisample::scene::suite::thin_scene;
 
 fn settings(size: u32, method: Method, threshold: f32, coverage: Coverage) -> RenderSettings {
     let s = small_settings(size, size);
-    let sampling =
-        SamplingParams { method, levels: 3, threshold, coverage: Some(coverage), ..SamplingParams::from(&s.sampling) }
-            .settings()
-            .unwrap();
+    let sampling = SamplingParams {
+        method,
+        levels: 3.into(),
+        threshold,
+        coverage: Some(coverage),
+        ..SamplingParams::from(&s.sampling)
+    }
+    .settings()
+    .unwrap();
     RenderSettings { sampling, ..s }
 }
 

@@ -19,7 +19,7 @@ fn bits(hdr: &[[f32; 4]]) -> Vec<[u32; 4]> {
 fn params(method: Method, ss: u32, levels: u32, threshold: f32) -> SamplingParams {
     // The lattice finest level, not the CLI's rotated grid: at τ = 0 these frames must equal
     // ssaa's grid sample for sample. Coverage off: the host twins checked here are the decision's.
-    SamplingParams { method, ss, levels, threshold, ..SamplingParams::default() }.plain()
+    SamplingParams { method, ss, levels: levels.into(), threshold, ..SamplingParams::default() }.plain()
 }
 
 fn sampling(method: Method, ss: u32, levels: u32, threshold: f32) -> SamplingSettings {

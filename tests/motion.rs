@@ -25,7 +25,7 @@ fn tri(s: &RenderSettings) -> RenderSettings {
     RenderSettings {
         sampling: SamplingParams {
             method: Method::Tri,
-            levels: 3,
+            levels: 3.into(),
             ss: 2,
             threshold: 0.05,
             ..SamplingParams::from(&s.sampling)
@@ -812,6 +812,7 @@ fn reference_images_are_cached_per_pose() {
         ss: 2,
         thresholds: vec![0.05],
         levels: vec![3],
+        levels_auto: false,
         rules: vec![trisample::sampling::Rule::Support],
         lattice: trisample::sampling::Lattice::Nested,
         finests: vec![trisample::sampling::Finest::Lattice],

@@ -50,7 +50,7 @@ fn every_method() -> Vec<SamplingSettings> {
         for method in [Method::Quad, Method::Tri] {
             for lattice in [Lattice::Centred, Lattice::Nested] {
                 for levels in 1..=4 {
-                    p.push(SamplingParams { method, ss, levels, lattice, ..base() });
+                    p.push(SamplingParams { method, ss, levels: levels.into(), lattice, ..base() });
                 }
             }
         }
@@ -58,9 +58,23 @@ fn every_method() -> Vec<SamplingSettings> {
     p.push(SamplingParams { method: Method::Rgss, ..base() });
     for method in [Method::Quad, Method::Tri] {
         for lattice in [Lattice::Centred, Lattice::Nested] {
-            p.push(SamplingParams { method, ss: 2, levels: 3, lattice, finest: Some(Finest::Rgss), ..base() });
-            p.push(SamplingParams { method, ss: 4, levels: 4, lattice, finest: Some(Finest::NRooks16), ..base() });
-            p.push(SamplingParams { method, ss: 4, levels: 4, lattice, finest: Some(Finest::NRooks8), ..base() });
+            p.push(SamplingParams { method, ss: 2, levels: 3.into(), lattice, finest: Some(Finest::Rgss), ..base() });
+            p.push(SamplingParams {
+                method,
+                ss: 4,
+                levels: 4.into(),
+                lattice,
+                finest: Some(Finest::NRooks16),
+                ..base()
+            });
+            p.push(SamplingParams {
+                method,
+                ss: 4,
+                levels: 4.into(),
+                lattice,
+                finest: Some(Finest::NRooks8),
+                ..base()
+            });
         }
     }
     p.push(SamplingParams { method: Method::Checkerboard, ..base() });

@@ -29,7 +29,7 @@ fn settings(method: Method, levels: u32, ss: u32, threshold: f32, rule: Rule, la
         sampling: SamplingParams {
             method,
             ss,
-            levels,
+            levels: levels.into(),
             threshold,
             rule,
             lattice,

@@ -417,7 +417,7 @@ fn samples_take_their_own_footprint_on_textures() {
     let tri = SamplingParams {
         method: Method::Tri,
         ss: 4,
-        levels: 3,
+        levels: 3.into(),
         threshold: 0.0,
         finest: Some(Finest::NRooks16),
         ..SamplingParams::default()

@@ -246,7 +246,7 @@ fn missed_features_on_the_thin_scene() {
             sampling: SamplingParams {
                 method,
                 ss,
-                levels: 3,
+                levels: 3.into(),
                 threshold,
                 coverage: Some(Coverage::Off),
                 ..SamplingParams::from(&s.sampling)

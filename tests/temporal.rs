@@ -31,7 +31,7 @@ fn settings(method: Method, threshold: f32, temporal: bool) -> RenderSettings {
         sampling: SamplingParams {
             method,
             ss: if method == Method::Classic { 1 } else { 2 },
-            levels: if method.is_adaptive() { 3 } else { 1 },
+            levels: if method.is_adaptive() { 3 } else { 1 }.into(),
             threshold,
             lattice: Lattice::Nested,
             temporal,

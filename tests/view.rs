@@ -15,7 +15,8 @@ use trisample::scene::cornell_box;
 fn settings(method: Method, finest: Finest, ss: u32) -> RenderSettings {
     let s = small_settings(48, 40);
     let finest = Some(finest);
-    let params = SamplingParams { method, ss, levels: 3, threshold: 0.05, finest, ..SamplingParams::from(&s.sampling) };
+    let params =
+        SamplingParams { method, ss, levels: 3.into(), threshold: 0.05, finest, ..SamplingParams::from(&s.sampling) };
     RenderSettings { sampling: params.settings().unwrap(), ..s }
 }
 

@@ -20,7 +20,8 @@ pub mod timing;
 use crate::metrics::{compare_with_map, missed_features, ErrorMetrics};
 use crate::render::{RenderSettings, Renderer};
 use crate::sampling::{
-    Adaptive, Coverage, Finest, Grid, Lattice, Metric, Rule, SamplingSettings, Scheme, Selective, Upscale, Upscaler,
+    Adaptive, Coverage, Finest, Grid, Lattice, Levels, Metric, Rule, SamplingSettings, Scheme, Selective, Upscale,
+    Upscaler,
 };
 use anyhow::Result;
 use reference::ReferenceFloor;
@@ -155,7 +156,11 @@ pub struct BenchSettings {
     pub ss: u32,
     #[serde(serialize_with = "output::f32s_finite_or_string")]
     pub thresholds: Vec<f32>,
+    /// The numbers of levels `--levels` gave.
     pub levels: Vec<u32>,
+    /// `--levels` held auto: each finest pattern also runs at the L that puts level 0 two pixels
+    /// apart at its S, at least 3 (`sampling::levels::auto_levels`).
+    pub levels_auto: bool,
     pub rules: Vec<Rule>,
     pub lattice: Lattice,
     /// The finest patterns to sweep (quad and tri; a pattern that holds its own S runs at it).
@@ -190,6 +195,16 @@ impl BenchSettings {
         specs
     }
 
+    /// The levels swept at S = `ss`: those given and, with `levels_auto`, auto's, ascending and
+    /// once each.
+    fn levels_at(&self, ss: u32) -> Vec<u32> {
+        let auto = self.levels_auto.then(|| Levels::Auto.at(ss));
+        let mut out: Vec<u32> = self.levels.iter().copied().chain(auto).collect();
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
     /// The adaptive sweep: quad and tri × each finest pattern asked for (at the S it holds; the
     /// lattice at `ss`) × coverage × metric × rule × L × τ.
     fn adaptive_schemes(&self) -> Vec<Scheme> {
@@ -200,7 +215,7 @@ impl BenchSettings {
             for &coverage in &self.coverages {
                 for &metric in &self.metrics {
                     for &rule in &self.rules {
-                        for &levels in &self.levels {
+                        for levels in self.levels_at(ss) {
                             for &threshold in &self.thresholds {
                                 let a = Adaptive {
                                     grid,

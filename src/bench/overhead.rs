@@ -96,7 +96,7 @@ pub fn configs(p: &SamplingParams) -> Result<Vec<(String, SamplingSettings)>> {
     ];
     for method in [Method::Quad, Method::Tri] {
         for threshold in [0.0, 0.05, 0.2] {
-            out.push((format!("{} L={} τ={threshold}", method.name(), p.levels), with(method, threshold)?));
+            out.push((format!("{} L={} τ={threshold}", method.name(), p.levels.at(p.ss)), with(method, threshold)?));
         }
     }
     Ok(out)

@@ -94,6 +94,8 @@ pub struct SuiteSettings {
     #[serde(serialize_with = "super::output::f32s_finite_or_string")]
     pub thresholds: Vec<f32>,
     pub levels: Vec<u32>,
+    /// `--levels` held auto (each finest pattern also ran at auto's L for its S).
+    pub levels_auto: bool,
     pub rules: Vec<Rule>,
     pub lattice: Lattice,
 }
@@ -125,6 +127,7 @@ pub fn build(scenes: Vec<SceneEntry>, reports: &[BenchReport]) -> Summary {
         reference_ss: b.reference_ss,
         thresholds: b.thresholds.clone(),
         levels: b.levels.clone(),
+        levels_auto: b.levels_auto,
         rules: b.rules.clone(),
         lattice: b.lattice,
     };
@@ -313,6 +316,7 @@ mod tests {
                 ss: 2,
                 thresholds: vec![0.0, f32::INFINITY],
                 levels: vec![3],
+                levels_auto: false,
                 rules: vec![Rule::Support],
                 lattice: Lattice::Nested,
                 finests: vec![crate::sampling::Finest::Lattice],

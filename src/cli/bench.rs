@@ -4,7 +4,9 @@
 use super::args::{named, FrameArgs, GpuArgs, PathArgs, TimingArgs, DEFAULT_PATH_FRAMES};
 use super::scene::SceneArgs;
 use crate::render::Renderer;
-use crate::sampling::{Adaptive, Coverage, Finest, Lattice, Metric, Rule, SamplingParams, Selective, TraceMode};
+use crate::sampling::{
+    Adaptive, Coverage, Finest, Lattice, Levels, Metric, Rule, SamplingParams, Selective, TraceMode,
+};
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
@@ -30,9 +32,11 @@ pub struct BenchArgs {
     /// The τ sweep, comma-separated ("inf" allowed).
     #[arg(long, value_delimiter = ',', default_value = "0,0.005,0.01,0.02,0.05,0.1,0.2,inf")]
     pub thresholds: Vec<f32>,
-    /// Levels of the adaptive methods, comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "3")]
-    pub levels: Vec<u32>,
+    /// Levels of the adaptive methods, comma-separated: numbers, and auto (level 0 two pixels
+    /// apart at each finest pattern's S, at least 3 levels, as `render`'s default: 3 at S = 1
+    /// and 2, 4 at S = 4).
+    #[arg(long, value_delimiter = ',', value_parser = Levels::parse, default_value = "auto")]
+    pub levels: Vec<Levels>,
     /// Decision rules to sweep, comma-separated.
     #[arg(long, value_parser = named(&Rule::ALL, Rule::name), value_delimiter = ',', default_value = "parent,support")]
     pub rules: Vec<Rule>,
@@ -200,7 +204,8 @@ fn bench_settings(a: &BenchArgs) -> Result<crate::bench::BenchSettings> {
         reference_ss: a.reference_ss,
         ss: a.ss,
         thresholds: a.thresholds.clone(),
-        levels: a.levels.clone(),
+        levels: a.levels.iter().filter_map(|&l| if let Levels::Given(n) = l { Some(n) } else { None }).collect(),
+        levels_auto: a.levels.contains(&Levels::Auto),
         rules: a.rules.clone(),
         lattice: a.lattice,
         finests: finests(a),
@@ -368,7 +373,7 @@ fn suite(a: &BenchArgs, settings: &crate::bench::BenchSettings) -> Result<()> {
 pub fn perf(a: &PerfArgs) -> Result<()> {
     use crate::bench::perf;
     a.timing.validate()?;
-    let params = SamplingParams { levels: a.levels, ..SamplingParams::default() };
+    let params = SamplingParams { levels: a.levels.into(), ..SamplingParams::default() };
     let s = a.frame.settings(params.settings()?);
     s.validate()?;
     let desc = a.gpu.desc();

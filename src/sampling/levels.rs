@@ -184,6 +184,26 @@ pub fn plan_levels(width: u32, height: u32, ss: u32, levels: u32, tri: bool, lat
         .collect())
 }
 
+/// `--levels auto`: level 0's spacing in screen pixels, where S ≥ 2. Measured on the suite
+/// (lavapipe, 2026-12-25; docs/performance/quality.md, "Levels: level 0 two pixels apart"): at
+/// S = 2, 2 px (L = 3) reached rgss's and ssaa's quality with the fewest rays, or within 13 % of
+/// them, on every scene at 128², 256² and 512², where 1 px traced up to 11 % more at 128² and
+/// 4 px up to 22 % more on the Cornell box at 256²; at S = 4 (N-rooks), where L = 3 puts level 0 1 px
+/// apart, L = 4 (2 px) halved the Cornell box's rays.
+pub const AUTO_LEVEL0_SPACING: u32 = 2;
+
+/// `--levels auto`: the fewest levels, level 0 and two refined ones. At S = 1, where 2 px would
+/// leave one refined level, L = 3 (4 px) traced fewer rays than L = 2 on all five scenes (the
+/// Cornell box 20 % of ssaa S = 1's rays against 29 %) and than L = 4 on the Cornell box and the
+/// thin features.
+pub const AUTO_MIN_LEVELS: u32 = 3;
+
+/// `--levels auto`: the L that puts level 0 [`AUTO_LEVEL0_SPACING`] pixels apart at S = `ss`
+/// (a power of two), at least [`AUTO_MIN_LEVELS`]: 1 + log2(2·S), so 3 at S = 1 and 2, 4 at S = 4.
+pub fn auto_levels(ss: u32) -> u32 {
+    (1 + (AUTO_LEVEL0_SPACING * ss.max(1)).ilog2()).max(AUTO_MIN_LEVELS)
+}
+
 /// The most levels for which every coarser level is smaller than the one below it along one
 /// axis at least (the coarsening stops shrinking at 2 samples on the square grid, at 5 along tri
 /// rows).
@@ -215,6 +235,39 @@ mod tests {
         let t = plan_levels(333, 197, 2, 3, true, Lattice::Centred).unwrap();
         assert_eq!((t[1].width, t[1].height, t[1].origin), (335, 198, [-1.0, 0.0]));
         assert_eq!((t[0].width, t[0].origin), (170, [-2.0, 0.0]));
+    }
+
+    #[test]
+    fn the_levels_flag_reads_auto_or_a_number_and_json_writes_the_number() {
+        use crate::sampling::Levels;
+        assert_eq!(Levels::parse("auto"), Ok(Levels::Auto));
+        assert_eq!(Levels::parse("4"), Ok(Levels::Given(4)));
+        assert!(Levels::parse("four").unwrap_err().contains("or auto"));
+        assert!(Levels::parse("-1").is_err());
+        assert_eq!((Levels::Auto.at(4), Levels::Given(2).at(4)), (4, 2));
+        assert_eq!(serde_json::to_string(&Levels::Given(3)).unwrap(), "3");
+        // A frame's settings hold the number it used, whatever was given.
+        let p = crate::sampling::SamplingParams {
+            method: crate::sampling::Method::Quad,
+            ss: 4,
+            finest: Some(crate::sampling::Finest::NRooks8),
+            levels: Levels::Auto,
+            ..Default::default()
+        };
+        let v = serde_json::to_value(p.settings().unwrap()).unwrap();
+        assert_eq!(v["levels"], 4);
+    }
+
+    #[test]
+    fn auto_levels_put_level_0_two_pixels_apart_with_two_refined_levels() {
+        for (ss, levels) in [(2, 3), (4, 4), (8, 5), (16, 6)] {
+            assert_eq!(auto_levels(ss), levels, "S = {ss}");
+            let l = plan_levels(64, 64, ss, levels, false, Lattice::Nested).unwrap();
+            assert_eq!(l[0].spacing, AUTO_LEVEL0_SPACING as f32, "S = {ss}");
+        }
+        // S = 1 keeps two refined levels: level 0 4 px apart.
+        assert_eq!(auto_levels(1), AUTO_MIN_LEVELS);
+        assert_eq!(plan_levels(64, 64, 1, auto_levels(1), false, Lattice::Nested).unwrap()[0].spacing, 4.0);
     }
 
     #[test]

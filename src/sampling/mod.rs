@@ -149,6 +149,48 @@ impl Finest {
     }
 }
 
+/// L of quad and tri as given: a number, or auto — level 0 [`levels::AUTO_LEVEL0_SPACING`]
+/// pixels apart at the frame's S, at least [`levels::AUTO_MIN_LEVELS`] levels
+/// ([`levels::auto_levels`]). JSON writes the number a frame used.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Levels {
+    Auto,
+    Given(u32),
+}
+
+impl Levels {
+    /// The flag's spelling: `auto` or a whole number (0 is refused with the other values).
+    pub fn parse(s: &str) -> Result<Levels, String> {
+        if s == "auto" {
+            return Ok(Levels::Auto);
+        }
+        s.parse().map(Levels::Given).map_err(|_| format!("{s:?}: a number of levels, or auto"))
+    }
+
+    /// L at S = `ss`.
+    pub fn at(self, ss: u32) -> u32 {
+        match self {
+            Levels::Auto => levels::auto_levels(ss),
+            Levels::Given(n) => n,
+        }
+    }
+}
+
+impl From<u32> for Levels {
+    fn from(n: u32) -> Levels {
+        Levels::Given(n)
+    }
+}
+
+impl serde::Serialize for Levels {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Levels::Auto => s.serialize_str("auto"),
+            Levels::Given(n) => s.serialize_u32(*n),
+        }
+    }
+}
+
 /// What the decision pass reads (docs/ALGORITHM.md §2 allows hit data in the metric): the
 /// colour contrast alone; geometric edges alone (another object or material, a normal more than
 /// 25° off, a depth step: `oracles/geometry.rs`), each counting as contrast 1; or both; or the

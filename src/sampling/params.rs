@@ -5,7 +5,7 @@
 //! the defaults in the parameters its method does not read. Its errors name the flags.
 
 use super::scheme::{Adaptive, Grid, Scheme, Selective, Upscale};
-use super::{Coverage, Finest, Lattice, Method, Metric, Rule, SamplingSettings, TraceMode, Upscaler};
+use super::{Coverage, Finest, Lattice, Levels, Method, Metric, Rule, SamplingSettings, TraceMode, Upscaler};
 use anyhow::{bail, Result};
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 
@@ -33,9 +33,11 @@ pub struct SamplingParams {
     /// Supersampling factor S (power of two): the finest level has (W·S)×(H·S) samples.
     #[arg(long, default_value_t = A.ss)]
     pub ss: u32,
-    /// L: levels of quad / tri (level 0 traced in full; the coarsest grid may be 1x1).
-    #[arg(long, default_value_t = A.levels)]
-    pub levels: u32,
+    /// L: levels of quad / tri (level 0 traced in full; the coarsest grid may be 1x1), or auto:
+    /// level 0 two pixels apart at the frame's S, at least 3 levels — 3 at S = 1 and 2, 4 at
+    /// S = 4 (measured best).
+    #[arg(long, value_name = "L", value_parser = Levels::parse, default_value = "auto")]
+    pub levels: Levels,
     /// τ: refine where the contrast d >= τ (0 traces everything, inf nothing after level 0).
     #[arg(long, default_value_t = A.threshold, allow_negative_numbers = true)]
     pub threshold: f32,
@@ -125,7 +127,7 @@ impl From<&SamplingSettings> for SamplingParams {
         SamplingParams {
             method: s.method(),
             ss,
-            levels: a.levels,
+            levels: Levels::Given(a.levels),
             threshold: a.threshold,
             rule: a.rule,
             lattice: a.lattice,
@@ -205,7 +207,7 @@ impl SamplingParams {
         Adaptive {
             grid,
             ss: self.ss,
-            levels: self.levels,
+            levels: self.levels.at(self.ss),
             threshold: self.threshold,
             rule: self.rule,
             lattice: self.lattice,
@@ -222,7 +224,7 @@ impl SamplingParams {
         if self.threshold.is_nan() || self.threshold < 0.0 {
             bail!("--threshold {}: τ must be a number >= 0 (0 traces every sample, inf none)", self.threshold);
         }
-        if self.levels == 0 {
+        if self.levels == Levels::Given(0) {
             bail!("--levels 0: at least one level is needed");
         }
         if !(self.scale.is_finite() && (1.0..=8.0).contains(&self.scale)) {

@@ -406,7 +406,7 @@ mod tests {
     fn hysteresis_remembers_each_decided_level_after_its_coverage() {
         let p = SamplingParams {
             method: Method::Tri,
-            levels: 3,
+            levels: 3.into(),
             hysteresis: 0.25,
             coverage: Some(Coverage::Thin),
             ..SamplingParams::default()
@@ -428,7 +428,7 @@ mod tests {
         SamplingParams {
             method,
             ss,
-            levels,
+            levels: levels.into(),
             threshold: 0.1,
             coverage: Some(Coverage::Off),
             ..SamplingParams::default()

@@ -187,10 +187,15 @@ impl ViewState {
         )
     }
 
+    /// L as the next frame uses it (auto resolved at the current S).
+    fn levels(&self) -> u32 {
+        self.sampling.levels.at(self.sampling.ss)
+    }
+
     /// The next frame's settings at the current size (levels clamped to what the size allows).
     pub fn settings(&self) -> RenderSettings {
         let mut params = self.sampling.clone();
-        params.levels = params.levels.clamp(1, self.max_levels());
+        params.levels = params.levels.at(params.ss).clamp(1, self.max_levels()).into();
         // The keys only pick temporal-capable methods with their own finest pattern, step τ
         // within [0, ∞] and clamp L, so the knobs stay valid settings.
         let sampling = params.settings().expect("the viewer's keys keep the sampling valid");
@@ -232,9 +237,9 @@ impl ViewState {
             }
             ViewKey::ThresholdUp => self.sampling.threshold = threshold_up(self.sampling.threshold),
             ViewKey::ThresholdDown => self.sampling.threshold = threshold_down(self.sampling.threshold),
-            ViewKey::LevelsUp => self.sampling.levels = (self.sampling.levels + 1).clamp(1, self.max_levels()),
+            ViewKey::LevelsUp => self.sampling.levels = (self.levels() + 1).clamp(1, self.max_levels()).into(),
             ViewKey::LevelsDown => {
-                self.sampling.levels = self.sampling.levels.saturating_sub(1).clamp(1, self.max_levels())
+                self.sampling.levels = self.levels().saturating_sub(1).clamp(1, self.max_levels()).into()
             }
             ViewKey::ToggleOverlay => self.overlay = !self.overlay,
             ViewKey::SwitchBackend => return Action::SwitchBackend,
@@ -407,14 +412,14 @@ mod tests {
         for _ in 0..10 {
             v.key(ViewKey::LevelsUp);
         }
-        assert_eq!(v.sampling.levels, 5);
+        assert_eq!(v.sampling.levels, 5.into());
         assert!(v.settings().validate().is_ok());
         for _ in 0..10 {
             v.key(ViewKey::LevelsDown);
         }
-        assert_eq!(v.sampling.levels, 1);
+        assert_eq!(v.sampling.levels, 1.into());
         // A shrinking window clamps the levels of the next frame.
-        v.sampling.levels = 5;
+        v.sampling.levels = 5.into();
         v.resize(2, 2);
         assert_eq!(v.settings().sampling.levels(), 3);
         assert!(crate::sampling::plan_frame(2, 2, &v.settings().sampling).is_ok());

@@ -60,7 +60,7 @@ pub fn decided_sampling(
     SamplingParams {
         method,
         ss: 2,
-        levels: 3,
+        levels: 3.into(),
         threshold,
         rule: Rule::Support,
         lattice,

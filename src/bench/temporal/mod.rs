@@ -56,6 +56,8 @@ pub struct TemporalSettingsJson {
     #[serde(serialize_with = "output::f32s_finite_or_string")]
     pub thresholds: Vec<f32>,
     pub levels: Vec<u32>,
+    /// `--levels` held auto (each finest pattern also ran at auto's L for its S).
+    pub levels_auto: bool,
     pub rules: Vec<crate::sampling::Rule>,
     pub lattice: crate::sampling::Lattice,
     pub out_dir: PathBuf,
@@ -74,6 +76,7 @@ impl TemporalSettings {
             reference_ss: b.reference_ss,
             thresholds: b.thresholds.clone(),
             levels: b.levels.clone(),
+            levels_auto: b.levels_auto,
             rules: b.rules.clone(),
             lattice: b.lattice,
             out_dir: b.out_dir.clone(),
