@@ -181,6 +181,8 @@ fn bench_writes_json_csv_and_plots() {
         .args([
             "--thresholds",
             "0,0.05,inf",
+            "--levels",
+            "auto,3",
             "--quiet",
             "--out-dir",
             out.to_str().unwrap(),
@@ -222,6 +224,11 @@ fn bench_writes_json_csv_and_plots() {
         }
         assert!(row["met"] == false || row["confirmed"] == true, "a met row that was not rendered: {row}");
     }
+    // `--levels auto,3`: the number, and auto's L for each pattern (3 at S = 2: one L).
+    assert_eq!(
+        (v["settings"]["levels"].clone(), v["settings"]["levels_auto"].clone()),
+        (serde_json::json!([3]), true.into())
+    );
     let runs = v["runs"].as_array().unwrap();
     // classic, ssaa, rgss; fxaa, upscale ×2 bilinear and edge, checkerboard, selective at 4 mask
     // thresholds; {quad, tri} × {lattice, rgss (the default --finests at S = 2)} × {parent,
@@ -311,7 +318,7 @@ fn levels_auto_sweeps_each_patterns_own_l() {
     use trisample::bench::BenchSettings;
     use trisample::sampling::Finest;
     let b = BenchSettings {
-        levels: vec![2, 3],
+        levels: vec![2],
         levels_auto: true,
         finests: vec![Finest::Lattice, Finest::NRooks8],
         ..small_sweep(std::path::Path::new("unused"), vec![0.05])
@@ -321,7 +328,10 @@ fn levels_auto_sweeps_each_patterns_own_l() {
     };
     // quad then tri, each over L ascending.
     assert_eq!(swept(&b, 2), [2, 3, 2, 3]);
-    assert_eq!(swept(&b, 4), [2, 3, 4, 2, 3, 4]);
+    assert_eq!(swept(&b, 4), [2, 4, 2, 4]);
+    // A 1×1 frame at S = 4 shrinks to 3 levels (4 → 3 → 2 samples): auto takes 3 there.
+    let tiny = BenchSettings { frame: small_settings(1, 1), ..b.clone() };
+    assert_eq!(swept(&tiny, 4), [2, 3, 2, 3]);
     let given = BenchSettings { levels_auto: false, ..b };
-    assert_eq!(swept(&given, 4), [2, 3, 2, 3]);
+    assert_eq!(swept(&given, 4), [2, 2]);
 }

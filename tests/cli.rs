@@ -279,8 +279,8 @@ fn perf_backends_reports_traversal_counts_on_the_bvh() {
 }
 
 /// `--levels auto` (the default) puts level 0 two pixels apart at the frame's S with at least 3
-/// levels: 3 at S = 2, 4 at S = 4 (N-rooks 8), 3 at S = 1; a number given is kept; the JSON counts the levels rendered
-/// and its settings name the number.
+/// levels: 3 at S = 2, 4 at S = 4 (N-rooks 8), 3 at S = 1; a number given is kept; the JSON counts the levels rendered.
+/// A frame too small for auto's L takes the levels it can shrink to.
 #[test]
 fn levels_auto_puts_level_0_two_pixels_apart() {
     let out = std::env::temp_dir().join(format!("trisample-levels-auto-{}.png", std::process::id()));
@@ -299,5 +299,11 @@ fn levels_auto_puts_level_0_two_pixels_apart() {
     assert_eq!(levels(&["--levels", "2"]), (2, 33));
     // S = 1 keeps two refined levels: level 0 4 px apart.
     assert_eq!(levels(&["--ss", "1"]), (3, 9));
+    // 1×1 at S = 4: 4 → 3 → 2 samples, three levels where auto asks four.
+    let tiny = ["render", "--backend", "bvh", "--width", "1", "--height", "1", "--method", "quad", "--ss", "4"];
+    let o = trisample(&[&tiny[..], &["--json", "--out", out.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["levels"].as_array().unwrap().len(), 3);
     let _ = std::fs::remove_file(out);
 }

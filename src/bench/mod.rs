@@ -195,10 +195,12 @@ impl BenchSettings {
         specs
     }
 
-    /// The levels swept at S = `ss`: those given and, with `levels_auto`, auto's, ascending and
-    /// once each.
-    fn levels_at(&self, ss: u32) -> Vec<u32> {
-        let auto = self.levels_auto.then(|| Levels::Auto.at(ss));
+    /// The levels swept at S = `ss` on `grid`: those given and, with `levels_auto`, auto's (no
+    /// more than the frame's levels can shrink to), ascending and once each.
+    fn levels_at(&self, ss: u32, grid: Grid) -> Vec<u32> {
+        let (w, h) = (self.frame.width, self.frame.height);
+        let most = crate::sampling::levels::max_levels(w, h, ss, grid == Grid::Tri);
+        let auto = self.levels_auto.then(|| Levels::Auto.at(ss).min(most));
         let mut out: Vec<u32> = self.levels.iter().copied().chain(auto).collect();
         out.sort_unstable();
         out.dedup();
@@ -215,7 +217,7 @@ impl BenchSettings {
             for &coverage in &self.coverages {
                 for &metric in &self.metrics {
                     for &rule in &self.rules {
-                        for levels in self.levels_at(ss) {
+                        for levels in self.levels_at(ss, grid) {
                             for &threshold in &self.thresholds {
                                 let a = Adaptive {
                                     grid,

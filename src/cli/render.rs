@@ -52,7 +52,8 @@ impl RenderArgs {
         if self.view != View::Image && hdr {
             bail!("--view {}: the view is drawn on the display image, and an .exr holds the linear radiance; write a .png", view_name(self.view));
         }
-        Ok(RenderSettings { view: self.view, ..self.frame.settings(self.sampling.settings()?) })
+        let sampling = self.sampling.clone().fit_levels(self.frame.width, self.frame.height);
+        Ok(RenderSettings { view: self.view, ..self.frame.settings(sampling.settings()?) })
     }
 }
 

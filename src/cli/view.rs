@@ -50,7 +50,8 @@ pub const VIEW_PATH_FILE_FRAMES: usize = 120;
 
 pub fn view(args: &ViewArgs) -> Result<()> {
     let scene = args.scene.load_scene()?;
-    let mut settings = RenderSettings { view: args.view, ..args.frame.settings(args.sampling.settings()?) };
+    let sampling = args.sampling.clone().fit_levels(args.frame.width, args.frame.height);
+    let mut settings = RenderSettings { view: args.view, ..args.frame.settings(sampling.settings()?) };
     settings.exposure = super::scene::choose_exposure(args.frame.exposure, &scene);
     let path = match args.path.camera_path(&scene.camera, |p| p.period().unwrap_or(VIEW_PATH_FILE_FRAMES))? {
         Some((path, frames)) => Some(path.poses(frames)?),
@@ -62,6 +63,7 @@ pub fn view(args: &ViewArgs) -> Result<()> {
         validate: args.validate,
         backend: args.frame.backend,
         settings,
+        levels: args.sampling.levels,
         frames: args.frames,
         screenshot: args.screenshot.clone(),
         resize_test: args.resize_test,

@@ -188,7 +188,8 @@ pub fn plan_levels(width: u32, height: u32, ss: u32, levels: u32, tri: bool, lat
 /// (lavapipe, 2026-12-25; docs/performance/quality.md, "Levels: level 0 two pixels apart"): at
 /// S = 2, 2 px (L = 3) reached rgss's and ssaa's quality with the fewest rays, or within 13 % of
 /// them, on every scene at 128², 256² and 512², where 1 px traced up to 11 % more at 128² and
-/// 4 px up to 22 % more on the Cornell box at 256²; at S = 4 (N-rooks), where L = 3 puts level 0 1 px
+/// 4 px 9 % more on the Cornell box at 256² at rgss's quality (22 % at ssaa's, within the
+/// reference's floor); at S = 4 (N-rooks), where L = 3 puts level 0 1 px
 /// apart, L = 4 (2 px) halved the Cornell box's rays.
 pub const AUTO_LEVEL0_SPACING: u32 = 2;
 

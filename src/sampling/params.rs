@@ -35,7 +35,7 @@ pub struct SamplingParams {
     pub ss: u32,
     /// L: levels of quad / tri (level 0 traced in full; the coarsest grid may be 1x1), or auto:
     /// level 0 two pixels apart at the frame's S, at least 3 levels — 3 at S = 1 and 2, 4 at
-    /// S = 4 (measured best).
+    /// S = 4 (measured on the suite: docs/performance/quality.md).
     #[arg(long, value_name = "L", value_parser = Levels::parse, default_value = "auto")]
     pub levels: Levels,
     /// τ: refine where the contrast d >= τ (0 traces everything, inf nothing after level 0).
@@ -162,6 +162,17 @@ impl SamplingParams {
     /// level, colour contrast and no coverage (what frame-cost.md's perf figures measure).
     pub fn plain(self) -> SamplingParams {
         SamplingParams { finest: Some(Finest::Lattice), metric: Metric::Colour, coverage: Some(Coverage::Off), ..self }
+    }
+
+    /// These parameters for a `width`×`height` frame: auto's L no more than the frame's levels
+    /// can shrink to (a tiny frame at a large S), so the default never fails where a number
+    /// given would be refused.
+    pub fn fit_levels(self, width: u32, height: u32) -> SamplingParams {
+        if self.levels != Levels::Auto || width == 0 || height == 0 {
+            return self;
+        }
+        let most = super::levels::max_levels(width, height, self.ss.max(1), self.method == Method::Tri);
+        SamplingParams { levels: Levels::Given(self.levels.at(self.ss).min(most)), ..self }
     }
 
     /// Coverage for thin features: the mode given, else thin for quad and tri and off otherwise.

@@ -48,8 +48,9 @@ pub struct Adaptive {
 }
 
 impl Adaptive {
-    /// The adaptive defaults, stated once (the CLI's flags default to these; the finest pattern
-    /// and coverage per method: [`Finest::default_for`], [`Coverage::default_for`]).
+    /// The adaptive defaults, stated once (the CLI's flags default to these, except L, which
+    /// defaults to `--levels auto`: [`super::levels::auto_levels`], 3 at S = 2 as here; the finest
+    /// pattern and coverage per method: [`Finest::default_for`], [`Coverage::default_for`]).
     pub const DEFAULT: Adaptive = Adaptive {
         grid: Grid::Tri,
         ss: 2,

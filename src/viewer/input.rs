@@ -3,7 +3,7 @@
 
 use crate::render::{RenderSettings, View};
 use crate::sampling::levels::max_levels;
-use crate::sampling::{Finest, Method, SamplingParams};
+use crate::sampling::{Finest, Levels, Method, SamplingParams};
 use crate::scene::Camera;
 use glam::{Quat, Vec3};
 use winit::keyboard::{Key, NamedKey};
@@ -151,6 +151,15 @@ impl ViewState {
 
     /// Plays `poses` (a camera path's frames, at least one) from the next frame on, looping;
     /// P pauses and resumes, dragging or the wheel pauses (the user takes the camera).
+    /// `--levels` as given (the typed settings hold only the number the first frame used):
+    /// auto stays auto, so a key that switches to quad or tri gets auto's L at its S.
+    pub fn with_levels(mut self, levels: Levels) -> ViewState {
+        if levels == Levels::Auto {
+            self.sampling.levels = Levels::Auto;
+        }
+        self
+    }
+
     pub fn with_path(mut self, poses: Vec<Camera>) -> ViewState {
         assert!(!poses.is_empty(), "a path of no poses");
         self.path = Some(PathPlayback { poses, next: 0, playing: true });
@@ -345,6 +354,22 @@ mod tests {
         let mut v = ViewState::new(&s, cornell_box().camera);
         v.sampling.method = method;
         v
+    }
+
+    /// `view --method ssaa --ss 4` (L given by nobody): switching to quad takes auto's L at
+    /// S = 4, level 0 two pixels apart; a number given stays, and a level key ends auto.
+    #[test]
+    fn auto_levels_follow_the_method_switched_to() {
+        let ssaa = crate::sampling::SamplingParams { method: Method::Ssaa, ss: 4, ..Default::default() };
+        let s = RenderSettings { width: 64, height: 64, sampling: ssaa.settings().unwrap(), ..Default::default() };
+        let mut v = ViewState::new(&s, cornell_box().camera).with_levels(Levels::Auto);
+        v.key(ViewKey::Method(Method::Quad));
+        assert_eq!(v.settings().sampling.levels(), 4);
+        v.key(ViewKey::LevelsDown);
+        assert_eq!(v.settings().sampling.levels(), 3);
+        let mut given = ViewState::new(&s, cornell_box().camera).with_levels(Levels::Given(3));
+        given.key(ViewKey::Method(Method::Quad));
+        assert_eq!(given.settings().sampling.levels(), 3);
     }
 
     #[test]

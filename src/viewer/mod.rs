@@ -28,7 +28,7 @@ use crate::gpu::{
 };
 use crate::image_io::Rgba8Image;
 use crate::render::{BackendChoice, Finished, Readback, RenderSettings, Renderer};
-use crate::sampling::sample_map;
+use crate::sampling::{sample_map, Levels};
 use crate::scene::Scene;
 use crate::shaders::Backend;
 use anyhow::{bail, Context as _, Result};
@@ -52,6 +52,8 @@ pub struct ViewConfig {
     pub backend: BackendChoice,
     /// The first frame's settings; the window opens at its size.
     pub settings: RenderSettings,
+    /// `--levels` as given: auto follows the S of whichever method the keys switch to.
+    pub levels: Levels,
     /// Quit after this many presented frames.
     pub frames: Option<u64>,
     /// Write the last frame shown to this PNG on exit.
@@ -171,7 +173,7 @@ struct App<'a> {
 impl<'a> App<'a> {
     fn new(config: &'a ViewConfig) -> App<'a> {
         let scene = config.scene.clone();
-        let mut state = ViewState::new(&config.settings, scene.camera.clone());
+        let mut state = ViewState::new(&config.settings, scene.camera.clone()).with_levels(config.levels);
         if let Some(poses) = config.path.clone().filter(|p| !p.is_empty()) {
             state = state.with_path(poses);
         }
