@@ -199,8 +199,7 @@ impl BenchSettings {
     /// more than the frame's levels can shrink to), ascending and once each.
     fn levels_at(&self, ss: u32, grid: Grid) -> Vec<u32> {
         let (w, h) = (self.frame.width, self.frame.height);
-        let most = crate::sampling::levels::max_levels(w, h, ss, grid == Grid::Tri);
-        let auto = self.levels_auto.then(|| Levels::Auto.at(ss).min(most));
+        let auto = self.levels_auto.then(|| Levels::Auto.for_frame(ss, w, h, grid == Grid::Tri));
         let mut out: Vec<u32> = self.levels.iter().copied().chain(auto).collect();
         out.sort_unstable();
         out.dedup();

@@ -380,8 +380,7 @@ impl Renderer {
     }
 
     fn frame_uniforms(&self, s: &RenderSettings) -> FrameUniforms {
-        let geo = &self.scene_buffers.geo;
-        let cam = ScreenCamera::of(&self.scene.camera, geo.to_local(self.scene.camera.eye), s.width, s.height);
+        let cam = self.screen_camera(s);
         let v4 = |v: Vec3| [v.x, v.y, v.z, 0.0];
         FrameUniforms {
             cam_eye: v4(cam.eye),

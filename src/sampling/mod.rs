@@ -174,6 +174,15 @@ impl Levels {
             Levels::Given(n) => n,
         }
     }
+
+    /// L at S = `ss` for a `width`×`height` frame on the tri grid or not: auto no more than the
+    /// frame's levels can shrink to (a tiny frame at a large S), a number as given.
+    pub fn for_frame(self, ss: u32, width: u32, height: u32, tri: bool) -> u32 {
+        match self {
+            Levels::Auto => levels::auto_levels(ss).min(levels::max_levels(width, height, ss.max(1), tri)),
+            Levels::Given(n) => n,
+        }
+    }
 }
 
 impl From<u32> for Levels {

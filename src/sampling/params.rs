@@ -171,8 +171,8 @@ impl SamplingParams {
         if self.levels != Levels::Auto || width == 0 || height == 0 {
             return self;
         }
-        let most = super::levels::max_levels(width, height, self.ss.max(1), self.method == Method::Tri);
-        SamplingParams { levels: Levels::Given(self.levels.at(self.ss).min(most)), ..self }
+        let levels = self.levels.for_frame(self.ss, width, height, self.method == Method::Tri);
+        SamplingParams { levels: Levels::Given(levels), ..self }
     }
 
     /// Coverage for thin features: the mode given, else thin for quad and tri and off otherwise.

@@ -149,8 +149,6 @@ impl ViewState {
         }
     }
 
-    /// Plays `poses` (a camera path's frames, at least one) from the next frame on, looping;
-    /// P pauses and resumes, dragging or the wheel pauses (the user takes the camera).
     /// `--levels` as given (the typed settings hold only the number the first frame used):
     /// auto stays auto, so a key that switches to quad or tri gets auto's L at its S.
     pub fn with_levels(mut self, levels: Levels) -> ViewState {
@@ -160,6 +158,8 @@ impl ViewState {
         self
     }
 
+    /// Plays `poses` (a camera path's frames, at least one) from the next frame on, looping;
+    /// P pauses and resumes, dragging or the wheel pauses (the user takes the camera).
     pub fn with_path(mut self, poses: Vec<Camera>) -> ViewState {
         assert!(!poses.is_empty(), "a path of no poses");
         self.path = Some(PathPlayback { poses, next: 0, playing: true });
@@ -204,7 +204,7 @@ impl ViewState {
     /// The next frame's settings at the current size (levels clamped to what the size allows).
     pub fn settings(&self) -> RenderSettings {
         let mut params = self.sampling.clone();
-        params.levels = params.levels.at(params.ss).clamp(1, self.max_levels()).into();
+        params.levels = self.levels().clamp(1, self.max_levels()).into();
         // The keys only pick temporal-capable methods with their own finest pattern, step τ
         // within [0, ∞] and clamp L, so the knobs stay valid settings.
         let sampling = params.settings().expect("the viewer's keys keep the sampling valid");
