@@ -34,10 +34,14 @@ struct TexRef {
 #define ALPHA_OPAQUE 0u
 #define ALPHA_MASK   1u
 
+// Material.emittance.w's bits (floatBitsToUint): set when the surface emits from both sides (glTF
+// doubleSided); clear, it emits only to the side its vertex normals point to.
+#define MATERIAL_EMITS_BOTH_SIDES 1u
+
 // A material: the paper's five properties plus a base colour, and the maps that feed them.
 struct Material {
     vec4 base_color;     // rgb albedo (diffuse and metal tint), a: alpha (coverage of a mask)
-    vec4 emittance;      // rgb emitted radiance, w unused
+    vec4 emittance;      // rgb emitted radiance, w's bits: MATERIAL_EMITS_BOTH_SIDES or 0
     float roughness;     // 0 = mirror, 1 = widest lobe
     float reflectance;   // share reflected specularly (metal/mirror)
     float transparency;  // share transmitted through a dielectric

@@ -130,6 +130,9 @@ Surface surface_at(Hit h, vec3 d) {
     s.ng = dot(ng, d) < 0.0 ? ng : -ng;
     s.ns = dot(ns, s.ng) < 0.0 ? -ns : ns;
     s.material = floatBitsToUint(sh.n0.w);
+    if ((floatBitsToUint(materials[s.material].emittance.w) & MATERIAL_EMITS_BOTH_SIDES) != 0u) {
+        s.emit_cos = abs(s.emit_cos);
+    }
     return s;
 }
 
@@ -341,7 +344,8 @@ float ggx_brdf(vec3 n, vec3 wo, vec3 wi, float a) {
 // one coordinate on it, a golden-ratio sequence gives the other.
 struct LightPoint {
     vec3 y;        // point on the emitter
-    vec3 n;        // emitter normal (the side it emits to)
+    vec3 n;        // emitter normal (the side it emits to, unless both_sides)
+    bool both_sides;
     vec3 le;       // emitted radiance
     float pdf;     // area density of choosing y
     float scale;   // triangle_scale of the emitter, for offset_ray
@@ -361,6 +365,7 @@ LightPoint light_point(uint k, uint count) {
     if (dot(lp.n, sh.n0.xyz) < 0.0) lp.n = -lp.n;
     uint mi = floatBitsToUint(sh.n0.w);
     lp.le = materials[mi].emittance.rgb;
+    lp.both_sides = (floatBitsToUint(materials[mi].emittance.w) & MATERIAL_EMITS_BOTH_SIDES) != 0u;
     if (FEATURE_TEXTURES && FEATURE_MATERIAL_MAPS && materials[mi].emissive_tex.slot >= 0) {
         // A textured emitter emits what its texture shows at the light point (level 0).
         TexCoords tc = tex_coords(light.triangle, vec2(su * (1.0 - v), su * v), vec3(0.0, 0.0, 1.0), 0.0);
@@ -430,7 +435,7 @@ Direct direct_light(vec3 p, vec3 n, float scale, vec3 wo, float roughness, bool 
             vec3 w = lp.y - origin;
             float dist2 = dot(w, w);
             wi = w * inversesqrt(dist2);
-            float cos_l = -dot(lp.n, wi);
+            float cos_l = lp.both_sides ? abs(dot(lp.n, wi)) : -dot(lp.n, wi);
             if (cos_l <= 0.0) continue;
             e = lp.le * (cos_l / (dist2 * lp.pdf * float(n_emit)));
             vec3 target = offset_ray(lp.y, -wi, lp.scale);

@@ -69,6 +69,7 @@ impl Default for GpuTexRef {
 pub struct GpuMaterial {
     /// rgb albedo, a alpha.
     pub base_color: [f32; 4],
+    /// rgb emitted radiance; a holds the bits of `MATERIAL_EMITS_BOTH_SIDES` or 0.
     pub emittance: [f32; 4],
     pub roughness: f32,
     pub reflectance: f32,

@@ -125,7 +125,7 @@ fn a_point_light_meters_the_geometric_mean_of_its_inverse_square_law_and_range_w
 
 /// An emissive triangle of luminance L (its emittance × the mean linear luminance of its emissive
 /// texture) and area A, facing down from the cube's top: L·A·cos θ/d² at each point below it (d²
-/// at least A); facing up it lights none of them (one-sided).
+/// at least A); facing up it lights none of them (one-sided), unless it is double-sided.
 #[test]
 fn an_emissive_triangle_meters_as_a_small_one_sided_source_weighted_by_its_texture() {
     let (c, h) = (DVec3::new(0.5, 0.9, 0.5), 0.05f32);
@@ -135,9 +135,9 @@ fn an_emissive_triangle_meters_as_a_small_one_sided_source_weighted_by_its_textu
     let area = 0.5 * (b - a).cross(e - a).length();
     let centre = (a + b + e) / 3.0;
     assert!((centre - c).length() < 0.05 && (area - 0.005).abs() < 1e-6);
-    let emitter = |normal: Vec3, textured: bool| {
+    let emitter_sided = |normal: Vec3, textured: bool, double_sided: bool| {
         let mut s = cube_scene();
-        let mut m = Material::diffuse("panel", Vec3::ZERO);
+        let mut m = Material { double_sided, ..Material::diffuse("panel", Vec3::ZERO) };
         m.emittance = Vec3::new(2.0, 4.0, 1.0);
         if textured {
             // Texels 255 and 0 (sRGB): mean linear luminance ½.
@@ -163,6 +163,7 @@ fn an_emissive_triangle_meters_as_a_small_one_sided_source_weighted_by_its_textu
         s.instances.push(Instance { mesh: 1, transform: Mat4::IDENTITY });
         meter(&s)
     };
+    let emitter = |normal: Vec3, textured: bool| emitter_sided(normal, textured, false);
     let l = lum(Vec3::new(2.0, 4.0, 1.0));
     let at = |q: DVec3| {
         let w = q - centre;
@@ -173,4 +174,5 @@ fn an_emissive_triangle_meters_as_a_small_one_sided_source_weighted_by_its_textu
     close(emitter(Vec3::NEG_Y, false), want, "an emitter facing the grid");
     close(emitter(Vec3::NEG_Y, true), 0.5 * want, "a half-lit emissive texture");
     assert_eq!(emitter(Vec3::Y, false), 0.0, "an emitter facing away lights no point");
+    close(emitter_sided(Vec3::Y, false, true), want, "a double-sided emitter facing away");
 }

@@ -64,7 +64,8 @@ fn assert_same_scene(a: &Scene, b: &Scene, tol: f32) {
             && close(p.roughness, q.roughness)
             && close(p.reflectance, q.reflectance)
             && close(p.transparency, q.transparency)
-            && close(p.ior, q.ior);
+            && close(p.ior, q.ior)
+            && p.double_sided == q.double_sided;
         assert!(ok, "materials[{i}]: {p:?} vs {q:?}");
     }
     let (c, d) = (&a.camera, &b.camera);
@@ -117,6 +118,9 @@ fn written_scenes_read_back_exactly_in_every_container() {
     let mut instanced = checker_scene();
     // A second placement of the mirror sphere: instancing must survive the round trip.
     instanced.instances.push(Instance { mesh: 2, transform: Mat4::from_translation(Vec3::new(3.0, 0.6, -3.0)) });
+    // glTF doubleSided (an emitter emitting from both sides) survives it too.
+    let sun = instanced.materials.iter_mut().find(|m| m.is_emissive()).unwrap();
+    sun.double_sided = true;
     for (name, scene) in [("cornell", cornell_box()), ("checker", instanced)] {
         for (file, mode) in [
             (format!("{name}.gltf"), BufferMode::Embedded),

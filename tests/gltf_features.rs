@@ -1089,10 +1089,12 @@ fn lights_and_background_choices() {
 }
 
 /// A file whose only light is an emitter inside a closed, opaque shell (a sky lantern's candle)
-/// is black outside under its own lights: `render` says so and names what lights it, in the
-/// warnings on stderr and in the JSON; with the rig added the warning goes.
+/// is black outside under its own lights. `--lights auto` sees that before rendering (the host
+/// probe finds them reaching none of the view) and adds the rig, saying so in the warnings on
+/// stderr and in the JSON; `--lights scene` keeps the file's lights and `render` flags the black
+/// frame; with `--lights both` there is nothing to say.
 #[test]
-fn a_frame_black_under_the_files_own_lights_is_flagged() {
+fn a_frame_black_under_the_files_own_lights_gets_the_rig() {
     let dir = tmp_dir("cli_dark");
     let mut candle = uv_sphere("candle", 8, 12, 1);
     candle.positions.iter_mut().for_each(|p| *p *= 0.2);
@@ -1116,13 +1118,28 @@ fn a_frame_black_under_the_files_own_lights_is_flagged() {
         let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
         assert!(o.status.success(), "{stderr}");
         let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-        (stderr, v["lighting"]["warnings"].to_string())
+        let img = image::open(&out).unwrap().to_rgb8();
+        let lit = img.pixels().filter(|p| p.0.iter().any(|&c| c > 5)).count() as f64 / f64::from(32 * 24);
+        (stderr, v["lighting"].clone(), lit)
     };
-    let (stderr, json) = run("auto");
-    for text in [&stderr, &json] {
+    let (stderr, lighting, lit) = run("auto");
+    let warnings = lighting["warnings"].to_string();
+    for text in [&stderr, &warnings] {
+        assert!(text.contains("the file's own lights reach 0.0 % of what the camera sees"), "{text}");
+        assert!(text.contains("lit by the default rig as well"), "{text}");
+        assert!(!text.contains("is black"), "{text}");
+    }
+    assert_eq!(lighting["lights"], "scene + default rig");
+    assert_eq!(lighting["own_light_reach"], 0.0);
+    // The shell fills most of the 40° view (radius 1 at distance 4).
+    assert!(lit > 0.3, "auto: {lit} of the frame lit");
+    let (stderr, lighting, lit) = run("scene");
+    let warnings = lighting["warnings"].to_string();
+    for text in [&stderr, &warnings] {
         assert!(text.contains("of the frame is black under the file's own lights"), "{text}");
         assert!(text.contains("--lights both adds the default rig"), "{text}");
     }
-    let (stderr, json) = run("both");
-    assert!(!stderr.contains("is black") && !json.contains("is black"), "{stderr}");
+    assert_eq!((lighting["lights"].as_str(), lit), (Some("scene"), 0.0));
+    let (stderr, lighting, _) = run("both");
+    assert!(!stderr.contains("is black") && !lighting.to_string().contains("is black"), "{stderr}");
 }

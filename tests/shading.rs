@@ -65,6 +65,42 @@ fn direct_light_matches_the_rectangle_form_factor() {
     }
 }
 
+/// glTF `doubleSided`: the same emitter as the form-factor test, its normals turned away from the
+/// floor. One-sided it lights nothing below and shows black from below; double-sided it lights the
+/// floor as the form factor says and shows its radiance on the side its normals do not face.
+#[test]
+fn a_double_sided_emitter_emits_from_both_sides() {
+    let (rho, l) = (0.5f64, 3.0f64);
+    let form_factor = 4.0 * (1.0 / (2.0 * std::f64::consts::PI)) * 2.0 * (0.5f64.sqrt() * (0.5f64.sqrt()).atan());
+    let below = Camera { eye: Vec3::new(0.0, 0.5, 0.0), target: Vec3::ZERO, up: Vec3::Z, fov_y_deg: 10.0 };
+    let up_at_it = Camera { target: Vec3::new(0.0, 1.0, 0.0), ..below.clone() };
+    for double_sided in [false, true] {
+        let light = Material { double_sided, ..emitter(l as f32) };
+        for (camera, want, what) in
+            [(below.clone(), rho * l * form_factor, "the floor"), (up_at_it.clone(), l, "the emitter")]
+        {
+            let s = scene(
+                vec![square_y("floor", 3.0, 0.0, 0.0, Vec3::Y, 0), square_y("light", 1.0, 0.0, 1.0, Vec3::Y, 1)],
+                vec![Material::diffuse("floor", Vec3::splat(rho as f32)), light.clone()],
+                camera,
+            );
+            let want = if double_sided { want } else { 0.0 };
+            for backend in BACKENDS {
+                let mut r = renderer(backend, s.clone());
+                let settings =
+                    RenderSettings { width: 16, height: 16, light_samples: 1024, ..RenderSettings::default() };
+                let got = f64::from(centre_radiance(&mut r, &settings));
+                // As the form-factor test: 1024 stratified points, quadrature error well under 1 %.
+                assert!(
+                    (got - want).abs() <= 0.01 * want.max(1e-3),
+                    "{backend:?}, double-sided {double_sided}: {what} {got}, want {want}"
+                );
+                assert_no_validation_messages(&r);
+            }
+        }
+    }
+}
+
 #[test]
 fn a_mirror_shows_the_emitter_times_its_reflectance() {
     // Looking down at a mirror floor; above the camera an emitter facing down. The centre pixel's

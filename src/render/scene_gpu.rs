@@ -11,7 +11,7 @@ use crate::gpu::{
 };
 use crate::layout::{
     GpuLight, GpuMaterial, GpuTexRef, GpuTriShading, GpuTriUv, GpuTriVec4, GpuTriangle, PunctualLightGpu, SkyGpu,
-    ALPHA_MASK, ALPHA_OPAQUE, PUNCTUAL_DIRECTIONAL, PUNCTUAL_POINT,
+    ALPHA_MASK, ALPHA_OPAQUE, MATERIAL_EMITS_BOTH_SIDES, PUNCTUAL_DIRECTIONAL, PUNCTUAL_POINT,
 };
 use crate::scene::{
     plan_textures, AlphaMode, Filter, Material, PunctualKind, PunctualLight, SamplerDesc, Scene, Sky, TexturePlan,
@@ -193,7 +193,7 @@ fn gpu_material(plan: &TexturePlan, m: &Material) -> GpuMaterial {
     };
     GpuMaterial {
         base_color: v4(m.base_color, m.alpha),
-        emittance: v4(m.emittance, 0.0),
+        emittance: v4(m.emittance, f32::from_bits(if m.double_sided { MATERIAL_EMITS_BOTH_SIDES } else { 0 })),
         roughness: m.roughness,
         reflectance: m.reflectance,
         transparency: m.transparency,

@@ -11,7 +11,7 @@
 //! - a directional light gives its illuminance;
 //! - a point light `I·window(d)/d²` (d at least 1 % of the bounds' diagonal);
 //! - an emissive triangle of luminance L (its factor × the mean of its emissive texture) and area
-//!   A gives `L·A·cos θ/d²` on its emitting side (d² at least A);
+//!   A gives `L·A·cos θ/d²` on its emitting side (both for a doubleSided material; d² at least A);
 //! - a sky gives its irradiance on a surface facing up.
 //!
 //! With `r = E_rig / E`, where `E_rig` is what the same meter reads for the default light rig (the
@@ -79,6 +79,7 @@ struct Emitter {
     normal: DVec3,
     area: f64,
     luminance: f64,
+    both_sides: bool,
 }
 
 /// Most emissive triangles the meter visits (a larger set is subsampled evenly).
@@ -116,13 +117,14 @@ fn emitters(scene: &Scene) -> Vec<Emitter> {
                 continue;
             }
             let mut n = c / (2.0 * area);
-            // One-sided: the side the vertex normals point to.
+            // One-sided unless doubleSided: the side the vertex normals point to.
             if let Some(vn) = mesh.normals.get(tri[0] as usize) {
                 if normal_m.transform_vector3(vn.as_dvec3()).dot(n) < 0.0 {
                     n = -n;
                 }
             }
-            out.push(Emitter { centre: (p[0] + p[1] + p[2]) / 3.0, normal: n, area, luminance: lum });
+            let centre = (p[0] + p[1] + p[2]) / 3.0;
+            out.push(Emitter { centre, normal: n, area, luminance: lum, both_sides: mat.double_sided });
         }
     }
     if out.len() > MAX_EMITTERS {
@@ -164,6 +166,7 @@ pub fn meter(scene: &Scene) -> f64 {
             let w = p - em.centre;
             let d2 = w.length_squared().max(em.area);
             let cos = em.normal.dot(w) / d2.sqrt();
+            let cos = if em.both_sides { cos.abs() } else { cos };
             if cos > 0.0 {
                 e += em.luminance * em.area * cos / d2;
             }

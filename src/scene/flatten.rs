@@ -120,7 +120,8 @@ fn collect_lights(scene: &Scene, geo: &WorldGeometry) -> Vec<WorldLight> {
         }
         let luminance = mat.emittance.dot(Vec3::new(0.2126, 0.7152, 0.0722)).max(1e-12);
         let texture = mat.emissive_texture.map_or(1.0, |r| emissive_weight(scene, geo, t, &r));
-        powers.push(f64::from(luminance) * f64::from(area) * texture);
+        let sides = if mat.double_sided { 2.0 } else { 1.0 };
+        powers.push(f64::from(luminance) * f64::from(area) * texture * sides);
         lights.push(WorldLight { triangle: t as u32, area, cdf_start: 0.0, cdf_end: 0.0 });
     }
     let total: f64 = powers.iter().sum();

@@ -14,6 +14,7 @@ mod info;
 mod interior;
 mod lights;
 pub mod path;
+pub mod reach;
 pub mod rig;
 pub mod suite;
 mod tangents;
@@ -153,6 +154,9 @@ pub struct Material {
     pub occlusion_strength: f32,
     /// An sRGB texture multiplying `emittance` (glTF `emissiveTexture`).
     pub emissive_texture: Option<TextureRef>,
+    /// glTF `doubleSided`: the surface emits from both sides. Otherwise only to the side its
+    /// vertex normals point to; every surface is seen and lit from both sides either way.
+    pub double_sided: bool,
 }
 
 /// An RGBA8 image, rows top to bottom; uv (0, 0) is its top-left corner. Whether its RGB is
@@ -184,6 +188,7 @@ impl Material {
             occlusion_texture: None,
             occlusion_strength: 1.0,
             emissive_texture: None,
+            double_sided: false,
         }
     }
 

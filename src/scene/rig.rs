@@ -154,6 +154,10 @@ pub struct Lighting {
     pub rig_scale: f32,
     /// What a user should know (printed on stderr): e.g. that the file has no lights.
     pub warnings: Vec<String>,
+    /// With `--lights auto` on a file with lights of its own: the share of the camera's view
+    /// they light above black (the host probe of `reach.rs`); under 1 % the rig is added. None
+    /// where no probe ran.
+    pub own_light_reach: Option<f64>,
 }
 
 /// The file brings light: a punctual light, or an emissive material without an emissive texture
@@ -191,16 +195,39 @@ pub fn default_rig(scene: &Scene) -> (PunctualLight, Sky) {
     (key, sky)
 }
 
+/// `--lights auto` on a file with lights of its own: those lights (`Scene`) where they reach what
+/// the camera sees, else `Both` (the rig beside them, scaled to meter as they do, so exposure
+/// keeps their emitters' glow in proportion), with a warning.
+fn auto_with_own_lights(scene: &Scene, out: &mut Lighting) -> LightsChoice {
+    let exposure = super::exposure::auto_exposure(scene).exposure;
+    let reach = super::reach::own_light_reach(scene, exposure);
+    out.own_light_reach = Some(reach);
+    if reach >= super::reach::MIN_REACH {
+        return LightsChoice::Scene;
+    }
+    out.warnings.push(format!(
+        "'{}': the file's own lights reach {:.1} % of what the camera sees (an emitter enclosed by opaque \
+         geometry, or lights far from the view): lit by the default rig as well; --lights scene keeps only the file's",
+        scene.name,
+        100.0 * reach
+    ));
+    LightsChoice::Both
+}
+
 /// Applies `--lights` and `--background` to a loaded scene (after the camera is final: the key
 /// light follows it). `name` names the scene in warnings.
 pub fn apply_lighting(scene: &mut Scene, lights: LightsChoice, background: BackgroundChoice) -> Lighting {
     let own = has_own_lights(scene);
+    let mut out = Lighting { rig_scale: 1.0, ..Default::default() };
+    let lights = match lights {
+        LightsChoice::Auto if own => auto_with_own_lights(scene, &mut out),
+        other => other,
+    };
     let use_rig = match lights {
         LightsChoice::Auto => !own,
         LightsChoice::Scene => false,
         LightsChoice::Default | LightsChoice::Both => true,
     };
-    let mut out = Lighting { rig_scale: 1.0, ..Default::default() };
     if lights == LightsChoice::Auto && !own {
         out.warnings.push(format!(
             "'{}' has no lights of its own: lit by the default rig (a key light from behind the camera and a sky); --lights scene turns it off",

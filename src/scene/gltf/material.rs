@@ -64,6 +64,7 @@ fn factors(i: usize, m: &gltf::json::Material, label: &str) -> Result<Material> 
         transparency,
         ior,
         alpha,
+        double_sided: m.double_sided,
         ..Material::diffuse("", Vec3::ONE)
     })
 }

@@ -312,6 +312,9 @@ fn material(m: &Material, used: &mut Vec<&'static str>, textures: &mut TextureWr
     if !ext.is_empty() {
         out["extensions"] = Value::Object(ext);
     }
+    if m.double_sided {
+        out["doubleSided"] = json!(true);
+    }
     if let AlphaMode::Mask { cutoff } = m.alpha_mode {
         out["alphaMode"] = json!("MASK");
         out["alphaCutoff"] = num(cutoff);
