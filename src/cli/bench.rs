@@ -222,7 +222,7 @@ fn bench_settings(a: &BenchArgs) -> Result<crate::bench::BenchSettings> {
 /// validation layer's verdict.
 fn still(a: &BenchArgs, mut settings: crate::bench::BenchSettings) -> Result<()> {
     use crate::bench::run_bench;
-    let scene = a.scene.load_scene()?;
+    let scene = a.scene.load_scene(a.frame.exposure)?;
     settings.frame.exposure = super::scene::choose_exposure(a.frame.exposure, &scene);
     let mut renderer = Renderer::new(&a.gpu.desc(), a.frame.backend, scene)?;
     let report = run_bench(&mut renderer, &settings, !a.quiet && !a.gpu.json)?;
@@ -268,7 +268,7 @@ fn temporal(a: &BenchArgs, settings: &crate::bench::BenchSettings) -> Result<()>
             .map(|s| (Some(s.name), s.scene))
             .collect()
     } else {
-        vec![(None, a.scene.load_scene()?)]
+        vec![(None, a.scene.load_scene(a.frame.exposure)?)]
     };
     // Every path (a file too) is read and checked before anything renders.
     let mut jobs = Vec::new();
@@ -384,7 +384,8 @@ pub fn perf(a: &PerfArgs) -> Result<()> {
         Some(path) => {
             let label = path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into());
             let args = SceneArgs { scene: Some(path.clone()), ..SceneArgs::default() };
-            Some((format!("{label} classic"), args.load_scene()?))
+            // perf renders at exposure 1.
+            Some((format!("{label} classic"), args.load_scene(Some(1.0))?))
         }
         None => None,
     };

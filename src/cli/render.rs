@@ -101,7 +101,7 @@ fn validation_verdict(args: &GpuArgs, gpu: &Gpu) -> Result<()> {
 pub fn render(args: &RenderArgs) -> Result<()> {
     let mut settings = args.settings()?;
     settings.validate()?;
-    let loaded = args.scene.load()?;
+    let loaded = args.scene.load_exposed(args.frame.exposure)?;
     super::scene::report(&loaded);
     let exposure = auto_exposure(&loaded.scene);
     settings.exposure = super::scene::choose_exposure(args.frame.exposure, &loaded.scene);

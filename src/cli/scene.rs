@@ -3,7 +3,7 @@
 
 use crate::image_io::Rgba8Image;
 use crate::scene::{
-    apply_lighting, auto_exposure, cornell_box, describe_file, load_scene_with, BackgroundChoice, Lighting,
+    apply_lighting_exposed, auto_exposure, cornell_box, describe_file, load_scene_with, BackgroundChoice, Lighting,
     LightsChoice, LoadOptions, Loaded, Scene, ShadingFeatures,
 };
 use anyhow::{bail, Result};
@@ -57,8 +57,15 @@ fn parse_vec3(s: &str) -> std::result::Result<Vec3, String> {
 }
 
 impl SceneArgs {
-    /// Loads the scene, applies the camera overrides, then the lights and background choice.
+    /// Loads the scene, applies the camera overrides, then the lights and background choice, for
+    /// frames at auto exposure.
     pub fn load(&self) -> Result<Loaded> {
+        self.load_exposed(None)
+    }
+
+    /// [`SceneArgs::load`] for frames at `exposure` (`--exposure`; None: auto), which
+    /// `--lights auto` asks whether the file's lights reach the view at.
+    pub fn load_exposed(&self, exposure: Option<f32>) -> Result<Loaded> {
         let mut loaded = match &self.scene {
             Some(path) => load_scene_with(path, &LoadOptions { camera: self.camera, scene: self.scene_index })?,
             None => {
@@ -98,15 +105,15 @@ impl SceneArgs {
         }
         loaded.scene.validate()?;
         // Last: the key light follows the final camera.
-        loaded.lighting = apply_lighting(&mut loaded.scene, self.lights, self.background);
+        loaded.lighting = apply_lighting_exposed(&mut loaded.scene, self.lights, self.background, exposure);
         loaded.scene.validate()?;
         Ok(loaded)
     }
 
-    /// [`SceneArgs::load`]'s scene; what the user should know (no lights of its own, features
+    /// [`SceneArgs::load_exposed`]'s scene; what the user should know (no lights of its own, features
     /// ignored) goes to stderr.
-    pub fn load_scene(&self) -> Result<Scene> {
-        let loaded = self.load()?;
+    pub fn load_scene(&self, exposure: Option<f32>) -> Result<Scene> {
+        let loaded = self.load_exposed(exposure)?;
         report(&loaded);
         Ok(loaded.scene)
     }

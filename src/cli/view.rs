@@ -49,7 +49,7 @@ pub struct ViewArgs {
 pub const VIEW_PATH_FILE_FRAMES: usize = 120;
 
 pub fn view(args: &ViewArgs) -> Result<()> {
-    let scene = args.scene.load_scene()?;
+    let scene = args.scene.load_scene(args.frame.exposure)?;
     let sampling = args.sampling.clone().fit_levels(args.frame.width, args.frame.height);
     let mut settings = RenderSettings { view: args.view, ..args.frame.settings(sampling.settings()?) };
     settings.exposure = super::scene::choose_exposure(args.frame.exposure, &scene);

@@ -33,7 +33,9 @@ pub use gen::{checker_scene, heavy_scene, uv_sphere};
 pub use info::{scene_info, SceneInfo};
 pub use interior::interior_scene;
 pub use lights::{PunctualKind, PunctualLight};
-pub use rig::{apply_lighting, default_rig, has_own_lights, BackgroundChoice, Lighting, LightsChoice, Sky};
+pub use rig::{
+    apply_lighting, apply_lighting_exposed, default_rig, has_own_lights, BackgroundChoice, Lighting, LightsChoice, Sky,
+};
 pub use tangents::generate_tangents;
 pub use textures::{plan_textures, TextureGroup, TexturePlan, TextureUse, MAX_GROUP_LAYERS, MAX_TEXTURE_GROUPS};
 

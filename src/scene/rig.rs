@@ -198,8 +198,8 @@ pub fn default_rig(scene: &Scene) -> (PunctualLight, Sky) {
 /// `--lights auto` on a file with lights of its own: those lights (`Scene`) where they reach what
 /// the camera sees, else `Both` (the rig beside them, scaled to meter as they do, so exposure
 /// keeps their emitters' glow in proportion), with a warning.
-fn auto_with_own_lights(scene: &Scene, out: &mut Lighting) -> LightsChoice {
-    let exposure = super::exposure::auto_exposure(scene).exposure;
+fn auto_with_own_lights(scene: &Scene, exposure: Option<f32>, out: &mut Lighting) -> LightsChoice {
+    let exposure = exposure.unwrap_or_else(|| super::exposure::auto_exposure(scene).exposure);
     let reach = super::reach::own_light_reach(scene, exposure);
     out.own_light_reach = Some(reach);
     if reach >= super::reach::MIN_REACH {
@@ -215,12 +215,23 @@ fn auto_with_own_lights(scene: &Scene, out: &mut Lighting) -> LightsChoice {
 }
 
 /// Applies `--lights` and `--background` to a loaded scene (after the camera is final: the key
-/// light follows it). `name` names the scene in warnings.
+/// light follows it), for frames at auto exposure.
 pub fn apply_lighting(scene: &mut Scene, lights: LightsChoice, background: BackgroundChoice) -> Lighting {
+    apply_lighting_exposed(scene, lights, background, None)
+}
+
+/// [`apply_lighting`] for frames at `exposure` (`--exposure`; None: auto exposure), which
+/// `--lights auto` asks its probe about.
+pub fn apply_lighting_exposed(
+    scene: &mut Scene,
+    lights: LightsChoice,
+    background: BackgroundChoice,
+    exposure: Option<f32>,
+) -> Lighting {
     let own = has_own_lights(scene);
     let mut out = Lighting { rig_scale: 1.0, ..Default::default() };
     let lights = match lights {
-        LightsChoice::Auto if own => auto_with_own_lights(scene, &mut out),
+        LightsChoice::Auto if own => auto_with_own_lights(scene, exposure, &mut out),
         other => other,
     };
     let use_rig = match lights {
