@@ -216,7 +216,8 @@ struct DecidePush {
     uint record_decisions; // 1: write (contrast, flag) of every sample (captures)
     uint metric;         // METRIC_COLOUR, METRIC_GEOMETRY, METRIC_BOTH or METRIC_TEXTURE
     float spacing;       // h of the coarse level and its lattice origin (screen pixels): where
-    uint history;        // 1: refine every sample whose pixel lost its history (temporal.comp's check)
+    uint history;        // 0: no history; else the frames that complete a pixel's: refine every
+                         // sample whose pixel lost its history, none whose history is complete
     vec2 origin;         //    a sample's pixel is, for the history test
     float hysteresis;    // > 0: flagged down to hysteresis·τ where the frame before flagged nearby
     int reach;           // the finer level's support reach (lattice.rs `reach`), for its block map
@@ -230,7 +231,7 @@ struct CoverPush {
     float spacing;       // h: the sliver width and the flagging radius, in screen pixels
     uint tri;            // 1: offset-row lattice
     int reach;           // the finer level's support reach, for its block map (flags.glsl)
-    uint history;        // 1: temporal reuse with history; complete pixels are not flagged
+    uint history;        // 0: no history; else the frames that complete it: complete pixels are not flagged
     uvec2 fine_blocks;   // 8×8 blocks of the finer level
 };
 
@@ -292,7 +293,7 @@ struct TemporalPush {
     vec4 prev_forward;
     uvec2 screen;
     uint history_valid;  // 0: the first frame (or the first after a reset): no history
-    uint pad0;
+    uint history_frames; // a still pixel's history is complete (frozen) at this many frames
     float exposure;
     uint bgra;           // display bytes in BGRA order
     uint mode;           // TEMPORAL_BLEND, or TEMPORAL_CHECK (which pixels keep history)
@@ -301,12 +302,14 @@ struct TemporalPush {
 
 #define TEMPORAL_BLEND 0u
 #define TEMPORAL_CHECK 1u
-// A still pixel's history is complete at this many frames: the unjittered first frame and the
+// The most frames a still pixel's history takes to complete: the unjittered first frame and the
 // first 8 jitters (render/temporal.rs: the centre 2×2 and the corners of the 4×4 grid, a
-// balanced set). It is then frozen, and the decision refines none of its samples (rays only where
-// history fails). The other 8 jitters add nothing measurable to the adaptive methods: still camera,
-// 128², FLIP at frame 9 and at frame 16 of a 17-frame history within 4 % on the Cornell box and
-// the thin features (docs/performance/motion.md).
+// balanced set), for a finest pattern of 4 samples a pixel or fewer; denser patterns complete
+// with fewer (render/temporal.rs `complete_frames`, pushed as TemporalPush.history_frames and
+// DecidePush/CoverPush.history). Complete history is frozen, and the decision refines none of its
+// samples (rays only where history fails). The other 8 jitters add nothing measurable to the
+// adaptive methods: still camera, 128², FLIP at frame 9 and at frame 16 of a 17-frame history
+// within 4 % on the Cornell box and the thin features (docs/performance/motion.md).
 #define HISTORY_FRAMES 9u
 
 // Push constants of the resolve pass: finest rows -> screen rows [row0, row0 + rows), tone mapped.

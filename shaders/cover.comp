@@ -27,7 +27,7 @@ layout(set = 0, binding = 4, r32ui) uniform readonly uimage2D history_frames;
 #include "history.glsl"
 
 bool history_complete(vec2 s) {
-    return pc.history != 0u && history_frames_at(s) >= HISTORY_FRAMES;
+    return pc.history != 0u && history_frames_at(s) >= pc.history;
 }
 
 // Screen position of a camera-relative point; false on or behind the eye plane (the inverse of

@@ -27,7 +27,7 @@ layout(set = 0, binding = 3, rg32ui) uniform readonly uimage2D coarse_geo;
 // Temporal reuse (pc.history): frames of history at each screen pixel, 0 where it was rejected
 // (temporal.comp, TEMPORAL_CHECK). A sample whose pixel lost its history is refined whatever its
 // contrast: the rays go where reuse fails (disocclusion), as in adaptive temporal AA; one whose
-// pixel's history is complete (HISTORY_FRAMES, a still camera) is refined nowhere.
+// pixel's history is complete (pc.history frames, a still camera) is refined nowhere.
 layout(set = 0, binding = 4, r32ui) uniform readonly uimage2D history_frames;
 
 // Hysteresis (pc.hysteresis > 0): this level's flags on the frame before. A sample whose 3×3
@@ -104,7 +104,7 @@ void main() {
     // its contrast; one whose pixel's history is complete (a still camera) is not refined.
     bool flag = (contrast >= pc.threshold || held == 0u
         || (pc.hysteresis > 0.0 && contrast >= pc.hysteresis * pc.threshold && flagged_nearby_before(c)))
-        && held < HISTORY_FRAMES;
+        && !(pc.history != 0u && held >= pc.history);
     if (flag) set_flag(c, pc.dims, pc.reach, pc.fine_blocks);
     if (pc.record_decisions != 0u) {
         decisions[uint(c.y) * pc.dims.x + uint(c.x)] = uvec2(floatBitsToUint(contrast), flag ? 1u : 0u);

@@ -9,7 +9,7 @@
 // clipped to this frame's 3×3 neighbourhood (a moving edge cannot leave a ghost wider than that);
 // a pixel whose first hit is a mirror or refraction keeps none (what it shows moves with the view).
 // It is weighted 1 − 1/n after n frames of it (a running mean over the jittered lattices of a
-// still camera, at most HISTORY_FRAMES deep and then frozen, or MOVING_FRAMES in motion). Where the
+// still camera, at most pc.history_frames deep and then frozen, or MOVING_FRAMES in motion). Where the
 // test fails, or on the first frame, the pixel is this frame's alone. In TEMPORAL_CHECK mode
 // (before the decisions) it only records, per pixel, how many frames of history the centre's
 // test keeps: disocclusion, where the decision refines.
@@ -143,7 +143,7 @@ void main() {
     float held = kept ? held_frames(previous.a) : 0.0;
     if (pc.mode == TEMPORAL_CHECK) {
         // Where the centre's test fails the decision refines; where history is complete
-        // (HISTORY_FRAMES, a still camera) it refines nothing. Edges, mirrors and refractions in
+        // (pc.history_frames, a still camera) it refines nothing. Edges, mirrors and refractions in
         // motion, which the blend below leaves to this frame, refine by their contrast.
         imageStore(history_frames, px, uvec4(uint(held)));
         return;
@@ -165,7 +165,7 @@ void main() {
     // A mirror or a refraction shows what moves with the view: its history is wrong in motion
     // (orbit, checker 128²: a streak along the glass sphere's rim in the FLIP map).
     if (kept && moved && h.w != 0u) kept = false;
-    if (kept && !moved && held >= float(HISTORY_FRAMES)) {
+    if (kept && !moved && held >= float(pc.history_frames)) {
         // Complete: the decision refined none of this pixel's samples, so this frame's values
         // there are interpolated; they must not enter the mean. Frozen until the view moves.
         out_c = hist;
@@ -175,7 +175,7 @@ void main() {
         // neighbourhood would pull the mean toward that frame (an interpolated region's
         // neighbourhood is nearly flat), so the jittered frames would never average out.
         if (moved) hist = clip_to_neighbourhood(px, hist);
-        frames = min(held + 1.0, moved ? MOVING_FRAMES : float(HISTORY_FRAMES));
+        frames = min(held + 1.0, moved ? MOVING_FRAMES : float(pc.history_frames));
         out_c = mix(hist, c, 1.0 / frames);
     }
     imageStore(history_now, px, vec4(out_c, frames));

@@ -317,7 +317,7 @@ pub struct TemporalPush {
     pub prev_forward: [f32; 4],
     pub screen: [u32; 2],
     pub history_valid: u32,
-    pub pad0: u32,
+    pub history_frames: u32,
     pub exposure: f32,
     pub bgra: u32,
     pub mode: u32,

@@ -218,7 +218,19 @@ fn host_structs_match_glsl() {
         r,
         "TemporalPush",
         TemporalPush,
-        [prev_eye, prev_right, prev_up, prev_forward, screen, history_valid, pad0, exposure, bgra, mode, still]
+        [
+            prev_eye,
+            prev_right,
+            prev_up,
+            prev_forward,
+            screen,
+            history_valid,
+            history_frames,
+            exposure,
+            bgra,
+            mode,
+            still
+        ]
     );
     check_layout!(
         r,

@@ -493,3 +493,43 @@ fn history_completes_after_motion_and_restarts_with_new_settings() {
     assert!(first.stats.rays > want * 2, "a new τ refined nothing: {} rays", first.stats.rays);
     assert_no_validation_messages(&r);
 }
+
+/// A denser finest pattern completes history with fewer frames (`complete_frames`): N-rooks 8
+/// (8 samples a pixel) at the 5th still frame, where rgss takes 9. The 6th frame is the 5th's
+/// image and traces level 0 alone (a quarter of a sample a pixel at S = 4, L = 4, against the
+/// refined frames' several), and the 5th still refined.
+#[test]
+fn a_denser_finest_pattern_completes_history_sooner() {
+    use trisample::render::temporal::complete_frames;
+    use trisample::sampling::Finest;
+    let mut r = renderer(BackendChoice::Bvh, cornell_box());
+    let base = settings(Method::Quad, 0.05, true);
+    let p = SamplingParams {
+        ss: 4,
+        levels: 4.into(),
+        finest: Some(Finest::NRooks8),
+        ..SamplingParams::from(&base.sampling)
+    };
+    let s = RenderSettings { sampling: p.settings().unwrap(), ..base };
+    let complete = complete_frames(8) as usize;
+    assert_eq!(complete, 5);
+    r.reset_history();
+    let frames: Vec<_> = (0..complete + 2).map(|_| r.render(&s).unwrap()).collect();
+    let rays: Vec<u64> = frames.iter().map(|f| f.stats.rays).collect();
+    eprintln!("N-rooks 8, still: rays {rays:?}");
+    let (last, frozen) = (&frames[complete - 1], &frames[complete]);
+    assert!(frames[complete - 2].history_frames.iter().any(|&n| n < complete as u32), "complete a frame early");
+    assert!(last.history_frames.iter().all(|&n| n == complete as u32), "history incomplete after {complete} frames");
+    assert!(frozen.hdr == last.hdr, "frame {} moved from the complete history", complete + 1);
+    // Rays count shadow rays too: level 0 alone is a sixteenth of the refined frame's samples
+    // here (2.5 k rays against 41 k), an eighth leaves room for the jitter's different level 0.
+    assert!(
+        rays[complete] * 8 < rays[complete - 1] && rays[complete + 1] * 8 < rays[complete - 1],
+        "frozen frames refined: {rays:?}"
+    );
+    assert!(
+        rays[complete - 2] * 8 > rays[complete - 1] * 7,
+        "the {complete}th frame refined less than the one before: {rays:?}"
+    );
+    assert_no_validation_messages(&r);
+}

@@ -294,7 +294,9 @@ impl Renderer {
         self.queue.prepare_readback(&self.gpu, index, settings, readback)?;
         let (_, _, targets) = self.targets.as_ref().context("render targets")?;
         let bgra = present.is_some_and(|p| p.bgra());
-        let temporal = targets.plan.temporal.then(|| temporal::push(&self.history, &next, settings.exposure, bgra));
+        let complete = temporal::complete_frames(settings.sampling.finest_samples());
+        let temporal =
+            targets.plan.temporal.then(|| temporal::push(&self.history, &next, settings.exposure, bgra, complete));
         let slot = self.queue.slot_mut(index);
         let mut rec = self.gpu.begin_frame(&mut slot.slot, targets.plan.passes())?;
         let frame = passes::FrameContext {

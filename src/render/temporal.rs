@@ -10,8 +10,24 @@ use anyhow::Result;
 
 /// A still camera's history is a running mean over at most this many frames, the unjittered
 /// first frame and the first 8 jitters (a balanced half of the 4×4 cycle); it is then complete
-/// and frozen (shaders/common.glsl `HISTORY_FRAMES`).
+/// and frozen (shaders/common.glsl `HISTORY_FRAMES`). A finest pattern denser than 4 samples a
+/// pixel completes with fewer: [`complete_frames`].
 pub const MAX_FRAMES: u32 = crate::layout::HISTORY_FRAMES;
+
+/// Finest-pattern samples a pixel's complete history holds at least: [`MAX_FRAMES`] frames of the
+/// 4 samples of rgss and of the S = 2 lattice, the configuration the 9 frames were measured on.
+pub const COMPLETE_SAMPLES: u32 = 4 * MAX_FRAMES;
+
+/// The frames that complete a still pixel's history for a finest pattern of `samples` a pixel:
+/// the fewest odd count (the unjittered frame, then mirrored pairs of jitters, which average to
+/// the unshifted lattice) holding [`COMPLETE_SAMPLES`], at most [`MAX_FRAMES`]. N-rooks 8 takes
+/// 5 (40 samples), N-rooks 16 and ssaa S = 4 take 3 (48). Measured (still camera, 256², Cornell
+/// box and thin features): N-rooks 8's frame 16 FLIP 0–4 % above nine frames', its rays a frame
+/// over frames 9–16 from 0.38–0.67× classic's to 0.25× (docs/performance/motion.md).
+pub fn complete_frames(samples: u32) -> u32 {
+    let frames = COMPLETE_SAMPLES.div_ceil(samples.max(1));
+    (frames | 1).min(MAX_FRAMES)
+}
 
 /// What a renderer remembers between temporal frames.
 #[derive(Clone, Copy, Debug, Default)]
@@ -66,7 +82,7 @@ pub fn jitter(k: u64, spacing: f32) -> [f32; 2] {
 }
 
 /// The temporal pass's push constants for the frame that takes history `before` to `after`.
-pub fn push(before: &History, after: &History, exposure: f32, bgra: bool) -> TemporalPush {
+pub fn push(before: &History, after: &History, exposure: f32, bgra: bool, history_frames: u32) -> TemporalPush {
     let prev = before.previous.unwrap_or_default();
     TemporalPush {
         prev_eye: prev.cam_eye,
@@ -75,6 +91,7 @@ pub fn push(before: &History, after: &History, exposure: f32, bgra: bool) -> Tem
         prev_forward: prev.cam_forward,
         screen: after.previous.unwrap_or_default().screen,
         history_valid: before.previous.is_some() as u32,
+        history_frames,
         exposure,
         bgra: bgra as u32,
         still: u32::try_from(after.still).unwrap_or(u32::MAX),
@@ -122,6 +139,18 @@ impl TemporalTargets {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn denser_finest_patterns_complete_history_in_fewer_odd_frames() {
+        // classic and ssaa S = 1, rgss and the S = 2 lattice, N-rooks 8, N-rooks 16 and ssaa S = 4.
+        let frames: Vec<u32> = [1, 4, 8, 16, 64].map(complete_frames).to_vec();
+        assert_eq!(frames, [MAX_FRAMES, MAX_FRAMES, 5, 3, 1]);
+        for samples in 1..=64 {
+            let f = complete_frames(samples);
+            assert!(f % 2 == 1 && f <= MAX_FRAMES, "{samples} samples: {f} frames");
+            assert!(f == MAX_FRAMES || f * samples >= COMPLETE_SAMPLES, "{samples} samples: {f} frames hold too few");
+        }
+    }
 
     #[test]
     fn sixteen_jitters_fill_the_4x4_grid_in_mirrored_pairs() {

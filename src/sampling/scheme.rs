@@ -233,6 +233,18 @@ impl SamplingSettings {
         }
     }
 
+    /// Samples a pixel of the finest level's pattern: S² on the lattice (1 for classic and the
+    /// methods with one ray a pixel), 4 for rgss, 8 and 16 for the N-rooks patterns.
+    pub fn finest_samples(&self) -> u32 {
+        let finest = self.adaptive().map(|a| a.finest);
+        match (&self.scheme, finest) {
+            (Scheme::Rgss, _) | (_, Some(Finest::Rgss)) => 4,
+            (_, Some(Finest::NRooks8)) => 8,
+            (_, Some(Finest::NRooks16)) => 16,
+            _ => self.effective_ss().pow(2),
+        }
+    }
+
     /// The factor the finest level really uses (classic is always 1).
     pub fn effective_ss(&self) -> u32 {
         match &self.scheme {

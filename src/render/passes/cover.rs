@@ -52,7 +52,7 @@ fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
         spacing: lv.spacing,
         tri: lv.is_tri() as u32,
         reach,
-        history: f.has_history() as u32,
+        history: f.history_push(),
         fine_blocks,
     };
     let groups = Groups::Grid(triangle_groups(f.triangle_count, max_groups_x(rec)));

@@ -76,7 +76,7 @@ fn decide(rec: &mut Recorder, f: &FrameContext, step: Step, level: usize) -> Res
         record_decisions: t.levels[level].decisions.is_some() as u32,
         metric: metric_code(s.sampling.metric()),
         spacing: lv.spacing,
-        history: f.has_history() as u32,
+        history: f.history_push(),
         origin: lv.origin,
         hysteresis: f.hysteresis,
         reach,

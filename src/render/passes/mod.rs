@@ -135,9 +135,11 @@ enum Groups<'b> {
 }
 
 impl FrameContext<'_> {
-    /// Temporal frames with a previous frame's history (what the decisions and coverage read).
-    fn has_history(&self) -> bool {
-        self.temporal.as_ref().is_some_and(|t| t.history_valid != 0)
+    /// What DecidePush and CoverPush call `history`: 0 but on temporal frames with a previous
+    /// frame's history (what the decisions and coverage read), there the frames that complete a
+    /// still pixel's.
+    fn history_push(&self) -> u32 {
+        self.temporal.as_ref().filter(|t| t.history_valid != 0).map_or(0, |t| t.history_frames)
     }
 
     /// Opens `step`'s pass and dispatches the pipeline of `kind` with its set for `level`.
