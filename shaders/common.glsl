@@ -311,6 +311,9 @@ struct TemporalPush {
 // adaptive methods: still camera, 128², FLIP at frame 9 and at frame 16 of a 17-frame history
 // within 4 % on the Cornell box and the thin features (docs/performance/motion.md).
 #define HISTORY_FRAMES 9u
+// Frames of history a pixel holds at most where the view moved (temporal.comp); a complete
+// history holds more, so a moving pixel is never complete.
+#define MOVING_FRAMES 2u
 
 // Push constants of the resolve pass: finest rows -> screen rows [row0, row0 + rows), tone mapped.
 struct ResolvePush {

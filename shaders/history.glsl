@@ -1,6 +1,6 @@
 // Temporal reuse's per-pixel verdict, as the decisions read it: the frames of history at the
 // screen pixel under a sample (temporal.comp, TEMPORAL_CHECK: 0 where it was rejected,
-// HISTORY_FRAMES where it is complete). The includer declares `history_frames` (r32ui image).
+// the pushed frame count where it is complete). The includer declares `history_frames` (r32ui image).
 #ifndef TRISAMPLE_HISTORY_GLSL
 #define TRISAMPLE_HISTORY_GLSL
 

@@ -35,13 +35,12 @@ const uint MISS = 0xffffffffu;
 const float NORMAL_COS = 0.90630779;  // cos 25°
 const float PLANE_SHARE = 0.01;
 // Where the view moved: history is clipped to this frame's 3×3 mean ± γσ (variance clipping,
-// tighter than min/max: less ghosting), and held at most this many frames deep — every frame of
-// motion resamples history, and the blur of a deep history compounds. Orbit, 128², footprint
+// tighter than min/max: less ghosting), and held at most MOVING_FRAMES (common.glsl) deep — every
+// frame of motion resamples history, and the blur of a deep history compounds. Orbit, 128², footprint
 // rule, no jitter in motion, before the mirror rule, quad rgss τ 0.02, FLIP: checker 0.0375 at 4
 // frames, 0.0337 at 2 (γ 0.5 at 4: 0.0372), 0.0322 without reuse; thin 0.0364 at 4, 0.0363 at 2,
 // 0.0392 without.
 const float VARIANCE_GAMMA = 1.0;
-const float MOVING_FRAMES = 2.0;
 
 struct Pinhole { vec3 eye; vec3 right; vec3 up; vec3 forward; };
 
@@ -122,7 +121,7 @@ vec3 clip_to_neighbourhood(ivec2 px, vec3 hist) {
 // still, so the mean restarts from the last moving frame (which stands for a reset's unjittered
 // first frame) and completes on the same jitters as after a reset.
 float held_frames(float stored) {
-    return pc.still == 0u ? min(stored, MOVING_FRAMES) : min(stored, float(pc.still));
+    return pc.still == 0u ? min(stored, float(MOVING_FRAMES)) : min(stored, float(pc.still));
 }
 
 void main() {
@@ -175,7 +174,7 @@ void main() {
         // neighbourhood would pull the mean toward that frame (an interpolated region's
         // neighbourhood is nearly flat), so the jittered frames would never average out.
         if (moved) hist = clip_to_neighbourhood(px, hist);
-        frames = min(held + 1.0, moved ? MOVING_FRAMES : float(pc.history_frames));
+        frames = min(held + 1.0, moved ? float(MOVING_FRAMES) : float(pc.history_frames));
         out_c = mix(hist, c, 1.0 / frames);
     }
     imageStore(history_now, px, vec4(out_c, frames));

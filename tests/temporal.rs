@@ -518,8 +518,9 @@ fn a_denser_finest_pattern_completes_history_sooner() {
     let rays: Vec<u64> = frames.iter().map(|f| f.stats.rays).collect();
     eprintln!("N-rooks 8, still: rays {rays:?}");
     let (last, frozen) = (&frames[complete - 1], &frames[complete]);
-    assert!(frames[complete - 2].history_frames.iter().any(|&n| n < complete as u32), "complete a frame early");
     assert!(last.history_frames.iter().all(|&n| n == complete as u32), "history incomplete after {complete} frames");
+    // Frozen at that count (the 9-frame rule would count on to 6 and 7).
+    assert!(frames[complete + 1].history_frames.iter().all(|&n| n == complete as u32), "history went on counting");
     assert!(frozen.hdr == last.hdr, "frame {} moved from the complete history", complete + 1);
     // Rays count shadow rays too: level 0 alone is a sixteenth of the refined frame's samples
     // here (2.5 k rays against 41 k), an eighth leaves room for the jitter's different level 0.

@@ -294,7 +294,7 @@ impl Renderer {
         self.queue.prepare_readback(&self.gpu, index, settings, readback)?;
         let (_, _, targets) = self.targets.as_ref().context("render targets")?;
         let bgra = present.is_some_and(|p| p.bgra());
-        let complete = temporal::complete_frames(settings.sampling.finest_samples());
+        let complete = temporal::complete_frames_of(&settings.sampling);
         let temporal =
             targets.plan.temporal.then(|| temporal::push(&self.history, &next, settings.exposure, bgra, complete));
         let slot = self.queue.slot_mut(index);

@@ -20,13 +20,22 @@ pub const COMPLETE_SAMPLES: u32 = 4 * MAX_FRAMES;
 
 /// The frames that complete a still pixel's history for a finest pattern of `samples` a pixel:
 /// the fewest odd count (the unjittered frame, then mirrored pairs of jitters, which average to
-/// the unshifted lattice) holding [`COMPLETE_SAMPLES`], at most [`MAX_FRAMES`]. N-rooks 8 takes
-/// 5 (40 samples), N-rooks 16 and ssaa S = 4 take 3 (48). Measured (still camera, 256², Cornell
-/// box and thin features): N-rooks 8's frame 16 FLIP 0–4 % above nine frames', its rays a frame
-/// over frames 9–16 from 0.38–0.67× classic's to 0.25× (docs/performance/motion.md).
+/// the unshifted lattice) holding [`COMPLETE_SAMPLES`], at most [`MAX_FRAMES`] and more than a
+/// moving pixel holds (`MOVING_FRAMES`: a moving pixel must never count as complete, or the
+/// decision would stop refining in motion). N-rooks 8 takes 5 (40 samples), N-rooks 16 and the
+/// lattice at S ≥ 4 take 3. Measured (still camera, 256², Cornell box and thin features):
+/// N-rooks 8's frame 16 FLIP 1–4 % above nine frames', its rays a frame over frames 9–16 from
+/// 0.38–0.67× classic's to 0.25× (docs/performance/motion.md).
 pub fn complete_frames(samples: u32) -> u32 {
     let frames = COMPLETE_SAMPLES.div_ceil(samples.max(1));
-    (frames | 1).min(MAX_FRAMES)
+    (frames | 1).clamp(crate::layout::MOVING_FRAMES + 1, MAX_FRAMES)
+}
+
+/// [`complete_frames`] for a frame's sampling: quad and tri by their finest pattern; classic,
+/// ssaa and rgss keep [`MAX_FRAMES`], as they trace in full every frame (a shorter history would
+/// only average fewer jitters).
+pub fn complete_frames_of(sampling: &crate::sampling::SamplingSettings) -> u32 {
+    sampling.adaptive().map_or(MAX_FRAMES, |_| complete_frames(sampling.finest_samples()))
 }
 
 /// What a renderer remembers between temporal frames.
@@ -73,7 +82,7 @@ const JITTER_ORDER: [[u8; 2]; 8] = [[1, 1], [2, 1], [0, 0], [3, 0], [2, 0], [3, 
 /// Frame k's lattice shift, in screen pixels: a point of the 4×4 grid across one finest spacing
 /// h (offsets ±h/8, ±3h/8 a side) in `JITTER_ORDER`. Dyadic, so a nested lattice stays exact;
 /// with S = 2 the 16 frames' finest samples are together the regular 8×8 grid of SSAA 8×8, of
-/// which a still camera's history uses the first 8 (`MAX_FRAMES`: then it is complete).
+/// which a still camera's history uses the first 8 with the rotated grid (then it is complete).
 pub fn jitter(k: u64, spacing: f32) -> [f32; 2] {
     let k = k % 16;
     let [a, b] = JITTER_ORDER[(k / 2) as usize];
@@ -142,14 +151,30 @@ mod tests {
 
     #[test]
     fn denser_finest_patterns_complete_history_in_fewer_odd_frames() {
-        // classic and ssaa S = 1, rgss and the S = 2 lattice, N-rooks 8, N-rooks 16 and ssaa S = 4.
+        // 1, 4, 8, 16, 64 samples: classic, rgss and the S = 2 lattice, N-rooks 8, N-rooks 16 and the
+        // S = 4 lattice, the S = 8 lattice (no fewer frames than a moving pixel holds, plus one).
         let frames: Vec<u32> = [1, 4, 8, 16, 64].map(complete_frames).to_vec();
-        assert_eq!(frames, [MAX_FRAMES, MAX_FRAMES, 5, 3, 1]);
-        for samples in 1..=64 {
+        assert_eq!(frames, [MAX_FRAMES, MAX_FRAMES, 5, 3, 3]);
+        for samples in 1..=256 {
             let f = complete_frames(samples);
             assert!(f % 2 == 1 && f <= MAX_FRAMES, "{samples} samples: {f} frames");
+            assert!(f > crate::layout::MOVING_FRAMES, "{samples} samples: {f} frames, a moving pixel's count");
             assert!(f == MAX_FRAMES || f * samples >= COMPLETE_SAMPLES, "{samples} samples: {f} frames hold too few");
         }
+    }
+
+    #[test]
+    fn only_the_adaptive_methods_complete_history_sooner() {
+        use crate::sampling::{Finest, SamplingSettings, Scheme};
+        let ssaa4 = SamplingSettings::new(Scheme::Ssaa { ss: 4 });
+        assert_eq!(complete_frames_of(&ssaa4), MAX_FRAMES, "ssaa traces in full: fewer frames only lose jitters");
+        assert_eq!(complete_frames_of(&SamplingSettings::new(Scheme::Rgss)), MAX_FRAMES);
+        let mut quad = SamplingSettings::new(Scheme::quad());
+        let a = quad.adaptive_mut().unwrap();
+        (a.ss, a.levels, a.finest) = (4, 4, Finest::NRooks8);
+        assert_eq!(complete_frames_of(&quad), 5);
+        quad.adaptive_mut().unwrap().finest = Finest::Lattice;
+        assert_eq!(complete_frames_of(&quad), 3, "the S = 4 lattice: 16 samples a pixel");
     }
 
     #[test]
