@@ -154,11 +154,7 @@ pub fn meter(scene: &Scene) -> f64 {
                 PunctualKind::Directional { .. } => e += power,
                 PunctualKind::Point { position } => {
                     let d = (position.as_dvec3() - p).length().max(d_min);
-                    let window = l.range.map_or(1.0, |r| {
-                        let x = d / f64::from(r);
-                        (1.0 - x.powi(4)).clamp(0.0, 1.0).powi(2)
-                    });
-                    e += power * window / (d * d);
+                    e += power * l.range_window(d) / (d * d);
                 }
             }
         }

@@ -54,6 +54,15 @@ impl PunctualLight {
         self.color * self.intensity
     }
 
+    /// glTF's range window at `distance` from a point light (module docs): 1 without a range.
+    /// The host's twin of shade.glsl's, for the exposure meter and the reach probe.
+    pub fn range_window(&self, distance: f64) -> f64 {
+        self.range.map_or(1.0, |r| {
+            let x = distance / f64::from(r);
+            (1.0 - x.powi(4)).clamp(0.0, 1.0).powi(2)
+        })
+    }
+
     /// Checks what the renderer relies on; the error names `punctual_lights[i]`.
     pub fn validate(&self, i: usize) -> anyhow::Result<()> {
         let at = format!("punctual_lights[{i}]");

@@ -139,11 +139,7 @@ impl Probe<'_> {
                 PunctualKind::Point { position } => {
                     let w = self.geo.to_local(position) - origin;
                     let d2 = w.length_squared().max(1e-12);
-                    let window = light.range.map_or(1.0, |r| {
-                        let x = d2.sqrt() / r;
-                        (1.0 - x.powi(4)).clamp(0.0, 1.0).powi(2)
-                    });
-                    (w, 1.0, window / d2)
+                    (w, 1.0, light.range_window(f64::from(d2.sqrt())) as f32 / d2)
                 }
             };
             let cos = n.dot(to_light.normalize_or_zero());

@@ -234,12 +234,9 @@ pub fn apply_lighting_exposed(
         LightsChoice::Auto if own => auto_with_own_lights(scene, exposure, &mut out),
         other => other,
     };
-    let use_rig = match lights {
-        LightsChoice::Auto => !own,
-        LightsChoice::Scene => false,
-        LightsChoice::Default | LightsChoice::Both => true,
-    };
-    if lights == LightsChoice::Auto && !own {
+    // Auto is left only for a file without lights of its own (the rig alone).
+    let use_rig = lights != LightsChoice::Scene;
+    if lights == LightsChoice::Auto {
         out.warnings.push(format!(
             "'{}' has no lights of its own: lit by the default rig (a key light from behind the camera and a sky); --lights scene turns it off",
             scene.name
