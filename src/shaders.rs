@@ -1,5 +1,7 @@
 //! The SPIR-V modules build.rs compiled from shaders/.
 
+use crate::gpu::{reflect_bindings, reflect_push_constant_bytes, reflect_shared_memory, StageResources};
+
 macro_rules! spirv {
     ($name:literal) => {
         include_bytes!(concat!(env!("OUT_DIR"), "/", $name, ".spv"))
@@ -47,6 +49,21 @@ pub fn edge_ids(backend: Backend) -> &'static [u8] {
 
 include!(concat!(env!("OUT_DIR"), "/shader_modules.rs"));
 
+/// The most any one of trisample's shaders asks of a compute stage, kind by kind (push
+/// constants as their blocks declare them): what a device must allow for every pass to run.
+pub fn stage_needs() -> anyhow::Result<StageResources> {
+    let mut most = StageResources::default();
+    // The layout probe is compiled for tests/layout.rs only, never made a pipeline.
+    for &(name, spirv) in ALL.iter().filter(|(name, _)| *name != "layout_probe") {
+        let of = |e: anyhow::Error| e.context(format!("shader '{name}'"));
+        let bindings = reflect_bindings(spirv).map_err(of)?;
+        let push = reflect_push_constant_bytes(spirv).map_err(of)?;
+        let shared = reflect_shared_memory(spirv).map_err(of)?;
+        most = most.max(StageResources::of_shader(&bindings, push, shared));
+    }
+    Ok(most)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -70,5 +87,36 @@ mod tests {
             let [x, y, z] = reflect_local_size(spirv).unwrap_or_else(|e| panic!("{name}: {e}"));
             assert!(x <= 128 && y <= 128 && z <= 64 && x * y * z <= 128 && x * y * z >= 1, "{name}: {x}x{y}x{z}");
         }
+    }
+
+    /// Of a stage's limits, the shaders go past Vulkan's guarantees in storage buffers and storage
+    /// images only (the scene's buffers, the level textures), which `Gpu` checks against each
+    /// device; docs/BEST-PRACTICES.md states those needs as they are compiled.
+    #[test]
+    fn the_shaders_go_past_the_guarantees_only_where_the_docs_say() {
+        let needs = stage_needs().unwrap();
+        let over = needs.exceeded(&StageResources::GUARANTEED);
+        let is_storage = |o: &String| o.contains(" storage buffers ") || o.contains(" storage images ");
+        assert!(over.iter().all(is_storage), "past the guarantees: {over:?}");
+        let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/BEST-PRACTICES.md")).unwrap();
+        let stated = over.join(", ");
+        assert!(doc.contains(&stated), "docs/BEST-PRACTICES.md should state the shaders' needs as `{stated}`");
+        for stated in
+            [format!("{} descriptors in all", needs.resources), format!("{} bytes of push", needs.push_constant_bytes)]
+        {
+            assert!(doc.contains(&stated), "docs/BEST-PRACTICES.md should say `{stated}`");
+        }
+    }
+
+    /// The decision pass's tile, sized from its SPIR-V as the device check sizes it: TILE² vec3
+    /// features (a vec4's room each) and TILE² uvec2 geometry words, with TILE read from the GLSL.
+    #[test]
+    fn shared_memory_is_sized_from_the_spirv() {
+        let src = include_str!("../shaders/decide.comp");
+        let tile: u32 =
+            src.split("const int TILE = ").nth(1).and_then(|r| r.split(';').next()).unwrap().parse().unwrap();
+        assert_eq!(reflect_shared_memory(DECIDE).unwrap(), tile * tile * (16 + 8));
+        // counters.glsl's four uints, and nothing else, in the trace pass.
+        assert_eq!(reflect_shared_memory(level_trace(Backend::Bvh)).unwrap(), 16);
     }
 }

@@ -732,3 +732,33 @@ fn a_workgroup_beyond_the_device_limits_is_a_clear_error() {
     assert!(err.contains("pipeline 'resolve.too_wide': workgroup 4096x1x1 (4096 invocations) exceeds device"), "{err}");
     assert_eq!(gpu.validation().count(), 0, "refused before Vulkan saw it: {:#?}", gpu.validation().messages());
 }
+
+/// A device that allows a compute stage fewer storage images than a pass binds (Vulkan
+/// guarantees 4; about 60 % of Android devices allowed only that in 2021, and the trace pass
+/// binds 6) gets an error naming the pipeline, the kind and both counts when the pipeline is
+/// made, before Vulkan sees the layout; a pass within the limit is still made on that device.
+#[test]
+fn a_pass_past_the_devices_stage_limits_is_a_clear_error() {
+    use trisample::gpu::{ComputePipelineDesc, Gpu, GpuDesc};
+    use trisample::shaders::Backend;
+    let mut gpu = Gpu::new(&GpuDesc { validate: true, ..Default::default() }).unwrap();
+    gpu.limits.stage.storage_images = 4;
+    let spirv = trisample::shaders::level_trace(Backend::Bvh);
+    let desc =
+        ComputePipelineDesc { name: "level_trace.small_device", spirv, push_constant_size: 80, specialization: &[] };
+    let err = gpu.create_compute_pipeline(&desc).err().expect("refused").to_string();
+    assert!(err.contains("pipeline 'level_trace.small_device' needs more than device"), "{err}");
+    assert!(err.contains("6 storage images (at most 4)"), "{err}");
+    assert!(!err.contains("storage buffers"), "only the kind past its limit is named: {err}");
+    let fits = ComputePipelineDesc {
+        name: "mask.small_device",
+        spirv: trisample::shaders::MASK,
+        push_constant_size: 48,
+        specialization: &[],
+    };
+    gpu.create_compute_pipeline(&fits).expect("the mask pass binds one storage image");
+    gpu.limits.stage.push_constant_bytes = 32;
+    let err = gpu.create_compute_pipeline(&fits).err().expect("refused").to_string();
+    assert!(err.contains("48 bytes of push constants (at most 32)"), "{err}");
+    assert_eq!(gpu.validation().count(), 0, "refused before Vulkan saw it: {:#?}", gpu.validation().messages());
+}

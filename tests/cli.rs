@@ -151,6 +151,14 @@ fn info_lists_the_device_and_back_end() {
     assert!(o.status.success(), "{}", stderr(&o));
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("ray query") && text.contains("back-end:"), "{text}");
+    // The stage limits: lavapipe allows every pass, and the JSON gives both sides of the check.
+    assert!(text.contains("compute stage: every pass fits (at most "), "{text}");
+    let v: serde_json::Value = serde_json::from_slice(&trisample(&["info", "--json"]).stdout).unwrap();
+    let (needs, limits) = (&v["stage_needs"], &v["stage_limits"]);
+    for kind in ["storage_buffers", "storage_images", "sampled_images", "push_constant_bytes", "shared_memory_bytes"] {
+        let (n, l) = (needs[kind].as_u64().unwrap(), limits[kind].as_u64().unwrap());
+        assert!(n >= 1 && n <= l, "{kind}: needs {n}, device allows {l}");
+    }
 }
 
 /// `--backend auto` follows what the device is: the compute BVH on a CPU implementation such as

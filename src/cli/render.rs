@@ -4,7 +4,7 @@ use super::args::{FrameArgs, GpuArgs, PathArgs, SamplingArgs, DEFAULT_PATH_FRAME
 use super::render_json::{ExposureRecord, FrameRecord, LoadedJson, PathFrameRecord, PathRecord};
 use super::scene::SceneArgs;
 use crate::bench::budget::{choose, Choice, Goal};
-use crate::gpu::Gpu;
+use crate::gpu::{Gpu, StageResources};
 use crate::render::{BackendChoice, Frame, RenderSettings, Renderer, View};
 use crate::scene::auto_exposure;
 use anyhow::{bail, Context, Result};
@@ -66,9 +66,11 @@ pub fn info(args: &GpuArgs) -> Result<()> {
     let chosen = Gpu::new(&args.desc())?;
     let pick = BackendChoice::Auto.resolve(&chosen)?;
     let (backend, reason) = (pick.backend.name(), pick.reason.name());
+    let needs = crate::shaders::stage_needs()?;
     if args.json {
         let v = serde_json::json!({
             "devices": devices, "chosen": chosen.info.index, "backend": backend, "backend_reason": reason,
+            "stage_limits": chosen.limits.stage, "stage_needs": needs,
         });
         println!("{}", serde_json::to_string_pretty(&v)?);
         return validation_verdict(args, &chosen);
@@ -86,7 +88,18 @@ pub fn info(args: &GpuArgs) -> Result<()> {
         );
     }
     println!("chosen: [{}] {}, back-end: {backend} ({reason})", chosen.info.index, chosen.info.name);
+    println!("{}", stage_fit(&needs, &chosen.limits.stage));
     validation_verdict(args, &chosen)
+}
+
+/// Whether every pass fits the chosen device's compute-stage limits, in a line.
+fn stage_fit(needs: &StageResources, limits: &StageResources) -> String {
+    let over = needs.exceeded(limits);
+    if over.is_empty() {
+        let (b, i) = (needs.storage_buffers, needs.storage_images);
+        return format!("compute stage: every pass fits (at most {b} storage buffers and {i} storage images a pass)");
+    }
+    format!("compute stage: some passes need more than this device allows: {}", over.join(", "))
 }
 
 /// With --validate, `info` fails like the other commands when the layer said anything.

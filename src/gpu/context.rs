@@ -1,5 +1,6 @@
 //! Instance, physical-device choice and capability probe, logical device, queue, allocator.
 
+use super::limits::StageResources;
 use super::validation::{messenger_info, ValidationLog};
 use super::VkContext;
 use crate::setting::{Setting, SettingError};
@@ -109,6 +110,8 @@ pub struct DeviceLimits {
     pub timestamp_valid_bits: u32,
     /// The compute queue can also do graphics (and so blits).
     pub queue_graphics: bool,
+    /// What one compute stage may bind and declare: every pipeline is checked against it.
+    pub stage: StageResources,
 }
 
 /// The parts every resource needs to destroy itself; dropped last.
@@ -254,6 +257,12 @@ impl Gpu {
         let mut maintenance3 = vk::PhysicalDeviceMaintenance3Properties::default();
         let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut maintenance3);
         unsafe { shared.instance.get_physical_device_properties2(shared.physical, &mut props2) };
+        let accel_props = ray_query.then(|| {
+            let mut as_props = vk::PhysicalDeviceAccelerationStructurePropertiesKHR::default();
+            let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut as_props);
+            unsafe { shared.instance.get_physical_device_properties2(shared.physical, &mut p2) };
+            as_props
+        });
         let limits = DeviceLimits {
             max_image_dimension_2d: props.limits.max_image_dimension2_d,
             max_storage_buffer_range: u64::from(props.limits.max_storage_buffer_range),
@@ -263,6 +272,7 @@ impl Gpu {
             max_compute_work_group_invocations: props.limits.max_compute_work_group_invocations,
             timestamp_valid_bits: bits,
             queue_graphics: family.queue_flags.contains(vk::QueueFlags::GRAPHICS),
+            stage: StageResources::of_device(&props.limits, accel_props.as_ref()),
         };
         let queue = unsafe { dev.get_device_queue(queue_family, 0) };
         let command_pool = unsafe {
@@ -275,14 +285,8 @@ impl Gpu {
         }
         .vk("vkCreateCommandPool")?;
         let descriptor_pool = create_descriptor_pool(dev, ray_query)?;
-        let as_scratch_alignment = if ray_query {
-            let mut as_props = vk::PhysicalDeviceAccelerationStructurePropertiesKHR::default();
-            let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut as_props);
-            unsafe { shared.instance.get_physical_device_properties2(shared.physical, &mut p2) };
-            u64::from(as_props.min_acceleration_structure_scratch_offset_alignment).max(1)
-        } else {
-            1
-        };
+        let as_scratch_alignment =
+            accel_props.map_or(1, |a| u64::from(a.min_acceleration_structure_scratch_offset_alignment).max(1));
         let gpu = Gpu {
             queue,
             queue_family,

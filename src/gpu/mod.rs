@@ -10,6 +10,7 @@ mod commands;
 mod context;
 mod descriptors;
 mod gate;
+mod limits;
 mod pipeline;
 mod reflect;
 mod resources;
@@ -26,8 +27,11 @@ pub use context::{DeviceInfo, DeviceLimits, DeviceSelector, Gpu, GpuDesc, DISCRE
 pub use descriptors::{Binding, DescriptorSet, SAMPLED_ARRAY_LEN};
 pub use gate::HostGate;
 pub use gpu_allocator::MemoryLocation;
+pub use limits::StageResources;
 pub use pipeline::{ComputePipeline, ComputePipelineDesc};
-pub use reflect::{reflect_bindings, reflect_local_size, ReflectedBinding};
+pub use reflect::{
+    reflect_bindings, reflect_local_size, reflect_push_constant_bytes, reflect_shared_memory, ReflectedBinding,
+};
 pub use resources::{full_mip_chain, Buffer, BufferDesc, BufferUsage, Format, Image, ImageDesc, ImageUsage};
 pub use samplers::{Filter, Sampler, SamplerInfo, Wrap};
 pub use swapchain::{

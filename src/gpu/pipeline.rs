@@ -2,7 +2,8 @@
 //! constants and specialisation.
 
 use super::context::{Gpu, Shared};
-use super::reflect::{reflect_bindings, reflect_local_size, ReflectedBinding};
+use super::limits::StageResources;
+use super::reflect::{reflect_bindings, reflect_local_size, reflect_shared_memory, ReflectedBinding};
 use super::VkContext;
 use anyhow::{bail, Result};
 use ash::vk;
@@ -64,6 +65,25 @@ impl Gpu {
         Ok(())
     }
 
+    /// The shader's descriptors, push constants and shared memory fit this device's per-stage
+    /// limits (Vulkan guarantees only 4 storage buffers and 4 storage images; the trace passes
+    /// bind more): an error naming each kind over its limit, before Vulkan sees the layout.
+    fn check_stage_resources(&self, desc: &ComputePipelineDesc, bindings: &[ReflectedBinding]) -> Result<()> {
+        let shared =
+            reflect_shared_memory(desc.spirv).map_err(|e| anyhow::anyhow!("pipeline '{}': {e:#}", desc.name))?;
+        let used = StageResources::of_shader(bindings, desc.push_constant_size, shared);
+        let over = used.exceeded(&self.limits.stage);
+        if !over.is_empty() {
+            bail!(
+                "pipeline '{}' needs more than device '{}' allows a compute stage: {}",
+                desc.name,
+                self.info.name,
+                over.join(", ")
+            );
+        }
+        Ok(())
+    }
+
     pub fn create_compute_pipeline(&self, desc: &ComputePipelineDesc) -> Result<ComputePipeline> {
         if !desc.spirv.len().is_multiple_of(4) || desc.spirv.is_empty() {
             bail!("pipeline '{}': SPIR-V is not a whole number of words", desc.name);
@@ -71,6 +91,7 @@ impl Gpu {
         let dev = self.device();
         self.check_workgroup(desc)?;
         let bindings = reflect_bindings(desc.spirv).map_err(|e| anyhow::anyhow!("pipeline '{}': {e:#}", desc.name))?;
+        self.check_stage_resources(desc, &bindings)?;
         let layout_bindings: Vec<_> = bindings
             .iter()
             .map(|b| {

@@ -20,6 +20,11 @@ pub struct ReflectedBinding {
 const OP_NAME: u32 = 5;
 const OP_EXECUTION_MODE: u32 = 16;
 const EXECUTION_MODE_LOCAL_SIZE: u32 = 17;
+const OP_TYPE_BOOL: u32 = 20;
+const OP_TYPE_INT: u32 = 21;
+const OP_TYPE_FLOAT: u32 = 22;
+const OP_TYPE_VECTOR: u32 = 23;
+const OP_TYPE_MATRIX: u32 = 24;
 const OP_TYPE_IMAGE: u32 = 25;
 const OP_TYPE_SAMPLED_IMAGE: u32 = 27;
 const OP_TYPE_ARRAY: u32 = 28;
@@ -35,6 +40,8 @@ const DECORATION_BINDING: u32 = 33;
 const DECORATION_DESCRIPTOR_SET: u32 = 34;
 const STORAGE_UNIFORM_CONSTANT: u32 = 0;
 const STORAGE_UNIFORM: u32 = 2;
+const STORAGE_WORKGROUP: u32 = 4;
+const STORAGE_PUSH_CONSTANT: u32 = 9;
 const STORAGE_STORAGE_BUFFER: u32 = 12;
 
 fn read_string(words: &[u32]) -> String {
@@ -53,7 +60,12 @@ struct Module {
     /// image type id → `sampled` operand (1 sampled, 2 storage)
     images: HashMap<u32, u32>,
     sampled_images: Vec<u32>,
-    structs: Vec<u32>,
+    /// struct type id → member type ids
+    structs: HashMap<u32, Vec<u32>>,
+    /// scalar type id → bytes (a bool taken as 4, as shared memory holds it)
+    scalars: HashMap<u32, u32>,
+    /// vector or matrix type id → (component or column type, count)
+    vectors: HashMap<u32, (u32, u32)>,
     accels: Vec<u32>,
     /// array type id → (element, length constant id)
     arrays: HashMap<u32, (u32, u32)>,
@@ -95,7 +107,18 @@ fn parse(spirv: &[u8]) -> Result<Module> {
                 m.images.insert(ins[1], ins[7]);
             }
             OP_TYPE_SAMPLED_IMAGE => m.sampled_images.push(ins[1]),
-            OP_TYPE_STRUCT => m.structs.push(ins[1]),
+            OP_TYPE_STRUCT => {
+                m.structs.insert(ins[1], ins[2..].to_vec());
+            }
+            OP_TYPE_BOOL => {
+                m.scalars.insert(ins[1], 4);
+            }
+            OP_TYPE_INT | OP_TYPE_FLOAT if count >= 3 => {
+                m.scalars.insert(ins[1], ins[2].div_ceil(8));
+            }
+            OP_TYPE_VECTOR | OP_TYPE_MATRIX if count >= 4 => {
+                m.vectors.insert(ins[1], (ins[2], ins[3]));
+            }
             OP_TYPE_ACCELERATION_STRUCTURE => m.accels.push(ins[1]),
             OP_TYPE_ARRAY if count >= 4 => {
                 m.arrays.insert(ins[1], (ins[2], ins[3]));
@@ -129,7 +152,7 @@ impl Module {
         }
         let kind = if class == STORAGE_STORAGE_BUFFER {
             vk::DescriptorType::STORAGE_BUFFER
-        } else if class == STORAGE_UNIFORM && self.structs.contains(&ty) {
+        } else if class == STORAGE_UNIFORM && self.structs.contains_key(&ty) {
             if self.decoration(ty, DECORATION_BUFFER_BLOCK).is_some() {
                 vk::DescriptorType::STORAGE_BUFFER
             } else if self.decoration(ty, DECORATION_BLOCK).is_some() {
@@ -154,6 +177,61 @@ impl Module {
         };
         Some((kind, count, ty))
     }
+
+    /// A type's (size, alignment) in bytes as std430 lays it out, a three-component vector
+    /// taking four's room: an upper bound on the shared memory a driver sets aside for it.
+    fn layout(&self, ty: u32) -> Option<(u32, u32)> {
+        if let Some(&bytes) = self.scalars.get(&ty) {
+            return Some((bytes, bytes));
+        }
+        if let Some(&(part, n)) = self.vectors.get(&ty) {
+            let (size, align) = self.layout(part)?;
+            let room = if n == 3 { 4 } else { n };
+            // A vector's alignment is its whole size (vec3 as vec4); a matrix's is its column's.
+            let whole = if self.scalars.contains_key(&part) { size * room } else { align };
+            return Some((size.next_multiple_of(align) * room, whole));
+        }
+        if let Some(&(element, length)) = self.arrays.get(&ty) {
+            let (size, align) = self.layout(element)?;
+            return Some((size.next_multiple_of(align) * *self.constants.get(&length)?, align));
+        }
+        let members = self.structs.get(&ty)?;
+        let (mut offset, mut align) = (0u32, 1u32);
+        for &member in members {
+            let (size, a) = self.layout(member)?;
+            offset = offset.next_multiple_of(a) + size;
+            align = align.max(a);
+        }
+        Some((offset.next_multiple_of(align), align))
+    }
+}
+
+/// The bytes of shared (Workgroup) memory a compute shader declares, laid out as std430 would
+/// with a vec3 taking a vec4's room: what `maxComputeSharedMemorySize` is checked against.
+pub fn reflect_shared_memory(spirv: &[u8]) -> Result<u32> {
+    declared_bytes(&parse(spirv)?, STORAGE_WORKGROUP)
+}
+
+/// The bytes of the shader's push-constant block, sized as [`reflect_shared_memory`] sizes
+/// (an upper bound: a vec3 followed by a float is counted as 32 bytes where std430 packs 16).
+pub fn reflect_push_constant_bytes(spirv: &[u8]) -> Result<u32> {
+    declared_bytes(&parse(spirv)?, STORAGE_PUSH_CONSTANT)
+}
+
+fn declared_bytes(m: &Module, storage: u32) -> Result<u32> {
+    let mut total = 0;
+    for &(ptr, var, class) in &m.variables {
+        if class != storage {
+            continue;
+        }
+        let pointee = m.pointers.get(&ptr).map(|&(_, ty)| ty);
+        let Some((size, align)) = pointee.and_then(|ty| m.layout(ty)) else {
+            let name = m.names.get(&var).cloned().unwrap_or_default();
+            bail!("variable '{name}': a type trisample cannot size");
+        };
+        total = u32::next_multiple_of(total, align) + size;
+    }
+    Ok(total)
 }
 
 /// A compute shader's workgroup size, from its `layout(local_size_x = …)`.
