@@ -315,3 +315,21 @@ fn levels_auto_puts_level_0_two_pixels_apart() {
     assert_eq!(v["levels"].as_array().unwrap().len(), 3);
     let _ = std::fs::remove_file(out);
 }
+
+/// `perf --levels` takes auto (the default, `render`'s: 3 at S = 2) or a number, and each
+/// quad and tri row of `overhead` records the L it measured.
+#[test]
+fn perf_levels_default_to_auto_and_take_a_number() {
+    let base = ["perf", "overhead", "--width", "16", "--height", "16", "--frames", "1", "--warmup", "0", "--json"];
+    let adaptive_levels = |extra: &[&str]| -> Vec<u64> {
+        let o = trisample(&[&base[..], extra].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        let rows: Vec<serde_json::Value> = serde_json::from_slice(&o.stdout).expect("an array of rows");
+        let adaptive = rows.iter().filter(|r| r["method"] == "quad" || r["method"] == "tri");
+        adaptive.map(|r| r["levels"].as_u64().expect("levels")).collect()
+    };
+    assert_eq!(adaptive_levels(&[]), [3; 6], "auto at S = 2");
+    assert_eq!(adaptive_levels(&["--levels", "2"]), [2; 6]);
+    let o = trisample(&[&base[..], &["--levels", "many"]].concat());
+    assert!(!o.status.success() && stderr(&o).contains("a number of levels, or auto"), "{}", stderr(&o));
+}

@@ -151,6 +151,7 @@ pub fn compaction(
             for mode in [TraceMode::List, TraceMode::Flags] {
                 // The lattice without coverage: the configuration frame-cost.md's figures measure.
                 let params = SamplingParams { method, threshold: tau, trace_mode: mode, ..p.clone() }.plain();
+                let params = params.fit_levels(s.width, s.height);
                 let settings = RenderSettings { sampling: params.settings()?, ..s.clone() };
                 rows.push(row(&format!("{} τ={tau} {mode:?}", method.name()), &mut r, &settings, warmup, frames)?);
             }

@@ -143,8 +143,10 @@ pub struct PerfArgs {
     /// τ values for `compaction`.
     #[arg(long, value_delimiter = ',', default_value = "0.01,0.05,0.2")]
     pub thresholds: Vec<f32>,
-    #[arg(long, default_value_t = 3)]
-    pub levels: u32,
+    /// Levels of quad and tri in `compaction` and `overhead`: a number, or auto (level 0 two
+    /// pixels apart, `render`'s default; 3 at the default S = 2), fitted to the frame.
+    #[arg(long, value_parser = Levels::parse, default_value = "auto")]
+    pub levels: Levels,
     /// For `backends`: a glTF scene (.gltf or .glb) instead of the Cornell box, with its camera
     /// and the default lights choice (`render --scene`'s).
     #[arg(long)]
@@ -373,7 +375,7 @@ fn suite(a: &BenchArgs, settings: &crate::bench::BenchSettings) -> Result<()> {
 pub fn perf(a: &PerfArgs) -> Result<()> {
     use crate::bench::perf;
     a.timing.validate()?;
-    let params = SamplingParams { levels: a.levels.into(), ..SamplingParams::default() };
+    let params = SamplingParams { levels: a.levels, ..SamplingParams::default() };
     let s = a.frame.settings(params.settings()?);
     s.validate()?;
     let desc = a.gpu.desc();
