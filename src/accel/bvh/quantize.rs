@@ -34,19 +34,52 @@ pub(super) fn child_box(n: &BvhWideNode, k: usize) -> ChildBox {
 /// Writes the origin, steps and 8-bit planes of `boxes` (child k in byte k) into `node`.
 pub(super) fn quantize(node: &mut BvhWideNode, boxes: &[ChildBox]) {
     for a in 0..3 {
-        let origin = boxes.iter().map(|b| b.0[a]).fold(f32::INFINITY, f32::min);
-        let top = boxes.iter().map(|b| b.1[a]).fold(-f32::INFINITY, f32::max);
+        let (mut origin, mut top) = (f32::INFINITY, -f32::INFINITY);
+        for b in boxes {
+            origin = origin.min(b.0[a]);
+            top = top.max(b.1[a]);
+        }
         let byte = step_byte(origin, top);
         let s = step(byte);
-        // 1 / s is exact (a power of two), so the f64 ratio below is the exact one.
-        let inv = 1.0 / f64::from(s);
         node.origin[a] = origin;
         node.scale_exp |= byte << (8 * a);
-        for (k, (lo, hi)) in boxes.iter().enumerate() {
-            node.q_lo[a] |= round_down(origin, lo[a], s, inv) << (8 * k);
-            node.q_hi[a] |= round_up(origin, hi[a], s, inv) << (8 * k);
-        }
+        let (lo, hi) = planes(origin, s, boxes, a);
+        node.q_lo[a] = lo;
+        node.q_hi[a] = hi;
     }
+}
+
+/// Axis `a`'s lower and upper planes of every child, a byte each, as [`round_down`] and
+/// [`round_up`] give them, about twice as fast (the collapse's quantization was most of its
+/// time): both start from the ratio's floor and ceiling, which decode at or below and at or above
+/// the plane whenever the f64 ratio is exact (1 / step is a power of two, and an f32 difference
+/// fits an f64 unless the two are far apart), so their loops only move a plane whose ratio was
+/// rounded. Here every plane's start is checked in one pass, and only an axis where one fails
+/// is done plane by plane.
+fn planes(origin: f32, s: f32, boxes: &[ChildBox], a: usize) -> (u32, u32) {
+    let inv = 1.0 / f64::from(s);
+    let o = f64::from(origin);
+    let (mut lo_word, mut hi_word) = (0u32, 0u32);
+    let mut exact = true;
+    for (k, (lo, hi)) in boxes.iter().enumerate() {
+        let (v_lo, v_hi) = (lo[a], hi[a]);
+        // Non-negative ratios (the origin is the least plane): a cast is the floor.
+        let q_lo = ((f64::from(v_lo) - o) * inv).clamp(0.0, 255.0) as u32;
+        let x = ((f64::from(v_hi) - o) * inv).clamp(0.0, 255.0);
+        let q_hi = x as u32 + u32::from(f64::from(x as u32) < x);
+        exact &= plane(origin, q_lo, s) <= v_lo && (q_hi == 255 || plane(origin, q_hi, s) >= v_hi);
+        lo_word |= q_lo << (8 * k);
+        hi_word |= q_hi << (8 * k);
+    }
+    if exact {
+        return (lo_word, hi_word);
+    }
+    let (mut lo_word, mut hi_word) = (0u32, 0u32);
+    for (k, (lo, hi)) in boxes.iter().enumerate() {
+        lo_word |= round_down(origin, lo[a], s, inv) << (8 * k);
+        hi_word |= round_up(origin, hi[a], s, inv) << (8 * k);
+    }
+    (lo_word, hi_word)
 }
 
 /// The smallest exponent byte whose 255 steps from `origin` reach `top` as decoded.
@@ -100,6 +133,53 @@ mod tests {
 
     fn contains(outer: ChildBox, inner: ChildBox) -> bool {
         (0..3).all(|a| outer.0[a] <= inner.0[a] && outer.1[a] >= inner.1[a])
+    }
+
+    /// The one-pass planes are those of `round_down` and `round_up` plane by plane: on random
+    /// boxes near and far from their origin, and on one whose ratio f64 rounds up across a whole
+    /// step (origin -2^100, a plane just below 0: exactly 128 - 1e-20/2^93 steps up, rounded to
+    /// 128, which decodes to 0, above the plane), which only the plane-by-plane path gets right.
+    #[test]
+    fn one_pass_planes_are_the_plane_by_plane_ones() {
+        let mut seed = 7u32;
+        let mut u = || {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (seed >> 8) as f32 / (1 << 24) as f32
+        };
+        let mut cases: Vec<Vec<ChildBox>> = (0..20_000)
+            .map(|case| {
+                let (centre, size) = [(0.0, 1.0), (1.0e6, 0.01), (-3.0e4, 1.0e-3), (0.0, 1.0e12)][case % 4];
+                (0..1 + case % 4)
+                    .map(|_| {
+                        let lo = [0; 3].map(|_| centre + size * (u() - 0.5));
+                        (lo, lo.map(|l| l + size * u() * u()))
+                    })
+                    .collect()
+            })
+            .collect();
+        let far = -(2.0f32.powi(100));
+        cases.push(vec![([far; 3], [far; 3]), ([-1.0e-20; 3], [1.0; 3])]);
+        for (case, boxes) in cases.iter().enumerate() {
+            for a in 0..3 {
+                let origin = boxes.iter().map(|b| b.0[a]).fold(f32::INFINITY, f32::min);
+                let top = boxes.iter().map(|b| b.1[a]).fold(-f32::INFINITY, f32::max);
+                let s = step(step_byte(origin, top));
+                let inv = 1.0 / f64::from(s);
+                let mut want = (0, 0);
+                for (k, (lo, hi)) in boxes.iter().enumerate() {
+                    want.0 |= round_down(origin, lo[a], s, inv) << (8 * k);
+                    want.1 |= round_up(origin, hi[a], s, inv) << (8 * k);
+                }
+                assert_eq!(planes(origin, s, boxes, a), want, "case {case} axis {a}: {boxes:?}");
+            }
+        }
+        // The last case took the slow path: its second lower plane is one below the ratio's
+        // rounded floor.
+        let s = step(step_byte(far, 1.0));
+        assert_eq!(s, 2.0f32.powi(93));
+        let rounded = ((f64::from(-1.0e-20f32) - f64::from(far)) / f64::from(s)) as u32;
+        let (lo, _) = planes(far, s, cases.last().unwrap(), 0);
+        assert_eq!((rounded, (lo >> 8) & 255), (128, 127));
     }
 
     #[test]
