@@ -37,8 +37,8 @@ pub struct AccelStats {
     pub wide_sah_cost: Option<f64>,
     /// Where `build_ms` went on the compute back-end (null on ray query, whose build the driver
     /// does out of sight): the binary SAH build, its collapse to 4 wide, and the two uploads
-    /// (the triangles written into their staging memory included). The rest is the two trees'
-    /// SAH costs and the buffers' creation.
+    /// (the triangles written into their staging memory included). The triangles' upload runs
+    /// beside the collapse and the two trees' SAH costs, so the last two parts overlap.
     pub tree_ms: Option<f64>,
     pub collapse_ms: Option<f64>,
     pub upload_ms: Option<f64>,
@@ -109,22 +109,35 @@ fn build_bvh(gpu: &Gpu, geo: &WorldGeometry) -> Result<SceneAccel> {
     let start = Instant::now();
     let tree = bvh::build(&geo.triangles);
     let tree_ms = ms(start);
-    let start = Instant::now();
-    let wide = tree.wide();
-    let collapse_ms = ms(start);
-    let start = Instant::now();
+    // The triangles need only the tree's order: they are written and copied up while the tree is
+    // collapsed and both trees' costs are taken, which keeps the core lavapipe's copy leaves
+    // free busy (the parts of `build_ms` then overlap).
     let usage = BufferUsage::STORAGE;
-    let nodes =
-        gpu.create_buffer_with_data(&BufferDesc::new("bvh.nodes", 0, usage, MemoryLocation::GpuOnly), &wide.nodes)?;
     let desc = BufferDesc::new("bvh.triangles", 0, usage, MemoryLocation::GpuOnly);
     let fill = |dst: &mut [GpuTriangle]| tree.write_gpu_triangles(&geo.triangles, &geo.flags, dst);
-    let triangles = gpu.create_buffer_filled(&desc, tree.order.len(), fill)?;
-    let upload_ms = ms(start);
+    let ((wide, collapse_ms, costs), (triangles, triangles_ms)) = rayon::join(
+        || {
+            let start = Instant::now();
+            let wide = tree.wide();
+            let collapse_ms = ms(start);
+            let costs = (tree.sah_cost(), wide.sah_cost());
+            (wide, collapse_ms, costs)
+        },
+        || {
+            let start = Instant::now();
+            (gpu.create_buffer_filled(&desc, tree.order.len(), fill), ms(start))
+        },
+    );
+    let triangles = triangles?;
+    let start = Instant::now();
+    let nodes =
+        gpu.create_buffer_with_data(&BufferDesc::new("bvh.nodes", 0, usage, MemoryLocation::GpuOnly), &wide.nodes)?;
+    let upload_ms = triangles_ms + ms(start);
     let stats = TreeStats {
         nodes: tree.nodes.len(),
-        sah_cost: tree.sah_cost(),
+        sah_cost: costs.0,
         wide_nodes: wide.nodes.len(),
-        wide_sah_cost: wide.sah_cost(),
+        wide_sah_cost: costs.1,
         tree_ms,
         collapse_ms,
         upload_ms,
