@@ -49,12 +49,20 @@ pub fn edge_ids(backend: Backend) -> &'static [u8] {
 
 include!(concat!(env!("OUT_DIR"), "/shader_modules.rs"));
 
-/// The most any one of trisample's shaders asks of a compute stage, kind by kind (push
-/// constants as their blocks declare them): what a device must allow for every pass to run.
-pub fn stage_needs() -> anyhow::Result<StageResources> {
-    let mut most = StageResources::default();
+/// The most any one of the shaders `backend` runs asks of a compute stage, kind by kind (push
+/// constants as their blocks declare them): what a device must allow for every pass to run on
+/// that back-end (the other back-end's variants are left out: a device without ray queries never
+/// makes the pipelines that bind an acceleration structure).
+pub fn stage_needs(backend: Backend) -> anyhow::Result<StageResources> {
+    let other = match backend {
+        Backend::RayQuery => Backend::Bvh,
+        Backend::Bvh => Backend::RayQuery,
+    };
+    let other_variant = format!(".{}", other.name());
     // The layout probe is compiled for tests/layout.rs only, never made a pipeline.
-    for &(name, spirv) in ALL.iter().filter(|(name, _)| *name != "layout_probe") {
+    let used = ALL.iter().filter(|(name, _)| *name != "layout_probe" && !name.ends_with(&other_variant));
+    let mut most = StageResources::default();
+    for &(name, spirv) in used {
         let of = |e: anyhow::Error| e.context(format!("shader '{name}'"));
         let bindings = reflect_bindings(spirv).map_err(of)?;
         let push = reflect_push_constant_bytes(spirv).map_err(of)?;
@@ -94,7 +102,8 @@ mod tests {
     /// device; docs/BEST-PRACTICES.md states those needs as they are compiled.
     #[test]
     fn the_shaders_go_past_the_guarantees_only_where_the_docs_say() {
-        let needs = stage_needs().unwrap();
+        let needs = stage_needs(Backend::RayQuery).unwrap().max(stage_needs(Backend::Bvh).unwrap());
+        assert_eq!(stage_needs(Backend::Bvh).unwrap().acceleration_structures, 0, "the compute back-end binds none");
         let over = needs.exceeded(&StageResources::GUARANTEED);
         let is_storage = |o: &String| o.contains(" storage buffers ") || o.contains(" storage images ");
         assert!(over.iter().all(is_storage), "past the guarantees: {over:?}");

@@ -66,7 +66,7 @@ pub fn info(args: &GpuArgs) -> Result<()> {
     let chosen = Gpu::new(&args.desc())?;
     let pick = BackendChoice::Auto.resolve(&chosen)?;
     let (backend, reason) = (pick.backend.name(), pick.reason.name());
-    let needs = crate::shaders::stage_needs()?;
+    let needs = crate::shaders::stage_needs(pick.backend)?;
     if args.json {
         let v = serde_json::json!({
             "devices": devices, "chosen": chosen.info.index, "backend": backend, "backend_reason": reason,
