@@ -105,7 +105,7 @@ mod tests {
         let needs = stage_needs(Backend::RayQuery).unwrap().max(stage_needs(Backend::Bvh).unwrap());
         assert_eq!(stage_needs(Backend::Bvh).unwrap().acceleration_structures, 0, "the compute back-end binds none");
         let over = needs.exceeded(&StageResources::GUARANTEED);
-        let is_storage = |o: &String| o.contains(" storage buffers ") || o.contains(" storage images ");
+        let is_storage = |o: &String| o.starts_with("storage buffers: ") || o.starts_with("storage images: ");
         assert!(over.iter().all(is_storage), "past the guarantees: {over:?}");
         let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/BEST-PRACTICES.md")).unwrap();
         let stated = over.join(", ");
@@ -127,5 +127,7 @@ mod tests {
         assert_eq!(reflect_shared_memory(DECIDE).unwrap(), tile * tile * (16 + 8));
         // counters.glsl's four uints, and nothing else, in the trace pass.
         assert_eq!(reflect_shared_memory(level_trace(Backend::Bvh)).unwrap(), 16);
+        // std430's rules on the layout probe's shared variables (its comment gives the offsets).
+        assert_eq!(reflect_shared_memory(LAYOUT_PROBE).unwrap(), 144);
     }
 }

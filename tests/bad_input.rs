@@ -748,7 +748,7 @@ fn a_pass_past_the_devices_stage_limits_is_a_clear_error() {
         ComputePipelineDesc { name: "level_trace.small_device", spirv, push_constant_size: 80, specialization: &[] };
     let err = gpu.create_compute_pipeline(&desc).err().expect("refused").to_string();
     assert!(err.contains("pipeline 'level_trace.small_device' needs more than device"), "{err}");
-    assert!(err.contains("6 storage images (at most 4)"), "{err}");
+    assert!(err.contains("storage images: 6 (at most 4)"), "{err}");
     assert!(!err.contains("storage buffers"), "only the kind past its limit is named: {err}");
     let fits = ComputePipelineDesc {
         name: "mask.small_device",
@@ -759,6 +759,8 @@ fn a_pass_past_the_devices_stage_limits_is_a_clear_error() {
     gpu.create_compute_pipeline(&fits).expect("the mask pass binds one storage image");
     gpu.limits.stage.push_constant_bytes = 32;
     let err = gpu.create_compute_pipeline(&fits).err().expect("refused").to_string();
-    assert!(err.contains("48 bytes of push constants (at most 32)"), "{err}");
-    assert_eq!(gpu.validation().count(), 0, "refused before Vulkan saw it: {:#?}", gpu.validation().messages());
+    assert!(err.contains("push-constant bytes: 48 (at most 32)"), "{err}");
+    // lavapipe's own limits are far above these, so the layer has nothing to say either way;
+    // what this checks is that the refusals and the pass made left it silent.
+    assert_eq!(gpu.validation().count(), 0, "{:#?}", gpu.validation().messages());
 }

@@ -110,8 +110,8 @@ fn build_bvh(gpu: &Gpu, geo: &WorldGeometry) -> Result<SceneAccel> {
     let tree = bvh::build(&geo.triangles);
     let tree_ms = ms(start);
     // The triangles need only the tree's order: they are written and copied up while the tree is
-    // collapsed and both trees' costs are taken, which keeps the core lavapipe's copy leaves
-    // free busy (the parts of `build_ms` then overlap). Only one branch may touch the GPU: its
+    // collapsed and both trees' costs are taken, so the collapse runs on the core that waits
+    // for lavapipe's copy (the parts of `build_ms` then overlap). Only one branch may touch the GPU: its
     // command pool and queue are not to be used from two threads at once.
     let usage = BufferUsage::STORAGE;
     let desc = BufferDesc::new("bvh.triangles", 0, usage, MemoryLocation::GpuOnly);

@@ -20,7 +20,8 @@ pub struct StageResources {
     pub sampled_images: u32,
     pub storage_images: u32,
     pub acceleration_structures: u32,
-    /// Every descriptor but acceleration structures, as `maxPerStageResources` counts them.
+    /// The descriptors `maxPerStageResources` counts: every kind but plain samplers and
+    /// acceleration structures.
     pub resources: u32,
     pub push_constant_bytes: u32,
     pub shared_memory_bytes: u32,
@@ -80,10 +81,10 @@ impl StageResources {
                 vk::DescriptorType::UNIFORM_BUFFER => used.uniform_buffers += n,
                 _ => {}
             }
-            if b.kind == vk::DescriptorType::ACCELERATION_STRUCTURE_KHR {
-                used.acceleration_structures += n;
-            } else {
-                used.resources += n;
+            match b.kind {
+                vk::DescriptorType::ACCELERATION_STRUCTURE_KHR => used.acceleration_structures += n,
+                vk::DescriptorType::SAMPLER => {}
+                _ => used.resources += n,
             }
         }
         used
@@ -99,19 +100,19 @@ impl StageResources {
             ("storage images", self.storage_images),
             ("acceleration structures", self.acceleration_structures),
             ("descriptors in all (maxPerStageResources)", self.resources),
-            ("bytes of push constants", self.push_constant_bytes),
-            ("bytes of shared memory", self.shared_memory_bytes),
+            ("push-constant bytes", self.push_constant_bytes),
+            ("shared-memory bytes", self.shared_memory_bytes),
         ]
     }
 
-    /// Each kind this use exceeds the limits by, as "6 storage images (at most 4)"; empty where it
-    /// fits.
+    /// Each kind this use exceeds the limits by, as "storage images: 6 (at most 4)"; empty where
+    /// it fits.
     pub fn exceeded(&self, limits: &StageResources) -> Vec<String> {
         self.entries()
             .into_iter()
             .zip(limits.entries())
             .filter(|((_, used), (_, max))| used > max)
-            .map(|((what, used), (_, max))| format!("{used} {what} (at most {max})"))
+            .map(|((what, used), (_, max))| format!("{what}: {used} (at most {max})"))
             .collect()
     }
 
@@ -140,17 +141,18 @@ mod tests {
     }
 
     #[test]
-    fn a_combined_sampler_counts_as_a_sampler_and_an_image_and_an_accel_is_no_resource() {
+    fn a_combined_sampler_counts_as_a_sampler_and_an_image_and_plain_samplers_and_accels_are_no_resources() {
         let b = [
             binding("tex", vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 8),
             binding("out", vk::DescriptorType::STORAGE_IMAGE, 1),
             binding("tlas", vk::DescriptorType::ACCELERATION_STRUCTURE_KHR, 1),
             binding("list", vk::DescriptorType::STORAGE_BUFFER, 1),
             binding("frame", vk::DescriptorType::UNIFORM_BUFFER, 1),
+            binding("nearest", vk::DescriptorType::SAMPLER, 2),
         ];
         let used = StageResources::of_shader(&b, 64, 100);
         let want = StageResources {
-            samplers: 8,
+            samplers: 10,
             uniform_buffers: 1,
             storage_buffers: 1,
             sampled_images: 8,
@@ -168,11 +170,8 @@ mod tests {
     fn every_kind_past_its_limit_is_named_with_both_counts() {
         let used = StageResources { storage_images: 6, push_constant_bytes: 256, ..Default::default() };
         let limits = StageResources { storage_images: 4, push_constant_bytes: 256, ..StageResources::GUARANTEED };
-        assert_eq!(used.exceeded(&limits), ["6 storage images (at most 4)"]);
+        assert_eq!(used.exceeded(&limits), ["storage images: 6 (at most 4)"]);
         let tight = StageResources { push_constant_bytes: 128, ..limits };
-        assert_eq!(
-            used.exceeded(&tight),
-            ["6 storage images (at most 4)", "256 bytes of push constants (at most 128)"]
-        );
+        assert_eq!(used.exceeded(&tight), ["storage images: 6 (at most 4)", "push-constant bytes: 256 (at most 128)"]);
     }
 }

@@ -178,42 +178,47 @@ impl Module {
         Some((kind, count, ty))
     }
 
-    /// A type's (size, alignment) in bytes as std430 lays it out, a three-component vector
-    /// taking four's room: an upper bound on the shared memory a driver sets aside for it.
+    /// A type's (size, alignment) in bytes as std430 lays it out: a vec3 takes 12 bytes at a
+    /// 16-byte alignment, a matrix is an array of its columns, an array's stride is its element
+    /// rounded up to its alignment. None for a type it cannot size (an array whose length is a
+    /// specialisation constant, an opaque type) or a size past u32.
     fn layout(&self, ty: u32) -> Option<(u32, u32)> {
         if let Some(&bytes) = self.scalars.get(&ty) {
             return Some((bytes, bytes));
         }
         if let Some(&(part, n)) = self.vectors.get(&ty) {
             let (size, align) = self.layout(part)?;
-            let room = if n == 3 { 4 } else { n };
-            // A vector's alignment is its whole size (vec3 as vec4); a matrix's is its column's.
-            let whole = if self.scalars.contains_key(&part) { size * room } else { align };
-            return Some((size.next_multiple_of(align) * room, whole));
+            if self.scalars.contains_key(&part) {
+                // A vector of 2 or 4 is aligned to its size, of 3 to the size of 4.
+                return Some((size.checked_mul(n)?, size.checked_mul(if n == 3 { 4 } else { n })?));
+            }
+            return Some((size.next_multiple_of(align).checked_mul(n)?, align));
         }
         if let Some(&(element, length)) = self.arrays.get(&ty) {
             let (size, align) = self.layout(element)?;
-            return Some((size.next_multiple_of(align) * *self.constants.get(&length)?, align));
+            return Some((size.next_multiple_of(align).checked_mul(*self.constants.get(&length)?)?, align));
         }
         let members = self.structs.get(&ty)?;
         let (mut offset, mut align) = (0u32, 1u32);
         for &member in members {
             let (size, a) = self.layout(member)?;
-            offset = offset.next_multiple_of(a) + size;
+            offset = offset.next_multiple_of(a).checked_add(size)?;
             align = align.max(a);
         }
         Some((offset.next_multiple_of(align), align))
     }
 }
 
-/// The bytes of shared (Workgroup) memory a compute shader declares, laid out as std430 would
-/// with a vec3 taking a vec4's room: what `maxComputeSharedMemorySize` is checked against.
+/// The bytes of shared (Workgroup) memory a compute shader declares: its variables at the
+/// smallest std430 offsets in declaration order, bools as 32-bit, which is the bound Vulkan puts
+/// on what a driver may need for them (the specification's takes any order; orders differ only
+/// in alignment padding): what `maxComputeSharedMemorySize` is checked against.
 pub fn reflect_shared_memory(spirv: &[u8]) -> Result<u32> {
     declared_bytes(&parse(spirv)?, STORAGE_WORKGROUP)
 }
 
 /// The bytes of the shader's push-constant block, sized as [`reflect_shared_memory`] sizes
-/// (an upper bound: a vec3 followed by a float is counted as 32 bytes where std430 packs 16).
+/// (std430, as GLSL lays out a push-constant block without explicit offsets).
 pub fn reflect_push_constant_bytes(spirv: &[u8]) -> Result<u32> {
     declared_bytes(&parse(spirv)?, STORAGE_PUSH_CONSTANT)
 }
@@ -227,9 +232,12 @@ fn declared_bytes(m: &Module, storage: u32) -> Result<u32> {
         let pointee = m.pointers.get(&ptr).map(|&(_, ty)| ty);
         let Some((size, align)) = pointee.and_then(|ty| m.layout(ty)) else {
             let name = m.names.get(&var).cloned().unwrap_or_default();
-            bail!("variable '{name}': a type trisample cannot size");
+            bail!("variable '{name}': a type trisample cannot size (an array sized by a specialisation constant, an opaque type, or over 4 GB)");
         };
-        total = u32::next_multiple_of(total, align) + size;
+        let Some(end) = u32::next_multiple_of(total, align).checked_add(size) else {
+            bail!("declared variables past 4 GB");
+        };
+        total = end;
     }
     Ok(total)
 }

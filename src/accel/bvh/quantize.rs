@@ -42,6 +42,7 @@ pub(super) fn quantize(node: &mut BvhWideNode, boxes: &[ChildBox]) {
         let byte = step_byte(origin, top);
         let s = step(byte);
         node.origin[a] = origin;
+        // The three axes share one word; the planes have a word each.
         node.scale_exp |= byte << (8 * a);
         let (lo, hi) = planes(origin, s, boxes, a);
         node.q_lo[a] = lo;
@@ -50,8 +51,8 @@ pub(super) fn quantize(node: &mut BvhWideNode, boxes: &[ChildBox]) {
 }
 
 /// Axis `a`'s lower and upper planes of every child, a byte each, as [`round_down`] and
-/// [`round_up`] give them, about twice as fast (the collapse's quantization was most of its
-/// time): both start from the ratio's floor and ceiling, which decode at or below and at or above
+/// [`round_up`] give them, 1.7x as fast in the collapse (whose time the quantization was most
+/// of): both start from the ratio's floor and ceiling, which decode at or below and at or above
 /// the plane whenever the f64 ratio is exact (1 / step is a power of two, and an f32 difference
 /// fits an f64 unless the two are far apart), so their loops only move a plane whose ratio was
 /// rounded. Here every plane's start is checked in one pass, and only an axis where one fails
