@@ -162,6 +162,12 @@ impl Drop for Shared {
 }
 
 /// An open GPU: device, one compute queue, command pool, descriptor pool, timestamp queries.
+///
+/// `Gpu` is `Sync` (its allocator and validation log are locked), but its command pool,
+/// descriptor pool and queue are not: Vulkan requires each to be used by one thread at a time,
+/// so only one thread may create, record, submit or wait through a `Gpu` at once. Host work
+/// beside it on other threads is fine (the BVH build collapses its tree while the triangles'
+/// upload runs).
 pub struct Gpu {
     pub(crate) shared: Arc<Shared>,
     pub(crate) queue: vk::Queue,
