@@ -117,6 +117,18 @@ mod tests {
         }
     }
 
+    /// Of the optional subgroup operations, the shaders use ballot only (the compaction passes),
+    /// which `Gpu` checks each device offers; docs/BEST-PRACTICES.md says so.
+    #[test]
+    fn the_shaders_use_basic_and_ballot_subgroup_operations_only() {
+        use crate::gpu::reflect_subgroup_operations;
+        use ash::vk::SubgroupFeatureFlags as F;
+        let all = ALL.iter().fold(F::empty(), |ops, (_, spirv)| ops | reflect_subgroup_operations(spirv).unwrap());
+        assert_eq!(all, F::BASIC | F::BALLOT);
+        assert_eq!(reflect_subgroup_operations(MASK).unwrap(), F::BASIC | F::BALLOT);
+        assert_eq!(reflect_subgroup_operations(RESOLVE).unwrap(), F::empty());
+    }
+
     /// The decision pass's tile, sized from its SPIR-V as the device check sizes it: TILE² vec3
     /// features (a vec4's room each) and TILE² uvec2 geometry words, with TILE read from the GLSL.
     #[test]

@@ -764,3 +764,30 @@ fn a_pass_past_the_devices_stage_limits_is_a_clear_error() {
     // what this checks is that the refusals and the pass made left it silent.
     assert_eq!(gpu.validation().count(), 0, "{:#?}", gpu.validation().messages());
 }
+
+/// A device whose compute shaders lack subgroup ballots (Vulkan requires only the basic
+/// operations) gets an error naming the pipeline and the operation when a compaction pass is
+/// made; a pass without subgroup operations is still made.
+#[test]
+fn a_pass_using_subgroup_operations_the_device_lacks_is_a_clear_error() {
+    use trisample::gpu::{ComputePipelineDesc, Gpu, GpuDesc};
+    let mut gpu = Gpu::new(&GpuDesc { validate: true, ..Default::default() }).unwrap();
+    gpu.limits.subgroup_operations = ash::vk::SubgroupFeatureFlags::BASIC.as_raw();
+    let mask = ComputePipelineDesc {
+        name: "mask.no_ballot",
+        spirv: trisample::shaders::MASK,
+        push_constant_size: 48,
+        specialization: &[],
+    };
+    let err = gpu.create_compute_pipeline(&mask).err().expect("refused").to_string();
+    assert!(err.contains("pipeline 'mask.no_ballot' uses subgroup operations device"), "{err}");
+    assert!(err.ends_with("does not offer compute shaders: ballot (VkPhysicalDeviceSubgroupProperties)"), "{err}");
+    let plain = ComputePipelineDesc {
+        name: "resolve.no_ballot",
+        spirv: trisample::shaders::RESOLVE,
+        push_constant_size: 72,
+        specialization: &[],
+    };
+    gpu.create_compute_pipeline(&plain).expect("the resolve pass uses no subgroup operations");
+    assert_eq!(gpu.validation().count(), 0, "{:#?}", gpu.validation().messages());
+}

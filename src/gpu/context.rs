@@ -112,6 +112,10 @@ pub struct DeviceLimits {
     pub queue_graphics: bool,
     /// What one compute stage may bind and declare: every pipeline is checked against it.
     pub stage: StageResources,
+    /// The subgroup operations compute shaders may use (`VkSubgroupFeatureFlags` bits of
+    /// `supportedOperations`; none where `supportedStages` lacks compute): every pipeline's
+    /// GroupNonUniform capabilities are checked against it.
+    pub subgroup_operations: u32,
 }
 
 /// The parts every resource needs to destroy itself; dropped last.
@@ -261,8 +265,11 @@ impl Gpu {
         let family = family_props[queue_family as usize];
         let bits = family.timestamp_valid_bits;
         let mut maintenance3 = vk::PhysicalDeviceMaintenance3Properties::default();
-        let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut maintenance3);
+        let mut subgroup = vk::PhysicalDeviceSubgroupProperties::default();
+        let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut maintenance3).push_next(&mut subgroup);
         unsafe { shared.instance.get_physical_device_properties2(shared.physical, &mut props2) };
+        let compute_subgroups = subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE);
+        let subgroup_operations = if compute_subgroups { subgroup.supported_operations.as_raw() } else { 0 };
         let accel_props = ray_query.then(|| {
             let mut as_props = vk::PhysicalDeviceAccelerationStructurePropertiesKHR::default();
             let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut as_props);
@@ -279,6 +286,7 @@ impl Gpu {
             timestamp_valid_bits: bits,
             queue_graphics: family.queue_flags.contains(vk::QueueFlags::GRAPHICS),
             stage: StageResources::of_device(&props.limits, accel_props.as_ref()),
+            subgroup_operations,
         };
         let queue = unsafe { dev.get_device_queue(queue_family, 0) };
         let command_pool = unsafe {

@@ -3,7 +3,9 @@
 
 use super::context::{Gpu, Shared};
 use super::limits::StageResources;
-use super::reflect::{reflect_bindings, reflect_local_size, reflect_shared_memory, ReflectedBinding};
+use super::reflect::{
+    reflect_bindings, reflect_local_size, reflect_shared_memory, reflect_subgroup_operations, ReflectedBinding,
+};
 use super::VkContext;
 use anyhow::{bail, Result};
 use ash::vk;
@@ -84,6 +86,23 @@ impl Gpu {
         Ok(())
     }
 
+    /// The shader's subgroup operations are ones this device offers compute shaders: Vulkan
+    /// requires only the basic ones, and the compaction passes ballot.
+    fn check_subgroups(&self, desc: &ComputePipelineDesc) -> Result<()> {
+        let used =
+            reflect_subgroup_operations(desc.spirv).map_err(|e| anyhow::anyhow!("pipeline '{}': {e:#}", desc.name))?;
+        let missing = used & !vk::SubgroupFeatureFlags::from_raw(self.limits.subgroup_operations);
+        if !missing.is_empty() {
+            bail!(
+                "pipeline '{}' uses subgroup operations device '{}' does not offer compute shaders: {} (VkPhysicalDeviceSubgroupProperties)",
+                desc.name,
+                self.info.name,
+                subgroup_names(missing)
+            );
+        }
+        Ok(())
+    }
+
     pub fn create_compute_pipeline(&self, desc: &ComputePipelineDesc) -> Result<ComputePipeline> {
         if !desc.spirv.len().is_multiple_of(4) || desc.spirv.is_empty() {
             bail!("pipeline '{}': SPIR-V is not a whole number of words", desc.name);
@@ -92,6 +111,7 @@ impl Gpu {
         self.check_workgroup(desc)?;
         let bindings = reflect_bindings(desc.spirv).map_err(|e| anyhow::anyhow!("pipeline '{}': {e:#}", desc.name))?;
         self.check_stage_resources(desc, &bindings)?;
+        self.check_subgroups(desc)?;
         let layout_bindings: Vec<_> = bindings
             .iter()
             .map(|b| {
@@ -154,4 +174,21 @@ impl Gpu {
         self.name(set_layout, &format!("{}.set_layout", desc.name));
         Ok(pipe)
     }
+}
+
+/// The operations of `ops` by their GLSL extension's names.
+fn subgroup_names(ops: vk::SubgroupFeatureFlags) -> String {
+    use vk::SubgroupFeatureFlags as F;
+    let names = [
+        (F::BASIC, "basic"),
+        (F::VOTE, "vote"),
+        (F::ARITHMETIC, "arithmetic"),
+        (F::BALLOT, "ballot"),
+        (F::SHUFFLE, "shuffle"),
+        (F::SHUFFLE_RELATIVE, "shuffle_relative"),
+        (F::CLUSTERED, "clustered"),
+        (F::QUAD, "quad"),
+    ];
+    let named: Vec<&str> = names.iter().filter(|(f, _)| ops.contains(*f)).map(|(_, n)| *n).collect();
+    named.join(", ")
 }

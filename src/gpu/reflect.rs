@@ -18,6 +18,7 @@ pub struct ReflectedBinding {
 }
 
 const OP_NAME: u32 = 5;
+const OP_CAPABILITY: u32 = 17;
 const OP_EXECUTION_MODE: u32 = 16;
 const EXECUTION_MODE_LOCAL_SIZE: u32 = 17;
 const OP_TYPE_BOOL: u32 = 20;
@@ -74,6 +75,8 @@ struct Module {
     variables: Vec<(u32, u32, u32)>,
     /// The entry point's workgroup size (OpExecutionMode LocalSize).
     local_size: Option<[u32; 3]>,
+    /// The module's OpCapability operands.
+    capabilities: Vec<u32>,
 }
 
 fn parse(spirv: &[u8]) -> Result<Module> {
@@ -127,6 +130,7 @@ fn parse(spirv: &[u8]) -> Result<Module> {
                 m.constants.insert(ins[2], ins[3]);
             }
             OP_VARIABLE if count >= 4 => m.variables.push((ins[1], ins[2], ins[3])),
+            OP_CAPABILITY if count >= 2 => m.capabilities.push(ins[1]),
             OP_EXECUTION_MODE if count >= 6 && ins[2] == EXECUTION_MODE_LOCAL_SIZE => {
                 m.local_size = Some([ins[3], ins[4], ins[5]]);
             }
@@ -240,6 +244,20 @@ fn declared_bytes(m: &Module, storage: u32) -> Result<u32> {
         total = end;
     }
     Ok(total)
+}
+
+/// The subgroup operations a shader uses, from its GroupNonUniform* capabilities (SPIR-V 61-68,
+/// in the order of `VkSubgroupFeatureFlagBits`): what the device's `supportedOperations` must hold.
+pub fn reflect_subgroup_operations(spirv: &[u8]) -> Result<vk::SubgroupFeatureFlags> {
+    const GROUP_NON_UNIFORM: u32 = 61;
+    let ops = parse(spirv)?
+        .capabilities
+        .iter()
+        .filter(|c| (GROUP_NON_UNIFORM..GROUP_NON_UNIFORM + 8).contains(*c))
+        .fold(vk::SubgroupFeatureFlags::empty(), |ops, c| {
+            ops | vk::SubgroupFeatureFlags::from_raw(1 << (c - GROUP_NON_UNIFORM))
+        });
+    Ok(ops)
 }
 
 /// A compute shader's workgroup size, from its `layout(local_size_x = …)`.
