@@ -54,15 +54,8 @@ include!(concat!(env!("OUT_DIR"), "/shader_modules.rs"));
 /// that back-end (the other back-end's variants are left out: a device without ray queries never
 /// makes the pipelines that bind an acceleration structure).
 pub fn stage_needs(backend: Backend) -> anyhow::Result<StageResources> {
-    let other = match backend {
-        Backend::RayQuery => Backend::Bvh,
-        Backend::Bvh => Backend::RayQuery,
-    };
-    let other_variant = format!(".{}", other.name());
-    // The layout probe is compiled for tests/layout.rs only, never made a pipeline.
-    let used = ALL.iter().filter(|(name, _)| *name != "layout_probe" && !name.ends_with(&other_variant));
     let mut most = StageResources::default();
-    for &(name, spirv) in used {
+    for &(name, spirv) in run_by(backend) {
         let of = |e: anyhow::Error| e.context(format!("shader '{name}'"));
         let bindings = reflect_bindings(spirv).map_err(of)?;
         let push = reflect_push_constant_bytes(spirv).map_err(of)?;
@@ -70,6 +63,26 @@ pub fn stage_needs(backend: Backend) -> anyhow::Result<StageResources> {
         most = most.max(StageResources::of_shader(&bindings, push, shared));
     }
     Ok(most)
+}
+
+/// The modules `backend` makes pipelines of: all but the other back-end's variants and the
+/// layout probe (compiled for tests/layout.rs only).
+fn run_by(backend: Backend) -> Vec<&'static (&'static str, &'static [u8])> {
+    let other = match backend {
+        Backend::RayQuery => Backend::Bvh,
+        Backend::Bvh => Backend::RayQuery,
+    };
+    let other_variant = format!(".{}", other.name());
+    ALL.iter().filter(|(name, _)| *name != "layout_probe" && !name.ends_with(&other_variant)).collect()
+}
+
+/// The subgroup operations the shaders `backend` runs use, together.
+pub fn subgroup_needs(backend: Backend) -> anyhow::Result<ash::vk::SubgroupFeatureFlags> {
+    let mut ops = ash::vk::SubgroupFeatureFlags::empty();
+    for &(name, spirv) in run_by(backend) {
+        ops |= crate::gpu::reflect_subgroup_operations(spirv).map_err(|e| e.context(format!("shader '{name}'")))?;
+    }
+    Ok(ops)
 }
 
 #[cfg(test)]

@@ -159,6 +159,9 @@ fn info_lists_the_device_and_back_end() {
         let (n, l) = (needs[kind].as_u64().unwrap(), limits[kind].as_u64().unwrap());
         assert!(n >= 1 && n <= l, "{kind}: needs {n}, device allows {l}");
     }
+    let names = |k: &str| v[k].as_array().unwrap().iter().map(|n| n.as_str().unwrap().to_string()).collect::<Vec<_>>();
+    assert_eq!(names("subgroup_needs"), ["basic", "ballot"], "{v}");
+    assert!(names("subgroup_operations").contains(&"ballot".to_string()), "{v}");
 }
 
 /// `--backend auto` follows what the device is: the compute BVH on a CPU implementation such as

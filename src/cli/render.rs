@@ -4,7 +4,7 @@ use super::args::{FrameArgs, GpuArgs, PathArgs, SamplingArgs, DEFAULT_PATH_FRAME
 use super::render_json::{ExposureRecord, FrameRecord, LoadedJson, PathFrameRecord, PathRecord};
 use super::scene::SceneArgs;
 use crate::bench::budget::{choose, Choice, Goal};
-use crate::gpu::{Gpu, StageResources};
+use crate::gpu::{subgroup_names, Gpu, StageResources};
 use crate::render::{BackendChoice, Frame, RenderSettings, Renderer, View};
 use crate::scene::auto_exposure;
 use anyhow::{bail, Context, Result};
@@ -67,10 +67,13 @@ pub fn info(args: &GpuArgs) -> Result<()> {
     let pick = BackendChoice::Auto.resolve(&chosen)?;
     let (backend, reason) = (pick.backend.name(), pick.reason.name());
     let needs = crate::shaders::stage_needs(pick.backend)?;
+    let subgroups = crate::shaders::subgroup_needs(pick.backend)?;
+    let offered = ash::vk::SubgroupFeatureFlags::from_raw(chosen.limits.subgroup_operations);
     if args.json {
         let v = serde_json::json!({
             "devices": devices, "chosen": chosen.info.index, "backend": backend, "backend_reason": reason,
             "stage_limits": chosen.limits.stage, "stage_needs": needs,
+            "subgroup_operations": subgroup_names(offered), "subgroup_needs": subgroup_names(subgroups),
         });
         println!("{}", serde_json::to_string_pretty(&v)?);
         return validation_verdict(args, &chosen);
@@ -88,13 +91,20 @@ pub fn info(args: &GpuArgs) -> Result<()> {
         );
     }
     println!("chosen: [{}] {}, back-end: {backend} ({reason})", chosen.info.index, chosen.info.name);
-    println!("{}", stage_fit(&needs, &chosen.limits.stage));
+    println!("{}", stage_fit(&needs, &chosen.limits.stage, subgroups & !offered));
     validation_verdict(args, &chosen)
 }
 
-/// Whether every pass fits the chosen device's compute-stage limits, in a line.
-fn stage_fit(needs: &StageResources, limits: &StageResources) -> String {
-    let over = needs.exceeded(limits);
+/// Whether every pass fits the chosen device's compute-stage limits and subgroup operations, in
+/// a line.
+fn stage_fit(needs: &StageResources, limits: &StageResources, missing: ash::vk::SubgroupFeatureFlags) -> String {
+    let mut over = needs.exceeded(limits);
+    if !missing.is_empty() {
+        over.push(format!(
+            "subgroup operations: {} (not offered to compute shaders)",
+            subgroup_names(missing).join(", ")
+        ));
+    }
     if over.is_empty() {
         let (b, i) = (needs.storage_buffers, needs.storage_images);
         return format!("compute stage: every pass fits (at most {b} storage buffers and {i} storage images a pass)");

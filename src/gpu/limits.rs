@@ -132,6 +132,23 @@ impl StageResources {
     }
 }
 
+/// The subgroup operations of `ops`, by the names of their GLSL extensions
+/// (`GL_KHR_shader_subgroup_<name>`).
+pub fn subgroup_names(ops: vk::SubgroupFeatureFlags) -> Vec<&'static str> {
+    use vk::SubgroupFeatureFlags as F;
+    let names = [
+        (F::BASIC, "basic"),
+        (F::VOTE, "vote"),
+        (F::ARITHMETIC, "arithmetic"),
+        (F::BALLOT, "ballot"),
+        (F::SHUFFLE, "shuffle"),
+        (F::SHUFFLE_RELATIVE, "shuffle_relative"),
+        (F::CLUSTERED, "clustered"),
+        (F::QUAD, "quad"),
+    ];
+    names.iter().filter(|(f, _)| ops.contains(*f)).map(|(_, n)| *n).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

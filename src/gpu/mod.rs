@@ -27,7 +27,7 @@ pub use context::{DeviceInfo, DeviceLimits, DeviceSelector, Gpu, GpuDesc, DISCRE
 pub use descriptors::{Binding, DescriptorSet, SAMPLED_ARRAY_LEN};
 pub use gate::HostGate;
 pub use gpu_allocator::MemoryLocation;
-pub use limits::StageResources;
+pub use limits::{subgroup_names, StageResources};
 pub use pipeline::{ComputePipeline, ComputePipelineDesc};
 pub use reflect::{
     reflect_bindings, reflect_local_size, reflect_push_constant_bytes, reflect_shared_memory,

@@ -2,7 +2,7 @@
 //! constants and specialisation.
 
 use super::context::{Gpu, Shared};
-use super::limits::StageResources;
+use super::limits::{subgroup_names, StageResources};
 use super::reflect::{
     reflect_bindings, reflect_local_size, reflect_shared_memory, reflect_subgroup_operations, ReflectedBinding,
 };
@@ -97,7 +97,7 @@ impl Gpu {
                 "pipeline '{}' uses subgroup operations device '{}' does not offer compute shaders: {} (VkPhysicalDeviceSubgroupProperties)",
                 desc.name,
                 self.info.name,
-                subgroup_names(missing)
+                subgroup_names(missing).join(", ")
             );
         }
         Ok(())
@@ -174,21 +174,4 @@ impl Gpu {
         self.name(set_layout, &format!("{}.set_layout", desc.name));
         Ok(pipe)
     }
-}
-
-/// The operations of `ops` by their GLSL extension's names.
-fn subgroup_names(ops: vk::SubgroupFeatureFlags) -> String {
-    use vk::SubgroupFeatureFlags as F;
-    let names = [
-        (F::BASIC, "basic"),
-        (F::VOTE, "vote"),
-        (F::ARITHMETIC, "arithmetic"),
-        (F::BALLOT, "ballot"),
-        (F::SHUFFLE, "shuffle"),
-        (F::SHUFFLE_RELATIVE, "shuffle_relative"),
-        (F::CLUSTERED, "clustered"),
-        (F::QUAD, "quad"),
-    ];
-    let named: Vec<&str> = names.iter().filter(|(f, _)| ops.contains(*f)).map(|(_, n)| *n).collect();
-    named.join(", ")
 }
