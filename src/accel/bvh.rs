@@ -39,6 +39,17 @@ use rayon::prelude::*;
 use crate::layout::GpuTriangle;
 use sah::Aabb;
 
+/// The tests' uniform numbers in [0, 1): a linear congruential generator from `seed` (the
+/// Numerical Recipes constants), the same sequence on every machine.
+#[cfg(test)]
+fn uniform(seed: u32) -> impl FnMut() -> f32 {
+    let mut s = seed;
+    move || {
+        s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+        (s >> 8) as f32 / (1 << 24) as f32
+    }
+}
+
 pub use sah::{build, build_with_max_depth};
 pub use traversal::{Traverse, Visits};
 pub use wide::{WideBvh, WIDTH};
@@ -256,11 +267,7 @@ mod tests {
     /// the tree is the same whatever the threshold (and so whatever the core count).
     #[test]
     fn parallel_build_is_the_sequential_tree() {
-        let mut s = 7u32;
-        let mut u = || {
-            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            (s >> 8) as f32 / (1 << 24) as f32
-        };
+        let mut u = uniform(7);
         let tris: Vec<[Vec3; 3]> = (0..5000)
             .map(|_| {
                 let c = Vec3::new(u(), u(), u()) * 10.0;

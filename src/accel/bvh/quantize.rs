@@ -142,11 +142,7 @@ mod tests {
     /// 128, which decodes to 0, above the plane), which only the plane-by-plane path gets right.
     #[test]
     fn one_pass_planes_are_the_plane_by_plane_ones() {
-        let mut seed = 7u32;
-        let mut u = || {
-            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            (seed >> 8) as f32 / (1 << 24) as f32
-        };
+        let mut u = crate::accel::bvh::uniform(7);
         let mut cases: Vec<Vec<ChildBox>> = (0..20_000)
             .map(|case| {
                 let (centre, size) = [(0.0, 1.0), (1.0e6, 0.01), (-3.0e4, 1.0e-3), (0.0, 1.0e12)][case % 4];

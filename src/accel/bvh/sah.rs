@@ -446,11 +446,7 @@ mod tests {
     /// every core without changing the tree.
     #[test]
     fn merged_chunk_bins_are_one_pass_bins() {
-        let mut s = 3u32;
-        let mut u = || {
-            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            (s >> 8) as f32 / (1 << 24) as f32
-        };
+        let mut u = crate::accel::bvh::uniform(3);
         let prims: Vec<PrimRef> = (0..1000)
             .map(|i| {
                 let lo = Vec3A::new(u(), u(), u()) * 50.0;

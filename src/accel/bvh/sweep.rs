@@ -74,11 +74,7 @@ mod tests {
     /// Small nodes of random boxes, flat on one axis (every centroid's y equal), and in coincident
     /// pairs (ties between equal centroids and equal costs).
     fn cases() -> Vec<Vec<PrimRef>> {
-        let mut s = 5u32;
-        let mut u = || {
-            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            (s >> 8) as f32 / (1 << 24) as f32
-        };
+        let mut u = crate::accel::bvh::uniform(5);
         let mut cases = Vec::new();
         for n in 2..=SWEEP_MAX {
             let boxes: Vec<(Vec3A, Vec3A)> =

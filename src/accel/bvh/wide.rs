@@ -303,11 +303,7 @@ mod tests {
     use crate::accel::bvh::build;
 
     fn scatter(n: usize) -> Vec<[Vec3; 3]> {
-        let mut s = 11u32;
-        let mut u = || {
-            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            (s >> 8) as f32 / (1 << 24) as f32
-        };
+        let mut u = crate::accel::bvh::uniform(11);
         (0..n)
             .map(|_| {
                 let c = Vec3::new(u(), u(), u()) * 20.0;
