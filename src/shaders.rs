@@ -1,6 +1,6 @@
 //! The SPIR-V modules build.rs compiled from shaders/.
 
-use crate::gpu::{reflect_bindings, reflect_push_constant_bytes, reflect_shared_memory, StageResources};
+use crate::gpu::{reflect, Reflection, StageResources};
 
 macro_rules! spirv {
     ($name:literal) => {
@@ -54,15 +54,8 @@ include!(concat!(env!("OUT_DIR"), "/shader_modules.rs"));
 /// that back-end (the other back-end's variants are left out: a device without ray queries never
 /// makes the pipelines that bind an acceleration structure).
 pub fn stage_needs(backend: Backend) -> anyhow::Result<StageResources> {
-    let mut most = StageResources::default();
-    for &(name, spirv) in run_by(backend) {
-        let of = |e: anyhow::Error| e.context(format!("shader '{name}'"));
-        let bindings = reflect_bindings(spirv).map_err(of)?;
-        let push = reflect_push_constant_bytes(spirv).map_err(of)?;
-        let shared = reflect_shared_memory(spirv).map_err(of)?;
-        most = most.max(StageResources::of_shader(&bindings, push, shared));
-    }
-    Ok(most)
+    let used = |s: &Reflection| StageResources::of_shader(&s.bindings, s.push_constant_bytes, s.shared_memory_bytes);
+    Ok(reflect_run_by(backend)?.iter().fold(StageResources::default(), |most, s| most.max(used(s))))
 }
 
 /// The modules `backend` makes pipelines of: all but the other back-end's variants and the
@@ -78,11 +71,17 @@ fn run_by(backend: Backend) -> Vec<&'static (&'static str, &'static [u8])> {
 
 /// The subgroup operations the shaders `backend` runs use, together.
 pub fn subgroup_needs(backend: Backend) -> anyhow::Result<ash::vk::SubgroupFeatureFlags> {
-    let mut ops = ash::vk::SubgroupFeatureFlags::empty();
-    for &(name, spirv) in run_by(backend) {
-        ops |= crate::gpu::reflect_subgroup_operations(spirv).map_err(|e| e.context(format!("shader '{name}'")))?;
-    }
-    Ok(ops)
+    Ok(reflect_run_by(backend)?
+        .iter()
+        .fold(ash::vk::SubgroupFeatureFlags::empty(), |ops, s| ops | s.subgroup_operations))
+}
+
+/// The reflections of the modules `backend` makes pipelines of.
+fn reflect_run_by(backend: Backend) -> anyhow::Result<Vec<Reflection>> {
+    run_by(backend)
+        .iter()
+        .map(|(name, spirv)| reflect(spirv).map_err(|e| e.context(format!("shader '{name}'"))))
+        .collect()
 }
 
 #[cfg(test)]
@@ -134,12 +133,12 @@ mod tests {
     /// which `Gpu` checks each device offers; docs/BEST-PRACTICES.md says so.
     #[test]
     fn the_shaders_use_basic_and_ballot_subgroup_operations_only() {
-        use crate::gpu::reflect_subgroup_operations;
         use ash::vk::SubgroupFeatureFlags as F;
-        let all = ALL.iter().fold(F::empty(), |ops, (_, spirv)| ops | reflect_subgroup_operations(spirv).unwrap());
+        let ops = |spirv| reflect(spirv).unwrap().subgroup_operations;
+        let all = ALL.iter().fold(F::empty(), |all, (_, spirv)| all | ops(spirv));
         assert_eq!(all, F::BASIC | F::BALLOT);
-        assert_eq!(reflect_subgroup_operations(MASK).unwrap(), F::BASIC | F::BALLOT);
-        assert_eq!(reflect_subgroup_operations(RESOLVE).unwrap(), F::empty());
+        assert_eq!(ops(MASK), F::BASIC | F::BALLOT);
+        assert_eq!(ops(RESOLVE), F::empty());
     }
 
     /// The decision pass's tile, sized from its SPIR-V as the device check sizes it: TILE² vec3
@@ -149,10 +148,11 @@ mod tests {
         let src = include_str!("../shaders/decide.comp");
         let tile: u32 =
             src.split("const int TILE = ").nth(1).and_then(|r| r.split(';').next()).unwrap().parse().unwrap();
-        assert_eq!(reflect_shared_memory(DECIDE).unwrap(), tile * tile * (16 + 8));
+        let shared = |spirv| reflect(spirv).unwrap().shared_memory_bytes;
+        assert_eq!(shared(DECIDE), tile * tile * (16 + 8));
         // counters.glsl's four uints, and nothing else, in the trace pass.
-        assert_eq!(reflect_shared_memory(level_trace(Backend::Bvh)).unwrap(), 16);
+        assert_eq!(shared(level_trace(Backend::Bvh)), 16);
         // std430's rules on the layout probe's shared variables (its comment gives the offsets).
-        assert_eq!(reflect_shared_memory(LAYOUT_PROBE).unwrap(), 144);
+        assert_eq!(shared(LAYOUT_PROBE), 144);
     }
 }

@@ -29,10 +29,7 @@ pub use gate::HostGate;
 pub use gpu_allocator::MemoryLocation;
 pub use limits::{subgroup_names, StageResources};
 pub use pipeline::{ComputePipeline, ComputePipelineDesc};
-pub use reflect::{
-    reflect_bindings, reflect_local_size, reflect_push_constant_bytes, reflect_shared_memory,
-    reflect_subgroup_operations, ReflectedBinding,
-};
+pub use reflect::{reflect, reflect_bindings, reflect_local_size, ReflectedBinding, Reflection};
 pub use resources::{full_mip_chain, Buffer, BufferDesc, BufferUsage, Format, Image, ImageDesc, ImageUsage};
 pub use samplers::{Filter, Sampler, SamplerInfo, Wrap};
 pub use swapchain::{

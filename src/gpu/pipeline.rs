@@ -3,9 +3,7 @@
 
 use super::context::{Gpu, Shared};
 use super::limits::{subgroup_names, StageResources};
-use super::reflect::{
-    reflect_bindings, reflect_local_size, reflect_shared_memory, reflect_subgroup_operations, ReflectedBinding,
-};
+use super::reflect::{reflect, ReflectedBinding, Reflection};
 use super::VkContext;
 use anyhow::{bail, Result};
 use ash::vk;
@@ -53,8 +51,7 @@ impl Drop for ComputePipeline {
 impl Gpu {
     /// The shader's workgroup fits this device: a clear error here rather than a failed or
     /// undefined dispatch on a device with smaller limits than the one it was written on.
-    fn check_workgroup(&self, desc: &ComputePipelineDesc) -> Result<()> {
-        let size = reflect_local_size(desc.spirv).map_err(|e| anyhow::anyhow!("pipeline '{}': {e:#}", desc.name))?;
+    fn check_workgroup(&self, desc: &ComputePipelineDesc, size: [u32; 3]) -> Result<()> {
         let (max, max_total) =
             (self.limits.max_compute_work_group_size, self.limits.max_compute_work_group_invocations);
         let total: u64 = size.iter().map(|&s| u64::from(s)).product();
@@ -70,10 +67,8 @@ impl Gpu {
     /// The shader's descriptors, push constants and shared memory fit this device's per-stage
     /// limits (Vulkan guarantees only 4 storage buffers and 4 storage images; the trace passes
     /// bind more): an error naming each kind over its limit, before Vulkan sees the layout.
-    fn check_stage_resources(&self, desc: &ComputePipelineDesc, bindings: &[ReflectedBinding]) -> Result<()> {
-        let shared =
-            reflect_shared_memory(desc.spirv).map_err(|e| anyhow::anyhow!("pipeline '{}': {e:#}", desc.name))?;
-        let used = StageResources::of_shader(bindings, desc.push_constant_size, shared);
+    fn check_stage_resources(&self, desc: &ComputePipelineDesc, shader: &Reflection) -> Result<()> {
+        let used = StageResources::of_shader(&shader.bindings, desc.push_constant_size, shader.shared_memory_bytes);
         let over = used.exceeded(&self.limits.stage);
         if !over.is_empty() {
             bail!(
@@ -88,10 +83,8 @@ impl Gpu {
 
     /// The shader's subgroup operations are ones this device offers compute shaders: Vulkan
     /// requires only the basic ones, and the compaction passes ballot.
-    fn check_subgroups(&self, desc: &ComputePipelineDesc) -> Result<()> {
-        let used =
-            reflect_subgroup_operations(desc.spirv).map_err(|e| anyhow::anyhow!("pipeline '{}': {e:#}", desc.name))?;
-        let missing = used & !vk::SubgroupFeatureFlags::from_raw(self.limits.subgroup_operations);
+    fn check_subgroups(&self, desc: &ComputePipelineDesc, shader: &Reflection) -> Result<()> {
+        let missing = shader.subgroup_operations & !vk::SubgroupFeatureFlags::from_raw(self.limits.subgroup_operations);
         if !missing.is_empty() {
             bail!(
                 "pipeline '{}' uses subgroup operations device '{}' does not offer compute shaders: {} (VkPhysicalDeviceSubgroupProperties)",
@@ -108,10 +101,11 @@ impl Gpu {
             bail!("pipeline '{}': SPIR-V is not a whole number of words", desc.name);
         }
         let dev = self.device();
-        self.check_workgroup(desc)?;
-        let bindings = reflect_bindings(desc.spirv).map_err(|e| anyhow::anyhow!("pipeline '{}': {e:#}", desc.name))?;
-        self.check_stage_resources(desc, &bindings)?;
-        self.check_subgroups(desc)?;
+        let shader = reflect(desc.spirv).map_err(|e| anyhow::anyhow!("pipeline '{}': {e:#}", desc.name))?;
+        self.check_workgroup(desc, shader.local_size)?;
+        self.check_stage_resources(desc, &shader)?;
+        self.check_subgroups(desc, &shader)?;
+        let bindings = shader.bindings;
         let layout_bindings: Vec<_> = bindings
             .iter()
             .map(|b| {

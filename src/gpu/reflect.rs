@@ -213,18 +213,37 @@ impl Module {
     }
 }
 
-/// The bytes of shared (Workgroup) memory a compute shader declares: its variables at the
-/// smallest std430 offsets in declaration order, bools as 32-bit, which is the bound Vulkan puts
-/// on what a driver may need for them (the specification's takes any order; orders differ only
-/// in alignment padding): what `maxComputeSharedMemorySize` is checked against.
-pub fn reflect_shared_memory(spirv: &[u8]) -> Result<u32> {
-    declared_bytes(&parse(spirv)?, STORAGE_WORKGROUP)
+/// What trisample checks of one compute shader against a device, from one parse of its SPIR-V.
+#[derive(Clone, Debug)]
+pub struct Reflection {
+    /// The workgroup size (`layout(local_size_x = …)`).
+    pub local_size: [u32; 3],
+    /// Set 0's bindings, as [`reflect_bindings`] gives them.
+    pub bindings: Vec<ReflectedBinding>,
+    /// The shared (Workgroup) variables' bytes: at the smallest std430 offsets in declaration
+    /// order, bools as 32-bit, which is the bound Vulkan puts on what a driver may need for them
+    /// (the specification's takes any order; orders differ only in alignment padding): what
+    /// `maxComputeSharedMemorySize` is checked against.
+    pub shared_memory_bytes: u32,
+    /// The push-constant block's bytes, sized the same way (std430, as GLSL lays out a
+    /// push-constant block without explicit offsets).
+    pub push_constant_bytes: u32,
+    /// The subgroup operations used, from the GroupNonUniform* capabilities (SPIR-V 61-68, in
+    /// the order of `VkSubgroupFeatureFlagBits`): what the device's `supportedOperations` must
+    /// hold.
+    pub subgroup_operations: vk::SubgroupFeatureFlags,
 }
 
-/// The bytes of the shader's push-constant block, sized as [`reflect_shared_memory`] sizes
-/// (std430, as GLSL lays out a push-constant block without explicit offsets).
-pub fn reflect_push_constant_bytes(spirv: &[u8]) -> Result<u32> {
-    declared_bytes(&parse(spirv)?, STORAGE_PUSH_CONSTANT)
+/// Everything [`Reflection`] holds of a compute shader.
+pub fn reflect(spirv: &[u8]) -> Result<Reflection> {
+    let m = parse(spirv)?;
+    Ok(Reflection {
+        local_size: local_size_of(&m)?,
+        bindings: bindings_of(&m)?,
+        shared_memory_bytes: declared_bytes(&m, STORAGE_WORKGROUP)?,
+        push_constant_bytes: declared_bytes(&m, STORAGE_PUSH_CONSTANT)?,
+        subgroup_operations: subgroup_operations_of(&m),
+    })
 }
 
 fn declared_bytes(m: &Module, storage: u32) -> Result<u32> {
@@ -246,23 +265,21 @@ fn declared_bytes(m: &Module, storage: u32) -> Result<u32> {
     Ok(total)
 }
 
-/// The subgroup operations a shader uses, from its GroupNonUniform* capabilities (SPIR-V 61-68,
-/// in the order of `VkSubgroupFeatureFlagBits`): what the device's `supportedOperations` must hold.
-pub fn reflect_subgroup_operations(spirv: &[u8]) -> Result<vk::SubgroupFeatureFlags> {
+fn subgroup_operations_of(m: &Module) -> vk::SubgroupFeatureFlags {
     const GROUP_NON_UNIFORM: u32 = 61;
-    let ops = parse(spirv)?
-        .capabilities
-        .iter()
-        .filter(|c| (GROUP_NON_UNIFORM..GROUP_NON_UNIFORM + 8).contains(*c))
-        .fold(vk::SubgroupFeatureFlags::empty(), |ops, c| {
-            ops | vk::SubgroupFeatureFlags::from_raw(1 << (c - GROUP_NON_UNIFORM))
-        });
-    Ok(ops)
+    let ops = m.capabilities.iter().filter(|c| (GROUP_NON_UNIFORM..GROUP_NON_UNIFORM + 8).contains(*c));
+    ops.fold(vk::SubgroupFeatureFlags::empty(), |ops, c| {
+        ops | vk::SubgroupFeatureFlags::from_raw(1 << (c - GROUP_NON_UNIFORM))
+    })
 }
 
 /// A compute shader's workgroup size, from its `layout(local_size_x = …)`.
 pub fn reflect_local_size(spirv: &[u8]) -> Result<[u32; 3]> {
-    match parse(spirv)?.local_size {
+    local_size_of(&parse(spirv)?)
+}
+
+fn local_size_of(m: &Module) -> Result<[u32; 3]> {
+    match m.local_size {
         Some(size) => Ok(size),
         None => bail!("no literal workgroup size (OpExecutionMode LocalSize) in the SPIR-V"),
     }
@@ -271,7 +288,10 @@ pub fn reflect_local_size(spirv: &[u8]) -> Result<[u32; 3]> {
 /// The set-0 bindings a compute shader declares, sorted by binding number. Bindings in other
 /// sets, or of kinds trisample does not create, are errors.
 pub fn reflect_bindings(spirv: &[u8]) -> Result<Vec<ReflectedBinding>> {
-    let m = parse(spirv)?;
+    bindings_of(&parse(spirv)?)
+}
+
+fn bindings_of(m: &Module) -> Result<Vec<ReflectedBinding>> {
     let mut out = Vec::new();
     for &(ptr, var, _class) in &m.variables {
         let Some(binding) = m.decoration(var, DECORATION_BINDING) else { continue };
