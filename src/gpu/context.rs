@@ -266,15 +266,18 @@ impl Gpu {
         let bits = family.timestamp_valid_bits;
         let mut maintenance3 = vk::PhysicalDeviceMaintenance3Properties::default();
         let mut subgroup = vk::PhysicalDeviceSubgroupProperties::default();
+        let mut as_props = vk::PhysicalDeviceAccelerationStructurePropertiesKHR::default();
         let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut maintenance3).push_next(&mut subgroup);
+        if ray_query {
+            props2 = props2.push_next(&mut as_props);
+        }
         unsafe { shared.instance.get_physical_device_properties2(shared.physical, &mut props2) };
         let compute_subgroups = subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE);
         let subgroup_operations = if compute_subgroups { subgroup.supported_operations.as_raw() } else { 0 };
-        let accel_props = ray_query.then(|| {
-            let mut as_props = vk::PhysicalDeviceAccelerationStructurePropertiesKHR::default();
-            let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut as_props);
-            unsafe { shared.instance.get_physical_device_properties2(shared.physical, &mut p2) };
-            as_props
+        // Kept for its limits alone: its chain pointer, into this frame, is cleared.
+        let accel_props = ray_query.then_some(vk::PhysicalDeviceAccelerationStructurePropertiesKHR {
+            p_next: std::ptr::null_mut(),
+            ..as_props
         });
         let limits = DeviceLimits {
             max_image_dimension_2d: props.limits.max_image_dimension2_d,
