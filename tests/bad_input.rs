@@ -706,12 +706,22 @@ fn fuzz_seeds_pass_the_pipeline() {
     }
 }
 
+/// A pipeline of `spirv` without specialisation, for the device-limit tests below.
+fn pass_desc<'a>(name: &'a str, spirv: &'a [u8], push_constant_size: u32) -> trisample::gpu::ComputePipelineDesc<'a> {
+    trisample::gpu::ComputePipelineDesc { name, spirv, push_constant_size, specialization: &[] }
+}
+
+/// The error a pipeline that must be refused is refused with.
+fn refusal(gpu: &trisample::gpu::Gpu, desc: &trisample::gpu::ComputePipelineDesc) -> String {
+    gpu.create_compute_pipeline(desc).err().expect("refused").to_string()
+}
+
 /// A shader whose workgroup exceeds the device's limits is refused at pipeline creation, naming
 /// the pipeline, its size and the device's limit (the resolve shader with its LocalSize patched
 /// to 4096 x 1 x 1, past every device's invocation limit that lavapipe or a GPU has).
 #[test]
 fn a_workgroup_beyond_the_device_limits_is_a_clear_error() {
-    use trisample::gpu::{ComputePipelineDesc, Gpu, GpuDesc};
+    use trisample::gpu::{Gpu, GpuDesc};
     let mut words: Vec<u32> = bytemuck::pod_collect_to_vec(trisample::shaders::RESOLVE);
     let mut i = 5;
     let mut patched = false;
@@ -727,8 +737,7 @@ fn a_workgroup_beyond_the_device_limits_is_a_clear_error() {
     assert!(patched, "the resolve shader has a literal LocalSize");
     let gpu = Gpu::new(&GpuDesc { validate: true, ..Default::default() }).unwrap();
     let spirv: &[u8] = bytemuck::cast_slice(&words);
-    let desc = ComputePipelineDesc { name: "resolve.too_wide", spirv, push_constant_size: 0, specialization: &[] };
-    let err = gpu.create_compute_pipeline(&desc).err().expect("refused").to_string();
+    let err = refusal(&gpu, &pass_desc("resolve.too_wide", spirv, 0));
     assert!(err.contains("pipeline 'resolve.too_wide': workgroup 4096x1x1 (4096 invocations) exceeds device"), "{err}");
     assert_eq!(gpu.validation().count(), 0, "refused before Vulkan saw it: {:#?}", gpu.validation().messages());
 }
@@ -739,26 +748,18 @@ fn a_workgroup_beyond_the_device_limits_is_a_clear_error() {
 /// made, before Vulkan sees the layout; a pass within the limit is still made on that device.
 #[test]
 fn a_pass_past_the_devices_stage_limits_is_a_clear_error() {
-    use trisample::gpu::{ComputePipelineDesc, Gpu, GpuDesc};
+    use trisample::gpu::{Gpu, GpuDesc};
     use trisample::shaders::Backend;
     let mut gpu = Gpu::new(&GpuDesc { validate: true, ..Default::default() }).unwrap();
     gpu.limits.stage.storage_images = 4;
-    let spirv = trisample::shaders::level_trace(Backend::Bvh);
-    let desc =
-        ComputePipelineDesc { name: "level_trace.small_device", spirv, push_constant_size: 80, specialization: &[] };
-    let err = gpu.create_compute_pipeline(&desc).err().expect("refused").to_string();
+    let err = refusal(&gpu, &pass_desc("level_trace.small_device", trisample::shaders::level_trace(Backend::Bvh), 80));
     assert!(err.contains("pipeline 'level_trace.small_device' needs more than device"), "{err}");
     assert!(err.contains("storage images: 6 (at most 4)"), "{err}");
     assert!(!err.contains("storage buffers"), "only the kind past its limit is named: {err}");
-    let fits = ComputePipelineDesc {
-        name: "mask.small_device",
-        spirv: trisample::shaders::MASK,
-        push_constant_size: 48,
-        specialization: &[],
-    };
+    let fits = pass_desc("mask.small_device", trisample::shaders::MASK, 48);
     gpu.create_compute_pipeline(&fits).expect("the mask pass binds one storage image");
     gpu.limits.stage.push_constant_bytes = 32;
-    let err = gpu.create_compute_pipeline(&fits).err().expect("refused").to_string();
+    let err = refusal(&gpu, &fits);
     assert!(err.contains("push-constant bytes: 48 (at most 32)"), "{err}");
     // lavapipe's own limits are far above these, so the layer has nothing to say either way;
     // what this checks is that the refusals and the pass made left it silent.
@@ -770,24 +771,13 @@ fn a_pass_past_the_devices_stage_limits_is_a_clear_error() {
 /// made; a pass without subgroup operations is still made.
 #[test]
 fn a_pass_using_subgroup_operations_the_device_lacks_is_a_clear_error() {
-    use trisample::gpu::{ComputePipelineDesc, Gpu, GpuDesc};
+    use trisample::gpu::{Gpu, GpuDesc};
     let mut gpu = Gpu::new(&GpuDesc { validate: true, ..Default::default() }).unwrap();
     gpu.limits.subgroup_operations = ash::vk::SubgroupFeatureFlags::BASIC.as_raw();
-    let mask = ComputePipelineDesc {
-        name: "mask.no_ballot",
-        spirv: trisample::shaders::MASK,
-        push_constant_size: 48,
-        specialization: &[],
-    };
-    let err = gpu.create_compute_pipeline(&mask).err().expect("refused").to_string();
+    let err = refusal(&gpu, &pass_desc("mask.no_ballot", trisample::shaders::MASK, 48));
     assert!(err.contains("pipeline 'mask.no_ballot' uses subgroup operations device"), "{err}");
     assert!(err.ends_with("does not offer compute shaders: ballot (VkPhysicalDeviceSubgroupProperties)"), "{err}");
-    let plain = ComputePipelineDesc {
-        name: "resolve.no_ballot",
-        spirv: trisample::shaders::RESOLVE,
-        push_constant_size: 72,
-        specialization: &[],
-    };
+    let plain = pass_desc("resolve.no_ballot", trisample::shaders::RESOLVE, 72);
     gpu.create_compute_pipeline(&plain).expect("the resolve pass uses no subgroup operations");
     assert_eq!(gpu.validation().count(), 0, "{:#?}", gpu.validation().messages());
 }
