@@ -278,11 +278,12 @@ struct RefinePush {
     uint lazy;           // 1: the finest level of a frame that does not keep what it can recompute:
                          // only traced samples are marked, the resolve computes the others
     uint fine_prefiltered; // 1: the fine level keeps its prefiltered colours too (fine_prefiltered)
-    uint pad;            // the struct's size a multiple of its vec2 alignment
+    float threshold;     // RULE_STRADDLE: τ, the colour range under which a support agrees
 };
 
 #define RULE_PARENT  0u
 #define RULE_SUPPORT 1u
+#define RULE_STRADDLE 2u
 
 // Push constants of the temporal pass (reuse across frames): the previous frame's camera in the
 // current frame's coordinates (FrameUniforms' conventions), and how history is kept.

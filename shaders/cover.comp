@@ -101,7 +101,7 @@ void flag_near(vec2 a, vec2 b, float r) {
         for (int i = i0; i <= i1; i++) {
             vec2 p = sample_position(uvec2(i, j), h, pattern, o);
             if (distance2_to_segment(p, a, b) <= r * r && !history_complete(p)) {
-                set_flag(ivec2(i, j), pc.dims, pc.reach, pc.fine_blocks);
+                set_forced(ivec2(i, j), pc.dims, pc.reach, pc.fine_blocks);
             }
         }
     }

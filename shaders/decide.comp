@@ -98,15 +98,20 @@ void main() {
     float contrast = edge ? max(colour, 1.0) : colour;
     // Texture: detail the level's spacing cannot interpolate (level_trace.comp) counts as
     // contrast, whatever the neighbours say.
-    if (pc.metric == METRIC_TEXTURE) contrast = max(contrast, level_detail(imageLoad(coarse_color, c).rg));
+    float detail = pc.metric == METRIC_TEXTURE ? level_detail(imageLoad(coarse_color, c).rg) : 0.0;
+    contrast = max(contrast, detail);
     uint held = pc.history != 0u ? history_at(c) : 1u;
     // Rays only where history fails: a sample whose pixel lost its history is refined whatever
     // its contrast; one whose pixel's history is complete (a still camera) is not refined.
     bool flag = (contrast >= pc.threshold || held == 0u
         || (pc.hysteresis > 0.0 && contrast >= pc.hysteresis * pc.threshold && flagged_nearby_before(c)))
         && !(pc.history != 0u && held >= pc.history);
-    if (flag) set_flag(c, pc.dims, pc.reach, pc.fine_blocks);
+    // Forced (the straddle rule follows it whatever the support's colours): what no colour
+    // contrast measured, a geometric edge, texture detail or lost history.
+    bool forced = flag && (edge || detail >= pc.threshold || held == 0u);
+    if (forced) set_forced(c, pc.dims, pc.reach, pc.fine_blocks);
+    else if (flag) set_flag(c, pc.dims, pc.reach, pc.fine_blocks);
     if (pc.record_decisions != 0u) {
-        decisions[uint(c.y) * pc.dims.x + uint(c.x)] = uvec2(floatBitsToUint(contrast), flag ? 1u : 0u);
+        decisions[uint(c.y) * pc.dims.x + uint(c.x)] = uvec2(floatBitsToUint(contrast), flag ? (forced ? 3u : 1u) : 0u);
     }
 }

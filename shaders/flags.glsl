@@ -27,4 +27,11 @@ void set_flag(ivec2 c, uvec2 dims, int reach, uvec2 fine_blocks) {
     }
 }
 
+// A flag no colour contrast set (lattice.glsl `forced_word`): the straddle rule traces every
+// sample this flag reaches, whether or not its support's colours agree.
+void set_forced(ivec2 c, uvec2 dims, int reach, uvec2 fine_blocks) {
+    set_flag(c, dims, reach, fine_blocks);
+    atomicOr(flag_bits[forced_word(c, dims)], traced_bit(c));
+}
+
 #endif

@@ -103,4 +103,11 @@ uint traced_bit(ivec2 ij) {
     return 1u << uint(((ij.y & 3) << 3) | (ij.x & 7));
 }
 
+// A coarse level's flags hold two such planes (sampling/bits.rs `flag_words`): the decision
+// flags, then the forced ones, flags no colour contrast set (coverage, lost history, a geometric
+// edge, texture detail), which the straddle rule always follows.
+uint forced_word(ivec2 ij, uvec2 dims) {
+    return traced_word(ij, dims.x) + 2u * ((dims.x + 7u) / 8u) * ((dims.y + 7u) / 8u);
+}
+
 #endif

@@ -16,6 +16,7 @@
 #include "pack.glsl"
 #include "lattice.glsl"
 #include "geometry.glsl"
+#include "tonemap.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(push_constant) uniform PushBlock { RefinePush pc; };
@@ -40,6 +41,33 @@ layout(set = 0, binding = 11, rg32ui) uniform writeonly uimage2D fine_prefiltere
 
 bool flagged(ivec2 c) {
     return (flag_bits[traced_word(c, pc.coarse_dims.x)] & traced_bit(c)) != 0u;
+}
+
+bool forced(ivec2 c) {
+    return (flag_bits[forced_word(c, pc.coarse_dims)] & traced_bit(c)) != 0u;
+}
+
+// The straddle rule, for a sample the support rule would trace (host twin: oracles/refine.rs
+// `straddled`): traced where a forced flag reaches it, where every sample of its support is
+// flagged (detail finer than the coarse spacing: an aliased region, whose colours may agree by
+// chance), or where its support's colours disagree, their range (summed over the display
+// channels, decide.comp's feature) at least τ. Elsewhere the edge that flagged a sample of its
+// support lies in another cell, and interpolation across this one is as good as the support rule's
+// trace.
+bool straddled(FineSupport s) {
+    vec3 lo = vec3(1e30), hi = vec3(-1e30);
+    bool every = true;
+    for (int k = 0; k < 4; k++) {
+        if (s.weights[k] > 0.0) {
+            if (forced(s.tap[k])) return true;
+            every = every && flagged(s.tap[k]);
+            vec3 f = display_rgb(unpack_level(imageLoad(coarse_color, s.tap[k]).rg), 1.0);
+            lo = min(lo, f);
+            hi = max(hi, f);
+        }
+    }
+    vec3 range = hi - lo;
+    return every || range.x + range.y + range.z >= pc.threshold;
 }
 
 // The first hit an interpolated sample stands for: its parent's object and normal, and the
@@ -75,11 +103,12 @@ uint fate(ivec2 p, bool may_trace, out uvec2 packed, out uvec2 geo, out uvec2 pr
         return STATE_REUSED;
     }
     bool trace_it = may_trace && !s.empty && flagged(s.parent);
-    if (may_trace && !s.empty && pc.rule == RULE_SUPPORT) {
+    if (may_trace && !s.empty && pc.rule != RULE_PARENT) {
         for (int k = 0; k < 4; k++) {
             if (s.weights[k] > 0.0 && flagged(s.tap[k])) trace_it = true;
         }
     }
+    if (trace_it && pc.rule == RULE_STRADDLE) trace_it = straddled(s);
     if (trace_it) return STATE_TRACED;
     if (pc.lazy != 0u) return STATE_INTERPOLATED;
     packed = interpolate_support(s);

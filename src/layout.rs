@@ -286,7 +286,7 @@ pub struct RefinePush {
     pub fine_geo: u32,
     pub lazy: u32,
     pub fine_prefiltered: u32,
-    pub pad: u32,
+    pub threshold: f32,
 }
 
 /// The support of one class of fine samples (`SupportClass` in common.glsl;

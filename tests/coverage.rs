@@ -9,7 +9,7 @@ use trisample::bench::reference::reference_image;
 use trisample::metrics::{compare_with_map, missed_features};
 use trisample::oracles::cover::flag_slivers;
 use trisample::render::{BackendChoice, RenderSettings, Renderer};
-use trisample::sampling::{bits, Coverage, Method, SamplingParams};
+use trisample::sampling::{bits, Coverage, Method, Rule, SamplingParams};
 use trisample::scene::suite::thin_scene;
 
 fn settings(size: u32, method: Method, threshold: f32, coverage: Coverage) -> RenderSettings {
@@ -63,6 +63,9 @@ fn gpu_flags_are_the_host_twins_on_both_lattices_and_back_ends() {
                 // The thin scene's wires and slats flag a real share of the level, not all of it.
                 assert!(n_in * 50 > gpu.len() && n_out * 2 < gpu.len(), "{what}: {n_in}..{n_out} of {}", gpu.len());
                 assert!(n_out - n_in <= n_in / 50 + 2, "{what}: a boundary band of {} samples", n_out - n_in);
+                // Coverage's flags are forced (the straddle rule follows them): at τ = ∞ they
+                // are all the flags there are, so the two planes agree.
+                assert_eq!(lc.forced.as_ref(), Some(gpu), "{what}: the forced plane");
             }
         }
         // Without coverage, τ = ∞ flags nothing: the flags above were coverage's.
@@ -155,5 +158,27 @@ fn coverage_refines_nothing_where_history_is_complete() {
     let mut last = settings(48, Method::Tri, f32::INFINITY, Coverage::Off);
     last.sampling.offset = trisample::render::temporal::jitter(complete as u64 - 1, 0.5);
     assert_eq!(rays[complete], r.render(&last).unwrap().stats.rays, "rays with complete history");
+    assert_no_validation_messages(&r);
+}
+
+/// The straddle rule traces where a forced flag reaches whatever the support's colours say: at
+/// τ = ∞ no support's range reaches τ and every flag is coverage's, so each level traces exactly
+/// what the support rule traces there, and coverage makes that a real share. Were the forced
+/// plane not read, the straddle frame would trace only where a whole support is flagged.
+#[test]
+fn straddle_follows_coverage_flags() {
+    let mut r = renderer(BackendChoice::Bvh, thin_scene());
+    for method in [Method::Quad, Method::Tri] {
+        let support = settings(64, method, f32::INFINITY, Coverage::Thin);
+        let mut straddle = support.clone();
+        straddle.sampling =
+            SamplingParams { rule: Rule::Straddle, ..SamplingParams::from(&support.sampling) }.settings().unwrap();
+        let (_, a) = r.render_captured(&support).unwrap();
+        let (_, b) = r.render_captured(&straddle).unwrap();
+        for l in 1..3 {
+            assert_eq!(a.levels[l].state, b.levels[l].state, "{method:?}: level {l}");
+        }
+        assert!(b.levels[1].traced() * 20 > b.levels[1].state.len(), "{method:?}: {} traced", b.levels[1].traced());
+    }
     assert_no_validation_messages(&r);
 }

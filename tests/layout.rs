@@ -211,7 +211,7 @@ fn host_structs_match_glsl() {
             fine_geo,
             lazy,
             fine_prefiltered,
-            pad
+            threshold
         ]
     );
     check_layout!(

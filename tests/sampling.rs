@@ -276,8 +276,32 @@ fn check_capture_against_host(cap: &Capture, s: &RenderSettings, what: &str) {
             }
         }
         let flags: Vec<bool> = gpu_decision.iter().map(|d| d.1).collect();
-        let fates = refine::refine(&fine.level, &coarse.level, &flags, sampling.rule, sampling.lattice);
+        // The straddle rule reads the flag bits the refinement read (coverage's too) and the
+        // forced plane; a support whose colour range is within 1e-5 of τ (the GPU's tone curve
+        // against the host's, a few ulps) may go either way, so only fates the twin gives alike
+        // at τ ± 1e-5 are held to it.
+        let straddle = |tau: f32, flags: &[bool]| {
+            let st = refine::Straddle {
+                forced: coarse.forced.as_deref().expect("a decided level's forced bits"),
+                color: &coarse.color,
+                threshold: tau,
+            };
+            refine::refine_with(&fine.level, &coarse.level, flags, sampling.rule, sampling.lattice, Some(st))
+        };
+        let (fates, undecided) = if sampling.rule == Rule::Straddle {
+            let read = coarse.flags.as_deref().expect("a decided level's flags");
+            let (lo, hi) = (straddle(sampling.threshold - 1e-5, read), straddle(sampling.threshold + 1e-5, read));
+            let undecided: Vec<bool> = lo.iter().zip(&hi).map(|(a, b)| a != b).collect();
+            (hi, undecided)
+        } else {
+            let fates = refine::refine(&fine.level, &coarse.level, &flags, sampling.rule, sampling.lattice);
+            let n = fates.len();
+            (fates, vec![false; n])
+        };
         for (k, (fate, &state)) in fates.iter().zip(&fine.state).enumerate() {
+            if undecided[k] {
+                continue;
+            }
             let expect = match fate {
                 Fate::Interpolated => trisample::layout::STATE_INTERPOLATED,
                 Fate::Traced => STATE_TRACED,
@@ -293,7 +317,7 @@ fn gpu_refinement_matches_the_host_rule_and_counts_every_ray() {
     for backend in BACKENDS {
         let mut r = renderer(backend, cornell_box());
         for method in [Method::Quad, Method::Tri] {
-            for rule in [Rule::Parent, Rule::Support] {
+            for rule in Rule::ALL {
                 for (lattice, finest) in [
                     (Lattice::Centred, Finest::Lattice),
                     (Lattice::Nested, Finest::Lattice),
@@ -302,6 +326,11 @@ fn gpu_refinement_matches_the_host_rule_and_counts_every_ray() {
                     (Lattice::Nested, Finest::NRooks16),
                     (Lattice::Nested, Finest::NRooks8),
                 ] {
+                    // The straddle rule differs from support only in what it refines, not in
+                    // the patterns: two lattices and the default finest keep the test's time.
+                    if rule == Rule::Straddle && !matches!(finest, Finest::Rgss | Finest::NRooks8) {
+                        continue;
+                    }
                     let ss = finest.ss().unwrap_or(2);
                     let mut s = with_finest(settings(method, 3, ss, 0.05, rule, lattice), finest);
                     s.light_samples = 0; // diffuse Cornell box: exactly one ray per traced sample

@@ -33,6 +33,10 @@ pub struct LevelCapture {
     /// Per sample, the flag bit the refinement read (the decision's, ORed with coverage's), for
     /// the levels a finer one is decided from.
     pub flags: Option<Vec<bool>>,
+    /// Per sample, the forced bit beside it (a flag no colour contrast set: coverage, lost
+    /// history, a geometric edge, texture detail; the straddle rule follows it), for the same
+    /// levels.
+    pub forced: Option<Vec<bool>>,
     /// Geometry-aware decisions: every sample's packed first hit (`sampling::geometry`), for the
     /// levels a finer one is decided from.
     pub geo: Option<Vec<PackedGeo>>,
@@ -168,9 +172,13 @@ impl Renderer {
                 Some(b) => Some(decisions_of(&b.read::<[u32; 2]>()?[..n])),
                 None => None,
             };
-            let flags = match &rb.flags {
-                Some(b) => Some(flag_states(level, &b.read::<u32>()?)),
-                None => None,
+            let (flags, forced) = match &rb.flags {
+                Some(b) => {
+                    let words = b.read::<u32>()?;
+                    let plane = bits::words(level.width, level.height) as usize;
+                    (Some(flag_states(level, &words[..plane])), Some(flag_states(level, &words[plane..])))
+                }
+                None => (None, None),
             };
             let geo = match &rb.geo {
                 Some(b) => Some(b.read::<PackedGeo>()?[..n].to_vec()),
@@ -189,6 +197,7 @@ impl Renderer {
                 state,
                 decision,
                 flags,
+                forced,
                 geo,
                 block_map,
                 prefiltered,
@@ -221,7 +230,7 @@ impl Renderer {
             let usage = BufferUsage::STORAGE | BufferUsage::TRANSFER_SRC | BufferUsage::TRANSFER_DST;
             gpu.create_buffer(&BufferDesc::new(name, bytes.max(16), usage, MemoryLocation::GpuOnly))
         };
-        let flags = storage("decide_check.flags", 4 * bits::words(width, height))?;
+        let flags = storage("decide_check.flags", 4 * bits::flag_words(width, height))?;
         // No finer level here (push.fine_blocks = 0): its block map is never written.
         let no_blocks = storage("decide_check.block_map", 16)?;
         let decisions = storage("decide_check.decisions", n * 8)?;

@@ -243,7 +243,8 @@ impl Targets {
         };
         let bit_words = 4 * bits::words(level.width, level.height);
         let traced = (l > 0).then(|| storage_buffer(gpu, &format!("level{l}.traced"), bit_words)).transpose()?;
-        let flags = (!finest).then(|| storage_buffer(gpu, &format!("level{l}.flags"), bit_words)).transpose()?;
+        let flag_bytes = 4 * bits::flag_words(level.width, level.height);
+        let flags = (!finest).then(|| storage_buffer(gpu, &format!("level{l}.flags"), flag_bytes)).transpose()?;
         // A decided level's map of the finer level's blocks.
         let finer = self.plan.levels.get(l as usize + 1);
         let map_bytes = |f: &Level| 4 * bits::block_words(f.width, f.height);

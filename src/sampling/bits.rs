@@ -13,6 +13,13 @@ pub fn words(width: u32, height: u32) -> u64 {
     2 * u64::from(blocks(width)) * u64::from(blocks(height))
 }
 
+/// Words of a coarse level's flags: two planes of `words` each, the decision flags, then the
+/// forced ones, flags no colour contrast set (`forced_word` in shaders/lattice.glsl), which the
+/// straddle rule always follows.
+pub fn flag_words(width: u32, height: u32) -> u64 {
+    2 * words(width, height)
+}
+
 /// Words of a block map over a `width`×`height` level: one bit an 8×8 block, block (bx, by) at
 /// bit by·blocks_x + bx (shaders/flags.glsl).
 pub fn block_words(width: u32, height: u32) -> u64 {

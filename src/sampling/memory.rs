@@ -5,8 +5,9 @@
 //! - each level above the finest: w_l·h_l·8 (colour: three half floats, `pack.rs`);
 //! - the finest level's strip: w_f·strip_rows·8 (none when the trace writes the screen directly);
 //! - each refined level (l ≥ 1): its traced bits, 8 bytes an 8×8 block; each level a finer one is
-//!   decided from (l < L − 1): its decision flags, the same, and a map of the blocks of the
-//!   finer level those flags reach, one bit an 8×8 block of it (4-byte words);
+//!   decided from (l < L − 1): its decision flags, two planes of the same (the flags, and those
+//!   no colour contrast set), and a map of the blocks of the finer level those flags reach, one
+//!   bit an 8×8 block of it (4-byte words);
 //! - the trace list, shared by every refinement: 4 bytes an entry, as many entries as the largest
 //!   refinement dispatch has samples (a whole level above the finest, or a strip), plus its
 //!   16-byte dispatch arguments;
@@ -19,7 +20,7 @@
 //!   (16 bytes each), history before and after the blend (RGBA32F each) and the frames of
 //!   history each pixel keeps (4 bytes, read by the decisions);
 //! - a temporally stable decision (`--hysteresis`): each decided level's flags of the frame
-//!   before, the same bits again;
+//!   before, their first plane again;
 //! - every buffer is at least 16 bytes (a one-block level's traced bits take 16, not 8);
 //! - the baselines: fxaa and upscale keep the traced frame before their pass (its
 //!   pixels × 20), the edge upscaler EASU's output (W·H·4) for the sharpening; selective a list
@@ -54,7 +55,8 @@ pub fn level_bytes(plan: &FramePlan, width: u32, height: u32) -> u64 {
     let bit_bytes = |l: &super::Level| buffer_bytes(bits::words(l.width, l.height) * 4);
     bytes += plan.levels[1..].iter().map(bit_bytes).sum::<u64>();
     if n > 1 {
-        bytes += plan.levels[..n - 1].iter().map(bit_bytes).sum::<u64>();
+        let flag_bytes = |l: &super::Level| buffer_bytes(bits::flag_words(l.width, l.height) * 4);
+        bytes += plan.levels[..n - 1].iter().map(flag_bytes).sum::<u64>();
         let map_bytes = |l: &super::Level| buffer_bytes(bits::block_words(l.width, l.height) * 4);
         bytes += plan.levels[1..].iter().map(map_bytes).sum::<u64>();
     }

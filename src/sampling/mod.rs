@@ -75,6 +75,11 @@ pub enum Rule {
     Parent,
     /// Any coarse sample of its interpolation support is flagged.
     Support,
+    /// As `Support`, but a sample whose support's colours agree (their range under τ) is
+    /// interpolated even so, unless a flag that no colour contrast set reaches it (coverage,
+    /// lost history, a geometric edge, texture detail): only the cells an edge crosses are traced,
+    /// not every cell beside a flagged sample.
+    Straddle,
 }
 
 /// Where each level's samples sit (docs/ALGORITHM.md §6).
@@ -321,12 +326,13 @@ impl Method {
 }
 
 impl Rule {
-    pub const ALL: [Rule; 2] = [Rule::Parent, Rule::Support];
+    pub const ALL: [Rule; 3] = [Rule::Parent, Rule::Support, Rule::Straddle];
 
     pub const fn name(self) -> &'static str {
         match self {
             Rule::Parent => "parent",
             Rule::Support => "support",
+            Rule::Straddle => "straddle",
         }
     }
 }

@@ -92,6 +92,7 @@ fn remember(rec: &mut Recorder, f: &FrameContext, step: Step, level: usize) -> R
     let (flags, before) = (lt.flags.as_ref(), lt.flags_before.as_ref());
     let (flags, before) = flags.zip(before).context("a remembered level without its flags")?;
     begin(rec, step)?;
-    rec.copy_buffer(flags, before, flags.size);
+    // The decision flags, not the forced plane after them: hysteresis reads only the first.
+    rec.copy_buffer(flags, before, before.size);
     Ok(())
 }

@@ -4,7 +4,7 @@
 
 use super::{groups, max_groups_x, not_mine, FrameContext, Groups, PassModule};
 use crate::gpu::{Binding, DescriptorSet, Image, Recorder};
-use crate::layout::{DispatchArgs, RefinePush, RULE_PARENT, RULE_SUPPORT};
+use crate::layout::{DispatchArgs, RefinePush, RULE_PARENT, RULE_STRADDLE, RULE_SUPPORT};
 use crate::render::pass::PassKind;
 use crate::render::pipelines::{PipelineContext, PipelineEntry};
 use crate::render::sets::{SetKey, Sets};
@@ -86,6 +86,7 @@ fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
         rule: match s.sampling.adaptive().map_or(Rule::Support, |a| a.rule) {
             Rule::Parent => RULE_PARENT,
             Rule::Support => RULE_SUPPORT,
+            Rule::Straddle => RULE_STRADDLE,
         },
         nested: (s.sampling.lattice() == Lattice::Nested) as u32,
         row0: rows.first,
@@ -97,7 +98,7 @@ fn record(rec: &mut Recorder, f: &FrameContext, step: Step) -> Result<()> {
         fine_geo: t.levels[level].geo.is_some() as u32,
         lazy: (t.lazy_finest && level == finest) as u32,
         fine_prefiltered: t.levels[level].prefiltered.is_some() as u32,
-        pad: 0,
+        threshold: s.sampling.adaptive().map_or(0.0, |a| a.threshold),
     };
     let groups = Groups::Grid(groups(fine.width, rows.count));
     f.dispatch(rec, step, (PassKind::Refine, level), bytemuck::bytes_of(&push), groups)
