@@ -232,9 +232,10 @@ fn bench_writes_json_csv_and_plots() {
     let runs = v["runs"].as_array().unwrap();
     // classic, ssaa, rgss; fxaa, upscale ×2 bilinear and edge, checkerboard, selective at 4 mask
     // thresholds; {quad, tri} × {lattice, rgss (the default --finests at S = 2)} × {parent,
-    // support} × 1 L × 3 τ.
-    assert_eq!(runs.len(), 3 + (1 + 2 + 1 + 4) + 4 * 2 * 3);
-    assert_eq!(runs.iter().filter(|r| r["finest"] == "rgss").count(), 2 * 2 * 3);
+    // support, straddle} × 1 L × 3 τ.
+    assert_eq!(runs.len(), 3 + (1 + 2 + 1 + 4) + 4 * 3 * 3);
+    assert_eq!(runs.iter().filter(|r| r["finest"] == "rgss").count(), 2 * 3 * 3);
+    assert_eq!(runs.iter().filter(|r| r["rule"] == "straddle").count(), 4 * 3);
     for m in ["fxaa", "upscale", "checkerboard", "selective"] {
         assert!(runs.iter().any(|r| r["method"] == m), "no {m} run");
     }

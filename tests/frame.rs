@@ -28,7 +28,7 @@ fn sampling(method: Method, ss: u32, levels: u32, threshold: f32) -> SamplingSet
 
 /// The formula of sampling/memory.rs written out for one shape: screen W·H·20, levels above the
 /// finest at 8 bytes a sample (three half floats), the finest level's strip, 8 bytes an 8×8 block for traced bits (levels ≥ 1)
-/// and decision flags (levels < L − 1), a bit an 8×8 block of the finer level for the blocks the
+/// and 16 for decision flags (levels < L − 1: the flags and the forced plane), a bit an 8×8 block of the finer level for the blocks the
 /// flags reach, the trace list (4 bytes an entry, as many as the largest refinement) and its
 /// 16-byte arguments.
 #[test]
@@ -42,14 +42,15 @@ fn level_bytes_follow_the_documented_formula() {
     assert_eq!(plan.strip_rows, 256);
     let blocks = |n: u64| n.div_ceil(8);
     let bit_bytes = |(w, h): (u64, u64)| (8 * blocks(w) * blocks(h)).max(16);
+    let flag_bytes = |(w, h): (u64, u64)| 16 * blocks(w) * blocks(h);
     let map_bytes = |(w, h): (u64, u64)| (4 * (blocks(w) * blocks(h)).div_ceil(32)).max(16);
     let expect = 512 * 512 * 20
         + (259 * 257 + 514 * 513) * 8
         + 1024 * 256 * 8
         + bit_bytes(dims[1])
         + bit_bytes(dims[2])
-        + bit_bytes(dims[0])
-        + bit_bytes(dims[1])
+        + flag_bytes(dims[0])
+        + flag_bytes(dims[1])
         + map_bytes(dims[1])
         + map_bytes(dims[2])
         + 4 * (514 * 513)

@@ -38,7 +38,7 @@ pub struct BenchArgs {
     #[arg(long, value_delimiter = ',', value_parser = Levels::parse, default_value = "auto")]
     pub levels: Vec<Levels>,
     /// Decision rules to sweep, comma-separated.
-    #[arg(long, value_parser = named(&Rule::ALL, Rule::name), value_delimiter = ',', default_value = "parent,support")]
+    #[arg(long, value_parser = named(&Rule::ALL, Rule::name), value_delimiter = ',', default_value = "parent,support,straddle")]
     pub rules: Vec<Rule>,
     #[arg(long, value_parser = named(&Lattice::ALL, Lattice::name), default_value = Adaptive::DEFAULT.lattice.name())]
     pub lattice: Lattice,

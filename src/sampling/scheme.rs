@@ -56,7 +56,10 @@ impl Adaptive {
         ss: 2,
         levels: 3,
         threshold: 0.05,
-        rule: Rule::Support,
+        // Straddle: at the joint tolerance, rgss's quality with 7-31 % fewer rays than the
+        // support rule on four suite scenes and 2 % fewer on DamagedHelmet, 15 % more on the
+        // stripes (docs/performance/quality.md, "The straddle rule").
+        rule: Rule::Straddle,
         lattice: Lattice::Nested,
         finest: Finest::Rgss,
         // Texture detail: the same decisions as colour contrast where nothing is textured (the
