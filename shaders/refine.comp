@@ -50,24 +50,28 @@ bool forced(ivec2 c) {
 // The straddle rule, for a sample the support rule would trace (host twin: oracles/refine.rs
 // `straddled`): traced where a forced flag reaches it, where every sample of its support is
 // flagged (detail finer than the coarse spacing: an aliased region, whose colours may agree by
-// chance), or where its support's colours disagree, their range (summed over the display
-// channels, decide.comp's feature) at least τ. Elsewhere the edge that flagged a sample of its
+// chance), or where its support's colours disagree: their range (summed over the display
+// channels, decide.comp's feature) plus their largest texture detail (what a coarse sample's
+// blurred colour does not show) at least τ. Elsewhere the edge that flagged a sample of its
 // support lies in another cell, and interpolation across this one is as good as the support rule's
 // trace.
 bool straddled(FineSupport s) {
     vec3 lo = vec3(1e30), hi = vec3(-1e30);
+    float detail = 0.0;
     bool every = true;
     for (int k = 0; k < 4; k++) {
         if (s.weights[k] > 0.0) {
             if (forced(s.tap[k])) return true;
             every = every && flagged(s.tap[k]);
-            vec3 f = display_rgb(unpack_level(imageLoad(coarse_color, s.tap[k]).rg), 1.0);
+            uvec2 packed = imageLoad(coarse_color, s.tap[k]).rg;
+            vec3 f = display_rgb(unpack_level(packed), 1.0);
             lo = min(lo, f);
             hi = max(hi, f);
+            detail = max(detail, level_detail(packed));
         }
     }
     vec3 range = hi - lo;
-    return every || range.x + range.y + range.z >= pc.threshold;
+    return every || range.x + range.y + range.z + detail >= pc.threshold;
 }
 
 // The first hit an interpolated sample stands for: its parent's object and normal, and the

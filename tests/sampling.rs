@@ -276,23 +276,8 @@ fn check_capture_against_host(cap: &Capture, s: &RenderSettings, what: &str) {
             }
         }
         let flags: Vec<bool> = gpu_decision.iter().map(|d| d.1).collect();
-        // The straddle rule reads the flag bits the refinement read (coverage's too) and the
-        // forced plane; a support whose colour range is within 1e-5 of τ (the GPU's tone curve
-        // against the host's, a few ulps) may go either way, so only fates the twin gives alike
-        // at τ ± 1e-5 are held to it.
-        let straddle = |tau: f32, flags: &[bool]| {
-            let st = refine::Straddle {
-                forced: coarse.forced.as_deref().expect("a decided level's forced bits"),
-                color: &coarse.color,
-                threshold: tau,
-            };
-            refine::refine_with(&fine.level, &coarse.level, flags, sampling.rule, sampling.lattice, Some(st))
-        };
         let (fates, undecided) = if sampling.rule == Rule::Straddle {
-            let read = coarse.flags.as_deref().expect("a decided level's flags");
-            let (lo, hi) = (straddle(sampling.threshold - 1e-5, read), straddle(sampling.threshold + 1e-5, read));
-            let undecided: Vec<bool> = lo.iter().zip(&hi).map(|(a, b)| a != b).collect();
-            (hi, undecided)
+            common::straddle_fates(coarse, fine, sampling.lattice, sampling.threshold)
         } else {
             let fates = refine::refine(&fine.level, &coarse.level, &flags, sampling.rule, sampling.lattice);
             let n = fates.len();

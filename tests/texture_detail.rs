@@ -235,3 +235,59 @@ fn texture_detail_refines_what_colour_interpolates() {
     let _ = std::fs::remove_dir_all(dir);
     assert_no_validation_messages(&r);
 }
+
+/// The straddle rule on a textured frame: its fates are the host twin's, which adds the support's
+/// largest texture detail to its colour range, so a support whose blurred coarse colours agree is
+/// still traced where the texture under it is finer than the coarse spacing; and that term
+/// matters here: some supports it sends to be traced, the colour range alone would not.
+#[test]
+fn straddle_sees_the_texture_detail_of_its_support() {
+    const TAU: f32 = 0.1;
+    let mut r = renderer(BackendChoice::Bvh, stripes_as_at(64, 512));
+    for method in [Method::Quad, Method::Tri] {
+        let mut s = settings(64, method, Metric::Texture, Lattice::Nested, TAU);
+        s.sampling = trisample::sampling::SamplingParams {
+            rule: trisample::sampling::Rule::Straddle,
+            ..trisample::sampling::SamplingParams::from(&s.sampling)
+        }
+        .settings()
+        .unwrap();
+        let (_, cap) = r.render_captured(&s).unwrap();
+        let mut by_detail = 0;
+        for l in 1..3 {
+            let (coarse, fine) = (&cap.levels[l - 1], &cap.levels[l]);
+            let (fates, undecided) = straddle_fates(coarse, fine, Lattice::Nested, TAU);
+            for (k, (fate, &state)) in fates.iter().zip(&fine.state).enumerate() {
+                if undecided[k] {
+                    continue;
+                }
+                let expect = match fate {
+                    refine::Fate::Interpolated => STATE_INTERPOLATED,
+                    refine::Fate::Traced => STATE_TRACED,
+                    refine::Fate::Reused => STATE_REUSED,
+                };
+                assert_eq!(state, expect, "{method:?} level {l}: sample {k}");
+            }
+            // The same frame's twin without the detail term: what it leaves out, detail traced.
+            let flat = vec![0.0; coarse.detail.len()];
+            let st = refine::Straddle {
+                forced: coarse.forced.as_deref().unwrap(),
+                color: &coarse.color,
+                detail: &flat,
+                threshold: TAU + 1e-5,
+            };
+            let rule = trisample::sampling::Rule::Straddle;
+            let without = refine::refine_with(
+                &fine.level,
+                &coarse.level,
+                coarse.flags.as_deref().unwrap(),
+                rule,
+                Lattice::Nested,
+                Some(st),
+            );
+            by_detail += fates.iter().zip(&without).filter(|(a, b)| a != b).count();
+        }
+        assert!(by_detail > 0, "{method:?}: the detail term sent no support to be traced");
+    }
+    assert_no_validation_messages(&r);
+}

@@ -21,6 +21,8 @@ pub struct Straddle<'a> {
     pub forced: &'a [bool],
     /// The coarse level's colours as stored (`LevelCapture::color`), row-major.
     pub color: &'a [[f32; 4]],
+    /// Its texture detail as stored (`LevelCapture::detail`; 0 where untextured), row-major.
+    pub detail: &'a [f32],
     /// τ: the colour range from which a support disagrees.
     pub threshold: f32,
 }
@@ -66,24 +68,27 @@ pub fn refine_with(
 }
 
 /// The straddle rule for a sample the support rule traces (refine.comp `straddled`): a forced tap,
-/// every tap flagged, or the taps' display colours' range, summed over the channels, at least τ.
+/// every tap flagged, or the taps' display colours' range, summed over the channels, plus their
+/// largest texture detail, at least τ.
 fn straddled(s: &Support, flags: &[bool], st: &Straddle, index: impl Fn(Ij) -> usize) -> bool {
     let mut lo = [f32::INFINITY; 3];
     let mut hi = [f32::NEG_INFINITY; 3];
     let mut every = true;
+    let mut detail = 0.0f32;
     for ij in s.contributing() {
         let k = index(ij);
         if st.forced[k] {
             return true;
         }
         every &= flags[k];
+        detail = detail.max(st.detail[k]);
         for c in 0..3 {
             let f = display(st.color[k][c], 1.0);
             lo[c] = lo[c].min(f);
             hi[c] = hi[c].max(f);
         }
     }
-    every || (hi[0] - lo[0]) + (hi[1] - lo[1]) + (hi[2] - lo[2]) >= st.threshold
+    every || (hi[0] - lo[0]) + (hi[1] - lo[1]) + (hi[2] - lo[2]) + detail >= st.threshold
 }
 
 /// Every sample of `fine` interpolated (or, nested, copied) from `coarse`, as stored (summed in
@@ -140,7 +145,8 @@ mod tests {
                 .collect();
             let flags: Vec<bool> = decide(coarse, &color, 0.05).iter().map(|d| d.1).collect();
             let none = vec![false; flags.len()];
-            let st = Straddle { forced: &none, color: &color, threshold: 0.05 };
+            let flat = vec![0.0; flags.len()];
+            let st = Straddle { forced: &none, color: &color, detail: &flat, threshold: 0.05 };
             let by_support = refine(fine, coarse, &flags, Rule::Support, Lattice::Nested);
             let straddle = refine_with(fine, coarse, &flags, Rule::Straddle, Lattice::Nested, Some(st));
             let traced = |f: &[Fate]| f.iter().filter(|&&x| x == Fate::Traced).count();

@@ -287,3 +287,30 @@ pub fn assert_radiance(frame: &Frame, x: u32, y: u32, want: glam::Vec3, what: &s
     let err = (got - want).abs().max_element() / want.max_element();
     assert!(err < 2e-4, "{what} at ({x}, {y}): {got} rendered, {want} in closed form");
 }
+
+/// The straddle rule's twin on a captured level pair: each fine sample's fate, and whether it is
+/// undecided. The twin reads the flag bits the refinement read (coverage's too), the forced plane,
+/// the colours and the texture detail; a support whose colour range is within 1e-5 of τ (the
+/// GPU's tone curve against the host's, a few ulps) may go either way, so a fate the twin gives
+/// differently at τ ± 1e-5 is undecided.
+pub fn straddle_fates(
+    coarse: &trisample::render::LevelCapture,
+    fine: &trisample::render::LevelCapture,
+    lattice: trisample::sampling::Lattice,
+    tau: f32,
+) -> (Vec<trisample::oracles::refine::Fate>, Vec<bool>) {
+    use trisample::oracles::refine::{refine_with, Straddle};
+    let flags = coarse.flags.as_deref().expect("a decided level's flags");
+    let fates = |threshold: f32| {
+        let st = Straddle {
+            forced: coarse.forced.as_deref().expect("a decided level's forced bits"),
+            color: &coarse.color,
+            detail: &coarse.detail,
+            threshold,
+        };
+        refine_with(&fine.level, &coarse.level, flags, trisample::sampling::Rule::Straddle, lattice, Some(st))
+    };
+    let (lo, hi) = (fates(tau - 1e-5), fates(tau + 1e-5));
+    let undecided = lo.iter().zip(&hi).map(|(a, b)| a != b).collect();
+    (hi, undecided)
+}
