@@ -267,7 +267,7 @@ struct RefinePush {
     float fine_spacing;
     float coarse_spacing;
     uint tri;            // 1: offset-row lattice (both levels)
-    uint rule;           // RULE_PARENT or RULE_SUPPORT
+    uint rule;           // RULE_PARENT, RULE_SUPPORT or RULE_STRADDLE
     uint nested;         // 1: coincident coarse samples are reused
     uint row0;           // first fine row refined by this dispatch (a multiple of 8)
     uint rows;           // fine rows refined by this dispatch

@@ -2,7 +2,8 @@
 // Coverage for thin features (`--coverage thin`), after a level's decision:
 // one invocation per world triangle projects it with the frame camera; a sliver — smallest width
 // (twice the area over the longest edge) under the level's spacing h — flags every sample of the
-// level within h of its longest edge, ORed into the decision's flag bits (lattice.glsl layout),
+// level within h of its longest edge, ORed into the decision's flag bits and into the forced plane
+// after them (lattice.glsl layout, `forced_word`: the straddle rule always follows it),
 // so the refinement traces the finer samples around a feature the level's samples may straddle.
 // A triangle with a vertex on or behind the eye plane is skipped; the edge is clipped to the
 // level's sample extent grown by h. Host twin, with the reasons: src/sampling/coverage.rs.

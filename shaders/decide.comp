@@ -19,8 +19,8 @@ layout(local_size_x = 8, local_size_y = 8) in;
 layout(push_constant) uniform PushBlock { DecidePush pc; };
 layout(set = 0, binding = 0, rg32ui) uniform readonly uimage2D coarse_color;
 layout(std430, set = 0, binding = 1) buffer Flags { uint flag_bits[]; };
-// Captures only (record_decisions): (contrast bits, flag) of every sample; frames bind a dummy
-// that is never written.
+// Captures only (record_decisions): (contrast bits, flag) of every sample, the flag 0, 1, or 3
+// where it is forced (no colour contrast set it); frames bind a dummy that is never written.
 layout(std430, set = 0, binding = 2) writeonly buffer Decisions { uvec2 decisions[]; };
 // METRIC_GEOMETRY / METRIC_BOTH: the level's packed first hits (geometry.glsl).
 layout(set = 0, binding = 3, rg32ui) uniform readonly uimage2D coarse_geo;

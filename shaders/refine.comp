@@ -2,7 +2,7 @@
 // The refinement pass of a fine level's rows [row0, row0 + rows) (docs/ALGORITHM.md §2): each sample
 // is reused (nested lattice, coincident with a coarse sample), traced (its parent — or, with the
 // support rule, any coarse sample it would be interpolated from — was flagged by the decision
-// pass), or interpolated from the coarse level (bilinear for quad, barycentric in the coarse
+// pass; with the straddle rule, as support where `straddled` holds), or interpolated from the coarse level (bilinear for quad, barycentric in the coarse
 // triangle for tri). Traced samples are appended to the trace list with one atomic an 8×8 block
 // (ballots rank them within it), so the trace pass shoots rays of neighbouring samples together,
 // and marked in the level's traced bits. Each sample's support comes from a table of its class

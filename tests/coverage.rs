@@ -169,10 +169,13 @@ fn coverage_refines_nothing_where_history_is_complete() {
 fn straddle_follows_coverage_flags() {
     let mut r = renderer(BackendChoice::Bvh, thin_scene());
     for method in [Method::Quad, Method::Tri] {
-        let support = settings(64, method, f32::INFINITY, Coverage::Thin);
-        let mut straddle = support.clone();
-        straddle.sampling =
-            SamplingParams { rule: Rule::Straddle, ..SamplingParams::from(&support.sampling) }.settings().unwrap();
+        let base = settings(64, method, f32::INFINITY, Coverage::Thin);
+        let with_rule = |rule| RenderSettings {
+            sampling: SamplingParams { rule, ..SamplingParams::from(&base.sampling) }.settings().unwrap(),
+            ..base.clone()
+        };
+        let (support, straddle) = (with_rule(Rule::Support), with_rule(Rule::Straddle));
+        assert_ne!(support.sampling, straddle.sampling);
         let (_, a) = r.render_captured(&support).unwrap();
         let (_, b) = r.render_captured(&straddle).unwrap();
         for l in 1..3 {

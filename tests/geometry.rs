@@ -183,6 +183,17 @@ fn gpu_decisions_and_handed_down_hits_match_the_host_twin() {
                                 assert_eq!(g.1, t.1, "{what} level {l} sample {k}");
                             }
                         }
+                        // The forced plane (flags no colour contrast set, which the straddle rule
+                        // follows) is the geometric edges, exactly: coverage is off, nothing is
+                        // textured and no history is kept.
+                        let forced = lc.forced.as_ref().expect("a decided level's forced bits");
+                        let (w, h) = (lc.level.width as i32, lc.level.height as i32);
+                        let edges: Vec<bool> = (0..h)
+                            .flat_map(|j| (0..w).map(move |i| (i, j)))
+                            .map(|(i, j)| geometry::has_geometric_edge(&lc.level, geo, i, j))
+                            .collect();
+                        assert_eq!(forced, &edges, "{what} level {l}: forced plane");
+                        assert!(edges.iter().any(|&e| e), "{what} level {l}: no geometric edge");
                     }
                     assert!(cap.levels[2].geo.is_none(), "{what}: the finest level keeps no hits");
                     // Level 1's samples that were not traced took their hits from level 0.

@@ -312,7 +312,7 @@ fn gpu_refinement_matches_the_host_rule_and_counts_every_ray() {
                     (Lattice::Nested, Finest::NRooks8),
                 ] {
                     // The straddle rule differs from support only in what it refines, not in
-                    // the patterns: two lattices and the default finest keep the test's time.
+                    // the patterns: two finest patterns on the nested lattice keep the test's time.
                     if rule == Rule::Straddle && !matches!(finest, Finest::Rgss | Finest::NRooks8) {
                         continue;
                     }

@@ -158,7 +158,7 @@ pub(crate) fn check_limits(plan: &FramePlan, width: u32, height: u32, limits: &D
     };
     buffer("trace list", 4 * memory::list_entries(plan))?;
     for level in &plan.levels {
-        buffer("traced-bit or flag buffer", 4 * bits::words(level.width, level.height))?;
+        buffer("traced-bit or flag buffer", 4 * bits::flag_words(level.width, level.height))?;
     }
     Ok(())
 }

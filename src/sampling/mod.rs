@@ -75,10 +75,11 @@ pub enum Rule {
     Parent,
     /// Any coarse sample of its interpolation support is flagged.
     Support,
-    /// As `Support`, but a sample whose support's colours agree (their range under τ) is
-    /// interpolated even so, unless a flag that no colour contrast set reaches it (coverage,
-    /// lost history, a geometric edge, texture detail): only the cells an edge crosses are traced,
-    /// not every cell beside a flagged sample.
+    /// As `Support`, but a sample whose support's colours agree (their range plus the support's
+    /// largest texture detail under τ) is interpolated even so, unless every sample of its support
+    /// is flagged or a flag that no colour contrast set reaches it (coverage, lost history, a
+    /// geometric edge, texture detail): only the cells an edge crosses are traced, not every cell
+    /// beside a flagged sample.
     Straddle,
 }
 

@@ -159,9 +159,16 @@ impl SamplingParams {
     }
 
     /// The paper's plain adaptive configuration whatever the CLI's defaults: the lattice finest
-    /// level, colour contrast and no coverage (what frame-cost.md's perf figures measure).
+    /// level, colour contrast, no coverage and the support rule (what frame-cost.md's perf figures
+    /// measure).
     pub fn plain(self) -> SamplingParams {
-        SamplingParams { finest: Some(Finest::Lattice), metric: Metric::Colour, coverage: Some(Coverage::Off), ..self }
+        SamplingParams {
+            finest: Some(Finest::Lattice),
+            metric: Metric::Colour,
+            coverage: Some(Coverage::Off),
+            rule: Rule::Support,
+            ..self
+        }
     }
 
     /// These parameters for a `width`×`height` frame: auto's L no more than the frame's levels
