@@ -587,7 +587,7 @@ pub(crate) mod tests {
         let g = groups(&runs);
         assert_eq!(
             g.iter().map(|(l, _)| l.as_str()).collect::<Vec<_>>(),
-            ["classic", "ssaa S=2", "rgss", "tri rgss texture cover support L=3"]
+            ["classic", "ssaa S=2", "rgss", "tri rgss texture cover straddle L=3"]
         );
         let taus: Vec<f32> = g[3].1.iter().map(|&i| runs[i].spec.threshold()).collect();
         assert!(taus.windows(2).all(|w| w[0] <= w[1]), "{taus:?}");

@@ -34,7 +34,7 @@ pub struct SummaryRun {
     pub scene: String,
     /// Index into the scene's `runs` in its results.json.
     pub run: usize,
-    /// The configuration's label (`classic`, `ssaa S=2`, `rgss`, `tri rgss texture cover support L=3`, ...).
+    /// The configuration's label (`classic`, `ssaa S=2`, `rgss`, `tri rgss texture cover straddle L=3`, ...).
     pub curve: String,
     pub method: Method,
     #[serde(serialize_with = "super::output::f32_finite_or_string")]
@@ -382,7 +382,8 @@ mod tests {
         // classic, ssaa, rgss, tri: four configurations a scene.
         assert_eq!(s.methods.len(), 8);
         assert_eq!(s.runs.len(), 18);
-        let tri = s.methods.iter().find(|m| m.scene == "b" && m.curve == "tri rgss texture cover support L=3").unwrap();
+        let tri =
+            s.methods.iter().find(|m| m.scene == "b" && m.curve == "tri rgss texture cover straddle L=3").unwrap();
         assert!(tri.adaptive && tri.pareto && tri.pareto_rays);
         assert_eq!(tri.equal_quality.len(), 2 * 9);
         let ssaa = s.methods.iter().find(|m| m.curve == "ssaa S=2").unwrap();
@@ -407,13 +408,13 @@ mod tests {
         assert_eq!(lines.len(), 1 + 4 * 2 * 9);
         assert!(lines.iter().skip(1).all(|l| l.split(',').count() == columns.len()), "{csv}");
         let t = table(&s, 0.0, 0.0, true);
-        assert!(t.contains("| cornell | tri rgss texture cover support L=3 | TR |"), "{t}");
+        assert!(t.contains("| cornell | tri rgss texture cover straddle L=3 | TR |"), "{t}");
         assert!(t.contains("=FLIP ssaa S=2") && t.contains("both rgss"), "{t}");
         // tri at ssaa's exact FLIP: interpolated at τ 0.035 on the sweep above; the bisection's
         // renders (a linear model here) hold the bound at τ = √(0.02·0.05) = 0.0316 and miss it
         // at 0.040 and 0.036, and the bracket [0.0316, 0.0355] is then narrower than 1.25×.
         assert!(t.contains("τ=0.032"), "{t}");
-        let row = s.methods.iter().find(|m| m.curve == "tri rgss texture cover support L=3").unwrap();
+        let row = s.methods.iter().find(|m| m.curve == "tri rgss texture cover straddle L=3").unwrap();
         let flip = find(row, "ssaa S=2", Tolerance::flip(0.0)).unwrap();
         assert!(flip.confirmed && (flip.estimate.unwrap().threshold.unwrap() - 0.035).abs() < 1e-6, "{flip:?}");
         let v = serde_json::to_value(&s).unwrap();
