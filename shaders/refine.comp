@@ -2,8 +2,8 @@
 // The refinement pass of a fine level's rows [row0, row0 + rows) (docs/ALGORITHM.md §2): each sample
 // is reused (nested lattice, coincident with a coarse sample), traced (its parent — or, with the
 // support rule, any coarse sample it would be interpolated from — was flagged by the decision
-// pass; with the straddle rule, as support where `straddled` holds), or interpolated from the coarse level (bilinear for quad, barycentric in the coarse
-// triangle for tri). Traced samples are appended to the trace list with one atomic an 8×8 block
+// pass; with the straddle rule, as support where `straddled` holds), or interpolated from the
+// coarse level (bilinear for quad, barycentric in the coarse triangle for tri). Traced samples are appended to the trace list with one atomic an 8×8 block
 // (ballots rank them within it), so the trace pass shoots rays of neighbouring samples together,
 // and marked in the level's traced bits. Each sample's support comes from a table of its class
 // (support.glsl): the float geometry of lattice.glsl once per class, not once per sample. The
@@ -47,10 +47,10 @@ bool forced(ivec2 c) {
     return (flag_bits[forced_word(c, pc.coarse_dims)] & traced_bit(c)) != 0u;
 }
 
-// The straddle rule, for a sample the support rule would trace (host twin: oracles/refine.rs
-// `straddled`): traced where a forced flag reaches it, where every sample of its support is
-// flagged (detail finer than the coarse spacing: an aliased region, whose colours may agree by
-// chance), or where its support's colours disagree: their range (summed over the display
+// The straddle rule, for a sample the support rule would trace whose support is not flagged
+// throughout (fate() traces those: detail finer than the coarse spacing, an aliased region, whose
+// colours may agree by chance; host twin: oracles/refine.rs `straddled`): traced where a forced
+// flag reaches it, or where its support's colours disagree: their range (summed over the display
 // channels, decide.comp's feature) plus their largest texture detail (what a coarse sample's
 // blurred colour does not show) at least τ. Elsewhere the edge that flagged a sample of its
 // support lies in another cell, and interpolation across this one is as good as the support rule's
@@ -58,11 +58,9 @@ bool forced(ivec2 c) {
 bool straddled(FineSupport s) {
     vec3 lo = vec3(1e30), hi = vec3(-1e30);
     float detail = 0.0;
-    bool every = true;
     for (int k = 0; k < 4; k++) {
         if (s.weights[k] > 0.0) {
             if (forced(s.tap[k])) return true;
-            every = every && flagged(s.tap[k]);
             uvec2 packed = imageLoad(coarse_color, s.tap[k]).rg;
             vec3 f = display_rgb(unpack_level(packed), 1.0);
             lo = min(lo, f);
@@ -71,7 +69,7 @@ bool straddled(FineSupport s) {
         }
     }
     vec3 range = hi - lo;
-    return every || range.x + range.y + range.z + detail >= pc.threshold;
+    return range.x + range.y + range.z + detail >= pc.threshold;
 }
 
 // The first hit an interpolated sample stands for: its parent's object and normal, and the
@@ -107,12 +105,18 @@ uint fate(ivec2 p, bool may_trace, out uvec2 packed, out uvec2 geo, out uvec2 pr
         return STATE_REUSED;
     }
     bool trace_it = may_trace && !s.empty && flagged(s.parent);
+    // Whether every sample of the support is flagged (the straddle rule traces it then).
+    bool every = true;
     if (may_trace && !s.empty && pc.rule != RULE_PARENT) {
         for (int k = 0; k < 4; k++) {
-            if (s.weights[k] > 0.0 && flagged(s.tap[k])) trace_it = true;
+            if (s.weights[k] > 0.0) {
+                bool f = flagged(s.tap[k]);
+                trace_it = trace_it || f;
+                every = every && f;
+            }
         }
     }
-    if (trace_it && pc.rule == RULE_STRADDLE) trace_it = straddled(s);
+    if (trace_it && pc.rule == RULE_STRADDLE) trace_it = every || straddled(s);
     if (trace_it) return STATE_TRACED;
     if (pc.lazy != 0u) return STATE_INTERPOLATED;
     packed = interpolate_support(s);

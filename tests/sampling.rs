@@ -6,12 +6,7 @@ mod common;
 
 use common::*;
 use glam::{Mat4, Vec3};
-use trisample::layout::STATE_TRACED;
-use trisample::oracles::{
-    decide,
-    refine::{self, Fate},
-    resolve,
-};
+use trisample::oracles::{decide, refine, resolve};
 use trisample::render::{Capture, DecideInput, RenderSettings};
 use trisample::sampling::lattice::coincident;
 use trisample::sampling::{
@@ -287,12 +282,13 @@ fn check_capture_against_host(cap: &Capture, s: &RenderSettings, what: &str) {
             if undecided[k] {
                 continue;
             }
-            let expect = match fate {
-                Fate::Interpolated => trisample::layout::STATE_INTERPOLATED,
-                Fate::Traced => STATE_TRACED,
-                Fate::Reused => trisample::layout::STATE_REUSED,
-            };
-            assert_eq!(state, expect, "{what} level {l}: sample {k} of {}x{}", fine.level.width, fine.level.height);
+            assert_eq!(
+                state,
+                fate.state(),
+                "{what} level {l}: sample {k} of {}x{}",
+                fine.level.width,
+                fine.level.height
+            );
         }
     }
 }

@@ -261,12 +261,7 @@ fn straddle_sees_the_texture_detail_of_its_support() {
                 if undecided[k] {
                     continue;
                 }
-                let expect = match fate {
-                    refine::Fate::Interpolated => STATE_INTERPOLATED,
-                    refine::Fate::Traced => STATE_TRACED,
-                    refine::Fate::Reused => STATE_REUSED,
-                };
-                assert_eq!(state, expect, "{method:?} level {l}: sample {k}");
+                assert_eq!(state, fate.state(), "{method:?} level {l}: sample {k}");
             }
             // The same frame's twin without the detail term: what it leaves out, detail traced.
             let flat = vec![0.0; coarse.detail.len()];
@@ -285,7 +280,7 @@ fn straddle_sees_the_texture_detail_of_its_support() {
                 Lattice::Nested,
                 Some(st),
             );
-            by_detail += fates.iter().zip(&without).filter(|(a, b)| a != b).count();
+            by_detail += (0..fates.len()).filter(|&k| !undecided[k] && fates[k] != without[k]).count();
         }
         assert!(by_detail > 0, "{method:?}: the detail term sent no support to be traced");
     }

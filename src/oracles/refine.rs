@@ -14,6 +14,17 @@ pub enum Fate {
     Interpolated,
 }
 
+impl Fate {
+    /// The STATE_* value the GPU records for a sample of this fate (`LevelCapture::state`).
+    pub fn state(self) -> u32 {
+        match self {
+            Fate::Reused => crate::layout::STATE_REUSED,
+            Fate::Traced => crate::layout::STATE_TRACED,
+            Fate::Interpolated => crate::layout::STATE_INTERPOLATED,
+        }
+    }
+}
+
 /// What the straddle rule reads of the coarse level beside its flags.
 #[derive(Clone, Copy, Debug)]
 pub struct Straddle<'a> {
@@ -58,7 +69,8 @@ pub fn refine_with(
                     Rule::Support => flagged(s.parent) || s.contributing().any(flagged),
                     Rule::Straddle => {
                         let st = straddle.expect("the straddle rule needs the coarse level's forced bits and colours");
-                        (flagged(s.parent) || s.contributing().any(flagged)) && straddled(&s, flags, &st, index)
+                        (flagged(s.parent) || s.contributing().any(flagged))
+                            && (s.contributing().all(flagged) || straddled(&s, &st, index))
                     }
                 };
             fates.push(if traced { Fate::Traced } else { Fate::Interpolated });
@@ -67,20 +79,18 @@ pub fn refine_with(
     fates
 }
 
-/// The straddle rule for a sample the support rule traces (refine.comp `straddled`): a forced tap,
-/// every tap flagged, or the taps' display colours' range, summed over the channels, plus their
-/// largest texture detail, at least τ.
-fn straddled(s: &Support, flags: &[bool], st: &Straddle, index: impl Fn(Ij) -> usize) -> bool {
+/// The straddle rule for a sample the support rule traces whose taps are not all flagged
+/// (refine.comp `straddled`): a forced tap, or the taps' display colours' range, summed over the
+/// channels, plus their largest texture detail, at least τ.
+fn straddled(s: &Support, st: &Straddle, index: impl Fn(Ij) -> usize) -> bool {
     let mut lo = [f32::INFINITY; 3];
     let mut hi = [f32::NEG_INFINITY; 3];
-    let mut every = true;
     let mut detail = 0.0f32;
     for ij in s.contributing() {
         let k = index(ij);
         if st.forced[k] {
             return true;
         }
-        every &= flags[k];
         detail = detail.max(st.detail[k]);
         for c in 0..3 {
             let f = display(st.color[k][c], 1.0);
@@ -88,7 +98,7 @@ fn straddled(s: &Support, flags: &[bool], st: &Straddle, index: impl Fn(Ij) -> u
             hi[c] = hi[c].max(f);
         }
     }
-    every || (hi[0] - lo[0]) + (hi[1] - lo[1]) + (hi[2] - lo[2]) + detail >= st.threshold
+    (hi[0] - lo[0]) + (hi[1] - lo[1]) + (hi[2] - lo[2]) + detail >= st.threshold
 }
 
 /// Every sample of `fine` interpolated (or, nested, copied) from `coarse`, as stored (summed in
