@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{assert_no_validation_messages, renderer, small_settings, BACKENDS};
+use common::{assert_no_validation_messages, renderer, small_settings, with_rule, BACKENDS};
 use trisample::bench::reference::reference_image;
 use trisample::metrics::{compare_with_map, missed_features};
 use trisample::oracles::cover::flag_slivers;
@@ -170,11 +170,7 @@ fn straddle_follows_coverage_flags() {
     let mut r = renderer(BackendChoice::Bvh, thin_scene());
     for method in [Method::Quad, Method::Tri] {
         let base = settings(64, method, f32::INFINITY, Coverage::Thin);
-        let with_rule = |rule| RenderSettings {
-            sampling: SamplingParams { rule, ..SamplingParams::from(&base.sampling) }.settings().unwrap(),
-            ..base.clone()
-        };
-        let (support, straddle) = (with_rule(Rule::Support), with_rule(Rule::Straddle));
+        let (support, straddle) = (with_rule(&base, Rule::Support), with_rule(&base, Rule::Straddle));
         assert_ne!(support.sampling, straddle.sampling);
         let (_, a) = r.render_captured(&support).unwrap();
         let (_, b) = r.render_captured(&straddle).unwrap();

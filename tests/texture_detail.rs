@@ -245,13 +245,10 @@ fn straddle_sees_the_texture_detail_of_its_support() {
     const TAU: f32 = 0.1;
     let mut r = renderer(BackendChoice::Bvh, stripes_as_at(64, 512));
     for method in [Method::Quad, Method::Tri] {
-        let mut s = settings(64, method, Metric::Texture, Lattice::Nested, TAU);
-        s.sampling = trisample::sampling::SamplingParams {
-            rule: trisample::sampling::Rule::Straddle,
-            ..trisample::sampling::SamplingParams::from(&s.sampling)
-        }
-        .settings()
-        .unwrap();
+        let s = with_rule(
+            &settings(64, method, Metric::Texture, Lattice::Nested, TAU),
+            trisample::sampling::Rule::Straddle,
+        );
         let (_, cap) = r.render_captured(&s).unwrap();
         let mut by_detail = 0;
         for l in 1..3 {

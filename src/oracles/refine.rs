@@ -63,14 +63,14 @@ pub fn refine_with(
                 continue;
             }
             let s = support(fine, coarse, i, j);
+            let by_support = || flagged(s.parent) || s.contributing().any(flagged);
             let traced = fine.holds(i, j)
                 && match rule {
                     Rule::Parent => flagged(s.parent),
-                    Rule::Support => flagged(s.parent) || s.contributing().any(flagged),
+                    Rule::Support => by_support(),
                     Rule::Straddle => {
                         let st = straddle.expect("the straddle rule needs the coarse level's forced bits and colours");
-                        (flagged(s.parent) || s.contributing().any(flagged))
-                            && (s.contributing().all(flagged) || straddled(&s, &st, index))
+                        by_support() && (s.contributing().all(flagged) || straddled(&s, &st, index))
                     }
                 };
             fates.push(if traced { Fate::Traced } else { Fate::Interpolated });

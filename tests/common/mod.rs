@@ -288,6 +288,14 @@ pub fn assert_radiance(frame: &Frame, x: u32, y: u32, want: glam::Vec3, what: &s
     assert!(err < 2e-4, "{what} at ({x}, {y}): {got} rendered, {want} in closed form");
 }
 
+/// `settings` with the adaptive decision rule `rule`, through the CLI's parameters (so the
+/// settings are validated as a user's would be).
+pub fn with_rule(settings: &RenderSettings, rule: trisample::sampling::Rule) -> RenderSettings {
+    let params =
+        trisample::sampling::SamplingParams { rule, ..trisample::sampling::SamplingParams::from(&settings.sampling) };
+    RenderSettings { sampling: params.settings().unwrap(), ..settings.clone() }
+}
+
 /// The straddle rule's twin on a captured level pair: each fine sample's fate, and whether it is
 /// undecided. The twin reads the flag bits the refinement read (coverage's too), the forced plane,
 /// the colours and the texture detail; a support whose colour range is within 1e-5 of τ (the
